@@ -1,0 +1,62 @@
+# The two commands of the README: `make demo` and `make test`. Each installs what is missing first.
+SHELL := /bin/bash
+CARGO ?= cargo
+VENV  := .venv
+PY    := $(VENV)/bin/python
+FMU   := target/fmu/FormationFollower.fmu
+RUN   := run
+
+.PHONY: setup build fmu design demo test test-rust test-python lint bench bench-designer bench-fmu bench-sim clean
+
+setup:
+	@./scripts/setup.sh
+
+build: setup
+	$(CARGO) build --release --workspace --bins
+
+# --- the FMU (issue 3) -------------------------------------------------------------------------
+fmu: build
+	$(CARGO) run --release --quiet -p fmu --bin pack-fmu -- --lib target/release/libfmu.so -o $(FMU)
+
+# --- the designer (issue 2) --------------------------------------------------------------------
+design: build
+	@mkdir -p $(RUN)/design
+	target/release/designer design models/example1.design.toml -o $(RUN)/design/example1.gains.json
+	target/release/designer design models/example2.design.toml -o $(RUN)/design/example2.gains.json
+	target/release/designer sweep-b models/example2.design.toml -o $(RUN)/design/example2.sweep.json
+	@echo "designer: results in $(RUN)/design/"
+
+# --- the main job: designs, FMU, testbench runs (issue 4) ---------------------------------------
+demo: fmu design
+	./scripts/demo.sh
+
+# --- every test ----------------------------------------------------------------------------------
+test: setup lint test-rust fmu test-python
+
+lint: setup
+	$(CARGO) fmt --all --check
+	$(CARGO) clippy --release --workspace --all-targets --quiet -- -D warnings
+
+test-rust: setup
+	$(CARGO) test --release --workspace
+
+test-python: fmu
+	$(PY) -m pytest -q tests
+
+# --- benchmarks (not part of `make test`; the machines are shared and noisy) ----------------------
+bench: bench-designer bench-fmu bench-sim
+
+bench-designer: build
+	$(CARGO) bench -p designer
+	$(PY) tests/designer/bench_cvxpy.py
+
+bench-fmu: fmu
+	$(CARGO) bench -p fmu
+	$(PY) tests/fmu/bench_fmpy.py $(FMU)
+
+bench-sim: fmu
+	$(CARGO) bench -p physics-sim
+
+clean:
+	$(CARGO) clean
+	rm -rf $(RUN)

@@ -1,0 +1,123 @@
+//! The result JSON: gains, the certified bounds and the certificate that backs them.
+
+use serde::Serialize;
+
+/// The certified bounds of a design or certification.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct Bounds {
+    /// Theorem 1's radius r of (15) (m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub r: Option<f64>,
+    /// Theorem 2's bound e_p_bar of (38) on the steady-state ||e_p|| (m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub e_p_bar: Option<f64>,
+    /// Remark 5's velocity bound (m/s), with xi (NOTES.md), for the same R: sqrt(gamma_v c) where
+    /// gamma_v = lambda_max(R_vv) (a posteriori; Remark 5's own design is a separate solve).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub e_v_bar: Option<f64>,
+    /// The b at which the Theorem 2 bounds hold.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub b: Option<f64>,
+    /// A-posteriori position bound of the returned R: sqrt(lambda_max(R_pp) c) (m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub e_p_bar_a_posteriori: Option<f64>,
+    /// A-posteriori velocity bound of the returned R: sqrt(lambda_max(R_vv) c) (m/s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub e_v_bar_a_posteriori: Option<f64>,
+    /// c = (b/xi) max(delta_e^T R^-1 delta_e) + rho^2 / (delta xi): the level of V(inf) of (35).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub level: Option<f64>,
+}
+
+/// One LMI re-assembled at the returned point in f64.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LmiCheck {
+    /// Which inequality, in the paper's numbering (e.g. "(29)", "R > R_l (28a)").
+    pub name: String,
+    /// Largest eigenvalue of the matrix that must be negative definite (`< 0` form).
+    pub max_eigenvalue: f64,
+    /// The margin that was imposed on it in the solve.
+    pub margin: f64,
+    pub ok: bool,
+}
+
+/// The certificate of a result.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Certificate {
+    pub lmis: Vec<LmiCheck>,
+    /// Spectral radius of the zero-order-hold discretised closed loop at `control_period`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub discrete_spectral_radius: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub control_period: Option<f64>,
+    /// Every check passed (strict LMIs negative, closed loop Hurwitz, discrete radius < 1).
+    pub ok: bool,
+}
+
+/// What the conic solver did.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SolverInfo {
+    pub status: String,
+    pub iterations: u32,
+    pub milliseconds: f64,
+    /// Number of conic solves behind this result (a sweep or a per-axis lift may take several).
+    pub solves: usize,
+}
+
+/// A design or certification result (the JSON contract: rename nothing).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DesignResult {
+    /// `theorem1`, `theorem2`, `min-bound`, or `certify-theorem1` / `certify-theorem2`.
+    pub method: String,
+    /// The gain matrix K (m x n) of u = K e (9), as rows.
+    #[serde(rename = "K")]
+    pub k: Vec<Vec<f64>>,
+    #[serde(rename = "R")]
+    pub r: Vec<Vec<f64>>,
+    #[serde(rename = "S")]
+    pub s: Vec<Vec<f64>>,
+    pub delta: f64,
+    pub xi: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub beta1: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub beta2: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gamma1: Option<f64>,
+    pub bounds: Bounds,
+    /// False where the bound is not a certificate (the `per-component` noise convention).
+    pub certified: bool,
+    pub certificate: Certificate,
+    /// Eigenvalues of A + BK as (re, im) pairs.
+    pub closed_loop_eigenvalues: Vec<[f64; 2]>,
+    pub solver: SolverInfo,
+    /// The assumptions behind the bounds, in words (normalisation, noise convention, ...).
+    pub assumptions: Vec<String>,
+}
+
+/// One point of a b sweep.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SweepPoint {
+    pub b: f64,
+    /// None where the solver found no non-trivial optimum at this b.
+    pub e_p_bar: Option<f64>,
+    pub e_v_bar: Option<f64>,
+    #[serde(rename = "K")]
+    pub k: Option<Vec<Vec<f64>>>,
+    /// Why this b has no result (degenerate, infeasible, ...).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub note: Option<String>,
+}
+
+/// A b sweep: every point, and the best one (e_p_bar_min of Theorem 2).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SweepResult {
+    pub method: String,
+    pub points: Vec<SweepPoint>,
+    pub e_p_bar_min: f64,
+    pub b_min: f64,
+    /// The full result at the best b.
+    pub best: DesignResult,
+    pub certified: bool,
+    pub milliseconds: f64,
+}

@@ -1,0 +1,543 @@
+//! The design spec: a TOML file (serde) read into a validated [`Spec`].
+//!
+//! Every key is checked here, once, so the solvers can trust what they get; a bad value is an
+//! error that names the file, the key and the value.
+
+use crate::error::DesignError;
+use nalgebra::DMatrix;
+use serde::Deserialize;
+use std::path::Path;
+
+/// Which design the spec asks for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    /// Theorem 1: max delta subject to LMI (14) with a normalisation and gain budget.
+    Theorem1,
+    /// Theorem 2: the Omega-weighted objective subject to (29) and R_l < R < R_r (28).
+    Theorem2,
+    /// Beyond the paper: minimise the bound (38) itself (gamma1 = 1) with a gain budget.
+    MinBound,
+}
+
+impl Method {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Method::Theorem1 => "theorem1",
+            Method::Theorem2 => "theorem2",
+            Method::MinBound => "min-bound",
+        }
+    }
+}
+
+/// How the per-channel noise bounds turn into Delta_ep, Delta_ev.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Convention {
+    /// The paper's definition Delta = max ||delta||_2^2: noise within (-a, a) or (0, a) in each of
+    /// the two components gives Delta = 2 a^2. A certificate.
+    Norm2,
+    /// Delta = a^2 (reproduces the paper's 8.1e-3 reading). NOT a certificate for box noise.
+    PerComponent,
+    /// Delta_ep, Delta_ev given directly (taken as the paper's definition: a certificate).
+    Direct,
+}
+
+/// The measurement-error bounds of Theorem 2, already as Delta_ep = max ||delta_ep||^2 and
+/// Delta_ev = max ||delta_ev||^2.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Noise {
+    pub delta_ep: f64,
+    pub delta_ev: f64,
+    pub convention: Convention,
+}
+
+impl Noise {
+    /// Whether a bound computed with these Deltas certifies the noise the spec describes.
+    pub fn certifies(&self) -> bool {
+        self.convention != Convention::PerComponent
+    }
+}
+
+/// The b of Theorem 2: one value or a sweep over (0, b_f).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum BChoice {
+    One(f64),
+    Range { from: f64, to: f64, points: usize },
+}
+
+/// A validated design spec.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Spec {
+    /// Where the spec came from (a file name), for error messages.
+    pub origin: String,
+    pub method: Method,
+    /// The decay-rate parameter alpha > 0 of (14) and (29).
+    pub alpha: f64,
+    /// The bound rho on the leader's Cartesian acceleration (Assumption 2), m/s^2.
+    pub rho: f64,
+    /// The decay rate lambda of phi (Assumption 1); None when d is constant.
+    pub lambda: Option<f64>,
+    /// The margin eps0 of (16).
+    pub eps0: f64,
+    /// The velocity cap 1/eps0_cap of R_r in (28b).
+    pub eps0_cap: f64,
+    /// Relative margin imposed on every strict inequality (scaled by the problem's size).
+    pub margin: f64,
+    /// The FMU's control period (s), for the zero-order-hold check.
+    pub control_period: Option<f64>,
+    /// The error dynamics' A (n x n) and B (n x m) of (8).
+    pub a: DMatrix<f64>,
+    pub b: DMatrix<f64>,
+    /// Theorem 1's gain budget ||S||_2 <= s_max (with R >= I).
+    pub s_max: Option<f64>,
+    /// Theorem 1's optional input bound on the invariant ellipsoid, [[R, S^T], [S, u_max^2 I]] >= 0.
+    pub u_max: Option<f64>,
+    /// Theorem 2's b.
+    pub b_choice: Option<BChoice>,
+    /// Theorem 2's weights (Omega_beta1, Omega_beta2, Omega_gamma1, Omega_delta).
+    pub omega: [f64; 4],
+    /// Theorem 2's noise bounds.
+    pub noise: Option<Noise>,
+    /// The minimum-bound design's gain budget ||S||_2 <= s_max.
+    pub min_bound_s_max: Option<f64>,
+}
+
+/// The paper's double integrator (8): A = [[0, I], [0, 0]], B = [[0], [I]] with 2 axes.
+pub fn double_integrator() -> (DMatrix<f64>, DMatrix<f64>) {
+    let mut a = DMatrix::zeros(4, 4);
+    a[(0, 2)] = 1.0;
+    a[(1, 3)] = 1.0;
+    let mut b = DMatrix::zeros(4, 2);
+    b[(2, 0)] = 1.0;
+    b[(3, 1)] = 1.0;
+    (a, b)
+}
+
+/// Default relative margin of the strict inequalities.
+pub const DEFAULT_MARGIN: f64 = 1e-7;
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSpec {
+    method: String,
+    alpha: f64,
+    rho: f64,
+    lambda: Option<f64>,
+    eps0: f64,
+    eps0_cap: Option<f64>,
+    margin: Option<f64>,
+    control_period: Option<f64>,
+    #[serde(rename = "A")]
+    a: Option<Vec<Vec<f64>>>,
+    #[serde(rename = "B")]
+    b: Option<Vec<Vec<f64>>>,
+    theorem1: Option<RawTheorem1>,
+    theorem2: Option<RawTheorem2>,
+    noise: Option<RawNoise>,
+    min_bound: Option<RawMinBound>,
+    /// Free text the user keeps with the spec.
+    #[allow(dead_code)]
+    description: Option<String>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawTheorem1 {
+    s_max: Option<f64>,
+    u_max: Option<f64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawTheorem2 {
+    b: Option<f64>,
+    b_from: Option<f64>,
+    b_to: Option<f64>,
+    b_points: Option<i64>,
+    omega: Option<Vec<f64>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawNoise {
+    pos_bound: Option<f64>,
+    vel_bound: Option<f64>,
+    convention: Option<String>,
+    delta_ep: Option<f64>,
+    delta_ev: Option<f64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawMinBound {
+    s_max: Option<f64>,
+}
+
+/// The paper's Example 2 weights (-1, -1, 5, -5).
+pub const PAPER_OMEGA: [f64; 4] = [-1.0, -1.0, 5.0, -5.0];
+
+struct Checker<'a> {
+    origin: &'a str,
+}
+
+impl Checker<'_> {
+    fn err(&self, key: &str, value: impl std::fmt::Display, reason: &str) -> DesignError {
+        DesignError::InvalidValue {
+            origin: self.origin.to_string(),
+            key: key.to_string(),
+            value: value.to_string(),
+            reason: reason.to_string(),
+        }
+    }
+
+    fn finite(&self, key: &str, v: f64) -> Result<f64, DesignError> {
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(self.err(key, v, "must be a finite number"))
+        }
+    }
+
+    fn positive(&self, key: &str, v: f64) -> Result<f64, DesignError> {
+        self.finite(key, v)?;
+        if v > 0.0 {
+            Ok(v)
+        } else {
+            Err(self.err(key, v, "must be > 0"))
+        }
+    }
+
+    fn non_negative(&self, key: &str, v: f64) -> Result<f64, DesignError> {
+        self.finite(key, v)?;
+        if v >= 0.0 {
+            Ok(v)
+        } else {
+            Err(self.err(key, v, "must be >= 0"))
+        }
+    }
+
+    fn matrix(&self, key: &str, rows: &[Vec<f64>]) -> Result<DMatrix<f64>, DesignError> {
+        let n_rows = rows.len();
+        if n_rows == 0 {
+            return Err(self.err(key, "[]", "must have at least one row"));
+        }
+        let n_cols = rows[0].len();
+        if n_cols == 0 {
+            return Err(self.err(key, "[[]]", "rows must not be empty"));
+        }
+        for (i, row) in rows.iter().enumerate() {
+            if row.len() != n_cols {
+                return Err(self.err(
+                    &format!("{key}[{i}]"),
+                    format!("{:?}", row),
+                    &format!("has {} entries, row 0 has {n_cols}", row.len()),
+                ));
+            }
+            for (j, v) in row.iter().enumerate() {
+                self.finite(&format!("{key}[{i}][{j}]"), *v)?;
+            }
+        }
+        Ok(DMatrix::from_fn(n_rows, n_cols, |i, j| rows[i][j]))
+    }
+}
+
+impl Spec {
+    /// Reads and validates a spec file.
+    pub fn from_file(path: &Path) -> Result<Spec, DesignError> {
+        let origin = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| DesignError::Parse {
+            origin: origin.clone(),
+            message: format!("cannot read the spec: {e}"),
+        })?;
+        Spec::from_toml_str(&text, &origin)
+    }
+
+    /// Parses and validates a spec given as TOML text; `origin` names it in errors.
+    pub fn from_toml_str(text: &str, origin: &str) -> Result<Spec, DesignError> {
+        let raw: RawSpec = toml::from_str(text).map_err(|e| DesignError::Parse {
+            origin: origin.to_string(),
+            message: e.to_string().trim_end().to_string(),
+        })?;
+        Spec::from_raw(raw, origin)
+    }
+
+    fn from_raw(raw: RawSpec, origin: &str) -> Result<Spec, DesignError> {
+        let c = Checker { origin };
+        let method = match raw.method.as_str() {
+            "theorem1" => Method::Theorem1,
+            "theorem2" => Method::Theorem2,
+            "min-bound" => Method::MinBound,
+            other => {
+                return Err(c.err(
+                    "method",
+                    format!("\"{other}\""),
+                    "must be one of \"theorem1\", \"theorem2\", \"min-bound\"",
+                ));
+            }
+        };
+        let alpha = c.positive("alpha", raw.alpha)?;
+        let rho = c.non_negative("rho", raw.rho)?;
+        let lambda = raw.lambda.map(|l| c.positive("lambda", l)).transpose()?;
+        let eps0 = c.finite("eps0", raw.eps0)?;
+        let xi_cap = match lambda {
+            Some(l) => alpha.min(2.0 * l),
+            None => alpha,
+        };
+        if !(eps0 > 0.0 && eps0 < xi_cap) {
+            let range = match lambda {
+                Some(_) => format!("(0, min(alpha, 2 lambda)) = (0, {xi_cap})"),
+                None => format!("(0, alpha) = (0, {xi_cap})"),
+            };
+            return Err(c.err(
+                "eps0",
+                eps0,
+                &format!("must lie in {range} so that xi of (16) is > 0"),
+            ));
+        }
+        let eps0_cap = c.positive("eps0_cap", raw.eps0_cap.unwrap_or(eps0))?;
+        let margin = raw.margin.unwrap_or(DEFAULT_MARGIN);
+        c.finite("margin", margin)?;
+        if !(margin > 0.0 && margin < 0.1) {
+            return Err(c.err(
+                "margin",
+                margin,
+                "must lie in (0, 0.1): it is relative to the problem's scale",
+            ));
+        }
+        let control_period = raw
+            .control_period
+            .map(|h| c.positive("control_period", h))
+            .transpose()?;
+
+        let (a_default, b_default) = double_integrator();
+        let a = match &raw.a {
+            Some(rows) => c.matrix("A", rows)?,
+            None => a_default,
+        };
+        if a.nrows() != a.ncols() {
+            return Err(c.err(
+                "A",
+                format!("{} x {}", a.nrows(), a.ncols()),
+                "must be square (n x n)",
+            ));
+        }
+        let b = match &raw.b {
+            Some(rows) => c.matrix("B", rows)?,
+            None if raw.a.is_some() => {
+                return Err(c.err("B", "(absent)", "must be given when A is given"));
+            }
+            None => b_default,
+        };
+        if b.nrows() != a.nrows() {
+            return Err(c.err(
+                "B",
+                format!("{} x {}", b.nrows(), b.ncols()),
+                &format!("must have as many rows as A ({})", a.nrows()),
+            ));
+        }
+
+        let (s_max, u_max) = match &raw.theorem1 {
+            Some(t) => (
+                t.s_max
+                    .map(|s| c.positive("theorem1.s_max", s))
+                    .transpose()?,
+                t.u_max
+                    .map(|u| c.positive("theorem1.u_max", u))
+                    .transpose()?,
+            ),
+            None => (None, None),
+        };
+
+        let mut b_choice = None;
+        let mut omega = PAPER_OMEGA;
+        if let Some(t) = &raw.theorem2 {
+            b_choice = match (t.b, t.b_from, t.b_to) {
+                (Some(b), None, None) => Some(BChoice::One(c.positive("theorem2.b", b)?)),
+                (None, Some(from), Some(to)) => {
+                    let from = c.positive("theorem2.b_from", from)?;
+                    let to = c.positive("theorem2.b_to", to)?;
+                    if to <= from {
+                        return Err(c.err(
+                            "theorem2.b_to",
+                            to,
+                            &format!("must be > b_from = {from}"),
+                        ));
+                    }
+                    let points = t.b_points.unwrap_or(50);
+                    if !(2..=100_000).contains(&points) {
+                        return Err(c.err("theorem2.b_points", points, "must lie in [2, 100000]"));
+                    }
+                    Some(BChoice::Range {
+                        from,
+                        to,
+                        points: points as usize,
+                    })
+                }
+                (None, None, None) => None,
+                (Some(_), _, _) => {
+                    return Err(c.err(
+                        "theorem2.b",
+                        "given with b_from/b_to",
+                        "give either b or b_from and b_to",
+                    ));
+                }
+                _ => {
+                    return Err(c.err(
+                        "theorem2.b_from",
+                        "given alone",
+                        "b_from and b_to go together",
+                    ));
+                }
+            };
+            if let Some(w) = &t.omega {
+                if w.len() != 4 {
+                    return Err(c.err(
+                        "theorem2.omega",
+                        format!("{w:?}"),
+                        "must have four weights (Omega_beta1, Omega_beta2, Omega_gamma1, Omega_delta)",
+                    ));
+                }
+                for (i, v) in w.iter().enumerate() {
+                    c.finite(&format!("theorem2.omega[{i}]"), *v)?;
+                }
+                let sign_ok = w[0] < 0.0 && w[1] < 0.0 && w[2] > 0.0 && w[3] < 0.0;
+                if !sign_ok {
+                    return Err(c.err(
+                        "theorem2.omega",
+                        format!("{w:?}"),
+                        "Theorem 2 needs Omega_beta1, Omega_beta2 < 0, Omega_gamma1 > 0, Omega_delta < 0",
+                    ));
+                }
+                omega = [w[0], w[1], w[2], w[3]];
+            }
+        }
+
+        let noise = raw.noise.as_ref().map(|n| Spec::noise(&c, n)).transpose()?;
+        let min_bound_s_max = match &raw.min_bound {
+            Some(m) => m
+                .s_max
+                .map(|s| c.positive("min_bound.s_max", s))
+                .transpose()?,
+            None => None,
+        };
+
+        let spec = Spec {
+            origin: origin.to_string(),
+            method,
+            alpha,
+            rho,
+            lambda,
+            eps0,
+            eps0_cap,
+            margin,
+            control_period,
+            a,
+            b,
+            s_max,
+            u_max,
+            b_choice,
+            omega,
+            noise,
+            min_bound_s_max,
+        };
+        spec.check_method_keys(&c)?;
+        Ok(spec)
+    }
+
+    fn noise(c: &Checker, n: &RawNoise) -> Result<Noise, DesignError> {
+        match (n.pos_bound, n.vel_bound, n.delta_ep, n.delta_ev) {
+            (Some(p), Some(v), None, None) => {
+                let p = c.non_negative("noise.pos_bound", p)?;
+                let v = c.non_negative("noise.vel_bound", v)?;
+                let convention = match n.convention.as_deref() {
+                    Some("norm2") => Convention::Norm2,
+                    Some("per-component") => Convention::PerComponent,
+                    Some(other) => {
+                        return Err(c.err(
+                            "noise.convention",
+                            format!("\"{other}\""),
+                            "must be \"norm2\" or \"per-component\"",
+                        ));
+                    }
+                    None => {
+                        return Err(c.err(
+                            "noise.convention",
+                            "(absent)",
+                            "per-component bounds need an explicit convention: \"norm2\" (the paper's \
+                             Delta = max ||delta||^2, a certificate) or \"per-component\" (not one)",
+                        ));
+                    }
+                };
+                // Two components per channel (x and y): ||delta_ep||^2 <= 2 pos_bound^2 (norm2).
+                let factor = match convention {
+                    Convention::Norm2 => 2.0,
+                    _ => 1.0,
+                };
+                Ok(Noise {
+                    delta_ep: factor * p * p,
+                    delta_ev: factor * v * v,
+                    convention,
+                })
+            }
+            (None, None, Some(dp), Some(dv)) => {
+                if n.convention.is_some() {
+                    return Err(c.err(
+                        "noise.convention",
+                        format!("{:?}", n.convention.as_deref().unwrap_or_default()),
+                        "applies to pos_bound/vel_bound, not to delta_ep/delta_ev given directly",
+                    ));
+                }
+                Ok(Noise {
+                    delta_ep: c.non_negative("noise.delta_ep", dp)?,
+                    delta_ev: c.non_negative("noise.delta_ev", dv)?,
+                    convention: Convention::Direct,
+                })
+            }
+            _ => Err(c.err(
+                "noise",
+                "(incomplete)",
+                "give pos_bound, vel_bound and convention, or delta_ep and delta_ev",
+            )),
+        }
+    }
+
+    fn check_method_keys(&self, c: &Checker) -> Result<(), DesignError> {
+        match self.method {
+            Method::Theorem1 => Ok(()),
+            Method::Theorem2 | Method::MinBound => {
+                if self.noise.is_none() {
+                    return Err(c.err(
+                        "noise",
+                        "(absent)",
+                        "Theorem 2 needs the noise bounds of table [noise]",
+                    ));
+                }
+                if self.b_choice.is_none() {
+                    return Err(c.err(
+                        "theorem2.b",
+                        "(absent)",
+                        "Theorem 2 needs b (or b_from, b_to) in table [theorem2]",
+                    ));
+                }
+                Ok(())
+            }
+        }
+    }
+
+    /// xi of (16): min(alpha, 2 lambda) - eps0, or alpha - eps0 when d is constant.
+    pub fn xi(&self) -> f64 {
+        match self.lambda {
+            Some(l) => self.alpha.min(2.0 * l) - self.eps0,
+            None => self.alpha - self.eps0,
+        }
+    }
+
+    /// State dimension n.
+    pub fn n(&self) -> usize {
+        self.a.nrows()
+    }
+
+    /// Input dimension m.
+    pub fn m(&self) -> usize {
+        self.b.ncols()
+    }
+}
