@@ -99,6 +99,8 @@ pub struct Spec {
     pub noise: Option<Noise>,
     /// The minimum-bound design's gain budget ||S||_2 <= s_max.
     pub min_bound_s_max: Option<f64>,
+    /// Solve per axis when A = A1 (x) I and B = B1 (x) I (key `reduce_axes`, default true).
+    pub reduce_axes: bool,
 }
 
 /// The paper's double integrator (8): A = [[0, I], [0, 0]], B = [[0], [I]] with 2 axes.
@@ -134,6 +136,7 @@ struct RawSpec {
     theorem2: Option<RawTheorem2>,
     noise: Option<RawNoise>,
     min_bound: Option<RawMinBound>,
+    reduce_axes: Option<bool>,
     /// Free text the user keeps with the spec.
     #[allow(dead_code)]
     description: Option<String>,
@@ -438,6 +441,7 @@ impl Spec {
             omega,
             noise,
             min_bound_s_max,
+            reduce_axes: raw.reduce_axes.unwrap_or(true),
         };
         spec.check_method_keys(&c)?;
         Ok(spec)

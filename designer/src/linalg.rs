@@ -1,0 +1,110 @@
+//! Small dense linear algebra the certificates need (nalgebra, f64).
+
+use nalgebra::DMatrix;
+
+/// The Kronecker product `a (x) b`.
+pub fn kron(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
+    a.kronecker(b)
+}
+
+/// Largest eigenvalue of the symmetric part of `m`.
+pub fn max_eigenvalue_sym(m: &DMatrix<f64>) -> f64 {
+    let s = (m + m.transpose()) * 0.5;
+    s.symmetric_eigenvalues().max()
+}
+
+/// Smallest eigenvalue of the symmetric part of `m`.
+pub fn min_eigenvalue_sym(m: &DMatrix<f64>) -> f64 {
+    let s = (m + m.transpose()) * 0.5;
+    s.symmetric_eigenvalues().min()
+}
+
+/// Eigenvalues of a general square matrix as (re, im), sorted by real part, then imaginary part.
+pub fn eigenvalues(m: &DMatrix<f64>) -> Vec<[f64; 2]> {
+    let mut ev: Vec<[f64; 2]> = m
+        .complex_eigenvalues()
+        .iter()
+        .map(|z| [z.re, z.im])
+        .collect();
+    ev.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+    ev
+}
+
+/// The largest modulus of the eigenvalues.
+pub fn spectral_radius(m: &DMatrix<f64>) -> f64 {
+    m.complex_eigenvalues()
+        .iter()
+        .map(|z| z.norm())
+        .fold(0.0, f64::max)
+}
+
+/// The zero-order-hold discretisation of `x' = A x + B u` with `u = K x(t_k)` held over a period
+/// h: `x_{k+1} = (Phi + Gamma K) x_k`, where `[[Phi, Gamma], [0, I]] = exp([[A, B], [0, 0]] h)`.
+pub fn zoh_closed_loop(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    k: &DMatrix<f64>,
+    h: f64,
+) -> DMatrix<f64> {
+    let (n, m) = (a.nrows(), b.ncols());
+    let mut aug = DMatrix::zeros(n + m, n + m);
+    aug.view_mut((0, 0), (n, n)).copy_from(&(a * h));
+    aug.view_mut((0, n), (n, m)).copy_from(&(b * h));
+    let e = aug.exp();
+    let phi = e.view((0, 0), (n, n)).clone_owned();
+    let gamma = e.view((0, n), (n, m)).clone_owned();
+    phi + gamma * k
+}
+
+/// Rows of a matrix, for JSON.
+pub fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
+    (0..m.nrows())
+        .map(|i| m.row(i).iter().copied().collect())
+        .collect()
+}
+
+/// A matrix from rows (all rows of equal length, at least one).
+pub fn from_rows(rows: &[Vec<f64>]) -> DMatrix<f64> {
+    DMatrix::from_fn(rows.len(), rows.first().map_or(0, |r| r.len()), |i, j| {
+        rows[i][j]
+    })
+}
+
+/// `diag(x I_p, y I_(n - p))`.
+pub fn block_diag2(x: f64, y: f64, p: usize, n: usize) -> DMatrix<f64> {
+    DMatrix::from_fn(n, n, |i, j| {
+        if i != j {
+            0.0
+        } else if i < p {
+            x
+        } else {
+            y
+        }
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn zoh_of_double_integrator_matches_closed_form() {
+        // x' = [[0,1],[0,0]] x + [0,1]' u: Phi = [[1,h],[0,1]], Gamma = [h^2/2, h]'.
+        let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0]);
+        let b = DMatrix::from_row_slice(2, 1, &[0.0, 1.0]);
+        let k = DMatrix::from_row_slice(1, 2, &[-2.0, -3.0]);
+        let h = 0.1;
+        let got = zoh_closed_loop(&a, &b, &k, h);
+        let want = DMatrix::from_row_slice(2, 2, &[1.0, h, 0.0, 1.0])
+            + DMatrix::from_row_slice(2, 1, &[h * h / 2.0, h]) * &k;
+        assert!((got - want).amax() < 1e-14);
+    }
+
+    #[test]
+    fn eigenvalues_of_a_rotation_generator() {
+        let m = DMatrix::from_row_slice(2, 2, &[-1.0, 2.0, -2.0, -1.0]);
+        let ev = eigenvalues(&m);
+        assert!((ev[0][0] + 1.0).abs() < 1e-12 && (ev[0][1] + 2.0).abs() < 1e-12);
+        assert!((spectral_radius(&m) - 5f64.sqrt()).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,161 @@
+//! Theorem 2 over a range of b: e_p_bar_min = min over 0 < b < b_f of e_p_bar (after (38)).
+//! Every point is solved per axis where possible and certified; the points run in parallel (rayon).
+
+use crate::assemble::{theorem2_point, theorem2_result};
+use crate::error::DesignError;
+use crate::result::{DesignResult, SweepPoint, SweepResult};
+use crate::spec::{BChoice, Method, Spec};
+use nalgebra::DMatrix;
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// `points` values of b evenly spread over [from, to].
+fn grid(from: f64, to: f64, points: usize) -> Vec<f64> {
+    if points == 1 {
+        return vec![from];
+    }
+    (0..points)
+        .map(|i| from + (to - from) * i as f64 / (points - 1) as f64)
+        .collect()
+}
+
+/// Solves and certifies at one b; a point-local failure (degenerate, infeasible, solver, certificate)
+/// is kept as the point's note, a spec error is returned.
+fn at_b(
+    spec: &Spec,
+    b: f64,
+    k: Option<&DMatrix<f64>>,
+) -> Result<Result<DesignResult, DesignError>, DesignError> {
+    let outcome = theorem2_point(spec, b, k).and_then(|(pt, bounds, reduced)| {
+        theorem2_result(spec, b, k, &pt, &bounds, reduced, &[&pt.solved])
+    });
+    match outcome {
+        Err(e @ (DesignError::InvalidValue { .. } | DesignError::Parse { .. })) => Err(e),
+        other => Ok(other),
+    }
+}
+
+fn check_range(spec: &Spec, from: f64, to: f64, points: usize) -> Result<(), DesignError> {
+    let bad = |key: &str, value: String, reason: &str| DesignError::InvalidValue {
+        origin: spec.origin.clone(),
+        key: key.to_string(),
+        value,
+        reason: reason.to_string(),
+    };
+    if !(from.is_finite() && from > 0.0) {
+        return Err(bad(
+            "b_from",
+            from.to_string(),
+            "must be a finite number > 0",
+        ));
+    }
+    if !(to.is_finite() && to > from) {
+        return Err(bad(
+            "b_to",
+            to.to_string(),
+            &format!("must be finite and > b_from = {from}"),
+        ));
+    }
+    if points < 2 {
+        return Err(bad("b_points", points.to_string(), "must be >= 2"));
+    }
+    if spec.method == Method::Theorem1 {
+        return Err(bad(
+            "method",
+            "\"theorem1\"".to_string(),
+            "the b sweep is for theorem2 or min-bound",
+        ));
+    }
+    Ok(())
+}
+
+fn sweep_points(
+    spec: &Spec,
+    bs: &[f64],
+    k: Option<&DMatrix<f64>>,
+) -> Result<Vec<(f64, Result<DesignResult, DesignError>)>, DesignError> {
+    bs.par_iter()
+        .map(|&b| at_b(spec, b, k).map(|r| (b, r)))
+        .collect()
+}
+
+fn best(
+    points: Vec<(f64, Result<DesignResult, DesignError>)>,
+    spec: &Spec,
+) -> Result<(Vec<SweepPoint>, DesignResult), DesignError> {
+    let mut best: Option<DesignResult> = None;
+    let mut first_error = None;
+    let mut out = Vec::with_capacity(points.len());
+    for (b, r) in points {
+        match r {
+            Ok(res) => {
+                let e_p_bar = res.bounds.e_p_bar.expect("Theorem 2 results carry e_p_bar");
+                out.push(SweepPoint {
+                    b,
+                    e_p_bar: Some(e_p_bar),
+                    e_v_bar: res.bounds.e_v_bar,
+                    k: Some(res.k.clone()),
+                    note: None,
+                });
+                if best
+                    .as_ref()
+                    .is_none_or(|bst| e_p_bar < bst.bounds.e_p_bar.unwrap_or(f64::INFINITY))
+                {
+                    best = Some(res);
+                }
+            }
+            Err(e) => {
+                let note = match &e {
+                    DesignError::Degenerate { .. } => format!("no non-trivial optimum: {e}"),
+                    _ => e.to_string(),
+                };
+                out.push(SweepPoint {
+                    b,
+                    e_p_bar: None,
+                    e_v_bar: None,
+                    k: None,
+                    note: Some(note),
+                });
+                first_error.get_or_insert(e);
+            }
+        }
+    }
+    match best {
+        Some(b) => Ok((out, b)),
+        None => Err(first_error.unwrap_or_else(|| DesignError::Infeasible {
+            reason: format!("{}: no b in the range gives a result", spec.origin),
+        })),
+    }
+}
+
+/// Theorem 2 (or the minimum-bound design, or the certification of `k` when given) at the spec's
+/// b, or the best over its b range.
+pub(crate) fn best_over_b(
+    spec: &Spec,
+    k: Option<&DMatrix<f64>>,
+) -> Result<DesignResult, DesignError> {
+    match spec.b_choice.expect("validated: Theorem 2 specs have b") {
+        BChoice::One(b) => at_b(spec, b, k)?,
+        BChoice::Range { from, to, points } => {
+            check_range(spec, from, to, points)?;
+            Ok(best(sweep_points(spec, &grid(from, to, points), k)?, spec)?.1)
+        }
+    }
+}
+
+/// The b sweep of `designer sweep-b`: every point (those without a non-trivial optimum marked)
+/// and e_p_bar_min with the b that attains it.
+pub fn sweep_b(spec: &Spec, from: f64, to: f64, points: usize) -> Result<SweepResult, DesignError> {
+    check_range(spec, from, to, points)?;
+    let start = Instant::now();
+    let (points, best) = best(sweep_points(spec, &grid(from, to, points), None)?, spec)?;
+    Ok(SweepResult {
+        method: spec.method.as_str().to_string(),
+        e_p_bar_min: best.bounds.e_p_bar.unwrap_or(f64::NAN),
+        b_min: best.bounds.b.unwrap_or(f64::NAN),
+        certified: best.certified,
+        best,
+        points,
+        milliseconds: start.elapsed().as_secs_f64() * 1e3,
+    })
+}

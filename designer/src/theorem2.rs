@@ -1,0 +1,297 @@
+//! Theorem 2 (noisy measurements): LMI (29), the bounds R_l < R < R_r of (28), the bound e_p_bar of
+//! (38); its certification for a fixed K; and the minimum-bound design (beyond the paper).
+//!
+//! The states are ordered positions first: p = n - m position states, then m velocity states, so
+//! `R_l = diag(beta1 I_p, beta2 I_m)` and `R_r = diag(gamma1 I_p, (1/eps0) I_m)`.
+
+use crate::error::DesignError;
+use crate::linalg::{block_diag2, max_eigenvalue_sym};
+use crate::lmi::{MatExpr, Program, Scalar, Solved};
+use crate::solve::solve_or_explain;
+use crate::theorem1::lmi14_expr;
+use nalgebra::DMatrix;
+
+/// A Theorem 2 point.
+pub struct Point {
+    pub r: DMatrix<f64>,
+    pub s: DMatrix<f64>,
+    pub beta1: f64,
+    pub beta2: f64,
+    pub gamma1: f64,
+    pub delta: f64,
+    pub solved: Solved,
+}
+
+/// The data of the bound (38) that do not depend on the point.
+#[derive(Debug, Clone, Copy)]
+pub struct BoundData {
+    /// Theorem 2's b.
+    pub b: f64,
+    /// Delta_ep = max ||delta_ep||^2 and Delta_ev = max ||delta_ev||^2.
+    pub delta_ep: f64,
+    pub delta_ev: f64,
+    pub rho: f64,
+    pub xi: f64,
+}
+
+/// The bounds that follow from one point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PointBounds {
+    /// c = (b/xi)(Delta_ep/beta1 + Delta_ev/beta2) + rho^2/(delta xi): V(inf) <= c by (35), (36).
+    pub level: f64,
+    /// (38): sqrt(gamma1 c).
+    pub e_p_bar: f64,
+    /// sqrt(lambda_max(R_pp) c): the a-posteriori position bound of the returned R.
+    pub e_p_a_posteriori: f64,
+    /// sqrt(lambda_max(R_vv) c): the a-posteriori velocity bound (Remark 5 with xi).
+    pub e_v_a_posteriori: f64,
+}
+
+impl BoundData {
+    /// The bounds of (35)-(38) for a point (R, beta1, beta2, gamma1, delta); p position states.
+    pub fn bounds(&self, pt: &Point, p: usize) -> PointBounds {
+        let level = self.b / self.xi * (self.delta_ep / pt.beta1 + self.delta_ev / pt.beta2)
+            + self.rho * self.rho / (pt.delta * self.xi);
+        let n = pt.r.nrows();
+        let r_pp = pt.r.view((0, 0), (p, p)).clone_owned();
+        let r_vv = pt.r.view((p, p), (n - p, n - p)).clone_owned();
+        PointBounds {
+            level,
+            e_p_bar: (pt.gamma1 * level).sqrt(),
+            e_p_a_posteriori: (max_eigenvalue_sym(&r_pp) * level).sqrt(),
+            e_v_a_posteriori: (max_eigenvalue_sym(&r_vv) * level).sqrt(),
+        }
+    }
+}
+
+/// The matrix of (29): `[[lmi14, B S], [(B S)^T, -b R]]`.
+fn lmi29_expr(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    r: &MatExpr,
+    s: &MatExpr,
+    alpha: f64,
+    delta: Scalar,
+    b_param: f64,
+) -> MatExpr {
+    let bs = s.pre(b);
+    let top_left = lmi14_expr(a, r, &bs, alpha, &delta.times(&(b * b.transpose())));
+    MatExpr::blocks(&[&[&top_left, &bs], &[&bs.transpose(), &r.scale(-b_param)]])
+}
+
+/// `R - diag(beta1 I_p, beta2 I_m) >= level I` (28a).
+fn lower_bound(
+    prog: &mut Program,
+    r: &MatExpr,
+    beta1: Scalar,
+    beta2: Scalar,
+    p: usize,
+    level: f64,
+) {
+    let n = r.shape().0;
+    let r_l = beta1
+        .times(&block_diag2(1.0, 0.0, p, n))
+        .add(&beta2.times(&block_diag2(0.0, 1.0, p, n)));
+    prog.psd(
+        &r.sub(&r_l)
+            .sub(&MatExpr::constant(DMatrix::identity(n, n) * level)),
+    );
+}
+
+/// Theorem 2 as stated: minimise Omega . (beta1, beta2, gamma1, delta) subject to (29) and
+/// R_l < R < R_r (28), every strict inequality with the margin `margin / eps0_cap` (the cap sets the
+/// problem's scale). An optimum with a non-negative objective or beta1 at the margin is degenerate
+/// (R -> 0, K meaningless; NOTES.md: b below about 2.45) and is refused.
+#[allow(clippy::too_many_arguments)]
+pub fn design(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    alpha: f64,
+    b_param: f64,
+    omega: [f64; 4],
+    eps0_cap: f64,
+    margin: f64,
+) -> Result<Point, DesignError> {
+    let (n, m) = (a.nrows(), b.ncols());
+    let p_pos = n - m;
+    let level = margin / eps0_cap;
+    let mut prog = Program::new();
+    let r = prog.symmetric(n);
+    let s = prog.matrix(m, n);
+    let [beta1, beta2, gamma1, delta] =
+        [prog.scalar(), prog.scalar(), prog.scalar(), prog.scalar()];
+    prog.negative_definite(&lmi29_expr(a, b, &r, &s, alpha, delta, b_param), level);
+    lower_bound(&mut prog, &r, beta1, beta2, p_pos, level);
+    let r_r = gamma1
+        .times(&block_diag2(1.0, 0.0, p_pos, n))
+        .add(&MatExpr::constant(block_diag2(
+            0.0,
+            1.0 / eps0_cap,
+            p_pos,
+            n,
+        )));
+    prog.psd(
+        &r_r.sub(&r)
+            .sub(&MatExpr::constant(DMatrix::identity(n, n) * level)),
+    );
+    for (x, w) in [beta1, beta2, gamma1, delta].into_iter().zip(omega) {
+        prog.at_least(x, level);
+        prog.minimize_term(x, w);
+    }
+    let what = format!("Theorem 2 at b = {b_param}");
+    let solved = solve_or_explain(&prog, &what, || {
+        "R_r caps R, so this should not occur".to_string()
+    })?;
+    let x = &solved.x;
+    let pt = Point {
+        r: r.value(x),
+        s: s.value(x),
+        beta1: beta1.value(x),
+        beta2: beta2.value(x),
+        gamma1: gamma1.value(x),
+        delta: delta.value(x),
+        solved: solved.clone(),
+    };
+    if solved.objective >= 0.0 || pt.beta1 <= 100.0 * level {
+        return Err(DesignError::Degenerate {
+            reason: format!(
+                "{what}: the solver's optimum has objective {:.3e} and beta1 = {:.3e} (margin {level:.1e}): \
+                 R sits at the margin and K is meaningless; no non-trivial optimum at this b (NOTES.md: \
+                 one exists from b near 2.45 up for the paper's problem)",
+                solved.objective, pt.beta1
+            ),
+        });
+    }
+    Ok(pt)
+}
+
+/// What the bound-minimising programs share: (29) with S given by `s_of_r`, R_l < R, R_pp < I
+/// (gamma1 = 1: the problem is homogeneous in (R, S, beta, delta) otherwise), an optional velocity
+/// cap, the epigraphs t1 >= 1/beta1, t2 >= 1/beta2, t3 >= 1/delta, and the objective
+/// `(b/xi)(Delta_ep t1 + Delta_ev t2) + (rho^2/xi) t3` = e_p_bar^2 of (38).
+struct BoundProgram {
+    prog: Program,
+    r: MatExpr,
+    beta1: Scalar,
+    beta2: Scalar,
+    delta: Scalar,
+}
+
+impl BoundProgram {
+    fn new(n: usize) -> BoundProgram {
+        let mut prog = Program::new();
+        let r = prog.symmetric(n);
+        let [beta1, beta2, delta] = [prog.scalar(), prog.scalar(), prog.scalar()];
+        BoundProgram {
+            prog,
+            r,
+            beta1,
+            beta2,
+            delta,
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn constrain(
+        &mut self,
+        a: &DMatrix<f64>,
+        b: &DMatrix<f64>,
+        s: &MatExpr,
+        alpha: f64,
+        data: &BoundData,
+        velocity_cap: Option<f64>,
+        margin: f64,
+    ) {
+        let (n, m) = (a.nrows(), b.ncols());
+        let p_pos = n - m;
+        let prog = &mut self.prog;
+        prog.negative_definite(
+            &lmi29_expr(a, b, &self.r, s, alpha, self.delta, data.b),
+            margin,
+        );
+        lower_bound(prog, &self.r, self.beta1, self.beta2, p_pos, margin);
+        match velocity_cap {
+            Some(cap) => {
+                let r_r = MatExpr::constant(block_diag2(1.0, cap, p_pos, n));
+                prog.psd(
+                    &r_r.sub(&self.r)
+                        .sub(&MatExpr::constant(DMatrix::identity(n, n) * margin)),
+                );
+            }
+            None => {
+                let pick = DMatrix::from_fn(p_pos, n, |i, j| if i == j { 1.0 } else { 0.0 });
+                let r_pp = self.r.pre(&pick).post(&pick.transpose());
+                prog.psd(
+                    &MatExpr::constant(DMatrix::identity(p_pos, p_pos) * (1.0 - margin)).sub(&r_pp),
+                );
+            }
+        }
+        for (y, c) in [
+            (self.beta1, data.b / data.xi * data.delta_ep),
+            (self.beta2, data.b / data.xi * data.delta_ev),
+            (self.delta, data.rho * data.rho / data.xi),
+        ] {
+            let t = prog.scalar();
+            prog.reciprocal_epigraph(t, y);
+            prog.minimize_term(t, c);
+        }
+    }
+
+    fn point(&self, s: &MatExpr, solved: Solved) -> Point {
+        let x = &solved.x;
+        Point {
+            r: self.r.value(x),
+            s: s.value(x),
+            beta1: self.beta1.value(x),
+            beta2: self.beta2.value(x),
+            gamma1: 1.0,
+            delta: self.delta.value(x),
+            solved,
+        }
+    }
+}
+
+/// For a fixed K: the smallest e_p_bar of (38) that (29) (with S = K R) and (28) can certify, with
+/// the normalisation gamma1 = 1 and no velocity cap (the cap only keeps the design's R bounded).
+pub fn certify(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    k: &DMatrix<f64>,
+    alpha: f64,
+    data: &BoundData,
+    margin: f64,
+) -> Result<Point, DesignError> {
+    let mut bp = BoundProgram::new(a.nrows());
+    let s = bp.r.pre(k);
+    bp.constrain(a, b, &s, alpha, data, None, margin);
+    let what = format!("Theorem 2 certification at b = {}", data.b);
+    let solved = solve_or_explain(&bp.prog, &what, || {
+        "the objective is bounded below by 0; this should not occur".to_string()
+    })?;
+    Ok(bp.point(&s, solved))
+}
+
+/// The minimum-bound design: minimise e_p_bar of (38) itself over R, S, beta, delta with gamma1 = 1,
+/// the gain budget ||S||_2 <= s_max and the velocity cap R_vv < (1/eps0_cap) I. As posed without a
+/// budget it is ill-conditioned (NOTES.md); its K is whatever meets the budget, its bound is the claim.
+#[allow(clippy::too_many_arguments)]
+pub fn min_bound(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    alpha: f64,
+    data: &BoundData,
+    s_max: f64,
+    eps0_cap: f64,
+    margin: f64,
+) -> Result<Point, DesignError> {
+    let (n, m) = (a.nrows(), b.ncols());
+    let mut bp = BoundProgram::new(n);
+    let s = bp.prog.matrix(m, n);
+    bp.prog.spectral_norm_at_most(&s, s_max);
+    bp.constrain(a, b, &s, alpha, data, Some(1.0 / eps0_cap), margin);
+    let what = format!("minimum-bound design at b = {}", data.b);
+    let solved = solve_or_explain(&bp.prog, &what, || {
+        "the objective is bounded below by 0; this should not occur".to_string()
+    })?;
+    Ok(bp.point(&s, solved))
+}
