@@ -114,37 +114,146 @@ pub fn v_eff(v: f64, v_min: f64) -> (f64, bool) {
     }
 }
 
-/// Evaluates the law at time t (the FMU's own time) for the given inputs.
-pub fn evaluate(p: &Params, t: f64, x: &Inputs) -> Outputs {
+/// The intermediate quantities of one evaluation, shared by [`evaluate`] and [`jacobian`] so both
+/// follow exactly the same branches.
+struct Forward {
+    e: [f64; 4],
+    /// u = K e (9) before the u_max bound.
+    u_raw: [f64; 2],
+    /// ||K e||_2.
+    norm_u: f64,
+    /// u after the u_max bound.
+    u: [f64; 2],
+    sin: f64,
+    cos: f64,
+    v_eff: f64,
+    omega_raw: f64,
+    a: f64,
+    omega: f64,
+    active: Active,
+}
+
+fn forward(p: &Params, t: f64, x: &Inputs) -> Forward {
     let d = offset(p, t);
     let e = [x.rel_x - d[0], x.rel_y - d[1], x.rel_vx, x.rel_vy];
-    let mut u = [0.0; 2];
-    for (ui, row) in u.iter_mut().zip(p.k.iter()) {
+    let mut u_raw = [0.0; 2];
+    for (ui, row) in u_raw.iter_mut().zip(p.k.iter()) {
         *ui = row.iter().zip(e.iter()).map(|(k, e)| k * e).sum();
     }
     let mut active = Active::default();
-    let norm_u = u[0].hypot(u[1]);
+    let norm_u = u_raw[0].hypot(u_raw[1]);
+    let mut u = u_raw;
     if norm_u > p.u_max {
         let scale = p.u_max / norm_u;
-        u = [u[0] * scale, u[1] * scale];
+        u = [u_raw[0] * scale, u_raw[1] * scale];
         active.u_bounded = true;
     }
-    let (s, c) = x.theta.sin_cos();
+    let (sin, cos) = x.theta.sin_cos();
     let (v_eff, guard) = v_eff(x.v, p.v_min);
     active.v_guard = guard;
-    let a_raw = c * u[0] + s * u[1];
-    let omega_raw = (-s * u[0] + c * u[1]) / v_eff;
+    let a_raw = cos * u[0] + sin * u[1];
+    let omega_raw = (-sin * u[0] + cos * u[1]) / v_eff;
     let a = a_raw.clamp(-p.a_max, p.a_max);
     let omega = omega_raw.clamp(-p.omega_max, p.omega_max);
     active.a_saturated = a != a_raw;
     active.omega_saturated = omega != omega_raw;
-    Outputs {
+    Forward {
+        e,
+        u_raw,
+        norm_u,
+        u,
+        sin,
+        cos,
+        v_eff,
+        omega_raw,
         a,
         omega,
-        e,
-        u,
         active,
     }
+}
+
+/// Evaluates the law at time t (the FMU's own time) for the given inputs.
+pub fn evaluate(p: &Params, t: f64, x: &Inputs) -> Outputs {
+    let f = forward(p, t, x);
+    Outputs {
+        a: f.a,
+        omega: f.omega,
+        e: f.e,
+        u: f.u,
+        active: f.active,
+    }
+}
+
+/// Number of inputs, in the order `[rel_x, rel_y, rel_vx, rel_vy, theta, v]` of every row of a
+/// [`Jacobian`].
+pub const N_INPUTS: usize = 6;
+
+/// The exact partial derivatives of the outputs w.r.t. the inputs at one instant. Every row is
+/// ordered `[rel_x, rel_y, rel_vx, rel_vy, theta, v]`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Jacobian {
+    pub a: [f64; N_INPUTS],
+    pub omega: [f64; N_INPUTS],
+    /// d e / d x: the identity on the four measurements (e of (2)-(4) is the measurement minus
+    /// the offset, which depends on time only).
+    pub e: [[f64; N_INPUTS]; 4],
+    pub u: [[f64; N_INPUTS]; 2],
+}
+
+/// The partial derivatives of [`evaluate`]'s outputs w.r.t. its inputs, analytically.
+///
+/// Branches follow [`evaluate`] exactly: where a bound engages, the derivative of the branch that
+/// was taken is returned. So a saturated `a` or `omega` has zero derivatives; a u on the u_max
+/// circle has `du/du_raw = (u_max/||u_raw||) (I - u_hat u_hat^T)` (only the direction moves); with
+/// the v_min guard engaged `v_eff` is constant, so `d omega / d v = 0`. At a kink itself
+/// (`||K e|| = u_max`, `|a_raw| = a_max`, `|v| = v_min`) the law is not differentiable and the
+/// one-sided derivative of the branch `evaluate` takes is returned.
+pub fn jacobian(p: &Params, t: f64, x: &Inputs) -> Jacobian {
+    let f = forward(p, t, x);
+    let mut jac = Jacobian::default();
+    for (i, row) in jac.e.iter_mut().enumerate() {
+        row[i] = 1.0;
+    }
+    // du_raw/dx_j = K[:, j] for the four measurements (de_j/dx_j = 1), zero for theta and v.
+    let mut du = [[0.0; N_INPUTS]; 2];
+    for (row, k_row) in du.iter_mut().zip(p.k.iter()) {
+        row[..4].copy_from_slice(k_row);
+    }
+    if f.active.u_bounded {
+        // u = u_max u_raw / n: du = (u_max / n) (I - w w^T) du_raw with w = u_raw / n.
+        let s = p.u_max / f.norm_u;
+        let w = [f.u_raw[0] / f.norm_u, f.u_raw[1] / f.norm_u];
+        let m = [
+            [s * (1.0 - w[0] * w[0]), -s * w[0] * w[1]],
+            [-s * w[1] * w[0], s * (1.0 - w[1] * w[1])],
+        ];
+        let raw = du;
+        for (r, m_row) in du.iter_mut().zip(m.iter()) {
+            for (j, val) in r.iter_mut().enumerate() {
+                *val = m_row[0] * raw[0][j] + m_row[1] * raw[1][j];
+            }
+        }
+    }
+    jac.u = du;
+    let (s, c) = (f.sin, f.cos);
+    if !f.active.a_saturated {
+        for j in 0..4 {
+            jac.a[j] = c * du[0][j] + s * du[1][j];
+        }
+        // d a_raw / d theta = -sin u1 + cos u2 (u does not depend on theta).
+        jac.a[4] = -s * f.u[0] + c * f.u[1];
+    }
+    if !f.active.omega_saturated {
+        for j in 0..4 {
+            jac.omega[j] = (-s * du[0][j] + c * du[1][j]) / f.v_eff;
+        }
+        jac.omega[4] = (-c * f.u[0] - s * f.u[1]) / f.v_eff;
+        // d v_eff / d v is 1 unguarded, 0 guarded (Remark 2).
+        if !f.active.v_guard {
+            jac.omega[5] = -f.omega_raw / f.v_eff;
+        }
+    }
+    jac
 }
 
 #[cfg(test)]
@@ -201,5 +310,144 @@ mod tests {
         let y = evaluate(&p, 0.0, &x);
         assert!((y.u[0].hypot(y.u[1]) - 0.04).abs() < 1e-15);
         assert!(y.active.u_bounded);
+    }
+    /// Central differences of `evaluate` w.r.t. input j, step h.
+    fn fd(p: &Params, t: f64, x: &Inputs, j: usize, h: f64) -> [f64; 8] {
+        let shift = |sign: f64| {
+            let mut y = *x;
+            let slot = match j {
+                0 => &mut y.rel_x,
+                1 => &mut y.rel_y,
+                2 => &mut y.rel_vx,
+                3 => &mut y.rel_vy,
+                4 => &mut y.theta,
+                _ => &mut y.v,
+            };
+            *slot += sign * h;
+            let o = evaluate(p, t, &y);
+            [o.a, o.omega, o.e[0], o.e[1], o.e[2], o.e[3], o.u[0], o.u[1]]
+        };
+        let (hi, lo) = (shift(1.0), shift(-1.0));
+        let mut out = [0.0; 8];
+        for i in 0..8 {
+            out[i] = (hi[i] - lo[i]) / (2.0 * h);
+        }
+        out
+    }
+
+    fn rows(jac: &Jacobian) -> [[f64; N_INPUTS]; 8] {
+        [
+            jac.a, jac.omega, jac.e[0], jac.e[1], jac.e[2], jac.e[3], jac.u[0], jac.u[1],
+        ]
+    }
+
+    /// The analytic Jacobian against central differences with h = 1e-6: the truncation error is
+    /// O(h^2 f''') and the rounding error about eps |f| / h, i.e. about 1e-8 relative for the
+    /// O(1..1e3) quantities here; 1e-6 relative (plus 1e-6 absolute) leaves two orders of margin
+    /// while a wrong sign or a dropped term (errors of order 1) cannot pass.
+    fn check_against_fd(p: &Params, x: &Inputs, t: f64, want: Active) {
+        let y = evaluate(p, t, x);
+        assert_eq!(
+            y.active, want,
+            "the test point must exercise the intended branch"
+        );
+        let jac = rows(&jacobian(p, t, x));
+        for j in 0..N_INPUTS {
+            let num = fd(p, t, x, j, 1e-6);
+            for i in 0..8 {
+                let tol = 1e-6 * (1.0 + num[i].abs());
+                assert!(
+                    (jac[i][j] - num[i]).abs() <= tol,
+                    "output {i} input {j}: analytic {} numeric {}",
+                    jac[i][j],
+                    num[i]
+                );
+            }
+        }
+    }
+
+    fn general_k() -> Params {
+        Params {
+            k: [[-3.0, 0.5, -2.0, 0.25], [0.75, -4.0, -0.5, -1.5]],
+            ..Params::default()
+        }
+    }
+
+    #[test]
+    fn jacobian_unbounded() {
+        let x = Inputs {
+            rel_x: 0.9,
+            rel_y: 0.3,
+            rel_vx: 0.02,
+            rel_vy: -0.01,
+            theta: 0.7,
+            v: 0.3,
+        };
+        check_against_fd(&general_k(), &x, 0.4, Active::default());
+    }
+
+    #[test]
+    fn jacobian_u_bounded() {
+        let p = Params {
+            u_max: 0.5,
+            ..general_k()
+        };
+        let x = Inputs {
+            rel_x: 1.9,
+            rel_y: 0.1,
+            rel_vx: 0.2,
+            rel_vy: -0.3,
+            theta: -2.1,
+            v: -0.4,
+        };
+        let want = Active {
+            u_bounded: true,
+            ..Active::default()
+        };
+        check_against_fd(&p, &x, 1.3, want);
+    }
+
+    #[test]
+    fn jacobian_guarded_speed() {
+        let x = Inputs {
+            rel_x: 0.5,
+            rel_y: 0.6,
+            rel_vx: 0.01,
+            rel_vy: 0.02,
+            theta: 2.5,
+            v: 0.004,
+        };
+        let want = Active {
+            v_guard: true,
+            ..Active::default()
+        };
+        check_against_fd(&general_k(), &x, 0.0, want);
+        assert_eq!(jacobian(&general_k(), 0.0, &x).omega[5], 0.0);
+    }
+
+    #[test]
+    fn jacobian_saturated_commands_are_flat() {
+        let p = Params {
+            a_max: 0.01,
+            omega_max: 0.02,
+            ..general_k()
+        };
+        let x = Inputs {
+            rel_x: 1.0,
+            rel_y: 0.1,
+            rel_vx: 0.0,
+            rel_vy: 0.0,
+            theta: 0.3,
+            v: 0.2,
+        };
+        let want = Active {
+            a_saturated: true,
+            omega_saturated: true,
+            ..Active::default()
+        };
+        check_against_fd(&p, &x, 2.0, want);
+        let jac = jacobian(&p, 2.0, &x);
+        assert_eq!(jac.a, [0.0; N_INPUTS]);
+        assert_eq!(jac.omega, [0.0; N_INPUTS]);
     }
 }

@@ -1,0 +1,274 @@
+//! One FMU instance: the FMI 2.0 co-simulation state machine with the Reference FMUs'
+//! allowed-call masks, the copied callbacks and the per-category logging. No globals: everything an
+//! instance needs lives here, so instances are independent and may live in different threads.
+
+use super::types::{CallbackFunctions, ERROR, Logger, OK, Status, WARNING};
+use crate::law::Outputs;
+use crate::model::Model;
+use crate::snapshot::Snapshot;
+use crate::vars::LogCategory;
+use std::ffi::{CString, c_void};
+
+/// The states of the FMI 2.0 co-simulation state machine, as bits for the masks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u32)]
+pub enum Mode {
+    Instantiated = 1 << 0,
+    InitializationMode = 1 << 1,
+    StepComplete = 1 << 2,
+    StepInProgress = 1 << 3,
+    StepFailed = 1 << 4,
+    StepCanceled = 1 << 5,
+    Terminated = 1 << 6,
+    Error = 1 << 7,
+    Fatal = 1 << 8,
+}
+
+/// Allowed-call masks (the Reference FMUs' `MASK_fmi2*` restricted to co-simulation).
+pub mod mask {
+    use super::Mode::*;
+    const fn m(modes: &[super::Mode]) -> u32 {
+        let mut bits = 0;
+        let mut i = 0;
+        while i < modes.len() {
+            bits |= modes[i] as u32;
+            i += 1;
+        }
+        bits
+    }
+    pub const SET_DEBUG_LOGGING: u32 = m(&[
+        Instantiated,
+        InitializationMode,
+        StepComplete,
+        StepInProgress,
+        StepFailed,
+        StepCanceled,
+        Terminated,
+        Error,
+    ]);
+    pub const FREE_INSTANCE: u32 = m(&[
+        Instantiated,
+        InitializationMode,
+        StepComplete,
+        StepFailed,
+        StepCanceled,
+        Terminated,
+        Error,
+    ]);
+    pub const SETUP_EXPERIMENT: u32 = m(&[Instantiated]);
+    pub const ENTER_INITIALIZATION_MODE: u32 = m(&[Instantiated]);
+    pub const EXIT_INITIALIZATION_MODE: u32 = m(&[InitializationMode]);
+    pub const TERMINATE: u32 = m(&[StepComplete, StepFailed]);
+    pub const RESET: u32 = FREE_INSTANCE;
+    pub const GET: u32 = m(&[
+        InitializationMode,
+        StepComplete,
+        StepFailed,
+        StepCanceled,
+        Terminated,
+        Error,
+    ]);
+    pub const SET_REAL: u32 = m(&[Instantiated, InitializationMode, StepComplete]);
+    pub const SET_OTHER: u32 = m(&[Instantiated, InitializationMode, StepComplete]);
+    pub const FMU_STATE: u32 = FREE_INSTANCE;
+    pub const DIRECTIONAL_DERIVATIVE: u32 = GET;
+    pub const SET_REAL_INPUT_DERIVATIVES: u32 =
+        m(&[Instantiated, InitializationMode, StepComplete]);
+    pub const GET_REAL_OUTPUT_DERIVATIVES: u32 =
+        m(&[StepComplete, StepFailed, StepCanceled, Terminated, Error]);
+    pub const DO_STEP: u32 = m(&[StepComplete]);
+    pub const CANCEL_STEP: u32 = m(&[StepInProgress]);
+    pub const GET_STATUS: u32 = m(&[StepComplete, StepInProgress, StepFailed, Terminated]);
+}
+
+/// Marks a live instance (checked on every call, cleared on free).
+pub const INSTANCE_TAG: u64 = 0x464f_524d_4154_494f; // "FORMATIO"
+/// Marks an FMU state allocated by this binary.
+pub const STATE_TAG: u64 = 0x4646_5354_4154_4531; // "FFSTATE1"
+
+/// An `fmi2FMUstate`: a tagged [`Snapshot`] on the heap.
+pub struct StateBox {
+    pub tag: u64,
+    pub snapshot: Snapshot,
+}
+
+pub struct Instance {
+    pub tag: u64,
+    name: CString,
+    logger: Logger,
+    env: *mut c_void,
+    /// Per [`LogCategory`]: whether its messages reach the logger.
+    enabled: [bool; 3],
+    pub mode: Mode,
+    pub model: Model,
+    /// The start values read from the resource (restored by fmi2Reset).
+    pub start: Model,
+    pub stop_time: Option<f64>,
+    pub guard_reported: bool,
+    cache: Option<Outputs>,
+}
+
+impl Instance {
+    /// A new instance in mode Instantiated; the callbacks are copied.
+    pub fn new(
+        name: CString,
+        callbacks: &CallbackFunctions,
+        logging_on: bool,
+        start: Model,
+    ) -> Instance {
+        Instance {
+            tag: INSTANCE_TAG,
+            name,
+            logger: callbacks.logger,
+            env: callbacks.component_environment,
+            enabled: [logging_on, true, true],
+            mode: Mode::Instantiated,
+            model: start,
+            start,
+            stop_time: None,
+            guard_reported: false,
+            cache: None,
+        }
+    }
+
+    /// Sends `message` to the logger if `category` is enabled, through the `"%s"` format.
+    pub fn log(&self, status: Status, category: LogCategory, message: &str) {
+        if self.enabled[category as usize] {
+            log_to(self.logger, self.env, &self.name, status, category, message);
+        }
+    }
+
+    /// Logs `message` as an error and returns fmi2Error (the state is left as it is).
+    pub fn error(&self, message: &str) -> Status {
+        self.log(ERROR, LogCategory::Error, message);
+        ERROR
+    }
+
+    /// Logs `message` as an error, moves to mode Error and returns fmi2Error.
+    pub fn fail(&mut self, message: &str) -> Status {
+        self.mode = Mode::Error;
+        self.error(message)
+    }
+
+    pub fn warn(&self, message: &str) -> Status {
+        self.log(WARNING, LogCategory::Warning, message);
+        WARNING
+    }
+
+    pub fn event(&self, message: &str) {
+        self.log(OK, LogCategory::Events, message);
+    }
+
+    /// Whether `function` may be called in the current mode; logs the illegal call if not.
+    pub fn allowed(&self, function: &str, mask: u32) -> bool {
+        if self.mode as u32 & mask != 0 {
+            true
+        } else {
+            self.error(&format!(
+                "{function}: illegal call sequence: not allowed in mode {:?}",
+                self.mode
+            ));
+            false
+        }
+    }
+
+    /// Enables or disables categories (all when `names` is empty). Unknown names are rejected
+    /// before anything changes.
+    pub fn set_debug_logging(&mut self, on: bool, names: &[&str]) -> Result<(), String> {
+        let mut picked = Vec::with_capacity(names.len());
+        for name in names {
+            match LogCategory::by_name(name) {
+                Some(c) => picked.push(c),
+                None => {
+                    let declared: Vec<&str> = LogCategory::ALL.iter().map(|c| c.name()).collect();
+                    return Err(format!(
+                        "unknown log category `{name}`; declared: {}",
+                        declared.join(", ")
+                    ));
+                }
+            }
+        }
+        if picked.is_empty() {
+            self.enabled = [on; 3];
+        } else {
+            for c in picked {
+                self.enabled[c as usize] = on;
+            }
+        }
+        Ok(())
+    }
+
+    /// Marks the outputs stale (after an input, parameter, time or state change).
+    pub fn invalidate(&mut self) {
+        self.cache = None;
+    }
+
+    /// The outputs at the current inputs and time, evaluated once per change. Reports the first
+    /// engagement of the v_min guard (Remark 2) in category logEvents.
+    pub fn outputs(&mut self) -> Outputs {
+        if let Some(out) = self.cache {
+            return out;
+        }
+        let out = self.model.outputs();
+        if out.active.v_guard && !self.guard_reported {
+            self.guard_reported = true;
+            self.event(&format!(
+                "v_min guard engaged at t = {}: |v| = {} < v_min = {}, omega uses v_eff = {} \
+                 (Remark 2; reported once per instance)",
+                self.model.time,
+                self.model.inputs.v.abs(),
+                self.model.params.v_min,
+                crate::law::v_eff(self.model.inputs.v, self.model.params.v_min).0
+            ));
+        }
+        self.cache = Some(out);
+        out
+    }
+
+    pub fn snapshot(&self) -> Snapshot {
+        Snapshot {
+            model: self.model,
+            guard_reported: self.guard_reported,
+        }
+    }
+
+    pub fn restore(&mut self, s: &Snapshot) {
+        self.model = s.model;
+        self.guard_reported = s.guard_reported;
+        self.invalidate();
+    }
+
+    /// Back to mode Instantiated with the start values (fmi2Reset).
+    pub fn reset(&mut self) {
+        self.mode = Mode::Instantiated;
+        self.model = self.start;
+        self.stop_time = None;
+        self.guard_reported = false;
+        self.invalidate();
+    }
+}
+
+/// Calls `logger` (if any) as `logger(env, name, status, category, "%s", message)`.
+pub fn log_to(
+    logger: Logger,
+    env: *mut c_void,
+    name: &CString,
+    status: Status,
+    category: LogCategory,
+    message: &str,
+) {
+    let Some(logger) = logger else { return };
+    let text = CString::new(message.replace('\0', "\\0")).unwrap_or_default();
+    let cat = CString::new(category.name()).unwrap_or_default();
+    // SAFETY: the importer's logger takes the format and one C string for "%s".
+    unsafe {
+        logger(
+            env,
+            name.as_ptr(),
+            status,
+            cat.as_ptr(),
+            c"%s".as_ptr(),
+            text.as_ptr(),
+        )
+    };
+}

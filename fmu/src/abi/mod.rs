@@ -1,0 +1,7 @@
+//! The generic FMI 2.0 co-simulation C ABI: the C types ([`types`]), one instance with its state
+//! machine, allowed-call masks and logging ([`instance`]), and the exported `fmi2*` functions
+//! ([`exports`]). It knows the model only through [`crate::model::Model`] and the variable table;
+//! the split follows the Reference FMUs (`fmi2Functions.c` beside `model.c`).
+pub mod exports;
+pub mod instance;
+pub mod types;

@@ -1,0 +1,70 @@
+//! `documentation/index.html`: what the FMU does, the equations it implements and the variable
+//! table with units and start values, plus an optional note (the certified bounds of a design).
+
+use crate::description::{DEFAULT_STEP_SIZE, DEFAULT_STOP_TIME, MODEL_IDENTIFIER, escape, number};
+use crate::model::Model;
+use crate::vars::{Causality, VARIABLES};
+use std::fmt::Write;
+
+/// The page for the start values `start`; `note_html` (trusted HTML, may be empty) goes into a
+/// "Design" section.
+pub fn index_html(start: &Model, note_html: &str) -> String {
+    let mut h = String::new();
+    let _ = write!(
+        h,
+        r#"<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>{id}</title>
+<style>body{{font-family:sans-serif;max-width:60em;margin:auto}}table{{border-collapse:collapse}}
+td,th{{border:1px solid #999;padding:2px 6px}}code{{white-space:nowrap}}</style></head><body>
+<h1>{id}: leader-follower formation controller (FMI 2.0 co-simulation)</h1>
+<p>One instance controls one follower robot (unicycle model (1)) from its measured position and
+velocity relative to its leader. At every communication point it evaluates, on the FMU's own time
+t (the start time plus the h of every completed <code>fmi2DoStep</code>):</p>
+<ol>
+<li>the desired offset <code>d(t) = d_f + (d_0 - d_f) exp(-lambda_d t)</code> (Assumption 1, Example 1);</li>
+<li>the error of (2)-(4): <code>e = [rel_x - d_x(t), rel_y - d_y(t), rel_vx, rel_vy]</code>;</li>
+<li>the Cartesian command of (9): <code>u = K e</code>, scaled onto the circle <code>||u||_2 = u_max</code>
+when longer (a leader's u_max is the rho its followers were designed for);</li>
+<li>the inversion of (6): <code>a = cos(theta) u1 + sin(theta) u2</code>,
+<code>omega = (-sin(theta) u1 + cos(theta) u2) / v_eff</code> with
+<code>v_eff = sign(v) max(|v|, v_min)</code>, <code>sign(0) = +1</code> (Remark 2; the first engagement
+is logged in category <code>logEvents</code>);</li>
+<li>the saturation <code>|a| &lt;= a_max</code>, <code>|omega| &lt;= omega_max</code>.</li>
+</ol>
+<p>Importer protocol: set the inputs measured at t, read <code>a</code> and <code>omega</code>,
+apply them over [t, t + h], call <code>fmi2DoStep(t, h)</code>. Outputs are direct feedthrough of the
+inputs. Exact partial derivatives are available through <code>fmi2GetDirectionalDerivative</code>.
+The FMU state can be saved, restored and serialized. Default experiment: 0 to {stop} s, step {step} s.</p>
+<p>The start values are read from <code>resources/start-values.txt</code> at instantiation (the same
+numbers as in modelDescription.xml).</p>
+"#,
+        id = MODEL_IDENTIFIER,
+        stop = number(DEFAULT_STOP_TIME),
+        step = number(DEFAULT_STEP_SIZE),
+    );
+    if !note_html.is_empty() {
+        let _ = write!(h, "<h2>Design</h2>\n{note_html}\n");
+    }
+    h.push_str(
+        "<h2>Variables</h2>\n<table><tr><th>name</th><th>value reference</th><th>causality</th>\
+         <th>unit</th><th>start</th><th>description</th></tr>\n",
+    );
+    for v in VARIABLES {
+        let causality = match v.causality {
+            Causality::Parameter => "parameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+        };
+        let start = start.get(v.vr).map(number).unwrap_or_default();
+        let _ = writeln!(
+            h,
+            "<tr><td><code>{}</code></td><td>{}</td><td>{causality}</td><td>{}</td><td>{start}</td><td>{}</td></tr>",
+            escape(v.name),
+            v.vr.raw(),
+            escape(v.unit),
+            escape(v.description)
+        );
+    }
+    h.push_str("</table>\n</body></html>\n");
+    h
+}

@@ -1,0 +1,104 @@
+//! The `fmuResourceLocation` of `fmi2Instantiate`: a `file:` URI, percent-encoded (a space is
+//! `%20`). Accepted forms: `file:///abs/path`, `file://localhost/abs/path`, `file:/abs/path`.
+
+use std::path::PathBuf;
+
+/// The local directory a `file:` URI names, percent-decoded; an error text says what is wrong.
+pub fn file_uri_to_path(uri: &str) -> Result<PathBuf, String> {
+    let rest = uri
+        .strip_prefix("file:")
+        .ok_or_else(|| format!("resource location `{uri}` is not a file: URI"))?;
+    let path = if let Some(auth) = rest.strip_prefix("//") {
+        // An authority follows `//`: empty or localhost.
+        let slash = auth.find('/').unwrap_or(auth.len());
+        let host = &auth[..slash];
+        if !(host.is_empty() || host.eq_ignore_ascii_case("localhost")) {
+            return Err(format!(
+                "resource location `{uri}` names the remote host `{host}`"
+            ));
+        }
+        &auth[slash..]
+    } else {
+        rest
+    };
+    if !path.starts_with('/') {
+        return Err(format!("resource location `{uri}` is not an absolute path"));
+    }
+    let bytes = percent_decode(path)
+        .ok_or_else(|| format!("resource location `{uri}` has a malformed percent escape"))?;
+    let text = String::from_utf8(bytes)
+        .map_err(|_| format!("resource location `{uri}` does not decode to UTF-8"))?;
+    Ok(PathBuf::from(text))
+}
+
+fn percent_decode(s: &str) -> Option<Vec<u8>> {
+    let b = s.as_bytes();
+    let mut out = Vec::with_capacity(b.len());
+    let mut i = 0;
+    while i < b.len() {
+        if b[i] == b'%' {
+            let hex = s.get(i + 1..i + 3)?;
+            out.push(u8::from_str_radix(hex, 16).ok()?);
+            i += 3;
+        } else {
+            out.push(b[i]);
+            i += 1;
+        }
+    }
+    Some(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn decodes_spaces_and_forms() {
+        let want = PathBuf::from("/tmp/my fmu/resources/");
+        assert_eq!(
+            file_uri_to_path("file:///tmp/my%20fmu/resources/"),
+            Ok(want.clone())
+        );
+        assert_eq!(
+            file_uri_to_path("file:/tmp/my%20fmu/resources/"),
+            Ok(want.clone())
+        );
+        assert_eq!(
+            file_uri_to_path("file://localhost/tmp/my%20fmu/resources/"),
+            Ok(want)
+        );
+        assert_eq!(
+            file_uri_to_path("file:///a/%C3%A9").unwrap(),
+            PathBuf::from("/a/\u{e9}")
+        );
+    }
+
+    #[test]
+    fn rejects_what_it_cannot_use() {
+        assert!(
+            file_uri_to_path("http://x/y")
+                .unwrap_err()
+                .contains("not a file: URI")
+        );
+        assert!(
+            file_uri_to_path("file://host/y")
+                .unwrap_err()
+                .contains("remote host")
+        );
+        assert!(
+            file_uri_to_path("file:///a%2")
+                .unwrap_err()
+                .contains("percent escape")
+        );
+        assert!(
+            file_uri_to_path("file:///a%zz")
+                .unwrap_err()
+                .contains("percent escape")
+        );
+        assert!(
+            file_uri_to_path("file:rel")
+                .unwrap_err()
+                .contains("absolute")
+        );
+    }
+}

@@ -1,0 +1,540 @@
+//! The one table of the FMU's variables (DESIGN.md's contract). `modelDescription.xml`, the
+//! documentation, the start-value resource and the ABI's value-reference dispatch are all derived
+//! from [`VARIABLES`]; a value reference is always written as a [`Vr`], never as a number.
+
+/// Value references. The discriminant is the value reference and the index into [`VARIABLES`].
+#[repr(u32)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Vr {
+    K11,
+    K12,
+    K13,
+    K14,
+    K21,
+    K22,
+    K23,
+    K24,
+    DX0,
+    DXF,
+    DY0,
+    DYF,
+    LambdaD,
+    VMin,
+    UMax,
+    AMax,
+    OmegaMax,
+    RelX,
+    RelY,
+    RelVx,
+    RelVy,
+    Theta,
+    V,
+    A,
+    Omega,
+    EPx,
+    EPy,
+    EVx,
+    EVy,
+    U1,
+    U2,
+}
+
+/// FMI 2.0 causality of a variable (with its fixed variability and initial, see [`Variable`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Causality {
+    /// `causality="parameter" variability="fixed" initial="exact"`: set before initialization.
+    Parameter,
+    /// `causality="input" variability="continuous"` (with a start value).
+    Input,
+    /// `causality="output" variability="continuous" initial="calculated"`.
+    Output,
+}
+
+/// What a value must satisfy to be accepted by `fmi2SetReal` (or the start-value resource).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Rule {
+    /// Any finite number.
+    Finite,
+    /// Finite and >= 0.
+    NonNegative,
+    /// Finite and > 0.
+    Positive,
+}
+
+impl Rule {
+    /// Checks `value`; the error text says what was required.
+    pub fn check(self, value: f64) -> Result<(), &'static str> {
+        if !value.is_finite() {
+            return Err("must be a finite number");
+        }
+        match self {
+            Rule::Finite => Ok(()),
+            Rule::NonNegative if value >= 0.0 => Ok(()),
+            Rule::NonNegative => Err("must be >= 0"),
+            Rule::Positive if value > 0.0 => Ok(()),
+            Rule::Positive => Err("must be > 0"),
+        }
+    }
+
+    /// The `min` attribute that expresses the rule in the model description, if any.
+    pub fn xml_min(self) -> Option<f64> {
+        match self {
+            Rule::Finite => None,
+            Rule::NonNegative | Rule::Positive => Some(0.0),
+        }
+    }
+}
+
+/// One scalar Real variable.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Variable {
+    pub vr: Vr,
+    pub name: &'static str,
+    pub causality: Causality,
+    /// A unit of [`UNITS`].
+    pub unit: &'static str,
+    pub rule: Rule,
+    pub description: &'static str,
+}
+
+/// The SI units used, with their base-unit exponents (kg, m, s, rad) for `UnitDefinitions`.
+pub const UNITS: [(&str, [i32; 4]); 7] = [
+    ("m", [0, 1, 0, 0]),
+    ("m/s", [0, 1, -1, 0]),
+    ("m/s2", [0, 1, -2, 0]),
+    ("rad", [0, 0, 0, 1]),
+    ("rad/s", [0, 0, -1, 1]),
+    ("1/s", [0, 0, -1, 0]),
+    ("1/s2", [0, 0, -2, 0]),
+];
+
+const fn var(
+    vr: Vr,
+    name: &'static str,
+    causality: Causality,
+    unit: &'static str,
+    rule: Rule,
+    description: &'static str,
+) -> Variable {
+    Variable {
+        vr,
+        name,
+        causality,
+        unit,
+        rule,
+        description,
+    }
+}
+
+use Causality::{Input, Output, Parameter};
+use Rule::{Finite, NonNegative, Positive};
+
+/// Number of variables.
+pub const N_VARIABLES: usize = 31;
+
+/// The variables, indexed by value reference. Start values are not here: they are the defaults
+/// of [`crate::law::Params`] and [`crate::law::Inputs`], read through [`crate::model::Model`].
+pub const VARIABLES: [Variable; N_VARIABLES] = [
+    var(
+        Vr::K11,
+        "K[1,1]",
+        Parameter,
+        "1/s2",
+        Finite,
+        "Gain of u = K e (9): u1 per e_px (default K1, Example 1: -19.7203)",
+    ),
+    var(
+        Vr::K12,
+        "K[1,2]",
+        Parameter,
+        "1/s2",
+        Finite,
+        "Gain of u = K e (9): u1 per e_py (default 0)",
+    ),
+    var(
+        Vr::K13,
+        "K[1,3]",
+        Parameter,
+        "1/s",
+        Finite,
+        "Gain of u = K e (9): u1 per e_vx (default K1: -47.1743)",
+    ),
+    var(
+        Vr::K14,
+        "K[1,4]",
+        Parameter,
+        "1/s",
+        Finite,
+        "Gain of u = K e (9): u1 per e_vy (default 0)",
+    ),
+    var(
+        Vr::K21,
+        "K[2,1]",
+        Parameter,
+        "1/s2",
+        Finite,
+        "Gain of u = K e (9): u2 per e_px (default 0)",
+    ),
+    var(
+        Vr::K22,
+        "K[2,2]",
+        Parameter,
+        "1/s2",
+        Finite,
+        "Gain of u = K e (9): u2 per e_py (default K1: -19.7203)",
+    ),
+    var(
+        Vr::K23,
+        "K[2,3]",
+        Parameter,
+        "1/s",
+        Finite,
+        "Gain of u = K e (9): u2 per e_vx (default 0)",
+    ),
+    var(
+        Vr::K24,
+        "K[2,4]",
+        Parameter,
+        "1/s",
+        Finite,
+        "Gain of u = K e (9): u2 per e_vy (default K1: -47.1743)",
+    ),
+    var(
+        Vr::DX0,
+        "d_x0",
+        Parameter,
+        "m",
+        Finite,
+        "Desired offset d_x(t) = d_xf + (d_x0 - d_xf) exp(-lambda_d t) at t = 0 (default Example 1: 0.4)",
+    ),
+    var(
+        Vr::DXF,
+        "d_xf",
+        Parameter,
+        "m",
+        Finite,
+        "Final desired offset d_x(inf) (default Example 1: 1.4)",
+    ),
+    var(
+        Vr::DY0,
+        "d_y0",
+        Parameter,
+        "m",
+        Finite,
+        "Desired offset d_y(t) = d_yf + (d_y0 - d_yf) exp(-lambda_d t) at t = 0 (default Example 1: 0.5)",
+    ),
+    var(
+        Vr::DYF,
+        "d_yf",
+        Parameter,
+        "m",
+        Finite,
+        "Final desired offset d_y(inf) (default Example 1: 0.4)",
+    ),
+    var(
+        Vr::LambdaD,
+        "lambda_d",
+        Parameter,
+        "1/s",
+        NonNegative,
+        "Decay rate of the desired offset, t being the FMU's own time (start time plus the completed steps) (default 1)",
+    ),
+    var(
+        Vr::VMin,
+        "v_min",
+        Parameter,
+        "m/s",
+        Positive,
+        "Speed guard of the inversion of (6), Remark 2: v_eff = sign(v) max(|v|, v_min), sign(0) = +1; must be > 0 (default 0.01)",
+    ),
+    var(
+        Vr::UMax,
+        "u_max",
+        Parameter,
+        "m/s2",
+        NonNegative,
+        "Bound on ||u||_2: u = K e is scaled onto this circle if longer; a leader's u_max is the rho its followers assume (default 1e6, never engages)",
+    ),
+    var(
+        Vr::AMax,
+        "a_max",
+        Parameter,
+        "m/s2",
+        NonNegative,
+        "Saturation |a| <= a_max after the inversion of (6) (default 1e6, never engages)",
+    ),
+    var(
+        Vr::OmegaMax,
+        "omega_max",
+        Parameter,
+        "rad/s",
+        NonNegative,
+        "Saturation |omega| <= omega_max after the inversion of (6) (default 1e6, never engages)",
+    ),
+    var(
+        Vr::RelX,
+        "rel_x",
+        Input,
+        "m",
+        Finite,
+        "Measured follower-minus-leader position x^f - x^l (3)",
+    ),
+    var(
+        Vr::RelY,
+        "rel_y",
+        Input,
+        "m",
+        Finite,
+        "Measured follower-minus-leader position y^f - y^l (3)",
+    ),
+    var(
+        Vr::RelVx,
+        "rel_vx",
+        Input,
+        "m/s",
+        Finite,
+        "Measured follower-minus-leader velocity (4), x component",
+    ),
+    var(
+        Vr::RelVy,
+        "rel_vy",
+        Input,
+        "m/s",
+        Finite,
+        "Measured follower-minus-leader velocity (4), y component",
+    ),
+    var(
+        Vr::Theta,
+        "theta",
+        Input,
+        "rad",
+        Finite,
+        "Follower heading theta of (1)",
+    ),
+    var(Vr::V, "v", Input, "m/s", Finite, "Follower speed v of (1)"),
+    var(
+        Vr::A,
+        "a",
+        Output,
+        "m/s2",
+        Finite,
+        "Commanded acceleration a = cos(theta) u1 + sin(theta) u2, inversion of (6), then |a| <= a_max",
+    ),
+    var(
+        Vr::Omega,
+        "omega",
+        Output,
+        "rad/s",
+        Finite,
+        "Commanded turn rate omega = (-sin(theta) u1 + cos(theta) u2) / v_eff, inversion of (6), then |omega| <= omega_max",
+    ),
+    var(
+        Vr::EPx,
+        "e_px",
+        Output,
+        "m",
+        Finite,
+        "Position error e_px = rel_x - d_x(t) of (3), as the controller sees it",
+    ),
+    var(
+        Vr::EPy,
+        "e_py",
+        Output,
+        "m",
+        Finite,
+        "Position error e_py = rel_y - d_y(t) of (3), as the controller sees it",
+    ),
+    var(
+        Vr::EVx,
+        "e_vx",
+        Output,
+        "m/s",
+        Finite,
+        "Velocity error e_vx = rel_vx of (4), as the controller sees it",
+    ),
+    var(
+        Vr::EVy,
+        "e_vy",
+        Output,
+        "m/s",
+        Finite,
+        "Velocity error e_vy = rel_vy of (4), as the controller sees it",
+    ),
+    var(
+        Vr::U1,
+        "u1",
+        Output,
+        "m/s2",
+        Finite,
+        "Cartesian command u1 of u = K e (9) after the u_max bound, before the inversion of (6)",
+    ),
+    var(
+        Vr::U2,
+        "u2",
+        Output,
+        "m/s2",
+        Finite,
+        "Cartesian command u2 of u = K e (9) after the u_max bound, before the inversion of (6)",
+    ),
+];
+
+/// The inputs in the order of [`crate::law::Jacobian`]'s rows.
+pub const INPUTS: [Vr; 6] = [Vr::RelX, Vr::RelY, Vr::RelVx, Vr::RelVy, Vr::Theta, Vr::V];
+
+/// The outputs in the order of [`VARIABLES`].
+pub const OUTPUTS: [Vr; 8] = [
+    Vr::A,
+    Vr::Omega,
+    Vr::EPx,
+    Vr::EPy,
+    Vr::EVx,
+    Vr::EVy,
+    Vr::U1,
+    Vr::U2,
+];
+
+impl Vr {
+    /// The value reference as it appears in the ABI and the XML.
+    pub const fn raw(self) -> u32 {
+        self as u32
+    }
+
+    /// The value reference `raw`, if there is a variable with it.
+    pub fn from_raw(raw: u32) -> Option<Vr> {
+        VARIABLES.get(raw as usize).map(|v| v.vr)
+    }
+
+    /// This variable's row of the table.
+    pub fn variable(self) -> &'static Variable {
+        &VARIABLES[self as usize]
+    }
+
+    /// The inputs this output depends on (ModelStructure/Outputs), as a structural fact of the law
+    /// for any K: e depends on its own measurement only; u on all four measurements (through K and
+    /// the u_max bound); a also on theta; omega on theta and v (through v_eff). `None` for a
+    /// variable that is not an output.
+    pub fn output_dependencies(self) -> Option<&'static [Vr]> {
+        const MEAS: [Vr; 4] = [Vr::RelX, Vr::RelY, Vr::RelVx, Vr::RelVy];
+        Some(match self {
+            Vr::EPx => &[Vr::RelX],
+            Vr::EPy => &[Vr::RelY],
+            Vr::EVx => &[Vr::RelVx],
+            Vr::EVy => &[Vr::RelVy],
+            Vr::U1 | Vr::U2 => &MEAS,
+            Vr::A => &[Vr::RelX, Vr::RelY, Vr::RelVx, Vr::RelVy, Vr::Theta],
+            Vr::Omega => &INPUTS,
+            _ => return None,
+        })
+    }
+}
+
+/// The variable called `name` (exactly as in the model description), if any.
+pub fn by_name(name: &str) -> Option<&'static Variable> {
+    VARIABLES.iter().find(|v| v.name == name)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn value_reference_is_the_index() {
+        for (i, v) in VARIABLES.iter().enumerate() {
+            assert_eq!(v.vr as usize, i, "{} is out of place", v.name);
+            assert_eq!(Vr::from_raw(i as u32), Some(v.vr));
+        }
+        assert_eq!(Vr::from_raw(N_VARIABLES as u32), None);
+    }
+
+    #[test]
+    fn names_are_unique_and_units_declared() {
+        for (i, v) in VARIABLES.iter().enumerate() {
+            assert!(
+                VARIABLES[..i].iter().all(|w| w.name != v.name),
+                "{}",
+                v.name
+            );
+            assert!(
+                UNITS.iter().any(|(u, _)| *u == v.unit),
+                "{}: {}",
+                v.name,
+                v.unit
+            );
+            assert_eq!(by_name(v.name).map(|w| w.vr), Some(v.vr));
+        }
+    }
+
+    #[test]
+    fn inputs_and_outputs_lists_match_causality() {
+        let of = |c| {
+            VARIABLES
+                .iter()
+                .filter(move |v| v.causality == c)
+                .map(|v| v.vr)
+        };
+        assert!(of(Causality::Input).eq(INPUTS));
+        assert!(of(Causality::Output).eq(OUTPUTS));
+        for v in VARIABLES {
+            assert_eq!(
+                v.vr.output_dependencies().is_some(),
+                v.causality == Causality::Output
+            );
+        }
+    }
+
+    #[test]
+    fn rules_reject_what_they_say() {
+        assert!(Rule::Finite.check(f64::NAN).is_err());
+        assert!(Rule::Finite.check(f64::INFINITY).is_err());
+        assert!(Rule::Finite.check(-3.0).is_ok());
+        assert!(Rule::NonNegative.check(0.0).is_ok());
+        assert!(Rule::NonNegative.check(-1e-300).is_err());
+        assert!(Rule::Positive.check(0.0).is_err());
+        assert!(Rule::Positive.check(1e-300).is_ok());
+    }
+}
+
+/// The debug-logging categories (declared in `LogCategories`, accepted by `fmi2SetDebugLogging`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LogCategory {
+    /// Mode changes, resource location, the first engagement of the v_min guard.
+    Events = 0,
+    /// fmi2Warning messages.
+    Warning = 1,
+    /// fmi2Error messages: illegal call sequences, bad arguments, rejected values.
+    Error = 2,
+}
+
+/// Names and descriptions of [`LogCategory`], in its order.
+pub const LOG_CATEGORIES: [(&str, &str); 3] = [
+    (
+        "logEvents",
+        "Mode changes, the resource location, the first engagement of the v_min guard (Remark 2)",
+    ),
+    (
+        "logStatusWarning",
+        "Messages of calls that return fmi2Warning",
+    ),
+    (
+        "logStatusError",
+        "Messages of calls that return fmi2Error: illegal call sequences, bad arguments, rejected values",
+    ),
+];
+
+impl LogCategory {
+    pub const ALL: [LogCategory; 3] = [
+        LogCategory::Events,
+        LogCategory::Warning,
+        LogCategory::Error,
+    ];
+
+    /// The category's name in the model description.
+    pub fn name(self) -> &'static str {
+        LOG_CATEGORIES[self as usize].0
+    }
+
+    /// The category called `name`, if declared.
+    pub fn by_name(name: &str) -> Option<LogCategory> {
+        Self::ALL.into_iter().find(|c| c.name() == name)
+    }
+}
