@@ -104,8 +104,7 @@ pub struct SweepPoint {
     pub e_v_bar: Option<f64>,
     #[serde(rename = "K")]
     pub k: Option<Vec<Vec<f64>>>,
-    /// Why this b has no result (degenerate, infeasible, ...).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    /// Why this b has no result (degenerate, infeasible, ...); null where it has one.
     pub note: Option<String>,
 }
 
