@@ -48,3 +48,29 @@ impl fmt::Display for DesignError {
 }
 
 impl std::error::Error for DesignError {}
+
+impl DesignError {
+    /// Names the spec a solver-side error came from (spec errors already carry it).
+    pub fn in_spec(self, origin: &str) -> DesignError {
+        let tag = |reason: String| format!("{origin}: {reason}");
+        match self {
+            DesignError::Unbounded { reason } => DesignError::Unbounded {
+                reason: tag(reason),
+            },
+            DesignError::Infeasible { reason } => DesignError::Infeasible {
+                reason: tag(reason),
+            },
+            DesignError::Degenerate { reason } => DesignError::Degenerate {
+                reason: tag(reason),
+            },
+            DesignError::Solver { status, reason } => DesignError::Solver {
+                status,
+                reason: tag(reason),
+            },
+            DesignError::CertificateFailed { reason } => DesignError::CertificateFailed {
+                reason: tag(reason),
+            },
+            e @ (DesignError::Parse { .. } | DesignError::InvalidValue { .. }) => e,
+        }
+    }
+}

@@ -37,6 +37,7 @@ pub fn design(spec: &Spec) -> Result<DesignResult, DesignError> {
         Method::Theorem1 => assemble::theorem1_design(spec),
         Method::Theorem2 | Method::MinBound => sweep::best_over_b(spec, None),
     }
+    .map_err(|e| e.in_spec(&spec.origin))
 }
 
 /// Certifies a gain K (m x n) that the user brings: the smallest radius r of Theorem 1, or the
@@ -49,6 +50,7 @@ pub fn certify(spec: &Spec, k: &DMatrix<f64>) -> Result<DesignResult, DesignErro
         Method::Theorem1 => assemble::theorem1_certify(spec, k),
         Method::Theorem2 | Method::MinBound => sweep::best_over_b(spec, Some(k)),
     }
+    .map_err(|e| e.in_spec(&spec.origin))
 }
 
 /// K must be m x n and finite.

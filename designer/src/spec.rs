@@ -508,6 +508,14 @@ impl Spec {
         match self.method {
             Method::Theorem1 => Ok(()),
             Method::Theorem2 | Method::MinBound => {
+                if self.n() <= self.m() {
+                    return Err(c.err(
+                        "B",
+                        format!("{} x {}", self.b.nrows(), self.b.ncols()),
+                        "Theorem 2 needs position states: the first n - m states are positions, the \
+                         last m (driven by B) velocities, so B must have fewer columns than rows",
+                    ));
+                }
                 if self.noise.is_none() {
                     return Err(c.err(
                         "noise",

@@ -148,7 +148,8 @@ pub(crate) fn best_over_b(
 pub fn sweep_b(spec: &Spec, from: f64, to: f64, points: usize) -> Result<SweepResult, DesignError> {
     check_range(spec, from, to, points)?;
     let start = Instant::now();
-    let (points, best) = best(sweep_points(spec, &grid(from, to, points), None)?, spec)?;
+    let (points, best) = best(sweep_points(spec, &grid(from, to, points), None)?, spec)
+        .map_err(|e| e.in_spec(&spec.origin))?;
     Ok(SweepResult {
         method: spec.method.as_str().to_string(),
         e_p_bar_min: best.bounds.e_p_bar.unwrap_or(f64::NAN),

@@ -1,0 +1,209 @@
+//! Bad input gets a clear error that names the key and the value (issue 2's list, one test each).
+
+use designer::{DesignError, Spec, certify, design};
+use nalgebra::DMatrix;
+
+const GOOD: &str = r#"
+method = "theorem2"
+alpha = 0.8
+rho = 0.04
+eps0 = 1e-2
+[theorem2]
+b = 15.0
+omega = [-1.0, -1.0, 5.0, -5.0]
+[noise]
+pos_bound = 8e-4
+vel_bound = 1e-3
+convention = "norm2"
+"#;
+
+fn spec_with(from: &str, to: &str) -> Result<Spec, DesignError> {
+    assert!(GOOD.contains(from), "test bug: `{from}` not in the spec");
+    Spec::from_toml_str(&GOOD.replacen(from, to, 1), "bad.toml")
+}
+
+fn message(r: Result<Spec, DesignError>) -> String {
+    r.expect_err("the spec must be refused").to_string()
+}
+
+fn assert_names(msg: &str, parts: &[&str]) {
+    for p in parts {
+        assert!(msg.contains(p), "error `{msg}` should contain `{p}`");
+    }
+}
+
+#[test]
+fn the_good_spec_is_accepted() {
+    design(&spec_with("b = 15.0", "b = 15.0").unwrap()).unwrap();
+}
+
+#[test]
+fn alpha_must_be_positive() {
+    assert_names(
+        &message(spec_with("alpha = 0.8", "alpha = 0.0")),
+        &["bad.toml", "`alpha` = 0", "> 0"],
+    );
+    assert_names(
+        &message(spec_with("alpha = 0.8", "alpha = -2.5")),
+        &["`alpha` = -2.5"],
+    );
+}
+
+#[test]
+fn b_must_be_positive() {
+    assert_names(
+        &message(spec_with("b = 15.0", "b = -1.0")),
+        &["`theorem2.b` = -1", "> 0"],
+    );
+    assert_names(
+        &message(spec_with("b = 15.0", "b = 0.0")),
+        &["`theorem2.b` = 0"],
+    );
+}
+
+#[test]
+fn eps0_must_lie_below_min_alpha_two_lambda() {
+    assert_names(
+        &message(spec_with("eps0 = 1e-2", "eps0 = 0.9")),
+        &["`eps0` = 0.9", "(0, alpha) = (0, 0.8)"],
+    );
+    assert_names(
+        &message(spec_with("eps0 = 1e-2", "eps0 = 0.0")),
+        &["`eps0` = 0"],
+    );
+    // With lambda = 0.2, min(alpha, 2 lambda) = 0.4.
+    assert_names(
+        &message(spec_with("eps0 = 1e-2", "eps0 = 0.5\nlambda = 0.2")),
+        &["`eps0` = 0.5", "min(alpha, 2 lambda)", "0.4"],
+    );
+}
+
+#[test]
+fn a_must_be_square() {
+    let msg = message(spec_with(
+        "rho = 0.04",
+        "rho = 0.04\nA = [[0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]\nB = [[0.0], [1.0]]",
+    ));
+    assert_names(&msg, &["`A` = 2 x 3", "square"]);
+}
+
+#[test]
+fn b_rows_must_match_a() {
+    let msg = message(spec_with(
+        "rho = 0.04",
+        "rho = 0.04\nA = [[0.0, 1.0], [0.0, 0.0]]\nB = [[0.0], [1.0], [1.0]]",
+    ));
+    assert_names(&msg, &["`B` = 3 x 1", "as many rows as A (2)"]);
+}
+
+#[test]
+fn ragged_matrix_rows_are_named() {
+    let msg = message(spec_with(
+        "rho = 0.04",
+        "rho = 0.04\nA = [[0.0, 1.0], [0.0]]\nB = [[0.0], [1.0]]",
+    ));
+    assert_names(&msg, &["`A[1]`", "has 1 entries, row 0 has 2"]);
+}
+
+#[test]
+fn nan_is_refused_where_it_stands() {
+    assert_names(
+        &message(spec_with("alpha = 0.8", "alpha = nan")),
+        &["`alpha` = NaN", "finite"],
+    );
+    assert_names(
+        &message(spec_with("rho = 0.04", "rho = inf")),
+        &["`rho` = inf", "finite"],
+    );
+    let msg = message(spec_with(
+        "rho = 0.04",
+        "rho = 0.04\nA = [[0.0, nan], [0.0, 0.0]]\nB = [[0.0], [1.0]]",
+    ));
+    assert_names(&msg, &["`A[0][1]` = NaN"]);
+    assert_names(
+        &message(spec_with("pos_bound = 8e-4", "pos_bound = nan")),
+        &["`noise.pos_bound` = NaN"],
+    );
+}
+
+#[test]
+fn unknown_keys_are_refused() {
+    assert_names(
+        &message(spec_with("rho = 0.04", "rho = 0.04\nrhoo = 1.0")),
+        &["bad.toml", "unknown field `rhoo`"],
+    );
+    assert_names(
+        &message(spec_with("b = 15.0", "b = 15.0\nbee = 2.0")),
+        &["unknown field `bee`"],
+    );
+}
+
+#[test]
+fn unknown_method_and_convention_are_refused() {
+    assert_names(
+        &message(spec_with("\"theorem2\"", "\"theorem3\"")),
+        &["`method` = \"theorem3\"", "theorem1"],
+    );
+    assert_names(
+        &message(spec_with("\"norm2\"", "\"box\"")),
+        &["`noise.convention` = \"box\""],
+    );
+    assert_names(
+        &message(spec_with("convention = \"norm2\"", "")),
+        &["`noise.convention`", "explicit convention"],
+    );
+}
+
+#[test]
+fn omega_signs_follow_theorem2() {
+    let msg = message(spec_with(
+        "omega = [-1.0, -1.0, 5.0, -5.0]",
+        "omega = [1.0, -1.0, 5.0, -5.0]",
+    ));
+    assert_names(&msg, &["`theorem2.omega`", "Omega_beta1, Omega_beta2 < 0"]);
+}
+
+#[test]
+fn infeasible_lmis_are_an_error_not_a_result() {
+    // An unstable mode that B cannot reach: (14) and (29) have no solution.
+    let s = spec_with(
+        "rho = 0.04",
+        "rho = 0.04\nA = [[1.0, 0.0], [0.0, 0.0]]\nB = [[0.0], [1.0]]",
+    )
+    .unwrap();
+    let err = design(&s).unwrap_err();
+    assert!(matches!(err, DesignError::Infeasible { .. }), "{err}");
+    assert_names(
+        &err.to_string(),
+        &["bad.toml", "infeasible", "PrimalInfeasible"],
+    );
+}
+
+#[test]
+fn gains_of_the_wrong_shape_or_nan_are_refused() {
+    let s = spec_with("b = 15.0", "b = 15.0").unwrap();
+    let err = certify(&s, &DMatrix::from_element(2, 2, -1.0)).unwrap_err();
+    assert_names(&err.to_string(), &["`K` = 2 x 2", "m x n = 2 x 4"]);
+    let mut k = DMatrix::from_row_slice(2, 4, &[-8.0, 0.0, -6.0, 0.0, 0.0, -8.0, 0.0, -6.0]);
+    k[(1, 1)] = f64::NAN;
+    assert_names(
+        &certify(&s, &k).unwrap_err().to_string(),
+        &["`K` = NaN", "finite"],
+    );
+}
+
+#[test]
+fn destabilising_gains_cannot_be_certified() {
+    let s = spec_with("b = 15.0", "b = 15.0").unwrap();
+    let k = DMatrix::from_row_slice(2, 4, &[1.0, 0.0, -6.0, 0.0, 0.0, 1.0, 0.0, -6.0]);
+    // kp > 0 makes A + BK unstable: the solver either proves infeasibility or stops at a point whose
+    // f64 re-check fails; both are errors, never a bound.
+    let err = certify(&s, &k).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            DesignError::Infeasible { .. } | DesignError::CertificateFailed { .. }
+        ),
+        "{err}"
+    );
+}
