@@ -237,15 +237,15 @@ pub fn jacobian(p: &Params, t: f64, x: &Inputs) -> Jacobian {
     jac.u = du;
     let (s, c) = (f.sin, f.cos);
     if !f.active.a_saturated {
-        for j in 0..4 {
-            jac.a[j] = c * du[0][j] + s * du[1][j];
+        for (j, d) in jac.a[..4].iter_mut().enumerate() {
+            *d = c * du[0][j] + s * du[1][j];
         }
         // d a_raw / d theta = -sin u1 + cos u2 (u does not depend on theta).
         jac.a[4] = -s * f.u[0] + c * f.u[1];
     }
     if !f.active.omega_saturated {
-        for j in 0..4 {
-            jac.omega[j] = (-s * du[0][j] + c * du[1][j]) / f.v_eff;
+        for (j, d) in jac.omega[..4].iter_mut().enumerate() {
+            *d = (-s * du[0][j] + c * du[1][j]) / f.v_eff;
         }
         jac.omega[4] = (-c * f.u[0] - s * f.u[1]) / f.v_eff;
         // d v_eff / d v is 1 unguarded, 0 guarded (Remark 2).
@@ -354,13 +354,12 @@ mod tests {
         let jac = rows(&jacobian(p, t, x));
         for j in 0..N_INPUTS {
             let num = fd(p, t, x, j, 1e-6);
-            for i in 0..8 {
-                let tol = 1e-6 * (1.0 + num[i].abs());
+            for (i, (row, n)) in jac.iter().zip(num).enumerate() {
+                let tol = 1e-6 * (1.0 + n.abs());
                 assert!(
-                    (jac[i][j] - num[i]).abs() <= tol,
-                    "output {i} input {j}: analytic {} numeric {}",
-                    jac[i][j],
-                    num[i]
+                    (row[j] - n).abs() <= tol,
+                    "output {i} input {j}: analytic {} numeric {n}",
+                    row[j]
                 );
             }
         }

@@ -162,7 +162,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
     }));
     match result {
         Ok(Ok(inst)) => Box::into_raw(Box::new(inst)) as Component,
-        Ok(Err((name, message))) => {
+        Ok(Err((name, message))) => unsafe {
             log_to(
                 callbacks.logger,
                 callbacks.component_environment,
@@ -172,7 +172,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
                 &format!("fmi2Instantiate: {message}"),
             );
             std::ptr::null_mut()
-        }
+        },
         Err(_) => std::ptr::null_mut(),
     }
 }

@@ -134,7 +134,8 @@ impl Instance {
     /// Sends `message` to the logger if `category` is enabled, through the `"%s"` format.
     pub fn log(&self, status: Status, category: LogCategory, message: &str) {
         if self.enabled[category as usize] {
-            log_to(self.logger, self.env, &self.name, status, category, message);
+            // SAFETY: logger and env are the importer's, copied at fmi2Instantiate.
+            unsafe { log_to(self.logger, self.env, &self.name, status, category, message) };
         }
     }
 
@@ -249,7 +250,10 @@ impl Instance {
 }
 
 /// Calls `logger` (if any) as `logger(env, name, status, category, "%s", message)`.
-pub fn log_to(
+///
+/// # Safety
+/// `logger` and `env` must be the pair the importer passed in its `fmi2CallbackFunctions`.
+pub unsafe fn log_to(
     logger: Logger,
     env: *mut c_void,
     name: &CString,

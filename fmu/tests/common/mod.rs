@@ -1,0 +1,151 @@
+//! Shared by the integration tests: the packed FMU (built from this build's cdylib) and small
+//! helpers around the `fmi` crate.
+#![allow(dead_code)]
+
+use fmi::fmi2::import::Fmi2Import;
+use fmi::fmi2::instance::{Common, InstanceCS};
+use fmi::traits::FmiInstance;
+use fmu::law::{Inputs, Params};
+use fmu::vars::{INPUTS, Vr};
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+/// The cdylib cargo built with this test (`libfmu.so` beside or above the test executable).
+pub fn cdylib() -> PathBuf {
+    let exe = std::env::current_exe().expect("test executable path");
+    let deps = exe.parent().expect("deps directory");
+    let candidates = [deps.join("libfmu.so"), deps.join("../libfmu.so")];
+    let newest = candidates
+        .iter()
+        .filter_map(|p| Some((std::fs::metadata(p).ok()?.modified().ok()?, p)))
+        .max_by_key(|(t, _)| *t);
+    match newest {
+        Some((_, p)) => p.clone(),
+        None => panic!(
+            "no libfmu.so next to {}: build the cdylib first",
+            exe.display()
+        ),
+    }
+}
+
+/// The FMU packed once per test binary into a temporary directory (whose path has a space, so
+/// every load exercises the percent-decoding of the resource URI).
+pub fn packed_fmu() -> &'static Path {
+    static FMU: OnceLock<(tempfile::TempDir, PathBuf)> = OnceLock::new();
+    let (_, path) = FMU.get_or_init(|| {
+        let dir = tempfile::Builder::new()
+            .prefix("fmu test ")
+            .tempdir()
+            .expect("temp dir");
+        let path = dir.path().join("FormationFollower.fmu");
+        fmu::pack::pack(&cdylib(), &path).expect("pack");
+        (dir, path)
+    });
+    path
+}
+
+pub fn import(path: &Path) -> Fmi2Import {
+    fmi::import::from_path::<Fmi2Import>(path).expect("import FMU")
+}
+
+/// An initialized instance with parameters `p` at start time `t0`.
+pub fn start(imp: &Fmi2Import, name: &str, p: &Params, t0: f64) -> InstanceCS {
+    let mut inst = imp.instantiate_cs(name, false, false).expect("instantiate");
+    set_params(&mut inst, p);
+    FmiInstance::enter_initialization_mode(&mut inst, None, t0, None).expect("enter init");
+    FmiInstance::exit_initialization_mode(&mut inst).expect("exit init");
+    inst
+}
+
+pub const K_VRS: [Vr; 8] = [
+    Vr::K11,
+    Vr::K12,
+    Vr::K13,
+    Vr::K14,
+    Vr::K21,
+    Vr::K22,
+    Vr::K23,
+    Vr::K24,
+];
+
+pub fn raw(vrs: &[Vr]) -> Vec<u32> {
+    vrs.iter().map(|v| v.raw()).collect()
+}
+
+pub fn set_params(inst: &mut InstanceCS, p: &Params) {
+    let mut vrs = raw(&K_VRS);
+    let mut vals: Vec<f64> = p.k.iter().flatten().copied().collect();
+    for (vr, x) in [
+        (Vr::DX0, p.d0[0]),
+        (Vr::DXF, p.df[0]),
+        (Vr::DY0, p.d0[1]),
+        (Vr::DYF, p.df[1]),
+        (Vr::LambdaD, p.lambda_d),
+        (Vr::VMin, p.v_min),
+        (Vr::UMax, p.u_max),
+        (Vr::AMax, p.a_max),
+        (Vr::OmegaMax, p.omega_max),
+    ] {
+        vrs.push(vr.raw());
+        vals.push(x);
+    }
+    inst.set_real(&vrs, &vals).expect("set parameters");
+}
+
+pub fn set_inputs(inst: &mut InstanceCS, x: &Inputs) {
+    let vals = [x.rel_x, x.rel_y, x.rel_vx, x.rel_vy, x.theta, x.v];
+    inst.set_real(&raw(&INPUTS), &vals).expect("set inputs");
+}
+
+/// All eight outputs in the order of `fmu::vars::OUTPUTS`.
+pub fn get_outputs(inst: &mut InstanceCS) -> [f64; 8] {
+    let mut out = [0.0; 8];
+    inst.get_real(&raw(&fmu::vars::OUTPUTS), &mut out)
+        .expect("get outputs");
+    out
+}
+
+pub fn law_outputs(p: &Params, t: f64, x: &Inputs) -> [f64; 8] {
+    let y = fmu::law::evaluate(p, t, x);
+    [y.a, y.omega, y.e[0], y.e[1], y.e[2], y.e[3], y.u[0], y.u[1]]
+}
+
+/// A deterministic input sequence that visits every branch of the law for [`limited_params`]:
+/// plain points, |v| < v_min (also v = 0 and negative v), ||K e|| > u_max, |a| > a_max and
+/// |omega| > omega_max.
+pub fn input_sequence(n: usize) -> Vec<Inputs> {
+    (0..n)
+        .map(|i| {
+            let s = i as f64;
+            let v = match i % 7 {
+                0 => 0.0,
+                1 => -0.003,
+                2 => 0.2 + 0.01 * s,
+                3 => -0.5,
+                _ => 0.05 * (0.3 * s).sin(),
+            };
+            Inputs {
+                rel_x: 1.0 + 0.3 * (0.7 * s).sin() * if i % 5 == 0 { 10.0 } else { 1.0 },
+                rel_y: 0.45 + 0.2 * (1.3 * s).cos(),
+                rel_vx: 0.05 * (0.9 * s).sin(),
+                rel_vy: -0.04 * (0.4 * s).cos(),
+                theta: -3.0 + 0.37 * s,
+                v,
+            }
+        })
+        .collect()
+}
+
+/// Limits that engage on some points of [`input_sequence`].
+pub fn limited_params() -> Params {
+    Params {
+        k: [
+            [-19.7203, 0.3, -47.1743, -0.2],
+            [0.1, -19.7203, 0.4, -47.1743],
+        ],
+        u_max: 5.0,
+        a_max: 2.0,
+        omega_max: 40.0,
+        ..Params::default()
+    }
+}

@@ -1,0 +1,305 @@
+//! The packed FMU loaded through the `fmi` crate (the importer physics-sim uses) against the
+//! pure law, plus isolation, FMU-state and lifetime properties of the binary.
+
+mod common;
+
+use common::*;
+use fmi::fmi2::instance::{CoSimulation, Common};
+use fmi::traits::{FmiImport, FmiInstance, FmiStatus};
+use fmu::law::{Inputs, Params};
+use fmu::vars::{Causality, OUTPUTS, VARIABLES, Vr};
+
+/// Outputs through FMI equal the in-process law bit for bit: both run the same compiled
+/// function on the same f64 inputs and time, so any difference is a wiring error (wrong value
+/// reference, wrong time, stale cache), not rounding.
+#[test]
+fn outputs_equal_the_pure_law_on_every_branch() {
+    let imp = import(packed_fmu());
+    let p = limited_params();
+    let t0 = 0.25;
+    let mut inst = start(&imp, "law", &p, t0);
+    let mut t = t0;
+    let mut engaged = fmu::law::Active::default();
+    for (i, x) in input_sequence(400).iter().enumerate() {
+        set_inputs(&mut inst, x);
+        let got = get_outputs(&mut inst);
+        assert_eq!(got, law_outputs(&p, t, x), "step {i} at t = {t}");
+        let a = fmu::law::evaluate(&p, t, x).active;
+        engaged.v_guard |= a.v_guard;
+        engaged.u_bounded |= a.u_bounded;
+        engaged.a_saturated |= a.a_saturated;
+        engaged.omega_saturated |= a.omega_saturated;
+        let h = 0.01 + 0.001 * (i % 3) as f64;
+        inst.do_step(t, h, true).expect("doStep");
+        t += h;
+    }
+    assert!(
+        engaged.v_guard && engaged.u_bounded && engaged.a_saturated && engaged.omega_saturated,
+        "the sequence must visit every branch: {engaged:?}"
+    );
+}
+
+#[test]
+fn model_description_agrees_with_the_table() {
+    let imp = import(packed_fmu());
+    let md = imp.model_description();
+    assert_eq!(md.guid, fmu::description::guid());
+    assert_eq!(md.model_name, "FormationFollower");
+    assert_eq!(md.variable_naming_convention.as_deref(), Some("structured"));
+    let cs = md.co_simulation.as_ref().expect("CoSimulation element");
+    assert_eq!(cs.model_identifier, "FormationFollower");
+    let vars: Vec<_> = md.get_model_variables().collect();
+    assert_eq!(vars.len(), VARIABLES.len());
+    let start = fmu::model::Model::default();
+    for (sv, v) in vars.iter().zip(VARIABLES) {
+        assert_eq!(sv.name, v.name);
+        assert_eq!(sv.value_reference, v.vr.raw(), "{}", v.name);
+        assert_eq!(sv.description.as_deref(), Some(v.description));
+        let want = match v.causality {
+            Causality::Parameter => fmi::fmi2::schema::Causality::Parameter,
+            Causality::Input => fmi::fmi2::schema::Causality::Input,
+            Causality::Output => fmi::fmi2::schema::Causality::Output,
+        };
+        assert_eq!(sv.causality, want, "{}", v.name);
+        let fmi::fmi2::schema::ScalarVariableElement::Real(real) = &sv.elem else {
+            panic!("{} is not Real", v.name);
+        };
+        assert_eq!(real.start, start.get(v.vr), "{}", v.name);
+        // Found by name, as physics-sim does.
+        let by_name = md.model_variable_by_name(v.name).expect("by name");
+        assert_eq!(by_name.value_reference, v.vr.raw());
+    }
+    // ModelStructure: 1-based indices, dependencies exactly the table's.
+    let outputs = &md.model_structure.outputs.unknowns;
+    assert_eq!(outputs.len(), OUTPUTS.len());
+    for (u, vr) in outputs.iter().zip(OUTPUTS) {
+        assert_eq!(u.index, vr.raw() + 1);
+        let deps: Vec<u32> = vr
+            .output_dependencies()
+            .unwrap()
+            .iter()
+            .map(|d| d.raw() + 1)
+            .collect();
+        assert_eq!(u.dependencies, deps, "{vr:?}");
+    }
+    let initial = &md.model_structure.initial_unknowns.unknowns;
+    assert_eq!(initial.len(), OUTPUTS.len());
+}
+
+#[test]
+fn two_instances_with_different_k_do_not_interfere() {
+    let imp = import(packed_fmu());
+    let p1 = Params::default();
+    let p2 = Params {
+        k: [[-8.6539, 0.0, -6.1034, 0.0], [0.0, -8.6539, 0.0, -6.1034]],
+        ..Params::default()
+    };
+    let mut a = start(&imp, "one", &p1, 0.0);
+    let mut b = start(&imp, "two", &p2, 0.0);
+    let xs = input_sequence(50);
+    let mut t = 0.0;
+    for (i, x) in xs.iter().enumerate() {
+        // Different inputs for b, interleaved calls.
+        let xb = Inputs {
+            rel_x: -x.rel_x,
+            ..*x
+        };
+        set_inputs(&mut a, x);
+        set_inputs(&mut b, &xb);
+        assert_eq!(get_outputs(&mut a), law_outputs(&p1, t, x), "a at {i}");
+        assert_eq!(get_outputs(&mut b), law_outputs(&p2, t, &xb), "b at {i}");
+        a.do_step(t, 0.01, true).unwrap();
+        b.do_step(t, 0.01, true).unwrap();
+        t += 0.01;
+    }
+}
+
+/// Instances in different threads, each with its own K, running concurrently.
+#[test]
+fn instances_in_threads_are_independent() {
+    let path = packed_fmu().to_path_buf();
+    let handles: Vec<_> = (0..4)
+        .map(|k| {
+            let path = path.clone();
+            std::thread::spawn(move || {
+                let imp = import(&path);
+                let p = Params {
+                    k: [
+                        [-1.0 - k as f64, 0.0, -2.0, 0.0],
+                        [0.0, -3.0, 0.0, -4.0 - k as f64],
+                    ],
+                    ..limited_params()
+                };
+                let mut inst = start(&imp, &format!("thread {k}"), &p, 0.0);
+                let mut t = 0.0;
+                for x in input_sequence(500) {
+                    set_inputs(&mut inst, &x);
+                    assert_eq!(get_outputs(&mut inst), law_outputs(&p, t, &x));
+                    inst.do_step(t, 0.01, true).unwrap();
+                    t += 0.01;
+                }
+            })
+        })
+        .collect();
+    for h in handles {
+        h.join().expect("thread");
+    }
+}
+
+#[test]
+fn fmu_state_round_trips_in_place_and_across_instances() {
+    let imp = import(packed_fmu());
+    let p = limited_params();
+    let mut a = start(&imp, "a", &p, 0.0);
+    let xs = input_sequence(20);
+    let mut t = 0.0;
+    for x in &xs[..10] {
+        set_inputs(&mut a, x);
+        a.do_step(t, 0.02, true).unwrap();
+        t += 0.02;
+    }
+    let saved = a.get_fmu_state().expect("get state");
+    let at_save = get_outputs(&mut a);
+    let bytes = a.serialize_fmu_state(&saved).expect("serialize");
+    // Move on, then rewind.
+    for x in &xs[10..] {
+        set_inputs(&mut a, x);
+        a.do_step(t, 0.02, true).unwrap();
+        t += 0.02;
+    }
+    assert_ne!(get_outputs(&mut a), at_save);
+    a.set_fmu_state(&saved).ok().expect("set state");
+    assert_eq!(get_outputs(&mut a), at_save);
+
+    // Another import (another unzip and dlopen) and instance with other parameters.
+    let imp2 = import(packed_fmu());
+    let mut b = start(&imp2, "b", &Params::default(), 5.0);
+    let restored = b.deserialize_fmu_state(&bytes).expect("deserialize");
+    b.set_fmu_state(&restored).ok().expect("set state");
+    assert_eq!(get_outputs(&mut b), at_save);
+    let mut k = [0.0; 8];
+    b.get_real(&raw(&K_VRS), &mut k).unwrap();
+    assert_eq!(
+        k.to_vec(),
+        p.k.iter().flatten().copied().collect::<Vec<_>>()
+    );
+    // b continues exactly like a from the saved point (the time came along).
+    let t_saved = 0.2;
+    b.do_step(t_saved, 0.02, true)
+        .expect("b steps from the restored time");
+    a.do_step(t_saved, 0.02, true)
+        .expect("a steps from the restored time");
+    assert_eq!(get_outputs(&mut a), get_outputs(&mut b));
+}
+
+#[test]
+fn directional_derivatives_are_the_laws_jacobian() {
+    let imp = import(packed_fmu());
+    let p = limited_params();
+    let mut inst = start(&imp, "jac", &p, 0.0);
+    let mut t = 0.0;
+    for x in input_sequence(40) {
+        set_inputs(&mut inst, &x);
+        let jac = fmu::law::jacobian(&p, t, &x);
+        // One column per input: seed e_j, read six of the outputs (the fmi crate requires
+        // as many unknowns as knowns).
+        for (j, &input) in fmu::vars::INPUTS.iter().enumerate() {
+            for outs in [&OUTPUTS[..6], &OUTPUTS[2..]] {
+                let mut got = [0.0; 6];
+                let mut seed = [0.0; 6];
+                seed[0] = 1.0;
+                let known = [input, Vr::RelX, Vr::RelX, Vr::RelX, Vr::RelX, Vr::RelX];
+                // Only the first seed is non-zero; the repeated knowns add nothing.
+                inst.get_directional_derivative(&raw(outs), &raw(&known), &seed, &mut got)
+                    .expect("directional derivative");
+                for (g, &o) in got.iter().zip(outs) {
+                    let want = fmu::model::jacobian_row(&jac, o).unwrap()[j];
+                    assert_eq!(*g, want, "d {o:?} / d {input:?} at t = {t}");
+                }
+            }
+        }
+        inst.do_step(t, 0.01, true).unwrap();
+        t += 0.01;
+    }
+}
+
+fn resident_kib() -> u64 {
+    let statm = std::fs::read_to_string("/proc/self/statm").expect("/proc/self/statm");
+    let pages: u64 = statm.split_whitespace().nth(1).unwrap().parse().unwrap();
+    pages * 4
+}
+
+/// 10,000 instantiate/free cycles (each with a step and an FMU state) must not grow the resident
+/// set: leaking even one 300-byte instance per cycle would add about 3 MiB, so 2 MiB of slack
+/// (allocator and loader noise) detects a leak of any instance.
+#[test]
+fn ten_thousand_instantiate_free_cycles_do_not_leak() {
+    let imp = import(packed_fmu());
+    let p = Params::default();
+    let cycle = |i: usize| {
+        let mut inst = start(&imp, "cycle", &p, 0.0);
+        set_inputs(&mut inst, &input_sequence(1)[0]);
+        inst.do_step(0.0, 0.01, true).unwrap();
+        let s = inst.get_fmu_state().unwrap();
+        let bytes = inst.serialize_fmu_state(&s).unwrap();
+        assert_eq!(bytes.len(), fmu::snapshot::serialized_size(), "cycle {i}");
+    };
+    for i in 0..500 {
+        cycle(i);
+    }
+    let before = resident_kib();
+    for i in 0..10_000 {
+        cycle(i);
+    }
+    let grown = resident_kib().saturating_sub(before);
+    assert!(
+        grown < 2048,
+        "resident set grew by {grown} KiB over 10,000 cycles"
+    );
+}
+
+#[test]
+fn exported_fmu_starts_with_the_designed_gains() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("designed.fmu");
+    let k = [[-12.5, 0.0, -20.0, 0.0], [0.0, -12.5, 0.0, -20.0]];
+    let note = "<p>certified ||e_p(inf)|| &lt;= 1.339e-2 m</p>";
+    fmu::pack::export_with_gains(packed_fmu(), k, note, &out).expect("export");
+    let imp = import(&out);
+    assert_eq!(imp.model_description().guid, fmu::description::guid());
+    for (vr, want) in K_VRS.iter().zip(k.iter().flatten()) {
+        let sv = imp
+            .model_description()
+            .model_variable_by_name(vr.variable().name)
+            .unwrap();
+        let fmi::fmi2::schema::ScalarVariableElement::Real(real) = &sv.elem else {
+            panic!()
+        };
+        assert_eq!(real.start, Some(*want), "XML start of {}", sv.name);
+    }
+    // Without setting K, the binary uses the designed gains (read from the resource).
+    let mut inst = imp.instantiate_cs("designed", false, false).unwrap();
+    FmiInstance::enter_initialization_mode(&mut inst, None, 0.0, None).unwrap();
+    FmiInstance::exit_initialization_mode(&mut inst).unwrap();
+    let mut got = [0.0; 8];
+    inst.get_real(&raw(&K_VRS), &mut got).unwrap();
+    assert_eq!(
+        got.to_vec(),
+        k.iter().flatten().copied().collect::<Vec<_>>()
+    );
+    let x = input_sequence(3)[2];
+    set_inputs(&mut inst, &x);
+    let p = Params {
+        k,
+        ..Params::default()
+    };
+    assert_eq!(get_outputs(&mut inst), law_outputs(&p, 0.0, &x));
+    let html = fmu::pack::read_entry(&out, "documentation/index.html").unwrap();
+    assert!(String::from_utf8(html).unwrap().contains(note));
+
+    let bad = [[f64::NAN, 0.0, 0.0, 0.0], [0.0; 4]];
+    let e = fmu::pack::export_with_gains(packed_fmu(), bad, "", &out).unwrap_err();
+    assert_eq!(e.to_string(), "K[1,1] = NaN is not a finite number");
+    let e = fmu::pack::export_with_gains(&dir.path().join("none.fmu"), k, "", &out).unwrap_err();
+    assert!(e.to_string().contains("none.fmu"), "{e}");
+}
