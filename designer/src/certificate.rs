@@ -92,7 +92,7 @@ pub fn certify(
     let acl = a + b * k;
     let eigs = eigenvalues(&acl);
     let worst = eigs.iter().map(|z| z[0]).fold(f64::NEG_INFINITY, f64::max);
-    if !(worst < 0.0) {
+    if worst.is_nan() || worst >= 0.0 {
         return Err(DesignError::CertificateFailed {
             reason: format!("A + BK is not Hurwitz: an eigenvalue has real part {worst:.3e}"),
         });
@@ -100,7 +100,7 @@ pub fn certify(
     let discrete_spectral_radius = match control_period {
         Some(h) => {
             let rad = spectral_radius(&zoh_closed_loop(a, b, k, h));
-            if !(rad < 1.0) {
+            if rad.is_nan() || rad >= 1.0 {
                 return Err(DesignError::CertificateFailed {
                     reason: format!(
                         "the sampled closed loop at control_period = {h} s is unstable: \

@@ -187,6 +187,9 @@ enum Cone {
     Psd(usize),
 }
 
+/// One cone's rows: (cone, b entries, A triplets (row within the block, variable, value)).
+type Block = (Cone, Vec<f64>, Vec<(usize, usize, f64)>);
+
 /// Why a conic solve gave no usable point.
 #[derive(Debug, Clone, PartialEq)]
 pub enum SolveFailure {
@@ -214,8 +217,7 @@ pub struct Solved {
 pub struct Program {
     nvars: usize,
     q: Vec<f64>,
-    /// (cone, b entries, A triplets (row offset within the block, var, value)).
-    blocks: Vec<(Cone, Vec<f64>, Vec<(usize, usize, f64)>)>,
+    blocks: Vec<Block>,
 }
 
 /// svec of the upper triangle, column by column, off-diagonals times sqrt(2).

@@ -9,6 +9,9 @@ use nalgebra::DMatrix;
 use rayon::prelude::*;
 use std::time::Instant;
 
+/// One b and what it gave.
+type PointOutcome = (f64, Result<DesignResult, DesignError>);
+
 /// `points` values of b evenly spread over [from, to].
 fn grid(from: f64, to: f64, points: usize) -> Vec<f64> {
     if points == 1 {
@@ -73,14 +76,14 @@ fn sweep_points(
     spec: &Spec,
     bs: &[f64],
     k: Option<&DMatrix<f64>>,
-) -> Result<Vec<(f64, Result<DesignResult, DesignError>)>, DesignError> {
+) -> Result<Vec<PointOutcome>, DesignError> {
     bs.par_iter()
         .map(|&b| at_b(spec, b, k).map(|r| (b, r)))
         .collect()
 }
 
 fn best(
-    points: Vec<(f64, Result<DesignResult, DesignError>)>,
+    points: Vec<PointOutcome>,
     spec: &Spec,
 ) -> Result<(Vec<SweepPoint>, DesignResult), DesignError> {
     let mut best: Option<DesignResult> = None;

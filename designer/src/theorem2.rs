@@ -226,14 +226,19 @@ impl BoundProgram {
                 );
             }
         }
-        for (y, c) in [
+        let weights = [
             (self.beta1, data.b / data.xi * data.delta_ep),
             (self.beta2, data.b / data.xi * data.delta_ev),
             (self.delta, data.rho * data.rho / data.xi),
-        ] {
+        ];
+        // The bound is tiny (e_p_bar^2 ~ 1e-5): Clarabel's absolute gap tolerance would stop early,
+        // so the objective is scaled to order one (the largest weight becomes 1).
+        let scale = weights.iter().map(|(_, c)| *c).fold(0.0, f64::max);
+        let scale = if scale > 0.0 { scale } else { 1.0 };
+        for (y, c) in weights {
             let t = prog.scalar();
             prog.reciprocal_epigraph(t, y);
-            prog.minimize_term(t, c);
+            prog.minimize_term(t, c / scale);
         }
     }
 

@@ -196,14 +196,14 @@ fn gains_of_the_wrong_shape_or_nan_are_refused() {
 fn destabilising_gains_cannot_be_certified() {
     let s = spec_with("b = 15.0", "b = 15.0").unwrap();
     let k = DMatrix::from_row_slice(2, 4, &[1.0, 0.0, -6.0, 0.0, 0.0, 1.0, 0.0, -6.0]);
-    // kp > 0 makes A + BK unstable: the solver either proves infeasibility or stops at a point whose
-    // f64 re-check fails; both are errors, never a bound.
+    // kp > 0 makes A + BK unstable: the solver proves infeasibility, runs out of iterations, or stops
+    // at a point whose f64 re-check fails; each is an error, never a bound.
     let err = certify(&s, &k).unwrap_err();
-    assert!(
-        matches!(
-            err,
-            DesignError::Infeasible { .. } | DesignError::CertificateFailed { .. }
-        ),
-        "{err}"
+    let refused = matches!(
+        err,
+        DesignError::Infeasible { .. }
+            | DesignError::CertificateFailed { .. }
+            | DesignError::Solver { .. }
     );
+    assert!(refused, "{err}");
 }

@@ -1,0 +1,156 @@
+//! The `designer` command line and its file contract (other tools rely on the JSON keys).
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn designer(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_designer"))
+        .args(args)
+        .output()
+        .expect("run designer")
+}
+
+fn model(name: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../models")
+        .join(name)
+        .display()
+        .to_string()
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("designer-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+fn json(out: &Output) -> Value {
+    assert!(
+        out.status.success(),
+        "designer failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("stdout is JSON")
+}
+
+#[test]
+fn design_writes_the_contract_keys() {
+    let v = json(&designer(&["design", &model("example2.design.toml")]));
+    for key in [
+        "K",
+        "R",
+        "S",
+        "delta",
+        "xi",
+        "bounds",
+        "certificate",
+        "closed_loop_eigenvalues",
+        "solver",
+    ] {
+        assert!(v.get(key).is_some(), "result has no `{key}`");
+    }
+    assert_eq!(v["K"].as_array().unwrap().len(), 2);
+    assert_eq!(v["K"][0].as_array().unwrap().len(), 4);
+    assert!(v["bounds"]["e_p_bar"].as_f64().unwrap() > 0.0);
+    assert!(v["bounds"]["e_v_bar"].as_f64().unwrap() > 0.0);
+    assert_eq!(v["bounds"]["b"].as_f64().unwrap(), 20.0);
+    assert_eq!(v["certificate"]["ok"], Value::Bool(true));
+    assert_eq!(v["certified"], Value::Bool(true));
+    for key in ["status", "iterations", "milliseconds"] {
+        assert!(v["solver"].get(key).is_some(), "solver has no `{key}`");
+    }
+    let v1 = json(&designer(&["design", &model("example1.design.toml")]));
+    assert!(v1["bounds"]["r"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn design_to_a_file_then_certify_its_gains() {
+    let gains = scratch("gains.json");
+    let out = designer(&[
+        "design",
+        &model("example2.design.toml"),
+        "-o",
+        gains.to_str().unwrap(),
+    ]);
+    assert!(out.status.success() && out.stdout.is_empty());
+    let designed: Value = serde_json::from_str(&std::fs::read_to_string(&gains).unwrap()).unwrap();
+    let cert = json(&designer(&[
+        "certify",
+        &model("example2.design.toml"),
+        "--gains",
+        gains.to_str().unwrap(),
+    ]));
+    assert_eq!(cert["method"], "certify-theorem2");
+    assert_eq!(cert["K"], designed["K"]);
+    // Certifying re-optimises R for the same K (gamma1 = 1): never worse than the design's bound.
+    let (c, d) = (
+        cert["bounds"]["e_p_bar"].as_f64().unwrap(),
+        designed["bounds"]["e_p_bar"].as_f64().unwrap(),
+    );
+    assert!(c <= d * (1.0 + 1e-4), "certified {c} > designed {d}");
+}
+
+#[test]
+fn sweep_b_reports_every_point_and_the_minimum() {
+    let v = json(&designer(&[
+        "sweep-b",
+        &model("example2.design.toml"),
+        "--from",
+        "1",
+        "--to",
+        "30",
+        "--points",
+        "30",
+    ]));
+    let points = v["points"].as_array().unwrap();
+    assert_eq!(points.len(), 30);
+    assert!(points[0]["e_p_bar"].is_null() && points[0]["note"].is_string());
+    let min = points
+        .iter()
+        .filter_map(|p| p["e_p_bar"].as_f64())
+        .fold(f64::INFINITY, f64::min);
+    assert_eq!(v["e_p_bar_min"].as_f64().unwrap(), min);
+}
+
+#[test]
+fn bad_gains_files_are_named() {
+    let bad = scratch("bad.json");
+    std::fs::write(&bad, r#"{"gains": [[1, 2]]}"#).unwrap();
+    let out = designer(&[
+        "certify",
+        &model("example2.design.toml"),
+        "--gains",
+        bad.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("bad.json") && err.contains("no key `K`"),
+        "{err}"
+    );
+    std::fs::write(&bad, r#"{"K": [[1, 2], [3]]}"#).unwrap();
+    let out = designer(&[
+        "certify",
+        &model("example2.design.toml"),
+        "--gains",
+        bad.to_str().unwrap(),
+    ]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("same non-zero length"));
+}
+
+#[test]
+fn usage_errors_exit_2_and_missing_files_are_named() {
+    let out = designer(&["desing", "x.toml"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("unknown command `desing`"));
+    let out = designer(&["certify", &model("example2.design.toml")]);
+    assert_eq!(out.status.code(), Some(2));
+    let out = designer(&["design", "no/such/spec.toml"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("no/such/spec.toml") && err.contains("cannot read"),
+        "{err}"
+    );
+}
