@@ -1,0 +1,74 @@
+"""Closed loop driven by fmpy: Example 1 with K1. Leader and follower are unicycles (model (1))
+integrated with RK4; the FMU's commands are held over each 10 ms control period. The leader runs
+the circle of radius 2 at 0.025 rad/s (v = 0.05 m/s, a = 0, omega = 0.025), the follower starts
+at (2.9, 0.3) (Example 1's initial positions put the leader at (2, 0) on its circle).
+
+NOTES.md: ||e_p|| settles at 6.33e-5 m (exact forced response 6.3275e-5 m, the circle's
+centripetal acceleration 2 * 0.025^2 over kp). The check is within 5%, and the error must be
+steady (it varies by less than 1% over the last 10 s)."""
+
+import math
+
+import numpy as np
+
+from fmu_support import FmpySlave, OUTPUTS
+
+H = 0.01
+T_END = 60.0
+W = 0.025
+
+
+def unicycle(s, a, omega):
+    x, y, th, v = s
+    return np.array([v * math.cos(th), v * math.sin(th), omega, a])
+
+
+def rk4(s, a, omega, h):
+    k1 = unicycle(s, a, omega)
+    k2 = unicycle(s + 0.5 * h * k1, a, omega)
+    k3 = unicycle(s + 0.5 * h * k2, a, omega)
+    k4 = unicycle(s + h * k3, a, omega)
+    return s + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
+
+
+def offset(t):
+    return np.array([0.4 + (1.0 - math.exp(-t)), 0.5 - 0.1 * (1.0 - math.exp(-t))])
+
+
+def simulate(fmu_path):
+    leader = np.array([2.0, 0.0, math.pi / 2, 2.0 * W])
+    follower = np.array([2.9, 0.3, math.pi / 2, 2.0 * W])
+    s = FmpySlave(fmu_path)
+    s.start({}, t0=0.0, stop=T_END)  # the defaults are K1 and Example 1's d(t)
+    n = int(round(T_END / H))
+    t = 0.0
+    ep = np.empty(n)
+    ep_fmu = np.empty(n)
+    for k in range(n):
+        vel = lambda q: q[3] * np.array([math.cos(q[2]), math.sin(q[2])])
+        rel = follower[:2] - leader[:2]
+        rel_v = vel(follower) - vel(leader)
+        s.set(dict(rel_x=rel[0], rel_y=rel[1], rel_vx=rel_v[0], rel_vy=rel_v[1],
+                   theta=follower[2], v=follower[3]))
+        a, omega, e_px, e_py = s.get(OUTPUTS[:4])
+        ep[k] = np.linalg.norm(rel - offset(t))
+        ep_fmu[k] = math.hypot(e_px, e_py)
+        follower = rk4(follower, a, omega, H)
+        leader = rk4(leader, 0.0, W, H)
+        s.step(H)
+        t += H
+    s.close()
+    return ep, ep_fmu
+
+
+def test_example1_steady_position_error(fmu_path):
+    ep, ep_fmu = simulate(fmu_path)
+    # The FMU's own e_p (measured at its own time) is the plant's true error: no noise here.
+    assert np.allclose(ep, ep_fmu, rtol=1e-9, atol=1e-15)
+    tail = ep[int(50.0 / H):]
+    steady = float(np.mean(tail))
+    print(f"steady ||e_p|| = {steady:.5e} m (min {tail.min():.5e}, max {tail.max():.5e})")
+    assert abs(steady - 6.33e-5) <= 0.05 * 6.33e-5, steady
+    assert (tail.max() - tail.min()) <= 0.01 * steady
+    # It converged from the initial 0.54 m error.
+    assert ep[0] > 0.5
