@@ -19,12 +19,13 @@ fmu: build
 	$(CARGO) run --release --quiet -p fmu --bin pack-fmu -- --lib target/release/libfmu.so -o $(FMU)
 
 # --- the designer (issue 2) --------------------------------------------------------------------
-design: build
+design: fmu
 	@mkdir -p $(RUN)/design
 	target/release/designer design models/example1.design.toml -o $(RUN)/design/example1.gains.json
 	target/release/designer design models/example2.design.toml -o $(RUN)/design/example2.gains.json
 	target/release/designer sweep-b models/example2.design.toml -o $(RUN)/design/example2.sweep.json
-	@echo "designer: results in $(RUN)/design/"
+	target/release/designer export-fmu $(RUN)/design/example2.gains.json -o $(RUN)/design/FormationFollower-example2.fmu
+	@echo "designer: gains, sweep and an FMU with the designed K in $(RUN)/design/"
 
 # --- the main job: designs, FMU, testbench runs (issue 4) ---------------------------------------
 demo: fmu design

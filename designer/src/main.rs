@@ -199,15 +199,91 @@ fn run(raw: &[String]) -> Result<(), CliError> {
 }
 
 mod export {
-    use super::CliError;
+    use super::{CliError, read_gains};
     use std::path::Path;
 
-    /// Writes a copy of the base FMU whose K start values are the gains of `gains` (a designer result).
+    fn escape(s: &str) -> String {
+        s.replace('&', "&amp;")
+            .replace('<', "&lt;")
+            .replace('>', "&gt;")
+    }
+
+    /// The documentation note: the certified bounds and the assumptions behind them.
+    fn note(v: &serde_json::Value, gains: &str) -> String {
+        let mut rows = String::new();
+        let bounds = v.get("bounds").and_then(|b| b.as_object());
+        for (key, label) in [
+            ("r", "radius r of (15) on ||e|| (m)"),
+            ("e_p_bar", "bound e_p_bar of (38) on ||e_p|| (m)"),
+            ("e_v_bar", "velocity bound, Remark 5 with xi (m/s)"),
+            ("b", "Theorem 2's b"),
+        ] {
+            if let Some(x) = bounds.and_then(|b| b.get(key)).and_then(|x| x.as_f64()) {
+                rows.push_str(&format!("<tr><td>{label}</td><td>{x:.6e}</td></tr>\n"));
+            }
+        }
+        let method = v
+            .get("method")
+            .and_then(|m| m.as_str())
+            .unwrap_or("(not a designer result)");
+        let certified = v
+            .get("certified")
+            .and_then(|c| c.as_bool())
+            .unwrap_or(false);
+        let assumptions: String = v
+            .get("assumptions")
+            .and_then(|a| a.as_array())
+            .map(|a| {
+                a.iter()
+                    .filter_map(|x| x.as_str())
+                    .map(|x| format!("<li>{}</li>", escape(x)))
+                    .collect()
+            })
+            .unwrap_or_default();
+        format!(
+            "<h2>Designed gains</h2>\n<p>K from <code>{}</code> (designer method <code>{}</code>); \
+             certified: <b>{}</b>.</p>\n<table>\n{rows}</table>\n<ul>{assumptions}</ul>\n",
+            escape(gains),
+            escape(method),
+            if certified {
+                "yes"
+            } else {
+                "no (see the assumptions)"
+            }
+        )
+    }
+
+    /// Writes a copy of the base FMU whose K start values are the gains of `gains` (a designer
+    /// result, or any JSON with `K` as 2 rows of 4) and whose documentation records the bounds.
     pub fn export_fmu(gains: &str, base: &Path, out: &Path) -> Result<(), CliError> {
-        let _ = (gains, base, out);
-        Err(CliError::Failed(
-            "export-fmu: not available in this build yet".to_string(),
-        ))
+        let k = read_gains(gains)?;
+        if k.shape() != (2, 4) {
+            return Err(CliError::Failed(format!(
+                "{gains}: `K` is {} x {}; the FMU's controller takes a 2 x 4 K (two axes, e = (e_p, e_v))",
+                k.nrows(),
+                k.ncols()
+            )));
+        }
+        let text = std::fs::read_to_string(gains)
+            .map_err(|e| CliError::Failed(format!("{gains}: {e}")))?;
+        let v: serde_json::Value =
+            serde_json::from_str(&text).map_err(|e| CliError::Failed(format!("{gains}: {e}")))?;
+        if !base.exists() {
+            return Err(CliError::Failed(format!(
+                "base FMU {} does not exist: run `make fmu` first or pass --base",
+                base.display()
+            )));
+        }
+        let rows = [
+            [k[(0, 0)], k[(0, 1)], k[(0, 2)], k[(0, 3)]],
+            [k[(1, 0)], k[(1, 1)], k[(1, 2)], k[(1, 3)]],
+        ];
+        if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir)
+                .map_err(|e| CliError::Failed(format!("{}: {e}", dir.display())))?;
+        }
+        fmu::pack::export_with_gains(base, rows, &note(&v, gains), out)
+            .map_err(|e| CliError::Failed(e.to_string()))
     }
 }
 

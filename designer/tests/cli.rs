@@ -154,3 +154,63 @@ fn usage_errors_exit_2_and_missing_files_are_named() {
         "{err}"
     );
 }
+
+#[test]
+fn export_fmu_writes_the_designed_gains_as_start_values() {
+    let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/fmu/FormationFollower.fmu");
+    let gains = scratch("export-gains.json");
+    let out = designer(&[
+        "design",
+        &model("example2.design.toml"),
+        "-o",
+        gains.to_str().unwrap(),
+    ]);
+    assert!(out.status.success());
+    let fmu_path = scratch("exported.fmu");
+    let out = designer(&[
+        "export-fmu",
+        gains.to_str().unwrap(),
+        "-o",
+        fmu_path.to_str().unwrap(),
+        "--base",
+        base.to_str().unwrap(),
+    ]);
+    if !base.exists() {
+        // `make test` packs the FMU before the Python tests; a bare `cargo test` may run first.
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains("make fmu"),
+            "a missing base FMU is named: {err}"
+        );
+        return;
+    }
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let designed: Value = serde_json::from_str(&std::fs::read_to_string(&gains).unwrap()).unwrap();
+    let xml = String::from_utf8(fmu::pack::read_entry(&fmu_path, "modelDescription.xml").unwrap())
+        .unwrap();
+    let kp = designed["K"][0][0].as_f64().unwrap();
+    let start_of = |name: &str| -> f64 {
+        let at = xml
+            .find(&format!("name=\"{name}\""))
+            .unwrap_or_else(|| panic!("no {name}"));
+        let rest = &xml[at..];
+        let s = rest.find("start=\"").unwrap() + 7;
+        rest[s..s + rest[s..].find('"').unwrap()].parse().unwrap()
+    };
+    assert_eq!(start_of("K[1,1]"), kp);
+    assert_eq!(start_of("K[2,4]"), designed["K"][1][3].as_f64().unwrap());
+    let doc =
+        String::from_utf8(fmu::pack::read_entry(&fmu_path, "documentation/index.html").unwrap())
+            .unwrap();
+    assert!(
+        doc.contains("e_p_bar")
+            && doc.contains(&format!(
+                "{:.6e}",
+                designed["bounds"]["e_p_bar"].as_f64().unwrap()
+            ))
+    );
+}
