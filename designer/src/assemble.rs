@@ -6,7 +6,7 @@ use crate::error::DesignError;
 use crate::linalg::{block_diag2, rows};
 use crate::lmi::Solved;
 use crate::result::{Bounds, DesignResult, SolverInfo};
-use crate::spec::{Convention, Method, Spec};
+use crate::spec::{Convention, Method, Spec, Target};
 use crate::symmetry::{self, Reduction};
 use crate::theorem2::{BoundData, PointBounds};
 use crate::{theorem1, theorem2};
@@ -290,6 +290,7 @@ pub(crate) fn theorem2_point(
                     b,
                     spec.omega,
                     spec.eps0_cap,
+                    spec.target,
                     spec.margin,
                 )?,
             };
@@ -329,6 +330,16 @@ pub(crate) fn theorem2_result(
             Some(1.0 / spec.eps0_cap),
         ),
     };
+    // Remark 5's R_r applies to the Theorem 2 design only; certify and min-bound bound ||e_p||.
+    let target = if method == "theorem2" {
+        spec.target
+    } else {
+        Target::Position
+    };
+    let (e_p_bar, e_v_bar) = match target {
+        Target::Position => (bounds.gamma1_bound, bounds.e_v_a_posteriori),
+        Target::Velocity => (bounds.e_p_a_posteriori, bounds.gamma1_bound),
+    };
     let r_l = block_diag2(pt.beta1, pt.beta2, p, n);
     let mut checks = vec![
         Check::new(
@@ -342,7 +353,7 @@ pub(crate) fn theorem2_result(
         Some(cap) => {
             checks.push(Check::new(
                 "R < R_r (28b)",
-                &pt.r - block_diag2(pt.gamma1, cap, p, n),
+                &pt.r - target.r_r(pt.gamma1, cap, p, n),
                 level,
             ));
         }
@@ -413,8 +424,8 @@ pub(crate) fn theorem2_result(
         gamma1: Some(pt.gamma1),
         bounds: Bounds {
             r: None,
-            e_p_bar: Some(bounds.e_p_bar),
-            e_v_bar: Some(bounds.e_v_a_posteriori),
+            e_p_bar: Some(e_p_bar),
+            e_v_bar: Some(e_v_bar),
             b: Some(b),
             e_p_bar_a_posteriori: Some(bounds.e_p_a_posteriori),
             e_v_bar_a_posteriori: Some(bounds.e_v_a_posteriori),

@@ -57,6 +57,14 @@ impl Noise {
     }
 }
 
+/// Which steady-state error Theorem 2's gamma1 bounds: ||e_p|| by (28b) and (38), or ||e_v||
+/// with Remark 5's R_r = diag(1/eps0, 1/eps0, gamma1, gamma1) (key `theorem2.target`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Target {
+    Position,
+    Velocity,
+}
+
 /// The b of Theorem 2: one value or a sweep over (0, b_f).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum BChoice {
@@ -97,6 +105,8 @@ pub struct Spec {
     pub omega: [f64; 4],
     /// Theorem 2's noise bounds.
     pub noise: Option<Noise>,
+    /// Which error Theorem 2's design bounds (position by default; velocity is Remark 5).
+    pub target: Target,
     /// The minimum-bound design's gain budget ||S||_2 <= s_max.
     pub min_bound_s_max: Option<f64>,
     /// Solve per axis when A = A1 (x) I and B = B1 (x) I (key `reduce_axes`, default true).
@@ -157,6 +167,7 @@ struct RawTheorem2 {
     b_to: Option<f64>,
     b_points: Option<i64>,
     omega: Option<Vec<f64>>,
+    target: Option<String>,
 }
 
 #[derive(Deserialize)]
@@ -352,6 +363,7 @@ impl Spec {
 
         let mut b_choice = None;
         let mut omega = PAPER_OMEGA;
+        let mut target = Target::Position;
         if let Some(t) = &raw.theorem2 {
             b_choice = match (t.b, t.b_from, t.b_to) {
                 (Some(b), None, None) => Some(BChoice::One(c.positive("theorem2.b", b)?)),
@@ -388,6 +400,17 @@ impl Spec {
                         "theorem2.b_from",
                         "given alone",
                         "b_from and b_to go together",
+                    ));
+                }
+            };
+            target = match t.target.as_deref() {
+                None | Some("position") => Target::Position,
+                Some("velocity") => Target::Velocity,
+                Some(other) => {
+                    return Err(c.err(
+                        "theorem2.target",
+                        format!("\"{other}\""),
+                        "must be \"position\" ((28b), (38)) or \"velocity\" (Remark 5)",
                     ));
                 }
             };
@@ -440,6 +463,7 @@ impl Spec {
             b_choice,
             omega,
             noise,
+            target,
             min_bound_s_max,
             reduce_axes: raw.reduce_axes.unwrap_or(true),
         };

@@ -4,7 +4,7 @@
 use crate::assemble::{theorem2_point, theorem2_result};
 use crate::error::DesignError;
 use crate::result::{DesignResult, SweepPoint, SweepResult};
-use crate::spec::{BChoice, Method, Spec};
+use crate::spec::{BChoice, Method, Spec, Target};
 use nalgebra::DMatrix;
 use rayon::prelude::*;
 use std::time::Instant;
@@ -86,6 +86,11 @@ fn best(
     points: Vec<PointOutcome>,
     spec: &Spec,
 ) -> Result<(Vec<SweepPoint>, DesignResult), DesignError> {
+    // The bound being minimised: ||e_p||'s, or ||e_v||'s for Remark 5's design.
+    let key = |r: &DesignResult| match (spec.method, spec.target) {
+        (Method::Theorem2, Target::Velocity) => r.bounds.e_v_bar,
+        _ => r.bounds.e_p_bar,
+    };
     let mut best: Option<DesignResult> = None;
     let mut first_error = None;
     let mut out = Vec::with_capacity(points.len());
@@ -100,9 +105,10 @@ fn best(
                     k: Some(res.k.clone()),
                     note: None,
                 });
+                let bound = key(&res).unwrap_or(f64::INFINITY);
                 if best
                     .as_ref()
-                    .is_none_or(|bst| e_p_bar < bst.bounds.e_p_bar.unwrap_or(f64::INFINITY))
+                    .is_none_or(|bst| bound < key(bst).unwrap_or(f64::INFINITY))
                 {
                     best = Some(res);
                 }

@@ -8,6 +8,7 @@ use crate::error::DesignError;
 use crate::linalg::{block_diag2, max_eigenvalue_sym};
 use crate::lmi::{MatExpr, Program, Scalar, Solved};
 use crate::solve::solve_or_explain;
+pub use crate::spec::Target;
 use crate::theorem1::lmi14_expr;
 use nalgebra::DMatrix;
 
@@ -39,8 +40,8 @@ pub struct BoundData {
 pub struct PointBounds {
     /// c = (b/xi)(Delta_ep/beta1 + Delta_ev/beta2) + rho^2/(delta xi): V(inf) <= c by (35), (36).
     pub level: f64,
-    /// (38): sqrt(gamma1 c).
-    pub e_p_bar: f64,
+    /// sqrt(gamma1 c): e_p_bar of (38), or Remark 5's velocity bound when R_r is Remark 5's.
+    pub gamma1_bound: f64,
     /// sqrt(lambda_max(R_pp) c): the a-posteriori position bound of the returned R.
     pub e_p_a_posteriori: f64,
     /// sqrt(lambda_max(R_vv) c): the a-posteriori velocity bound (Remark 5 with xi).
@@ -57,7 +58,7 @@ impl BoundData {
         let r_vv = pt.r.view((p, p), (n - p, n - p)).clone_owned();
         PointBounds {
             level,
-            e_p_bar: (pt.gamma1 * level).sqrt(),
+            gamma1_bound: (pt.gamma1 * level).sqrt(),
             e_p_a_posteriori: (max_eigenvalue_sym(&r_pp) * level).sqrt(),
             e_v_a_posteriori: (max_eigenvalue_sym(&r_vv) * level).sqrt(),
         }
@@ -98,10 +99,30 @@ fn lower_bound(
     );
 }
 
+impl Target {
+    /// Where gamma1 and the cap 1/eps0 sit in R_r: (28b) `diag(gamma1 I_p, (1/eps0) I_m)` for the
+    /// position bound, Remark 5's `diag((1/eps0) I_p, gamma1 I_m)` for the velocity bound. Returns
+    /// the 0/1 diagonal patterns (gamma1's, the cap's).
+    pub fn r_r_pattern(self, p: usize, n: usize) -> (DMatrix<f64>, DMatrix<f64>) {
+        let (pos, vel) = (block_diag2(1.0, 0.0, p, n), block_diag2(0.0, 1.0, p, n));
+        match self {
+            Target::Position => (pos, vel),
+            Target::Velocity => (vel, pos),
+        }
+    }
+
+    /// R_r at a point.
+    pub fn r_r(self, gamma1: f64, cap: f64, p: usize, n: usize) -> DMatrix<f64> {
+        let (g, c) = self.r_r_pattern(p, n);
+        g * gamma1 + c * cap
+    }
+}
+
 /// Theorem 2 as stated: minimise Omega . (beta1, beta2, gamma1, delta) subject to (29) and
 /// R_l < R < R_r (28), every strict inequality with the margin `margin / eps0_cap` (the cap sets the
 /// problem's scale). An optimum with a non-negative objective or beta1 at the margin is degenerate
-/// (R -> 0, K meaningless; NOTES.md: b below about 2.45) and is refused.
+/// (R -> 0, K meaningless; NOTES.md: b below about 2.45) and is refused. With
+/// `Target::Velocity`, R_r is Remark 5's, and sqrt(gamma1 c) bounds ||e_v|| instead of ||e_p||.
 #[allow(clippy::too_many_arguments)]
 pub fn design(
     a: &DMatrix<f64>,
@@ -110,6 +131,7 @@ pub fn design(
     b_param: f64,
     omega: [f64; 4],
     eps0_cap: f64,
+    target: Target,
     margin: f64,
 ) -> Result<Point, DesignError> {
     let (n, m) = (a.nrows(), b.ncols());
@@ -122,14 +144,10 @@ pub fn design(
         [prog.scalar(), prog.scalar(), prog.scalar(), prog.scalar()];
     prog.negative_definite(&lmi29_expr(a, b, &r, &s, alpha, delta, b_param), level);
     lower_bound(&mut prog, &r, beta1, beta2, p_pos, level);
+    let (gamma_on, cap_on) = target.r_r_pattern(p_pos, n);
     let r_r = gamma1
-        .times(&block_diag2(1.0, 0.0, p_pos, n))
-        .add(&MatExpr::constant(block_diag2(
-            0.0,
-            1.0 / eps0_cap,
-            p_pos,
-            n,
-        )));
+        .times(&gamma_on)
+        .add(&MatExpr::constant(cap_on * (1.0 / eps0_cap)));
     prog.psd(
         &r_r.sub(&r)
             .sub(&MatExpr::constant(DMatrix::identity(n, n) * level)),

@@ -305,3 +305,25 @@ fn min_bound_design_beats_theorem2_and_keeps_its_budget() {
     .unwrap();
     assert!(cert.bounds.e_p_bar.unwrap() <= mb.bounds.e_p_bar.unwrap() * (1.0 + 1e-4));
 }
+
+#[test]
+fn remark5_velocity_design_is_a_separate_solve() {
+    let pos = design(&spec(&theorem2_spec(1e-2, "b = 20.0"))).unwrap();
+    let vel = design(&spec(&theorem2_spec(
+        1e-2,
+        "b = 20.0\ntarget = \"velocity\"",
+    )))
+    .unwrap();
+    assert!(vel.certificate.ok);
+    // Remark 5's R_r = diag(1/eps0, 1/eps0, gamma1, gamma1): gamma1 caps R_vv, so sqrt(gamma1 c)
+    // is the velocity bound, and it is at least the a-posteriori sqrt(lambda_max(R_vv) c).
+    let c = vel.bounds.level.unwrap();
+    let e_v_bar = vel.bounds.e_v_bar.unwrap();
+    assert!(rel(e_v_bar, (vel.gamma1.unwrap() * c).sqrt()) < 1e-12);
+    let r = designer::linalg::from_rows(&vel.r);
+    let r_vv = r.view((2, 2), (2, 2)).clone_owned();
+    assert!(r_vv.symmetric_eigenvalues().max() <= vel.gamma1.unwrap());
+    assert!(vel.bounds.e_v_bar_a_posteriori.unwrap() <= e_v_bar * (1.0 + 1e-9));
+    // A different R_r gives a different design.
+    assert!((vel.k[0][0] - pos.k[0][0]).abs() > 1e-3 || (vel.k[0][2] - pos.k[0][2]).abs() > 1e-3);
+}
