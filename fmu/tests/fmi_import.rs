@@ -39,6 +39,23 @@ fn outputs_equal_the_pure_law_on_every_branch() {
     );
 }
 
+/// After doStep the outputs are those of the new time even without new inputs (d(t) moved).
+#[test]
+fn outputs_follow_the_fmu_time_without_new_inputs() {
+    let imp = import(packed_fmu());
+    let p = Params::default();
+    let mut inst = start(&imp, "time", &p, 0.0);
+    let x = input_sequence(2)[1];
+    set_inputs(&mut inst, &x);
+    let mut t = 0.0;
+    for _ in 0..20 {
+        assert_eq!(get_outputs(&mut inst), law_outputs(&p, t, &x), "t = {t}");
+        inst.do_step(t, 0.05, true).unwrap();
+        t += 0.05;
+    }
+    assert_ne!(law_outputs(&p, 0.0, &x), law_outputs(&p, t, &x));
+}
+
 #[test]
 fn model_description_agrees_with_the_table() {
     let imp = import(packed_fmu());
@@ -221,41 +238,6 @@ fn directional_derivatives_are_the_laws_jacobian() {
         inst.do_step(t, 0.01, true).unwrap();
         t += 0.01;
     }
-}
-
-fn resident_kib() -> u64 {
-    let statm = std::fs::read_to_string("/proc/self/statm").expect("/proc/self/statm");
-    let pages: u64 = statm.split_whitespace().nth(1).unwrap().parse().unwrap();
-    pages * 4
-}
-
-/// 10,000 instantiate/free cycles (each with a step and an FMU state) must not grow the resident
-/// set: leaking even one 300-byte instance per cycle would add about 3 MiB, so 2 MiB of slack
-/// (allocator and loader noise) detects a leak of any instance.
-#[test]
-fn ten_thousand_instantiate_free_cycles_do_not_leak() {
-    let imp = import(packed_fmu());
-    let p = Params::default();
-    let cycle = |i: usize| {
-        let mut inst = start(&imp, "cycle", &p, 0.0);
-        set_inputs(&mut inst, &input_sequence(1)[0]);
-        inst.do_step(0.0, 0.01, true).unwrap();
-        let s = inst.get_fmu_state().unwrap();
-        let bytes = inst.serialize_fmu_state(&s).unwrap();
-        assert_eq!(bytes.len(), fmu::snapshot::serialized_size(), "cycle {i}");
-    };
-    for i in 0..500 {
-        cycle(i);
-    }
-    let before = resident_kib();
-    for i in 0..10_000 {
-        cycle(i);
-    }
-    let grown = resident_kib().saturating_sub(before);
-    assert!(
-        grown < 2048,
-        "resident set grew by {grown} KiB over 10,000 cycles"
-    );
 }
 
 #[test]

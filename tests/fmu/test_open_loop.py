@@ -26,6 +26,8 @@ def run_open_loop(fmu_path, params, xs, t0, steps):
             engaged[key] |= on
         s.step(h)
         t += h
+        # Read again before new inputs arrive: the outputs follow the FMU's time alone.
+        assert close(s.get(OUTPUTS), law(params, t, x)[0]).all(), (k, t, "after doStep")
     s.close()
     return engaged, worst
 

@@ -1,0 +1,44 @@
+//! Instance lifetime in a test binary of its own: the resident set is per process, so no other
+//! test may allocate concurrently while it is measured.
+
+mod common;
+
+use common::*;
+use fmi::fmi2::instance::CoSimulation;
+use fmu::law::Params;
+
+fn resident_kib() -> u64 {
+    let statm = std::fs::read_to_string("/proc/self/statm").expect("/proc/self/statm");
+    let pages: u64 = statm.split_whitespace().nth(1).unwrap().parse().unwrap();
+    pages * 4
+}
+
+/// 10,000 instantiate/free cycles (each with a step and an FMU state) must not grow the resident
+/// set: leaking even one 300-byte instance per cycle would add about 3 MiB, so 2 MiB of slack
+/// (allocator and loader noise) detects a leak of any instance.
+#[test]
+fn ten_thousand_instantiate_free_cycles_do_not_leak() {
+    let imp = import(packed_fmu());
+    let p = Params::default();
+    let cycle = |i: usize| {
+        let mut inst = start(&imp, "cycle", &p, 0.0);
+        set_inputs(&mut inst, &input_sequence(1)[0]);
+        inst.do_step(0.0, 0.01, true).unwrap();
+        let s = inst.get_fmu_state().unwrap();
+        let bytes = inst.serialize_fmu_state(&s).unwrap();
+        assert_eq!(bytes.len(), fmu::snapshot::serialized_size(), "cycle {i}");
+    };
+    for i in 0..500 {
+        cycle(i);
+    }
+    let before = resident_kib();
+    for i in 0..10_000 {
+        cycle(i);
+    }
+    let grown = resident_kib().saturating_sub(before);
+    eprintln!("resident set growth over 10,000 cycles: {grown} KiB");
+    assert!(
+        grown < 2048,
+        "resident set grew by {grown} KiB over 10,000 cycles"
+    );
+}
