@@ -16,6 +16,7 @@ build: setup
 
 # --- the FMU (issue 3) -------------------------------------------------------------------------
 fmu: build
+	$(CARGO) build --release -p fmu --lib
 	$(CARGO) run --release --quiet -p fmu --bin pack-fmu -- --lib target/release/libfmu.so -o $(FMU)
 
 # --- the designer (issue 2) --------------------------------------------------------------------
