@@ -348,3 +348,31 @@ def test_unsupported_status_kinds_and_interpolation(live):
     order = (C.c_int * 1)(1)
     expect(h, ERROR, h.fmi2SetRealInputDerivatives(c, vrs(h.vr["v"]), 1, order, reals(1.0)),
            "canInterpolateInputs")
+
+
+# -- callbacks and reset ------------------------------------------------------------------------
+
+def test_callbacks_are_copied_at_instantiation(h):
+    """The importer may reuse its callback struct: the instance keeps the logger it was given."""
+    from fmu_ctypes import Callbacks, LOGGER, ALLOC, FREE, STEP_FINISHED
+    cb = Callbacks(h._logger, ALLOC(), FREE(), STEP_FINISHED(), None)
+    c = h.lib.fmi2Instantiate(b"copied", CS, h.md.guid.encode(), h.resources.encode(),
+                              C.byref(cb), 0, 0)
+    assert c
+    h.instances.append(c)
+    C.memset(C.byref(cb), 0, C.sizeof(cb))  # the importer's struct is gone
+    n = len(h.messages)
+    assert h.set(c, "v_min", -1.0) == ERROR
+    assert len(h.messages) == n + 1 and "v_min = -1 rejected" in h.last()[2]
+
+
+def test_reset_restores_the_start_values(live):
+    h, c, _ = live
+    assert h.fmi2DoStep(c, 0.0, 0.01, 1) == OK
+    assert h.fmi2Reset(c) == OK
+    assert h.set(c, "K[1,1]", -2.0) == OK  # Instantiated again: parameters settable
+    assert h.fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0) == OK
+    assert h.fmi2EnterInitializationMode(c) == OK and h.fmi2ExitInitializationMode(c) == OK
+    assert h.get(c, "rel_x", "theta", "K[1,1]", "K[2,2]") == [0.0, 0.0, -2.0, -19.7203]
+    t = C.c_double()
+    assert h.fmi2GetRealStatus(c, 2, C.byref(t)) == OK and t.value == 0.0

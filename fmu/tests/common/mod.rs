@@ -28,8 +28,8 @@ pub fn cdylib() -> PathBuf {
     }
 }
 
-/// The FMU packed once per test binary into a temporary directory (whose path has a space, so
-/// every load exercises the percent-decoding of the resource URI).
+/// The FMU packed once per test binary into a temporary directory (the `fmi` crate unzips it
+/// again into a directory of its own; tests/fmu/test_misuse.py covers resource paths with spaces).
 pub fn packed_fmu() -> &'static Path {
     static FMU: OnceLock<(tempfile::TempDir, PathBuf)> = OnceLock::new();
     let (_, path) = FMU.get_or_init(|| {
