@@ -18,6 +18,7 @@ pub mod spec;
 pub mod symmetry;
 pub mod theorem1;
 pub mod theorem2;
+pub mod worst_case;
 
 mod assemble;
 mod sweep;

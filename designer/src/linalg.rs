@@ -38,21 +38,28 @@ pub fn spectral_radius(m: &DMatrix<f64>) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// The zero-order-hold discretisation of `x' = A x + B u` with `u = K x(t_k)` held over a period
-/// h: `x_{k+1} = (Phi + Gamma K) x_k`, where `[[Phi, Gamma], [0, I]] = exp([[A, B], [0, 0]] h)`.
+/// The zero-order-hold discretisation of `x' = A x + B u` over a period h: `(Phi, Gamma)` with
+/// `[[Phi, Gamma], [0, I]] = exp([[A, B], [0, 0]] h)`, so `x_{k+1} = Phi x_k + Gamma u_k`.
+pub fn zoh(a: &DMatrix<f64>, b: &DMatrix<f64>, h: f64) -> (DMatrix<f64>, DMatrix<f64>) {
+    let (n, m) = (a.nrows(), b.ncols());
+    let mut aug = DMatrix::zeros(n + m, n + m);
+    aug.view_mut((0, 0), (n, n)).copy_from(&(a * h));
+    aug.view_mut((0, n), (n, m)).copy_from(&(b * h));
+    let e = aug.exp();
+    (
+        e.view((0, 0), (n, n)).clone_owned(),
+        e.view((0, n), (n, m)).clone_owned(),
+    )
+}
+
+/// The sampled closed loop with `u = K x(t_k)` held over each period: `Phi + Gamma K`.
 pub fn zoh_closed_loop(
     a: &DMatrix<f64>,
     b: &DMatrix<f64>,
     k: &DMatrix<f64>,
     h: f64,
 ) -> DMatrix<f64> {
-    let (n, m) = (a.nrows(), b.ncols());
-    let mut aug = DMatrix::zeros(n + m, n + m);
-    aug.view_mut((0, 0), (n, n)).copy_from(&(a * h));
-    aug.view_mut((0, n), (n, m)).copy_from(&(b * h));
-    let e = aug.exp();
-    let phi = e.view((0, 0), (n, n)).clone_owned();
-    let gamma = e.view((0, n), (n, m)).clone_owned();
+    let (phi, gamma) = zoh(a, b, h);
     phi + gamma * k
 }
 

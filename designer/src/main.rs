@@ -13,6 +13,10 @@ usage:
   designer sweep-b SPEC.toml [--from X] [--to Y] [--points N] [-o FILE]
                                                       Theorem 2 over b (defaults: the spec's b range, else
                                                       0.5 to 2 b_spec, 200 points)
+  designer worst-case SPEC.toml --gains FILE [--box LO_P,HI_P,LO_V,HI_V] [-o FILE]
+                                                      the exact worst steady-state ||e_p|| of the sampled
+                                                      loop (peak-to-peak gain) beside the certified bound;
+                                                      the box defaults to |delta| <= the spec's bounds
   designer export-fmu GAINS.json -o OUT.fmu [--base FMU]
                                                       an FMU whose K start values are the designed gains
                                                       (base: target/fmu/FormationFollower.fmu)
@@ -179,6 +183,19 @@ fn run(raw: &[String]) -> Result<(), CliError> {
             )?;
             write_output(&to_json(&res)?, out)
         }
+        "worst-case" => {
+            let out = args.take(&["-o", "--output"]);
+            let gains = args
+                .take(&["--gains"])
+                .ok_or_else(|| CliError::Usage("worst-case needs --gains FILE".to_string()))?;
+            let noise_box = args.take(&["--box"]);
+            let spec = Spec::from_file(Path::new(&args.finish(1)?[0]))?;
+            let k = read_gains(&gains)?;
+            write_output(
+                &to_json(&tightness::report(&spec, &k, noise_box.as_deref())?)?,
+                out,
+            )
+        }
         "export-fmu" => {
             let out = args
                 .take(&["-o", "--output"])
@@ -195,6 +212,85 @@ fn run(raw: &[String]) -> Result<(), CliError> {
             Ok(())
         }
         other => Err(CliError::Usage(format!("unknown command `{other}`"))),
+    }
+}
+
+mod tightness {
+    use super::CliError;
+    use designer::Spec;
+    use designer::worst_case::{NoiseBox, WorstCase, worst_case};
+    use nalgebra::DMatrix;
+    use serde::Serialize;
+
+    #[derive(Serialize)]
+    pub struct Report {
+        /// The box the worst case ranges over (lo, hi per channel e_px, e_py, e_vx, e_vy).
+        noise_lo: [f64; 4],
+        noise_hi: [f64; 4],
+        worst_case: WorstCase,
+        /// The certified bound for the same gains and assumptions (designer certify).
+        certified_bound: f64,
+        /// worst_case.total / certified_bound: above 1 would be a counterexample to the certificate.
+        tightness_ratio: f64,
+    }
+
+    fn parse_box(text: &str) -> Result<NoiseBox, CliError> {
+        let v: Vec<f64> = text
+            .split(',')
+            .map(|x| x.trim().parse::<f64>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| {
+                CliError::Usage(format!(
+                    "--box `{text}`: give four numbers LO_P,HI_P,LO_V,HI_V"
+                ))
+            })?;
+        if v.len() != 4 || v.iter().any(|x| !x.is_finite()) || v[0] > v[1] || v[2] > v[3] {
+            return Err(CliError::Usage(format!(
+                "--box `{text}`: four finite numbers with LO <= HI"
+            )));
+        }
+        Ok(NoiseBox {
+            lo: [v[0], v[0], v[2], v[2]],
+            hi: [v[1], v[1], v[3], v[3]],
+        })
+    }
+
+    pub fn report(
+        spec: &Spec,
+        k: &DMatrix<f64>,
+        noise_box: Option<&str>,
+    ) -> Result<Report, CliError> {
+        let h = spec.control_period.ok_or_else(|| {
+            CliError::Failed(format!(
+                "{}: the worst case is of the sampled loop: give `control_period`",
+                spec.origin
+            ))
+        })?;
+        let bx = match (noise_box, spec.noise) {
+            (Some(text), _) => parse_box(text)?,
+            (None, Some(n)) => {
+                // The box that the norm bound Delta encloses per component: |delta_i| <= sqrt(Delta / 2).
+                let (p, v) = ((n.delta_ep / 2.0).sqrt(), (n.delta_ev / 2.0).sqrt());
+                NoiseBox {
+                    lo: [-p, -p, -v, -v],
+                    hi: [p, p, v, v],
+                }
+            }
+            (None, None) => NoiseBox {
+                lo: [0.0; 4],
+                hi: [0.0; 4],
+            },
+        };
+        let wc = worst_case(&spec.a, &spec.b, k, h, &bx, spec.rho)?;
+        let cert = designer::certify(spec, k)?;
+        let certified_bound = cert.bounds.e_p_bar.or(cert.bounds.r).unwrap_or(f64::NAN);
+        Ok(Report {
+            noise_lo: bx.lo,
+            noise_hi: bx.hi,
+            tightness_ratio: wc.total / certified_bound,
+            worst_case: wc,
+            certified_bound,
+        })
     }
 }
 

@@ -214,3 +214,41 @@ fn export_fmu_writes_the_designed_gains_as_start_values() {
             ))
     );
 }
+
+#[test]
+fn worst_case_reports_the_peak_beside_the_certified_bound() {
+    let gains = scratch("k2.json");
+    std::fs::write(
+        &gains,
+        r#"{"K": [[-8.6539, 0, -6.1034, 0], [0, -8.6539, 0, -6.1034]]}"#,
+    )
+    .unwrap();
+    let args = [
+        "worst-case",
+        &model("example2.design.toml"),
+        "--gains",
+        gains.to_str().unwrap(),
+        "--box",
+        "0,8e-4,0,1e-3",
+    ];
+    let v = json(&designer(&args));
+    // NOTES.md: constant extreme noise attains 2.13e-3 m for K2 (noise alone).
+    let noise_only = v["worst_case"]["noise_only"].as_f64().unwrap();
+    assert!((noise_only - 2.13e-3).abs() < 1e-5, "{noise_only}");
+    let ratio = v["tightness_ratio"].as_f64().unwrap();
+    let total = v["worst_case"]["total"].as_f64().unwrap();
+    assert!((ratio - total / v["certified_bound"].as_f64().unwrap()).abs() < 1e-12);
+    assert!(
+        ratio < 1.0,
+        "a ratio above 1 would contradict the certificate: {ratio}"
+    );
+    let out = designer(&[
+        "worst-case",
+        &model("example2.design.toml"),
+        "--gains",
+        gains.to_str().unwrap(),
+        "--box",
+        "1,0,0,1",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+}
