@@ -230,8 +230,8 @@ mod tests {
         let seq = wc.worst_noise(&bx, at);
         let mut flips = 0;
         for (i, d) in seq.iter().enumerate() {
-            for ch in 0..4 {
-                assert!(bx.lo[ch] <= d[ch] && d[ch] <= bx.hi[ch]);
+            for ((lo, hi), x) in bx.lo.iter().zip(&bx.hi).zip(d) {
+                assert!(lo <= x && x <= hi, "{x} outside [{lo}, {hi}]");
             }
             flips += (i > 0 && seq[i - 1][0] != d[0]) as usize;
         }
