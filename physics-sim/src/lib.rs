@@ -1,1 +1,29 @@
+//! The physics testbench of the formation controller: robots on a rapier2d rigid-body plant (or
+//! the exact unicycle of model (1)), each driven by its own instance of the packed
+//! `FormationFollower.fmu` through the `fmi` crate, scenarios from TOML, and per run
+//! `trajectory.csv`, `summary.json`, plots and `report.html`.
+//!
+//! Module map: [`scenario`] (the TOML, validated), [`reference`] (the leader's virtual
+//! reference), [`noise`] (delta_e of (25), seeded), [`controller`] (FMU or in-process law),
+//! [`plant`] (unicycle, rapier and the inner wheel loop), [`run`] (the loop), [`metrics`]
+//! (acceleration tolerance, steady window), [`bound`] (the designer's certified bound),
+//! [`trajectory`], [`summary`], [`plots`], [`report`] (outputs), [`bench`] (platoon timing).
 
+pub mod bench;
+pub mod bound;
+pub mod controller;
+pub mod error;
+pub mod metrics;
+pub mod noise;
+pub mod plant;
+pub mod plots;
+pub mod reference;
+pub mod report;
+pub mod run;
+pub mod scenario;
+pub mod summary;
+pub mod trajectory;
+
+pub use error::SimError;
+pub use run::{ControllerKind, RunOptions, RunOutput, run};
+pub use scenario::Scenario;

@@ -1,0 +1,72 @@
+//! The certified bound of a follower: the designer's certify mode for its gains K and the
+//! scenario's assumptions (its `[certify]` spec), Theorem 1's r of (15) or Theorem 2's e_p_bar
+//! of (38).
+
+use designer::spec::Method;
+use nalgebra::DMatrix;
+use serde::Serialize;
+
+/// What the designer certified for one follower.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CertifiedBound {
+    /// The bound on the steady-state ||e_p|| (m): r (which bounds ||e|| >= ||e_p||) or e_p_bar.
+    pub bound: Option<f64>,
+    /// `theorem1-r` or `theorem2-e_p_bar`.
+    pub kind: &'static str,
+    /// Remark 5's velocity bound when the designer gives one (m/s).
+    pub e_v_bound: Option<f64>,
+    /// The designer's own verdict on its certificate (LMIs re-checked, discrete loop stable).
+    pub certificate_ok: Option<bool>,
+    /// False when the designer says the bound is not a certificate (per-component convention).
+    pub certified: Option<bool>,
+    /// Why there is no bound, if there is none.
+    pub error: Option<String>,
+}
+
+/// Runs the designer's certify mode for gain `k` under `spec`.
+pub fn certify(spec: &designer::Spec, k: &[[f64; 4]; 2]) -> CertifiedBound {
+    let kind = match spec.method {
+        Method::Theorem1 => "theorem1-r",
+        _ => "theorem2-e_p_bar",
+    };
+    let km = DMatrix::from_fn(2, 4, |i, j| k[i][j]);
+    // The designer reports errors as values; a panic there must not take the run down with it.
+    let outcome = std::panic::catch_unwind(|| designer::certify(spec, &km));
+    let empty = |error: String| CertifiedBound {
+        bound: None,
+        kind,
+        e_v_bound: None,
+        certificate_ok: None,
+        certified: None,
+        error: Some(error),
+    };
+    match outcome {
+        Err(p) => {
+            let msg = p
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_else(|| "panic".into());
+            empty(format!("designer::certify panicked: {msg}"))
+        }
+        Ok(Err(e)) => empty(format!("designer::certify: {e}")),
+        Ok(Ok(r)) => {
+            let bound = match spec.method {
+                Method::Theorem1 => r.bounds.r,
+                _ => r.bounds.e_p_bar,
+            };
+            CertifiedBound {
+                bound,
+                kind,
+                e_v_bound: r.bounds.e_v_bar,
+                certificate_ok: Some(r.certificate.ok),
+                certified: Some(r.certified),
+                error: if bound.is_none() {
+                    Some(format!("the designer's result has no {kind}"))
+                } else {
+                    None
+                },
+            }
+        }
+    }
+}

@@ -1,0 +1,238 @@
+//! The follower controller seen from the testbench: one instance per robot.
+//!
+//! Two implementations of one [`Controller`] contract: [`FmiController`], the packed FMU loaded
+//! with the `fmi` crate (what the testbench uses), and [`LawController`], the in-process
+//! `fmu::law` (for comparison; both must agree). The protocol is DESIGN.md's: set the inputs
+//! measured at t, read the outputs, apply them over [t, t + h], then `do_step(t, h)`; the
+//! controller's time is its start time plus the sum of completed steps.
+
+use crate::error::SimError;
+use fmi::fmi2::import::Fmi2Import;
+use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
+use fmi::traits::FmiImport;
+use fmu::law::{Inputs, Outputs, Params};
+use std::path::Path;
+use std::rc::Rc;
+
+/// One controller instance.
+pub trait Controller {
+    /// Sets the measurements at the controller's current time and returns its outputs.
+    fn evaluate(&mut self, inputs: &Inputs) -> Result<Outputs, SimError>;
+    /// Completes the communication step [t, t + h].
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), SimError>;
+}
+
+/// Which limits were active, recovered from the outputs (the FMU exposes no flags).
+pub fn active_limits(p: &Params, x: &Inputs, y: &Outputs) -> fmu::law::Active {
+    fmu::law::Active {
+        v_guard: fmu::law::v_eff(x.v, p.v_min).1,
+        // The law scales u onto the u_max circle: ||u|| equals u_max to rounding.
+        u_bounded: y.u[0].hypot(y.u[1]) >= p.u_max * (1.0 - 1e-12),
+        a_saturated: y.a.abs() >= p.a_max,
+        omega_saturated: y.omega.abs() >= p.omega_max,
+    }
+}
+
+/// The pure law in process.
+pub struct LawController {
+    params: Params,
+    time: f64,
+}
+
+impl LawController {
+    pub fn new(params: Params, start_time: f64) -> Self {
+        LawController {
+            params,
+            time: start_time,
+        }
+    }
+}
+
+impl Controller for LawController {
+    fn evaluate(&mut self, inputs: &Inputs) -> Result<Outputs, SimError> {
+        let mut y = fmu::law::evaluate(&self.params, self.time, inputs);
+        y.active = active_limits(&self.params, inputs, &y);
+        Ok(y)
+    }
+    fn do_step(&mut self, _t: f64, h: f64) -> Result<(), SimError> {
+        self.time += h;
+        Ok(())
+    }
+}
+
+/// Names of the FMU's inputs, in [`Inputs`] order (DESIGN.md's table).
+pub const INPUT_NAMES: [&str; 6] = ["rel_x", "rel_y", "rel_vx", "rel_vy", "theta", "v"];
+/// Names of the FMU's outputs read each step.
+pub const OUTPUT_NAMES: [&str; 8] = ["a", "omega", "e_px", "e_py", "e_vx", "e_vy", "u1", "u2"];
+
+/// The packed FMU, imported once; instances share it.
+pub struct FmuLibrary {
+    import: Fmi2Import,
+    path: String,
+    inputs: [u32; 6],
+    outputs: [u32; 8],
+}
+
+impl FmuLibrary {
+    /// Unpacks the FMU and resolves the contract's variables by name.
+    pub fn load(path: &Path) -> Result<Rc<FmuLibrary>, SimError> {
+        let p = path.display().to_string();
+        let fail = |m: String| SimError::Fmu {
+            fmu: p.clone(),
+            message: m,
+        };
+        if !path.is_file() {
+            return Err(fail(
+                "no such file (build it with `make fmu`, or pass --fmu PATH)".into(),
+            ));
+        }
+        let import: Fmi2Import =
+            fmi::import::from_path(path).map_err(|e| fail(format!("cannot import: {e}")))?;
+        let mut lib = FmuLibrary {
+            inputs: [0; 6],
+            outputs: [0; 8],
+            import,
+            path: p.clone(),
+        };
+        for (i, name) in INPUT_NAMES.iter().enumerate() {
+            lib.inputs[i] = lib.vr(name)?;
+        }
+        for (i, name) in OUTPUT_NAMES.iter().enumerate() {
+            lib.outputs[i] = lib.vr(name)?;
+        }
+        Ok(Rc::new(lib))
+    }
+
+    /// The value reference of a variable by name (never a magic number).
+    pub fn vr(&self, name: &str) -> Result<u32, SimError> {
+        self.import
+            .model_description()
+            .model_variables
+            .variables
+            .iter()
+            .find(|v| v.name == name)
+            .map(|v| v.value_reference)
+            .ok_or_else(|| SimError::Fmu {
+                fmu: self.path.clone(),
+                message: format!("modelDescription.xml has no variable `{name}`"),
+            })
+    }
+
+    pub fn path(&self) -> &str {
+        &self.path
+    }
+}
+
+/// One FMU instance (a robot's controller) driven through the `fmi` crate.
+pub struct FmiController {
+    lib: Rc<FmuLibrary>,
+    instance: InstanceCS,
+    params: Params,
+    inputs_buf: [f64; 6],
+}
+
+impl FmiController {
+    /// Instantiates, sets the parameters and initialises at `start_time`.
+    pub fn new(
+        lib: Rc<FmuLibrary>,
+        instance_name: &str,
+        params: Params,
+        start_time: f64,
+    ) -> Result<Self, SimError> {
+        let fail = |what: &str, e: String| SimError::Fmu {
+            fmu: lib.path.clone(),
+            message: format!("{what} of instance `{instance_name}`: {e}"),
+        };
+        let mut instance = lib
+            .import
+            .instantiate_cs(instance_name, false, false)
+            .map_err(|e| fail("fmi2Instantiate", e.to_string()))?;
+        instance
+            .setup_experiment(None, start_time, None)
+            .map_err(|e| fail("fmi2SetupExperiment", e.to_string()))?;
+        let mut names: Vec<String> = Vec::new();
+        let mut values: Vec<f64> = Vec::new();
+        for (i, row) in params.k.iter().enumerate() {
+            for (j, v) in row.iter().enumerate() {
+                names.push(format!("K[{},{}]", i + 1, j + 1));
+                values.push(*v);
+            }
+        }
+        for (n, v) in [
+            ("d_x0", params.d0[0]),
+            ("d_xf", params.df[0]),
+            ("d_y0", params.d0[1]),
+            ("d_yf", params.df[1]),
+            ("lambda_d", params.lambda_d),
+            ("v_min", params.v_min),
+            ("u_max", params.u_max),
+            ("a_max", params.a_max),
+            ("omega_max", params.omega_max),
+        ] {
+            names.push(n.to_string());
+            values.push(v);
+        }
+        let vrs = names
+            .iter()
+            .map(|n| lib.vr(n))
+            .collect::<Result<Vec<_>, _>>()?;
+        instance
+            .set_real(&vrs, &values)
+            .map_err(|e| fail("fmi2SetReal (parameters)", e.to_string()))?;
+        instance
+            .enter_initialization_mode()
+            .map_err(|e| fail("fmi2EnterInitializationMode", e.to_string()))?;
+        instance
+            .exit_initialization_mode()
+            .map_err(|e| fail("fmi2ExitInitializationMode", e.to_string()))?;
+        Ok(FmiController {
+            lib,
+            instance,
+            params,
+            inputs_buf: [0.0; 6],
+        })
+    }
+
+    fn fail(&self, what: &str, e: impl std::fmt::Display) -> SimError {
+        SimError::Fmu {
+            fmu: self.lib.path.clone(),
+            message: format!("{what}: {e}"),
+        }
+    }
+}
+
+impl Controller for FmiController {
+    fn evaluate(&mut self, x: &Inputs) -> Result<Outputs, SimError> {
+        self.inputs_buf = [x.rel_x, x.rel_y, x.rel_vx, x.rel_vy, x.theta, x.v];
+        self.instance
+            .set_real(&self.lib.inputs, &self.inputs_buf)
+            .map_err(|e| self.fail("fmi2SetReal (inputs)", e))?;
+        let mut out = [0.0; 8];
+        self.instance
+            .get_real(&self.lib.outputs, &mut out)
+            .map_err(|e| self.fail("fmi2GetReal (outputs)", e))?;
+        let mut y = Outputs {
+            a: out[0],
+            omega: out[1],
+            e: [out[2], out[3], out[4], out[5]],
+            u: [out[6], out[7]],
+            active: Default::default(),
+        };
+        y.active = active_limits(&self.params, x, &y);
+        Ok(y)
+    }
+
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), SimError> {
+        self.instance
+            .do_step(t, h, true)
+            .map_err(|e| self.fail(&format!("fmi2DoStep(t = {t}, h = {h})"), e))?;
+        Ok(())
+    }
+}
+
+impl Drop for FmiController {
+    fn drop(&mut self) {
+        // fmi2Terminate before the instance's own Drop calls fmi2FreeInstance.
+        let _ = self.instance.terminate();
+    }
+}

@@ -1,0 +1,292 @@
+//! Measurement error delta_e of (25): per channel (position, velocity) and per component, seeded.
+//!
+//! Each robot draws from its own `ChaCha8Rng` (seed = the scenario's `seed`, stream = the robot's
+//! index), four numbers a control step in a fixed order (d_px, d_py, d_vx, d_vy), whatever its
+//! noise models are, so one robot's noise never depends on another's. A run can also replay the
+//! noise from a file (`step,robot,d_px,d_py,d_vx,d_vy`), which is how the fmpy cross-check gets
+//! the same sequence.
+
+use crate::error::SimError;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::collections::HashMap;
+use std::io::Write;
+use std::path::Path;
+
+/// The distribution of one channel's error, the same for both components.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum NoiseModel {
+    /// No error.
+    None,
+    /// Uniform on (lo, hi), as the paper's Example 2 (lo = 0).
+    Uniform { lo: f64, hi: f64 },
+    /// Uniform on (-bound, bound).
+    Symmetric { bound: f64 },
+    /// Zero-mean Gaussian with `sigma`, clipped to [-clip, clip].
+    Gaussian { sigma: f64, clip: f64 },
+    /// The constant worst case `value` per component (x, y).
+    Constant { value: [f64; 2] },
+}
+
+impl NoiseModel {
+    /// Largest |component| the model can produce (for the certificate's Delta).
+    pub fn max_abs(&self) -> f64 {
+        match *self {
+            NoiseModel::None => 0.0,
+            NoiseModel::Uniform { lo, hi } => lo.abs().max(hi.abs()),
+            NoiseModel::Symmetric { bound } => bound,
+            NoiseModel::Gaussian { clip, .. } => clip,
+            NoiseModel::Constant { value } => value[0].abs().max(value[1].abs()),
+        }
+    }
+
+    /// One component from two uniform numbers in [0, 1) (the second only for the Gaussian).
+    fn sample(&self, u1: f64, u2: f64, component: usize) -> f64 {
+        match *self {
+            NoiseModel::None => 0.0,
+            NoiseModel::Uniform { lo, hi } => lo + (hi - lo) * u1,
+            NoiseModel::Symmetric { bound } => bound * (2.0 * u1 - 1.0),
+            NoiseModel::Gaussian { sigma, clip } => {
+                // Box-Muller on (0, 1]: 1 - u1 avoids ln(0).
+                let g = (-2.0 * (1.0 - u1).ln()).sqrt() * (std::f64::consts::TAU * u2).cos();
+                (sigma * g).clamp(-clip, clip)
+            }
+            NoiseModel::Constant { value } => value[component],
+        }
+    }
+}
+
+/// A robot's two channels.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ChannelNoise {
+    pub pos: NoiseModel,
+    pub vel: NoiseModel,
+}
+
+impl Default for ChannelNoise {
+    fn default() -> Self {
+        ChannelNoise {
+            pos: NoiseModel::None,
+            vel: NoiseModel::None,
+        }
+    }
+}
+
+/// One sample: [d_px, d_py, d_vx, d_vy].
+pub type Sample = [f64; 4];
+
+/// Where a run's noise comes from.
+pub enum NoiseSource {
+    /// Seeded generators, one per robot.
+    Seeded {
+        models: Vec<ChannelNoise>,
+        rngs: Vec<ChaCha8Rng>,
+    },
+    /// Replayed from a file: samples[step][robot].
+    Replay { samples: Vec<Vec<Sample>> },
+}
+
+impl NoiseSource {
+    pub fn seeded(seed: u64, models: Vec<ChannelNoise>) -> Self {
+        let rngs = (0..models.len())
+            .map(|i| {
+                let mut r = ChaCha8Rng::seed_from_u64(seed);
+                r.set_stream(i as u64);
+                r
+            })
+            .collect();
+        NoiseSource::Seeded { models, rngs }
+    }
+
+    /// The error on robot `robot`'s measurement at control step `step`. Robots must be asked in
+    /// the same order each step (the run loop asks 0..n).
+    pub fn sample(&mut self, step: usize, robot: usize) -> Sample {
+        match self {
+            NoiseSource::Seeded { models, rngs } => {
+                let r = &mut rngs[robot];
+                let m = models[robot];
+                let mut u = [0.0; 8];
+                for x in u.iter_mut() {
+                    *x = r.random::<f64>();
+                }
+                [
+                    m.pos.sample(u[0], u[1], 0),
+                    m.pos.sample(u[2], u[3], 1),
+                    m.vel.sample(u[4], u[5], 0),
+                    m.vel.sample(u[6], u[7], 1),
+                ]
+            }
+            NoiseSource::Replay { samples } => samples
+                .get(step)
+                .and_then(|s| s.get(robot))
+                .copied()
+                .unwrap_or([0.0; 4]),
+        }
+    }
+
+    /// Reads a noise file written by [`NoiseWriter`]; `robots` and `steps` are the run's.
+    pub fn replay(path: &Path, robots: usize, steps: usize) -> Result<Self, SimError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| SimError::Parse {
+            file: file.clone(),
+            message: format!("cannot read the noise file: {e}"),
+        })?;
+        let mut samples = vec![vec![[0.0; 4]; robots]; steps];
+        let mut seen = HashMap::new();
+        for (n, line) in text.lines().enumerate().skip(1) {
+            let bad = |what: &str| SimError::Invalid {
+                file: file.clone(),
+                key: format!("line {}", n + 1),
+                value: format!("\"{line}\""),
+                reason: what.to_string(),
+            };
+            let f: Vec<&str> = line.split(',').collect();
+            if f.len() != 6 {
+                return Err(bad("expected step,robot,d_px,d_py,d_vx,d_vy"));
+            }
+            let step: usize = f[0].parse().map_err(|_| bad("step is not an integer"))?;
+            let robot: usize = f[1].parse().map_err(|_| bad("robot is not an integer"))?;
+            if step >= steps || robot >= robots {
+                return Err(bad(&format!(
+                    "outside the run ({steps} steps, {robots} robots)"
+                )));
+            }
+            let mut s = [0.0; 4];
+            for (k, v) in s.iter_mut().enumerate() {
+                *v = f[2 + k].parse().map_err(|_| bad("not a number"))?;
+            }
+            samples[step][robot] = s;
+            seen.insert((step, robot), ());
+        }
+        if seen.len() != steps * robots {
+            return Err(SimError::Invalid {
+                file,
+                key: "rows".into(),
+                value: seen.len().to_string(),
+                reason: format!("expected one row per step and robot ({})", steps * robots),
+            });
+        }
+        Ok(NoiseSource::Replay { samples })
+    }
+}
+
+/// Writes the samples a run used, full precision (Rust's shortest round-trip form).
+pub struct NoiseWriter {
+    out: std::io::BufWriter<std::fs::File>,
+    path: String,
+}
+
+impl NoiseWriter {
+    pub fn create(path: &Path) -> Result<Self, SimError> {
+        let f = std::fs::File::create(path).map_err(|e| crate::error::output_error(path, e))?;
+        let mut w = NoiseWriter {
+            out: std::io::BufWriter::new(f),
+            path: path.display().to_string(),
+        };
+        w.line(format_args!("step,robot,d_px,d_py,d_vx,d_vy\n"))?;
+        Ok(w)
+    }
+
+    fn line(&mut self, a: std::fmt::Arguments) -> Result<(), SimError> {
+        self.out.write_fmt(a).map_err(|e| SimError::Output {
+            path: self.path.clone(),
+            message: e.to_string(),
+        })
+    }
+
+    pub fn write(&mut self, step: usize, robot: usize, s: &Sample) -> Result<(), SimError> {
+        self.line(format_args!(
+            "{step},{robot},{:?},{:?},{:?},{:?}\n",
+            s[0], s[1], s[2], s[3]
+        ))
+    }
+
+    pub fn finish(mut self) -> Result<(), SimError> {
+        self.out.flush().map_err(|e| SimError::Output {
+            path: self.path.clone(),
+            message: e.to_string(),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn same_seed_same_sequence_and_robots_independent() {
+        let m = ChannelNoise {
+            pos: NoiseModel::Uniform { lo: 0.0, hi: 8e-4 },
+            vel: NoiseModel::Uniform { lo: 0.0, hi: 1e-3 },
+        };
+        let mut a = NoiseSource::seeded(7, vec![m, m]);
+        let mut b = NoiseSource::seeded(7, vec![m, ChannelNoise::default()]);
+        for step in 0..100 {
+            let (a0, a1) = (a.sample(step, 0), a.sample(step, 1));
+            let (b0, b1) = (b.sample(step, 0), b.sample(step, 1));
+            assert_eq!(a0, b0, "robot 0 must not depend on robot 1's model");
+            assert_eq!(b1, [0.0; 4]);
+            assert_ne!(a0, a1, "robots draw from different streams");
+            for (k, hi) in [8e-4, 8e-4, 1e-3, 1e-3].iter().enumerate() {
+                assert!(a0[k] >= 0.0 && a0[k] < *hi);
+            }
+        }
+    }
+
+    #[test]
+    fn uniform_has_the_papers_mean() {
+        // Mean of U(0, 8e-4) is 4e-4; over n = 20000 draws the standard error is
+        // 8e-4 / sqrt(12 n) = 1.6e-6, so 5 standard errors is 8e-6.
+        let m = ChannelNoise {
+            pos: NoiseModel::Uniform { lo: 0.0, hi: 8e-4 },
+            vel: NoiseModel::None,
+        };
+        let mut s = NoiseSource::seeded(1, vec![m]);
+        let n = 20000;
+        let mean: f64 = (0..n).map(|k| s.sample(k, 0)[0]).sum::<f64>() / n as f64;
+        assert!((mean - 4e-4).abs() < 8e-6, "mean {mean}");
+    }
+
+    #[test]
+    fn gaussian_is_clipped() {
+        let m = NoiseModel::Gaussian {
+            sigma: 1.0,
+            clip: 0.5,
+        };
+        assert_eq!(m.sample(0.999_999, 0.0, 0), 0.5);
+        assert_eq!(m.max_abs(), 0.5);
+    }
+
+    #[test]
+    fn file_round_trip_is_exact() {
+        let dir = std::env::temp_dir().join(format!("noise-rt-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("noise.csv");
+        let m = ChannelNoise {
+            pos: NoiseModel::Symmetric { bound: 1e-3 },
+            vel: NoiseModel::Gaussian {
+                sigma: 1e-3,
+                clip: 3e-3,
+            },
+        };
+        let mut src = NoiseSource::seeded(3, vec![m, m]);
+        let mut w = NoiseWriter::create(&path).unwrap();
+        let mut drawn = Vec::new();
+        for step in 0..10 {
+            for robot in 0..2 {
+                let s = src.sample(step, robot);
+                w.write(step, robot, &s).unwrap();
+                drawn.push(s);
+            }
+        }
+        w.finish().unwrap();
+        let mut back = NoiseSource::replay(&path, 2, 10).unwrap();
+        for step in 0..10 {
+            for robot in 0..2 {
+                assert_eq!(back.sample(step, robot), drawn[step * 2 + robot]);
+            }
+        }
+        let err = NoiseSource::replay(&path, 2, 11).err().unwrap().to_string();
+        assert!(err.contains("noise.csv") && err.contains("22"), "{err}");
+    }
+}

@@ -1,0 +1,90 @@
+//! The inner wheel loop of a differential-drive robot: from the held (a, omega) of model (1) to
+//! the two wheel torques, with the torque limit applied and reported.
+//!
+//! Longitudinal: F = m (a + k_v (v_ref - v)), where v_ref = v_k + a (t - t_k) is the speed the
+//! unicycle would have under the held a (feed-forward plus a speed servo).
+//! Yaw: M = I k_omega (omega_cmd - omega), a first-order yaw-rate servo of bandwidth k_omega
+//! (k_omega = 1 / dt is dead-beat at the physics step).
+//! Wheels at +-track/2: F = F_r + F_l, M = (F_r - F_l) track / 2, each |F_i| <= tau_max / r_w.
+
+use crate::scenario::Body;
+
+/// Wheel forces and torques of one physics step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WheelOutput {
+    /// Longitudinal forces (left, right) at the wheel contact points (N).
+    pub force: [f64; 2],
+    /// Wheel torques tau = F r_w (left, right) (N m).
+    pub tau: [f64; 2],
+    /// Some wheel torque was clipped to tau_max.
+    pub saturated: bool,
+}
+
+/// The inner loop's law for one physics step.
+///
+/// `v_ref` and `v` are the reference and measured speed along the heading, `omega` the measured
+/// yaw rate.
+pub fn wheel_torques(
+    body: &Body,
+    a: f64,
+    omega_cmd: f64,
+    v_ref: f64,
+    v: f64,
+    omega: f64,
+) -> WheelOutput {
+    let f = body.mass * (a + body.k_v * (v_ref - v));
+    let m = body.inertia() * body.k_omega * (omega_cmd - omega);
+    let f_max = body.wheel_force_max();
+    let raw = [0.5 * f - m / body.track, 0.5 * f + m / body.track];
+    let force = [raw[0].clamp(-f_max, f_max), raw[1].clamp(-f_max, f_max)];
+    WheelOutput {
+        force,
+        tau: [force[0] * body.wheel_radius, force[1] * body.wheel_radius],
+        saturated: force != raw,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::LimitSource;
+
+    fn body(accel_limit: f64) -> Body {
+        let (mass, wheel_radius) = (1.0, 0.03);
+        Body {
+            length: 0.2,
+            width: 0.15,
+            mass,
+            wheel_radius,
+            track: 0.14,
+            lateral_friction: 0.8,
+            tau_max: accel_limit * mass * wheel_radius / 2.0,
+            accel_limit,
+            limit_source: LimitSource::FromAccel,
+            k_v: 100.0,
+            k_omega: 500.0,
+        }
+    }
+
+    #[test]
+    fn wrench_is_the_commanded_one_when_unsaturated() {
+        let b = body(1.0);
+        let w = wheel_torques(&b, 0.1, 0.3, 0.5, 0.5, 0.299);
+        let f = w.force[0] + w.force[1];
+        let m = (w.force[1] - w.force[0]) * b.track / 2.0;
+        assert!((f - b.mass * 0.1).abs() < 1e-15);
+        assert!((m - b.inertia() * b.k_omega * (0.3 - 0.299)).abs() < 1e-15);
+        assert!(!w.saturated);
+    }
+
+    #[test]
+    fn torque_limit_gives_exactly_the_accel_limit() {
+        // tau_max derived from rho = 0.04: both wheels at the limit give a = rho.
+        let b = body(0.04);
+        let w = wheel_torques(&b, 10.0, 0.0, 0.0, 0.0, 0.0);
+        assert!(w.saturated);
+        let a = (w.force[0] + w.force[1]) / b.mass;
+        assert!((a - 0.04).abs() < 1e-15, "{a}");
+        assert!((w.tau[0] - b.tau_max).abs() < 1e-18);
+    }
+}

@@ -1,0 +1,1008 @@
+//! The scenario file (`models/*.toml`) read into a validated [`Scenario`].
+//!
+//! Every key is checked here, once; a bad value is an error that names the file, the key and
+//! the value ([`SimError::Invalid`]), an unknown or mistyped key is the TOML parser's error with
+//! its line. The keys are listed in `physics-sim/README-section.md`.
+
+use crate::error::SimError;
+use crate::noise::{ChannelNoise, NoiseModel};
+use crate::reference::Reference;
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+/// Which plant integrates the robots.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PlantKind {
+    /// rapier2d differential-drive rigid bodies (the default).
+    Rapier,
+    /// Model (1) integrated with RK4, commands held over each control period.
+    Unicycle,
+}
+
+impl PlantKind {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            PlantKind::Rapier => "rapier",
+            PlantKind::Unicycle => "unicycle",
+        }
+    }
+}
+
+/// Initial pose and speed of a robot.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InitialState {
+    pub x: f64,
+    pub y: f64,
+    pub theta: f64,
+    pub v: f64,
+}
+
+/// Where a robot's wheel-torque limit came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LimitSource {
+    /// `tau_max` derived so that the largest longitudinal acceleration is `accel_limit`.
+    FromAccel,
+    /// `tau_max` given; `accel_limit` is the one it implies.
+    FromTorque,
+}
+
+/// Geometry, mass, wheels and limits of a differential-drive robot.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Body {
+    /// Footprint (a rectangle) length along the heading and width (m).
+    pub length: f64,
+    pub width: f64,
+    pub mass: f64,
+    pub wheel_radius: f64,
+    /// Distance between the wheels (m); wheels at +-track/2 from the centre.
+    pub track: f64,
+    /// Lateral friction coefficient mu: the no-side-slip impulse is at most mu m g dt a step.
+    pub lateral_friction: f64,
+    /// Wheel torque limit |tau| <= tau_max (N m), per wheel.
+    pub tau_max: f64,
+    /// Largest longitudinal acceleration, 2 tau_max / (m r_w) (m/s^2).
+    pub accel_limit: f64,
+    pub limit_source: LimitSource,
+    /// Inner loop: speed-error gain k_v and yaw-rate bandwidth k_omega (1/s).
+    pub k_v: f64,
+    pub k_omega: f64,
+}
+
+impl Body {
+    /// Largest longitudinal force of one wheel (N).
+    pub fn wheel_force_max(&self) -> f64 {
+        self.tau_max / self.wheel_radius
+    }
+    /// Yaw inertia of the uniform rectangular footprint, m (L^2 + W^2) / 12.
+    pub fn inertia(&self) -> f64 {
+        self.mass * (self.length * self.length + self.width * self.width) / 12.0
+    }
+}
+
+/// One robot of the scenario.
+#[derive(Debug, Clone)]
+pub struct Robot {
+    pub name: String,
+    /// Index of the robot it follows; None: it tracks the scenario's reference (a leader).
+    pub leader: Option<usize>,
+    pub init: InitialState,
+    pub body: Body,
+    /// The FMU parameters: K, d(t), v_min, u_max, a_max, omega_max.
+    pub params: fmu::law::Params,
+    pub noise: ChannelNoise,
+    /// The design spec whose certify mode gives this follower's bound (followers only).
+    pub certify: Option<designer::Spec>,
+}
+
+impl Robot {
+    /// rho that this follower's certificate assumes for its leader (Assumption 2).
+    pub fn rho(&self) -> Option<f64> {
+        self.certify.as_ref().map(|s| s.rho)
+    }
+}
+
+/// A validated scenario.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    /// The file it came from (for messages) and its folder (for relative paths).
+    pub file: String,
+    pub dir: PathBuf,
+    pub name: String,
+    pub description: String,
+    pub seed: u64,
+    pub duration: f64,
+    pub physics_step: f64,
+    pub control_period: f64,
+    pub plant: PlantKind,
+    /// A follower counts as settled from this time on (s).
+    pub steady_from: f64,
+    /// Robots closer than this (m) are candidate pairs of the smallest-distance query.
+    pub proximity: f64,
+    pub reference: Reference,
+    pub robots: Vec<Robot>,
+}
+
+impl Scenario {
+    /// Number of control steps.
+    pub fn steps(&self) -> usize {
+        (self.duration / self.control_period).round() as usize
+    }
+    /// Physics steps per control period.
+    pub fn substeps(&self) -> usize {
+        (self.control_period / self.physics_step).round() as usize
+    }
+    /// Indices of the robots that follow robot `i`.
+    pub fn followers_of(&self, i: usize) -> impl Iterator<Item = usize> + '_ {
+        (0..self.robots.len()).filter(move |&j| self.robots[j].leader == Some(i))
+    }
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawScenario {
+    name: Option<String>,
+    description: Option<String>,
+    seed: i64,
+    duration: f64,
+    physics_step: Option<f64>,
+    control_period: Option<f64>,
+    plant: Option<String>,
+    steady_from: Option<f64>,
+    proximity: Option<f64>,
+    reference: RawReference,
+    certify: Option<toml::Table>,
+    body: Option<RawBody>,
+    robots: Vec<RawRobot>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawReference {
+    kind: String,
+    center: Option<[f64; 2]>,
+    radius: Option<f64>,
+    rate: Option<f64>,
+    phase: Option<f64>,
+    start: Option<[f64; 2]>,
+    velocity: Option<[f64; 2]>,
+    a: Option<f64>,
+    b: Option<f64>,
+    points: Option<Vec<[f64; 2]>>,
+    speed: Option<f64>,
+}
+
+#[derive(Deserialize, Default, Clone)]
+#[serde(deny_unknown_fields)]
+struct RawBody {
+    length: Option<f64>,
+    width: Option<f64>,
+    mass: Option<f64>,
+    wheel_radius: Option<f64>,
+    track: Option<f64>,
+    lateral_friction: Option<f64>,
+    accel_limit: Option<f64>,
+    tau_max: Option<f64>,
+    omega_max: Option<f64>,
+    k_v: Option<f64>,
+    k_omega: Option<f64>,
+    v_min: Option<f64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawRobot {
+    name: String,
+    leader: Option<String>,
+    x: f64,
+    y: f64,
+    theta: f64,
+    v: f64,
+    #[serde(rename = "K")]
+    k: Vec<Vec<f64>>,
+    d0: Option<[f64; 2]>,
+    df: Option<[f64; 2]>,
+    lambda_d: Option<f64>,
+    u_max: Option<f64>,
+    body: Option<RawBody>,
+    noise: Option<RawChannels>,
+    certify: Option<toml::Table>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawChannels {
+    pos: Option<RawNoise>,
+    vel: Option<RawNoise>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawNoise {
+    kind: String,
+    lo: Option<f64>,
+    hi: Option<f64>,
+    bound: Option<f64>,
+    sigma: Option<f64>,
+    clip: Option<f64>,
+    value: Option<[f64; 2]>,
+}
+
+/// Builds errors that name the scenario file.
+struct Checker<'a> {
+    file: &'a str,
+}
+
+impl Checker<'_> {
+    fn err(&self, key: &str, value: impl std::fmt::Display, reason: &str) -> SimError {
+        SimError::Invalid {
+            file: self.file.to_string(),
+            key: key.to_string(),
+            value: value.to_string(),
+            reason: reason.to_string(),
+        }
+    }
+    fn finite(&self, key: &str, v: f64) -> Result<f64, SimError> {
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(self.err(key, v, "must be a finite number"))
+        }
+    }
+    fn positive(&self, key: &str, v: f64) -> Result<f64, SimError> {
+        if self.finite(key, v)? > 0.0 {
+            Ok(v)
+        } else {
+            Err(self.err(key, v, "must be > 0"))
+        }
+    }
+    fn non_negative(&self, key: &str, v: f64) -> Result<f64, SimError> {
+        if self.finite(key, v)? >= 0.0 {
+            Ok(v)
+        } else {
+            Err(self.err(key, v, "must be >= 0"))
+        }
+    }
+    fn required<T>(&self, key: &str, v: Option<T>, kind: &str) -> Result<T, SimError> {
+        v.ok_or_else(|| self.err(key, "(absent)", &format!("{kind} needs it")))
+    }
+    fn pair(&self, key: &str, v: [f64; 2]) -> Result<[f64; 2], SimError> {
+        self.finite(&format!("{key}[0]"), v[0])?;
+        self.finite(&format!("{key}[1]"), v[1])?;
+        Ok(v)
+    }
+}
+
+/// Built-in robot: a 0.2 m x 0.15 m, 1 kg base with 3 cm wheels 0.14 m apart.
+const DEFAULT_BODY: [(&str, f64); 9] = [
+    ("length", 0.2),
+    ("width", 0.15),
+    ("mass", 1.0),
+    ("wheel_radius", 0.03),
+    ("track", 0.14),
+    ("lateral_friction", 0.8),
+    ("k_v", 100.0),
+    ("k_omega", 100.0),
+    ("v_min", 0.01),
+];
+
+fn default_of(key: &str) -> f64 {
+    DEFAULT_BODY
+        .iter()
+        .find(|(k, _)| *k == key)
+        .map(|(_, v)| *v)
+        .expect("every body key with a default is listed")
+}
+
+impl Scenario {
+    /// Reads and validates a scenario file.
+    pub fn from_file(path: &Path) -> Result<Scenario, SimError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| SimError::Parse {
+            file: file.clone(),
+            message: format!("cannot read the scenario: {e}"),
+        })?;
+        let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        Scenario::from_toml_str(&text, &file, &dir)
+    }
+
+    /// Parses and validates scenario TOML; `file` names it in errors, `dir` anchors paths.
+    pub fn from_toml_str(text: &str, file: &str, dir: &Path) -> Result<Scenario, SimError> {
+        let raw: RawScenario = toml::from_str(text).map_err(|e| SimError::Parse {
+            file: file.to_string(),
+            message: e.to_string().trim_end().to_string(),
+        })?;
+        let c = Checker { file };
+        if raw.seed < 0 {
+            return Err(c.err("seed", raw.seed, "must be a non-negative integer"));
+        }
+        let duration = c.positive("duration", raw.duration)?;
+        let physics_step = c.positive("physics_step", raw.physics_step.unwrap_or(1e-3))?;
+        let control_period = c.positive("control_period", raw.control_period.unwrap_or(1e-2))?;
+        let ratio = control_period / physics_step;
+        if ratio < 1.0 - 1e-9 || (ratio - ratio.round()).abs() > 1e-9 * ratio {
+            return Err(c.err(
+                "control_period",
+                control_period,
+                &format!("must be a whole multiple of physics_step = {physics_step}"),
+            ));
+        }
+        if duration < control_period {
+            return Err(c.err(
+                "duration",
+                duration,
+                &format!("must be at least one control period ({control_period})"),
+            ));
+        }
+        let plant = match raw.plant.as_deref().unwrap_or("rapier") {
+            "rapier" => PlantKind::Rapier,
+            "unicycle" => PlantKind::Unicycle,
+            other => {
+                return Err(c.err(
+                    "plant",
+                    format!("\"{other}\""),
+                    "must be \"rapier\" or \"unicycle\"",
+                ));
+            }
+        };
+        let steady_from =
+            c.non_negative("steady_from", raw.steady_from.unwrap_or(duration / 2.0))?;
+        if steady_from >= duration {
+            return Err(c.err(
+                "steady_from",
+                steady_from,
+                &format!("must be before the end of the run (duration = {duration})"),
+            ));
+        }
+        let proximity = c.positive("proximity", raw.proximity.unwrap_or(1.0))?;
+        let reference = reference(&c, &raw.reference)?;
+        let robots = robots(&c, &raw, control_period)?;
+        Ok(Scenario {
+            file: file.to_string(),
+            dir: dir.to_path_buf(),
+            name: raw.name.unwrap_or_else(|| {
+                Path::new(file)
+                    .file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_else(|| "scenario".into())
+            }),
+            description: raw.description.unwrap_or_default(),
+            seed: raw.seed as u64,
+            duration,
+            physics_step,
+            control_period,
+            plant,
+            steady_from,
+            proximity,
+            reference,
+            robots,
+        })
+    }
+}
+
+fn reference(c: &Checker, r: &RawReference) -> Result<Reference, SimError> {
+    let kind = r.kind.as_str();
+    let what = format!("reference kind \"{kind}\"");
+    let num = |key: &str, v: Option<f64>| -> Result<f64, SimError> {
+        let k = format!("reference.{key}");
+        c.finite(&k, c.required(&k, v, &what)?)
+    };
+    let pair = |key: &str, v: Option<[f64; 2]>| -> Result<[f64; 2], SimError> {
+        let k = format!("reference.{key}");
+        c.pair(&k, c.required(&k, v, &what)?)
+    };
+    let keys_used: &[&str] = match kind {
+        "circle" => &["center", "radius", "rate", "phase"],
+        "ramp" => &["start", "velocity"],
+        "figure-eight" => &["center", "a", "b", "rate"],
+        "waypoints" => &["points", "speed"],
+        other => {
+            return Err(c.err(
+                "reference.kind",
+                format!("\"{other}\""),
+                "must be \"circle\", \"ramp\", \"figure-eight\" or \"waypoints\"",
+            ));
+        }
+    };
+    let given = [
+        ("center", r.center.is_some()),
+        ("radius", r.radius.is_some()),
+        ("rate", r.rate.is_some()),
+        ("phase", r.phase.is_some()),
+        ("start", r.start.is_some()),
+        ("velocity", r.velocity.is_some()),
+        ("a", r.a.is_some()),
+        ("b", r.b.is_some()),
+        ("points", r.points.is_some()),
+        ("speed", r.speed.is_some()),
+    ];
+    for (key, present) in given {
+        if present && !keys_used.contains(&key) {
+            return Err(c.err(
+                &format!("reference.{key}"),
+                "(given)",
+                &format!("{what} does not use it (it takes {})", keys_used.join(", ")),
+            ));
+        }
+    }
+    Ok(match kind {
+        "circle" => Reference::Circle {
+            center: pair("center", r.center)?,
+            radius: c.positive("reference.radius", num("radius", r.radius)?)?,
+            rate: num("rate", r.rate)?,
+            phase: r
+                .phase
+                .map_or(Ok(0.0), |p| c.finite("reference.phase", p))?,
+        },
+        "ramp" => Reference::Ramp {
+            start: pair("start", r.start)?,
+            velocity: pair("velocity", r.velocity)?,
+        },
+        "figure-eight" => Reference::FigureEight {
+            center: pair("center", r.center)?,
+            a: c.positive("reference.a", num("a", r.a)?)?,
+            b: c.positive("reference.b", num("b", r.b)?)?,
+            rate: num("rate", r.rate)?,
+        },
+        _ => {
+            let points = c.required("reference.points", r.points.clone(), &what)?;
+            if points.len() < 2 {
+                return Err(c.err(
+                    "reference.points",
+                    format!("{points:?}"),
+                    "needs at least two points",
+                ));
+            }
+            for (i, p) in points.iter().enumerate() {
+                c.pair(&format!("reference.points[{i}]"), *p)?;
+            }
+            Reference::Waypoints {
+                points,
+                speed: c.positive("reference.speed", num("speed", r.speed)?)?,
+            }
+        }
+    })
+}
+
+fn noise_model(c: &Checker, key: &str, n: Option<&RawNoise>) -> Result<NoiseModel, SimError> {
+    let Some(n) = n else {
+        return Ok(NoiseModel::None);
+    };
+    let what = format!("noise kind \"{}\"", n.kind);
+    let get = |k: &str, v: Option<f64>| -> Result<f64, SimError> {
+        let full = format!("{key}.{k}");
+        c.finite(&full, c.required(&full, v, &what)?)
+    };
+    let (model, used): (NoiseModel, &[&str]) = match n.kind.as_str() {
+        "none" => (NoiseModel::None, &[]),
+        "uniform" => {
+            let (lo, hi) = (get("lo", n.lo)?, get("hi", n.hi)?);
+            if hi < lo {
+                return Err(c.err(&format!("{key}.hi"), hi, &format!("must be >= lo = {lo}")));
+            }
+            (NoiseModel::Uniform { lo, hi }, &["lo", "hi"])
+        }
+        "symmetric" => {
+            let bound = get("bound", n.bound)?;
+            c.non_negative(&format!("{key}.bound"), bound)?;
+            (NoiseModel::Symmetric { bound }, &["bound"])
+        }
+        "gaussian" => {
+            let sigma = c.non_negative(&format!("{key}.sigma"), get("sigma", n.sigma)?)?;
+            let clip = c.non_negative(&format!("{key}.clip"), get("clip", n.clip)?)?;
+            (NoiseModel::Gaussian { sigma, clip }, &["sigma", "clip"])
+        }
+        "constant" => {
+            let full = format!("{key}.value");
+            let value = c.pair(&full, c.required(&full, n.value, &what)?)?;
+            (NoiseModel::Constant { value }, &["value"])
+        }
+        other => {
+            return Err(c.err(
+                &format!("{key}.kind"),
+                format!("\"{other}\""),
+                "must be \"none\", \"uniform\", \"symmetric\", \"gaussian\" or \"constant\"",
+            ));
+        }
+    };
+    let given = [
+        ("lo", n.lo.is_some()),
+        ("hi", n.hi.is_some()),
+        ("bound", n.bound.is_some()),
+        ("sigma", n.sigma.is_some()),
+        ("clip", n.clip.is_some()),
+        ("value", n.value.is_some()),
+    ];
+    for (k, present) in given {
+        if present && !used.contains(&k) {
+            return Err(c.err(
+                &format!("{key}.{k}"),
+                "(given)",
+                &format!("{what} does not use it"),
+            ));
+        }
+    }
+    Ok(model)
+}
+
+/// Merges the robot's body table over the scenario's `[body]` defaults.
+fn merged(robot: &Option<RawBody>, defaults: &Option<RawBody>) -> RawBody {
+    let r = robot.clone().unwrap_or_default();
+    let d = defaults.clone().unwrap_or_default();
+    RawBody {
+        length: r.length.or(d.length),
+        width: r.width.or(d.width),
+        mass: r.mass.or(d.mass),
+        wheel_radius: r.wheel_radius.or(d.wheel_radius),
+        track: r.track.or(d.track),
+        lateral_friction: r.lateral_friction.or(d.lateral_friction),
+        accel_limit: r.accel_limit.or(d.accel_limit),
+        tau_max: r.tau_max.or(d.tau_max),
+        omega_max: r.omega_max.or(d.omega_max),
+        k_v: r.k_v.or(d.k_v),
+        k_omega: r.k_omega.or(d.k_omega),
+        v_min: r.v_min.or(d.v_min),
+    }
+}
+
+fn robots(c: &Checker, raw: &RawScenario, control_period: f64) -> Result<Vec<Robot>, SimError> {
+    if raw.robots.is_empty() {
+        return Err(c.err("robots", "[]", "needs at least one robot"));
+    }
+    let names: Vec<&str> = raw.robots.iter().map(|r| r.name.as_str()).collect();
+    for (i, n) in names.iter().enumerate() {
+        if n.is_empty() {
+            return Err(c.err(&format!("robots[{i}].name"), "\"\"", "must not be empty"));
+        }
+        if names[..i].contains(n) {
+            return Err(c.err(
+                &format!("robots[{i}].name"),
+                format!("\"{n}\""),
+                "is used by an earlier robot",
+            ));
+        }
+    }
+    let mut leaders = Vec::with_capacity(names.len());
+    for (i, r) in raw.robots.iter().enumerate() {
+        let leader = match &r.leader {
+            None => None,
+            Some(l) => match names.iter().position(|n| n == l) {
+                Some(j) if j == i => {
+                    return Err(c.err(
+                        &format!("robots[{i}].leader"),
+                        format!("\"{l}\""),
+                        "a robot cannot follow itself",
+                    ));
+                }
+                Some(j) => Some(j),
+                None => {
+                    return Err(c.err(
+                        &format!("robots[{i}].leader"),
+                        format!("\"{l}\""),
+                        &format!("no robot has that name (robots: {})", names.join(", ")),
+                    ));
+                }
+            },
+        };
+        leaders.push(leader);
+    }
+    // Every chain must end at a robot that tracks the reference (no cycles).
+    for i in 0..leaders.len() {
+        let (mut j, mut hops) = (i, 0);
+        while let Some(l) = leaders[j] {
+            j = l;
+            hops += 1;
+            if hops > leaders.len() {
+                return Err(c.err(
+                    &format!("robots[{i}].leader"),
+                    format!("\"{}\"", raw.robots[i].leader.as_deref().unwrap_or("")),
+                    "the leader chain is a cycle: some robot must track the reference",
+                ));
+            }
+        }
+    }
+
+    // Certify specs first: a leader's u_max is the rho its followers assume.
+    let mut certify = Vec::with_capacity(names.len());
+    for (i, r) in raw.robots.iter().enumerate() {
+        certify.push(match leaders[i] {
+            None => {
+                if r.certify.is_some() {
+                    return Err(c.err(
+                        &format!("robots[{i}].certify"),
+                        "(given)",
+                        "only followers have a certified bound; this robot tracks the reference",
+                    ));
+                }
+                None
+            }
+            Some(_) => Some(certify_spec(c, i, raw, r, control_period)?),
+        });
+    }
+
+    let mut out = Vec::with_capacity(names.len());
+    for (i, r) in raw.robots.iter().enumerate() {
+        let key = |k: &str| format!("robots[{i}].{k}");
+        let init = InitialState {
+            x: c.finite(&key("x"), r.x)?,
+            y: c.finite(&key("y"), r.y)?,
+            theta: c.finite(&key("theta"), r.theta)?,
+            v: c.finite(&key("v"), r.v)?,
+        };
+        let k = gain(c, &key("K"), &r.k)?;
+        let d0 = c.pair(&key("d0"), r.d0.unwrap_or([0.0, 0.0]))?;
+        let df = c.pair(&key("df"), r.df.unwrap_or(d0))?;
+        let lambda_d = c.positive(&key("lambda_d"), r.lambda_d.unwrap_or(1.0))?;
+        if leaders[i].is_none() && (r.d0.is_some() || r.df.is_some()) {
+            return Err(c.err(
+                &key("d0"),
+                "(given)",
+                "a robot that tracks the reference has no offset d(t): it tracks it with d = 0",
+            ));
+        }
+        // rho assumed by the followers of robot i: its u_max (DESIGN.md, u_max).
+        let followers_rho = leaders
+            .iter()
+            .enumerate()
+            .filter(|(_, l)| **l == Some(i))
+            .filter_map(|(j, _)| certify[j].as_ref().map(|s: &designer::Spec| (j, s.rho)))
+            .fold(None, |acc: Option<(usize, f64)>, (j, rho)| match acc {
+                Some((_, best)) if best <= rho => acc,
+                _ => Some((j, rho)),
+            });
+        let u_max = match (r.u_max, followers_rho) {
+            (Some(u), Some((j, rho))) => {
+                let u = c.positive(&key("u_max"), u)?;
+                if u > rho {
+                    return Err(c.err(
+                        &key("u_max"),
+                        u,
+                        &format!(
+                            "exceeds the rho = {rho} that follower \"{}\" is certified for",
+                            names[j]
+                        ),
+                    ));
+                }
+                u
+            }
+            (Some(u), None) => c.positive(&key("u_max"), u)?,
+            (None, Some((_, rho))) => rho,
+            (None, None) => fmu::law::Params::default().u_max,
+        };
+
+        let b = merged(&r.body, &raw.body);
+        let bkey = |k: &str| format!("robots[{i}].body.{k}");
+        let val = |k: &str, v: Option<f64>| -> Result<f64, SimError> {
+            c.positive(&bkey(k), v.unwrap_or_else(|| default_of(k)))
+        };
+        let length = val("length", b.length)?;
+        let width = val("width", b.width)?;
+        let mass = val("mass", b.mass)?;
+        let wheel_radius = val("wheel_radius", b.wheel_radius)?;
+        let track = val("track", b.track)?;
+        let lateral_friction = val("lateral_friction", b.lateral_friction)?;
+        let k_v = val("k_v", b.k_v)?;
+        let k_omega = val("k_omega", b.k_omega)?;
+        let v_min = val("v_min", b.v_min)?;
+        for (name, gain) in [("k_v", k_v), ("k_omega", k_omega)] {
+            // The inner loop is a discrete first-order servo at the physics step:
+            // e_{n+1} = (1 - k dt) e_n, monotone for k dt <= 1.
+            let dt = raw.physics_step.unwrap_or(1e-3);
+            if gain * dt > 1.0 {
+                return Err(c.err(
+                    &bkey(name),
+                    gain,
+                    &format!(
+                        "k * physics_step must be <= 1 (1 / physics_step = {})",
+                        1.0 / dt
+                    ),
+                ));
+            }
+        }
+        // 2 wheels: a_long,max = 2 tau_max / (m r_w).
+        let (tau_max, accel_limit, limit_source) = match (b.tau_max, b.accel_limit) {
+            (Some(_), Some(_)) => {
+                return Err(c.err(
+                    &bkey("tau_max"),
+                    "(given with accel_limit)",
+                    "give either tau_max or accel_limit (the other follows)",
+                ));
+            }
+            (Some(t), None) => {
+                let t = c.positive(&bkey("tau_max"), t)?;
+                (t, 2.0 * t / (mass * wheel_radius), LimitSource::FromTorque)
+            }
+            (None, Some(a)) => {
+                let a = c.positive(&bkey("accel_limit"), a)?;
+                (a * mass * wheel_radius / 2.0, a, LimitSource::FromAccel)
+            }
+            (None, None) => match followers_rho {
+                Some(_) => (
+                    u_max * mass * wheel_radius / 2.0,
+                    u_max,
+                    LimitSource::FromAccel,
+                ),
+                None => {
+                    return Err(c.err(
+                        &bkey("accel_limit"),
+                        "(absent)",
+                        "give accel_limit or tau_max (only a leader of others defaults to its rho)",
+                    ));
+                }
+            },
+        };
+        let omega_max = c.positive(
+            &bkey("omega_max"),
+            b.omega_max.unwrap_or(fmu::law::Params::default().omega_max),
+        )?;
+        let body = Body {
+            length,
+            width,
+            mass,
+            wheel_radius,
+            track,
+            lateral_friction,
+            tau_max,
+            accel_limit,
+            limit_source,
+            k_v,
+            k_omega,
+        };
+        let noise = match &r.noise {
+            None => ChannelNoise::default(),
+            Some(n) => ChannelNoise {
+                pos: noise_model(c, &key("noise.pos"), n.pos.as_ref())?,
+                vel: noise_model(c, &key("noise.vel"), n.vel.as_ref())?,
+            },
+        };
+        if let Some(spec) = &certify[i] {
+            check_noise_certified(c, i, spec, &noise)?;
+        }
+        out.push(Robot {
+            name: r.name.clone(),
+            leader: leaders[i],
+            init,
+            body,
+            params: fmu::law::Params {
+                k,
+                d0,
+                df,
+                lambda_d,
+                v_min,
+                u_max,
+                a_max: accel_limit,
+                omega_max,
+            },
+            noise,
+            certify: certify[i].clone(),
+        });
+    }
+    Ok(out)
+}
+
+fn gain(c: &Checker, key: &str, rows: &[Vec<f64>]) -> Result<[[f64; 4]; 2], SimError> {
+    if rows.len() != 2 || rows.iter().any(|r| r.len() != 4) {
+        return Err(c.err(
+            key,
+            format!("{rows:?}"),
+            "must be 2 x 4 (rows of u = K e, columns e_px, e_py, e_vx, e_vy)",
+        ));
+    }
+    let mut k = [[0.0; 4]; 2];
+    for (i, row) in rows.iter().enumerate() {
+        for (j, v) in row.iter().enumerate() {
+            k[i][j] = c.finite(&format!("{key}[{i}][{j}]"), *v)?;
+        }
+    }
+    Ok(k)
+}
+
+/// The follower's design spec: the scenario's `[certify]` with the robot's `certify` keys over
+/// it, and the scenario's control period when the spec names none (the ZOH check).
+fn certify_spec(
+    c: &Checker,
+    i: usize,
+    raw: &RawScenario,
+    r: &RawRobot,
+    control_period: f64,
+) -> Result<designer::Spec, SimError> {
+    let mut table = raw.certify.clone().ok_or_else(|| {
+        c.err(
+            "certify",
+            "(absent)",
+            &format!(
+                "follower \"{}\" needs the designer keys of its bound (a [certify] table)",
+                r.name
+            ),
+        )
+    })?;
+    if let Some(over) = &r.certify {
+        for (k, v) in over {
+            table.insert(k.clone(), v.clone());
+        }
+    }
+    if !table.contains_key("control_period") {
+        table.insert("control_period".into(), toml::Value::Float(control_period));
+    }
+    let text = toml::to_string(&table).map_err(|e| c.err("certify", "(table)", &e.to_string()))?;
+    let origin = format!("{} [certify] of robots[{i}] (\"{}\")", c.file, r.name);
+    designer::Spec::from_toml_str(&text, &origin).map_err(|e| SimError::Invalid {
+        file: c.file.to_string(),
+        key: if r.certify.is_some() {
+            format!("robots[{i}].certify")
+        } else {
+            "certify".into()
+        },
+        value: "(table)".into(),
+        reason: e.to_string(),
+    })
+}
+
+/// A bound is only a certificate when the spec's noise covers the noise the run draws:
+/// Delta = max ||delta||^2 <= 2 max|component|^2 per channel (two components).
+fn check_noise_certified(
+    c: &Checker,
+    i: usize,
+    spec: &designer::Spec,
+    noise: &ChannelNoise,
+) -> Result<(), SimError> {
+    let (ap, av) = (noise.pos.max_abs(), noise.vel.max_abs());
+    let noisy = ap > 0.0 || av > 0.0;
+    match spec.noise {
+        None if noisy => Err(c.err(
+            &format!("robots[{i}].noise"),
+            format!("max |delta_p| = {ap}, max |delta_v| = {av}"),
+            "the certify spec has no [noise] (Theorem 1 certifies perfect sensing): \
+             use method = \"theorem2\" with the noise bounds",
+        )),
+        None => Ok(()),
+        Some(n) => {
+            let tol = 1.0 + 1e-12;
+            for (name, a, delta) in [("pos", ap, n.delta_ep), ("vel", av, n.delta_ev)] {
+                if 2.0 * a * a > delta * tol {
+                    return Err(c.err(
+                        &format!("robots[{i}].noise.{name}"),
+                        format!("max |component| = {a}"),
+                        &format!(
+                            "2 a^2 = {} exceeds the certify spec's Delta = {delta}: the bound \
+                             would not cover this noise",
+                            2.0 * a * a
+                        ),
+                    ));
+                }
+            }
+            Ok(())
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MINIMAL: &str = r#"
+seed = 1
+duration = 2.0
+[reference]
+kind = "ramp"
+start = [0.0, 0.0]
+velocity = [0.04, 0.04]
+[certify]
+method = "theorem1"
+alpha = 0.8
+rho = 0.04
+lambda = 1.0
+eps0 = 1e-3
+[[robots]]
+name = "leader"
+x = 0.0
+y = 0.0
+theta = 0.785
+v = 0.05
+K = [[-1.0, 0.0, -2.0, 0.0], [0.0, -1.0, 0.0, -2.0]]
+[[robots]]
+name = "f"
+leader = "leader"
+x = -0.4
+y = 0.0
+theta = 0.785
+v = 0.05
+K = [[-1.0, 0.0, -2.0, 0.0], [0.0, -1.0, 0.0, -2.0]]
+d0 = [-0.4, 0.0]
+body = { accel_limit = 0.5 }
+"#;
+
+    fn load(text: &str) -> Result<Scenario, SimError> {
+        Scenario::from_toml_str(text, "test.toml", Path::new("."))
+    }
+
+    #[test]
+    fn minimal_scenario_loads_with_derived_limits() {
+        let s = load(MINIMAL).unwrap();
+        assert_eq!(s.steps(), 200);
+        assert_eq!(s.substeps(), 10);
+        let leader = &s.robots[0];
+        // The leader's u_max is its follower's rho, and its torque gives exactly rho.
+        assert_eq!(leader.params.u_max, 0.04);
+        assert_eq!(leader.body.accel_limit, 0.04);
+        let b = leader.body;
+        assert!((2.0 * b.tau_max / (b.mass * b.wheel_radius) - 0.04).abs() < 1e-15);
+        assert_eq!(s.robots[1].leader, Some(0));
+        assert_eq!(s.robots[1].params.df, [-0.4, 0.0]);
+        assert_eq!(
+            s.robots[1].certify.as_ref().unwrap().control_period,
+            Some(0.01)
+        );
+    }
+
+    fn expect_err(text: &str, needles: &[&str]) {
+        let e = load(text).expect_err("must fail").to_string();
+        assert!(e.starts_with("test.toml"), "{e}");
+        for n in needles {
+            assert!(e.contains(n), "`{n}` not in: {e}");
+        }
+    }
+
+    #[test]
+    fn bad_values_name_file_key_and_value() {
+        expect_err(
+            &MINIMAL.replace("duration = 2.0", "duration = -2.0"),
+            &["`duration`", "-2"],
+        );
+        expect_err(
+            &MINIMAL.replace("kind = \"ramp\"", "kind = \"spiral\""),
+            &["`reference.kind`", "\"spiral\""],
+        );
+        expect_err(
+            &MINIMAL.replace("leader = \"leader\"", "leader = \"nobody\""),
+            &["`robots[1].leader`", "\"nobody\""],
+        );
+        expect_err(
+            &MINIMAL.replace("[0.0, -1.0, 0.0, -2.0]]\nd0", "[0.0, -1.0, 0.0]]\nd0"),
+            &["`robots[1].K`"],
+        );
+        expect_err(
+            &MINIMAL.replace("accel_limit = 0.5", "accel_limit = 0.5, tau_max = 1.0"),
+            &["`robots[1].body.tau_max`"],
+        );
+        expect_err(
+            &MINIMAL.replace("name = \"leader\"\n", "name = \"leader\"\nu_max = 0.1\n"),
+            &["`robots[0].u_max`", "0.1", "rho = 0.04"],
+        );
+        expect_err(
+            &MINIMAL.replace("rho = 0.04", "rho = -0.04"),
+            &["`certify`", "rho", "-0.04"],
+        );
+        expect_err(
+            &MINIMAL
+                .replace("control_period", "x")
+                .replace("duration = 2.0", "duration = 2.0\ncontrol_period = 0.0105"),
+            &["`control_period`", "0.0105", "whole multiple"],
+        );
+    }
+
+    #[test]
+    fn unknown_keys_and_uncertified_noise_are_refused() {
+        expect_err(&MINIMAL.replace("seed = 1", "seed = 1\nsed = 2"), &["sed"]);
+        expect_err(
+            &MINIMAL.replace(
+                "body = { accel_limit = 0.5 }",
+                "body = { accel_limit = 0.5 }\nnoise = { pos = { kind = \"symmetric\", bound = 1e-3 } }",
+            ),
+            &["`robots[1].noise`", "theorem2"],
+        );
+        let noisy = MINIMAL
+            .replace("method = \"theorem1\"", "method = \"theorem2\"\ntheorem2 = { b = 20.0 }\nnoise = { pos_bound = 8e-4, vel_bound = 1e-3, convention = \"norm2\" }")
+            .replace(
+                "body = { accel_limit = 0.5 }",
+                "body = { accel_limit = 0.5 }\nnoise = { pos = { kind = \"uniform\", lo = 0.0, hi = 9e-4 } }",
+            );
+        expect_err(&noisy, &["`robots[1].noise.pos`", "9"]);
+        assert!(load(&noisy.replace("hi = 9e-4", "hi = 8e-4")).is_ok());
+    }
+
+    #[test]
+    fn leader_without_followers_needs_a_limit() {
+        let text = MINIMAL.replace("body = { accel_limit = 0.5 }", "");
+        expect_err(&text, &["`robots[1].body.accel_limit`", "(absent)"]);
+    }
+}

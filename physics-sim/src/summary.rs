@@ -1,0 +1,125 @@
+//! `summary.json` (the contract for scripts: rename nothing, add freely).
+//!
+//! `followers[]`: `name`, `e_p_ss`, `e_v_ss`, `bound`, `holds`, `saturated_fraction`;
+//! `leader`: `name`, `max_accel`, `rho`; `collisions[]`: `time`, `pair`, `impulse`;
+//! `min_distance`; `real_time_factor`.
+
+use crate::bound::CertifiedBound;
+use crate::error::{SimError, output_error};
+use serde::Serialize;
+use std::path::Path;
+
+/// The steady-state window a follower's figures are taken over.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Window {
+    pub from: f64,
+    pub to: f64,
+    pub samples: usize,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FollowerSummary {
+    pub name: String,
+    pub leader: String,
+    /// max ||e_p|| over the steady window (m); null without a window.
+    pub e_p_ss: Option<f64>,
+    /// max ||e_v|| over the steady window (m/s).
+    pub e_v_ss: Option<f64>,
+    /// The certified bound on the steady-state ||e_p|| (m).
+    pub bound: Option<f64>,
+    /// e_p_ss < bound; null when either is missing.
+    pub holds: Option<bool>,
+    /// Fraction of control periods in which any limit engaged (wheel torque or controller).
+    pub saturated_fraction: f64,
+    pub steady_window: Option<Window>,
+    /// Why there is no window, if there is none.
+    pub steady_window_note: Option<String>,
+    pub certify: CertifiedBound,
+    /// The rho this follower's certificate assumes for its leader (m/s^2).
+    pub rho: f64,
+    /// Largest ||e_p|| over the whole run (m), transient included.
+    pub e_p_max_run: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LeaderSummary {
+    pub name: String,
+    /// Largest realized Cartesian acceleration over the run, from the plant's velocities
+    /// (m/s^2).
+    pub max_accel: f64,
+    /// The rho its followers are certified for (its FMU's u_max); null without followers.
+    pub rho: Option<f64>,
+    /// Largest excess of ||s|| over rho allowed by the command hold and the inner loop
+    /// ([`crate::metrics::accel_tolerance`]) at the step where ||s|| - rho is largest.
+    pub tolerance: f64,
+    /// max over steps of (||s_k|| - rho - tolerance_k) <= 0.
+    pub within: Option<bool>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RobotSummary {
+    pub name: String,
+    pub leader: Option<String>,
+    pub tau_max: f64,
+    /// Largest longitudinal acceleration of the wheels, 2 tau_max / (m r_w).
+    pub accel_limit: f64,
+    /// `from-accel` (tau_max derived) or `from-torque` (accel_limit implied).
+    pub limit_source: &'static str,
+    pub u_max: f64,
+    pub max_accel: f64,
+    pub saturated_fraction: f64,
+    /// Fraction of physics steps with a clipped wheel torque (rapier).
+    pub wheel_saturated_fraction: f64,
+    /// Fraction of control periods in which a controller limit engaged.
+    pub limited_fraction: f64,
+    /// Fraction of control periods with |v| < v_min.
+    pub v_guard_fraction: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CollisionSummary {
+    pub time: f64,
+    pub pair: [String; 2],
+    pub impulse: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MinDistanceSummary {
+    pub time: f64,
+    pub pair: [String; 2],
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    pub scenario: String,
+    pub file: String,
+    pub plant: &'static str,
+    /// `fmi` (the packed FMU through the fmi crate) or `law` (in process).
+    pub controller: &'static str,
+    pub fmu: Option<String>,
+    pub seed: u64,
+    pub duration: f64,
+    pub physics_step: f64,
+    pub control_period: f64,
+    pub steps: usize,
+    pub followers: Vec<FollowerSummary>,
+    pub leader: LeaderSummary,
+    pub robots: Vec<RobotSummary>,
+    pub collisions: Vec<CollisionSummary>,
+    /// Smallest distance between two robot footprints (m), from parry distance queries on the
+    /// broad phase's pairs closer than `proximity`; null if no pair came that close (or on the
+    /// unicycle plant, which has no bodies).
+    pub min_distance: Option<f64>,
+    pub min_distance_at: Option<MinDistanceSummary>,
+    pub proximity: f64,
+    /// Simulated seconds per wall-clock second of the loop (FMU calls and CSV included).
+    pub real_time_factor: f64,
+    pub wall_seconds: f64,
+}
+
+impl Summary {
+    pub fn write(&self, path: &Path) -> Result<(), SimError> {
+        let text = serde_json::to_string_pretty(self).map_err(|e| output_error(path, e))?;
+        std::fs::write(path, text + "\n").map_err(|e| output_error(path, e))
+    }
+}
