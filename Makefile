@@ -33,13 +33,13 @@ demo: fmu design
 	./scripts/demo.sh
 
 # --- every test ----------------------------------------------------------------------------------
-test: setup lint test-rust fmu test-python
+test: setup lint fmu test-rust test-python
 
 lint: setup
 	$(CARGO) fmt --all --check
 	$(CARGO) clippy --release --workspace --all-targets --quiet -- -D warnings
 
-test-rust: setup
+test-rust: fmu
 	$(CARGO) test --release --workspace
 
 test-python: fmu
