@@ -1,0 +1,97 @@
+//! Shared by the integration tests: the FMU packed from this build's cdylib, the bundled
+//! scenarios, and a reader for `trajectory.csv`.
+#![allow(dead_code)]
+
+use physics_sim::scenario::PlantKind;
+use physics_sim::{ControllerKind, RunOptions, RunOutput, Scenario};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+/// The workspace root.
+pub fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// A scratch directory for this test binary.
+pub fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("physics-sim-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&d).expect("scratch dir");
+    d
+}
+
+/// The FMU packed once per test binary from the cdylib cargo built with these tests
+/// (`fmu::pack`, the packer `make fmu` uses), so the tests run what this source builds.
+pub fn fmu() -> &'static Path {
+    static FMU: OnceLock<PathBuf> = OnceLock::new();
+    FMU.get_or_init(|| {
+        let exe = std::env::current_exe().expect("test executable");
+        let deps = exe.parent().expect("deps dir");
+        let lib = [deps.join("libfmu.so"), deps.join("../libfmu.so")]
+            .into_iter()
+            .filter_map(|p| Some((std::fs::metadata(&p).ok()?.modified().ok()?, p)))
+            .max_by_key(|(t, _)| *t)
+            .map(|(_, p)| p)
+            .unwrap_or_else(|| panic!("no libfmu.so beside {}", exe.display()));
+        let out = scratch("fmu").join("FormationFollower.fmu");
+        fmu::pack::pack(&lib, &out).expect("pack the FMU");
+        out
+    })
+}
+
+pub fn scenario(name: &str) -> Scenario {
+    Scenario::from_file(&root().join("models").join(format!("{name}.toml")))
+        .unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// A bundled scenario with some text replaced (asserting each replacement happened).
+pub fn scenario_with(name: &str, edits: &[(&str, &str)]) -> Scenario {
+    let path = root().join("models").join(format!("{name}.toml"));
+    let mut text = std::fs::read_to_string(&path).expect("read scenario");
+    for (from, to) in edits {
+        assert!(text.contains(from), "`{from}` not in {name}.toml");
+        text = text.replacen(from, to, 1);
+    }
+    Scenario::from_toml_str(
+        &text,
+        &format!("{name}.toml (edited)"),
+        &root().join("models"),
+    )
+    .unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Runs through the FMU (fmi crate), writing trajectory.csv to `csv` if given.
+pub fn run(sc: &Scenario, plant: Option<PlantKind>, csv: Option<&Path>) -> RunOutput {
+    run_with(sc, ControllerKind::Fmi(fmu().to_path_buf()), plant, csv)
+}
+
+pub fn run_with(
+    sc: &Scenario,
+    controller: ControllerKind,
+    plant: Option<PlantKind>,
+    csv: Option<&Path>,
+) -> RunOutput {
+    let mut opt = RunOptions::new(controller);
+    opt.plant = plant;
+    opt.trajectory = csv.map(Path::to_path_buf);
+    physics_sim::run(sc, &opt).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// trajectory.csv as rows per robot: column name -> value.
+pub fn read_csv(path: &Path) -> HashMap<String, Vec<HashMap<String, f64>>> {
+    let text = std::fs::read_to_string(path).expect("read csv");
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().expect("header").split(',').collect();
+    let mut out: HashMap<String, Vec<HashMap<String, f64>>> = HashMap::new();
+    for line in lines {
+        let f: Vec<&str> = line.split(',').collect();
+        let mut row = HashMap::new();
+        for (k, v) in header.iter().zip(&f) {
+            if *k != "robot" {
+                row.insert(k.to_string(), v.parse::<f64>().expect("number"));
+            }
+        }
+        out.entry(f[1].to_string()).or_default().push(row);
+    }
+    out
+}
