@@ -450,6 +450,13 @@ fn summarize(
         .map(|(i, r)| RobotSummary {
             name: r.name.clone(),
             leader: r.leader.map(|j| names[j].to_string()),
+            init: Initial {
+                x: r.init.x,
+                y: r.init.y,
+                theta: r.init.theta,
+                v: r.init.v,
+            },
+            params: FmuParams::from(&r.params),
             tau_max: r.body.tau_max,
             accel_limit: r.body.accel_limit,
             limit_source: match r.body.limit_source {

@@ -56,10 +56,54 @@ pub struct LeaderSummary {
     pub within: Option<bool>,
 }
 
+/// The parameters the robot's FMU instance was given (DESIGN.md's names).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FmuParams {
+    #[serde(rename = "K")]
+    pub k: [[f64; 4]; 2],
+    pub d_x0: f64,
+    pub d_xf: f64,
+    pub d_y0: f64,
+    pub d_yf: f64,
+    pub lambda_d: f64,
+    pub v_min: f64,
+    pub u_max: f64,
+    pub a_max: f64,
+    pub omega_max: f64,
+}
+
+impl From<&fmu::law::Params> for FmuParams {
+    fn from(p: &fmu::law::Params) -> Self {
+        FmuParams {
+            k: p.k,
+            d_x0: p.d0[0],
+            d_xf: p.df[0],
+            d_y0: p.d0[1],
+            d_yf: p.df[1],
+            lambda_d: p.lambda_d,
+            v_min: p.v_min,
+            u_max: p.u_max,
+            a_max: p.a_max,
+            omega_max: p.omega_max,
+        }
+    }
+}
+
+/// Initial pose and speed.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Initial {
+    pub x: f64,
+    pub y: f64,
+    pub theta: f64,
+    pub v: f64,
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RobotSummary {
     pub name: String,
     pub leader: Option<String>,
+    pub init: Initial,
+    pub params: FmuParams,
     pub tau_max: f64,
     /// Largest longitudinal acceleration of the wheels, 2 tau_max / (m r_w).
     pub accel_limit: f64,

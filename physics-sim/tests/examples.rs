@@ -107,14 +107,10 @@ fn crossing_reports_collisions_and_goes_on() {
         assert_eq!(c.pair, ["leader".to_string(), "crosser".to_string()]);
         assert!(c.impulse > 0.0, "{c:?}");
     }
-    // d(t) crosses zero at t = 2 ln 2 / ... = ln(2) / lambda_d = 1.39 s: the first contact
-    // cannot come before the follower has covered most of its 0.6 m (at most 1 m/s^2 from
-    // 0.05 m/s: t >= sqrt(2 * 0.4 / 1) ~ 0.9 s, robots 0.15 m wide).
+    // d(t) crosses zero at t = ln(2) / lambda_d = 1.39 s; the first contact cannot come before
+    // the follower has covered the gap between the footprints (0.6 m between centres, less
+    // 0.15 m of widths, at most 1 m/s^2 from rest: t > 0.5 s). A contact is distance zero.
     assert!(s.collisions[0].time > 0.5, "{:?}", s.collisions[0]);
-    assert_eq!(
-        s.min_distance,
-        Some(0.0).map(|_: f64| s.min_distance.unwrap())
-    );
     assert!(s.min_distance.unwrap() < 1e-3, "{:?}", s.min_distance);
     assert_eq!(s.steps, sc.steps(), "the run went to its end");
 }
