@@ -1,12 +1,156 @@
-//! report (filled in below)
-use crate::error::SimError;
+//! `report.html`: one page with the figures and a table of the measured values beside the
+//! paper's and the certified bounds; and the same table as text for the terminal.
+
+use crate::error::{SimError, output_error};
 use crate::plots::Figure;
 use crate::scenario::Scenario;
 use crate::summary::Summary;
+use std::fmt::Write as _;
 use std::path::Path;
 
-pub fn write(_sc: &Scenario, _s: &Summary, _f: &[Figure], _p: &Path) -> Result<(), SimError> {
-    Ok(())
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+fn sci(v: Option<f64>) -> String {
+    v.map_or("&ndash;".into(), |x| format!("{x:.4e}"))
+}
+
+/// Writes the report page.
+pub fn write(sc: &Scenario, s: &Summary, figures: &[Figure], path: &Path) -> Result<(), SimError> {
+    let mut h = String::new();
+    let _ = write!(
+        h,
+        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{name}</title>\n<style>\
+         body{{font-family:sans-serif;max-width:1000px;margin:2em auto;color:#222}}\
+         table{{border-collapse:collapse;margin:1em 0}}td,th{{border:1px solid #bbb;padding:4px 8px;\
+         text-align:right}}th{{background:#eee}}td:first-child{{text-align:left}}\
+         .ok{{color:#070}}.bad{{color:#b00}}figure{{margin:1.5em 0}}img{{max-width:100%}}\
+         </style></head><body>\n<h1>{name}</h1>\n<p>{desc}</p>\n<p>Scenario <code>{file}</code>, \
+         {plant} plant, controller: {controller}{fmu}; {dur} s, physics step {dt} s, control \
+         period {h} s, seed {seed}; real-time factor {rtf:.1}.</p>\n",
+        name = esc(&s.scenario),
+        desc = esc(&sc.description),
+        file = esc(&s.file),
+        plant = s.plant,
+        controller = s.controller,
+        fmu = s
+            .fmu
+            .as_deref()
+            .map_or(String::new(), |f| format!(" (<code>{}</code>)", esc(f))),
+        dur = s.duration,
+        dt = s.physics_step,
+        h = s.control_period,
+        seed = s.seed,
+        rtf = s.real_time_factor,
+    );
+    let paper = sc.paper.as_ref();
+    h += "<h2>Measured against certified</h2>\n<table><tr><th>follower</th>\
+          <th>steady ||e_p|| [m]</th><th>certified bound [m]</th><th>holds</th>\
+          <th>paper's ||e_p|| [m]</th><th>paper's bound [m]</th><th>steady ||e_v|| [m/s]</th>\
+          <th>window [s]</th><th>saturated</th></tr>\n";
+    for f in &s.followers {
+        let holds = match f.holds {
+            Some(true) => "<span class=\"ok\">yes</span>".to_string(),
+            Some(false) => "<span class=\"bad\">NO</span>".to_string(),
+            None => "&ndash;".to_string(),
+        };
+        let _ = writeln!(
+            h,
+            "<tr><td>{} (follows {})</td><td>{}</td><td>{} <small>({})</small></td><td>{}</td>\
+             <td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.1}%</td></tr>",
+            esc(&f.name),
+            esc(&f.leader),
+            sci(f.e_p_ss),
+            sci(f.bound),
+            f.certify.kind,
+            holds,
+            sci(paper.and_then(|p| p.e_p_ss)),
+            sci(paper.and_then(|p| p.bound)),
+            sci(f.e_v_ss),
+            f.steady_window.map_or("none".into(), |w| format!(
+                "{:.2} &ndash; {:.2}",
+                w.from, w.to
+            )),
+            100.0 * f.saturated_fraction
+        );
+        if let Some(e) = &f.certify.error {
+            let _ = writeln!(
+                h,
+                "<tr><td colspan=\"9\" style=\"text-align:left\">no bound: {}</td></tr>",
+                esc(e)
+            );
+        }
+    }
+    h += "</table>\n";
+    if let Some(note) = paper.and_then(|p| p.note.as_deref()) {
+        let _ = writeln!(h, "<p><small>{}</small></p>", esc(note));
+    }
+    let _ = writeln!(
+        h,
+        "<p>Leader <b>{}</b>: largest realized Cartesian acceleration {:.5} m/s<sup>2</sup> \
+         against rho = {} (within, with the hold/inner-loop tolerance: {}). Collisions: {}. \
+         Smallest distance between robots: {}.</p>",
+        esc(&s.leader.name),
+        s.leader.max_accel,
+        s.leader.rho.map_or("&ndash;".into(), |r| r.to_string()),
+        s.leader.within.map_or("&ndash;".into(), |w| w.to_string()),
+        s.collisions.len(),
+        s.min_distance
+            .map_or(format!("none closer than {} m", s.proximity), |d| format!(
+                "{d:.4} m"
+            ))
+    );
+    h += "<h2>Robots</h2>\n<table><tr><th>robot</th><th>tau_max [N m]</th><th>accel limit \
+          [m/s<sup>2</sup>]</th><th>u_max</th><th>max ||s|| [m/s<sup>2</sup>]</th>\
+          <th>saturated</th><th>wheels clipped</th></tr>\n";
+    for r in &s.robots {
+        let _ = writeln!(
+            h,
+            "<tr><td>{}</td><td>{:.4e}</td><td>{} <small>({})</small></td><td>{:.4e}</td>\
+             <td>{:.5}</td><td>{:.1}%</td><td>{:.1}%</td></tr>",
+            esc(&r.name),
+            r.tau_max,
+            r.accel_limit,
+            r.limit_source,
+            r.params.u_max,
+            r.max_accel,
+            100.0 * r.saturated_fraction,
+            100.0 * r.wheel_saturated_fraction
+        );
+    }
+    h += "</table>\n";
+    if !s.collisions.is_empty() {
+        h += "<h2>Collisions</h2>\n<table><tr><th>time [s]</th><th>pair</th>\
+              <th>impulse [N s]</th></tr>\n";
+        for c in &s.collisions {
+            let _ = writeln!(
+                h,
+                "<tr><td>{:.3}</td><td>{} &ndash; {}</td><td>{:.4e}</td></tr>",
+                c.time,
+                esc(&c.pair[0]),
+                esc(&c.pair[1]),
+                c.impulse
+            );
+        }
+        h += "</table>\n";
+    }
+    h += "<h2>Figures</h2>\n";
+    for f in figures {
+        let _ = writeln!(
+            h,
+            "<figure><img src=\"{}\" alt=\"{}\"><figcaption>{}</figcaption></figure>",
+            esc(&f.file),
+            esc(&f.caption),
+            esc(&f.caption)
+        );
+    }
+    h += "<p><small>Data: <a href=\"trajectory.csv\">trajectory.csv</a>, \
+          <a href=\"summary.json\">summary.json</a>.</small></p>\n</body></html>\n";
+    std::fs::write(path, h).map_err(|e| output_error(path, e))
 }
 
 fn opt(v: Option<f64>) -> String {
@@ -37,11 +181,10 @@ pub fn text_table(s: &Summary) -> String {
         );
     }
     out += &format!(
-        "  leader {}: max ||s|| = {:.5} m/s^2 against rho = {} (tolerance {:.2e}, within: {})\n",
+        "  leader {}: max ||s|| = {:.5} m/s^2 against rho = {} (within: {})\n",
         s.leader.name,
         s.leader.max_accel,
         s.leader.rho.map_or("-".into(), |r| r.to_string()),
-        s.leader.tolerance,
         s.leader.within.map_or("-".into(), |w| w.to_string())
     );
     out += &format!(

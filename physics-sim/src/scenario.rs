@@ -101,6 +101,18 @@ impl Robot {
     }
 }
 
+/// The paper's own figures for a scenario, shown beside the measured ones in the report.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PaperFigures {
+    /// The bound the paper states (m).
+    pub bound: Option<f64>,
+    /// The steady-state ||e_p|| the paper reports from its simulation (m).
+    pub e_p_ss: Option<f64>,
+    /// Where the numbers come from and what NOTES.md says about them.
+    pub note: Option<String>,
+}
+
 /// A validated scenario.
 #[derive(Debug, Clone)]
 pub struct Scenario {
@@ -120,6 +132,7 @@ pub struct Scenario {
     pub proximity: f64,
     pub reference: Reference,
     pub robots: Vec<Robot>,
+    pub paper: Option<PaperFigures>,
 }
 
 impl Scenario {
@@ -152,6 +165,7 @@ struct RawScenario {
     reference: RawReference,
     certify: Option<toml::Table>,
     body: Option<RawBody>,
+    paper: Option<PaperFigures>,
     robots: Vec<RawRobot>,
 }
 
@@ -375,6 +389,7 @@ impl Scenario {
             proximity,
             reference,
             robots,
+            paper: raw.paper,
         })
     }
 }
