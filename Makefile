@@ -57,6 +57,7 @@ bench-fmu: fmu
 	$(PY) tests/fmu/bench_fmpy.py $(FMU)
 
 bench-sim: fmu
+	target/release/testbench bench --fmu $(FMU) --sizes 3,10,100,1000 --duration 10
 	$(CARGO) bench -p physics-sim
 
 clean:
