@@ -141,7 +141,7 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
         Parameter,
         "1/s2",
         Finite,
-        "Gain of u = K e (9): u1 per e_px (default K1, Example 1: -19.7203)",
+        "Gain of u = K e (9): u1 per e_px (start value = this FMU's gain; `make fmu` packs K1 of Example 1)",
     ),
     var(
         Vr::K12,
@@ -149,7 +149,7 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
         Parameter,
         "1/s2",
         Finite,
-        "Gain of u = K e (9): u1 per e_py (default 0)",
+        "Gain of u = K e (9): u1 per e_py (start value = this FMU's gain; `make fmu` packs K1 of Example 1)",
     ),
     var(
         Vr::K13,
@@ -157,7 +157,7 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
         Parameter,
         "1/s",
         Finite,
-        "Gain of u = K e (9): u1 per e_vx (default K1: -47.1743)",
+        "Gain of u = K e (9): u1 per e_vx (start value = this FMU's gain; `make fmu` packs K1 of Example 1)",
     ),
     var(
         Vr::K14,
@@ -165,7 +165,7 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
         Parameter,
         "1/s",
         Finite,
-        "Gain of u = K e (9): u1 per e_vy (default 0)",
+        "Gain of u = K e (9): u1 per e_vy (start value = this FMU's gain; `make fmu` packs K1 of Example 1)",
     ),
     var(
         Vr::K21,
@@ -173,7 +173,7 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
         Parameter,
         "1/s2",
         Finite,
-        "Gain of u = K e (9): u2 per e_px (default 0)",
+        "Gain of u = K e (9): u2 per e_px (start value = this FMU's gain; `make fmu` packs K1 of Example 1)",
     ),
     var(
         Vr::K22,
@@ -181,7 +181,7 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
         Parameter,
         "1/s2",
         Finite,
-        "Gain of u = K e (9): u2 per e_py (default K1: -19.7203)",
+        "Gain of u = K e (9): u2 per e_py (start value = this FMU's gain; `make fmu` packs K1 of Example 1)",
     ),
     var(
         Vr::K23,
@@ -189,7 +189,7 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
         Parameter,
         "1/s",
         Finite,
-        "Gain of u = K e (9): u2 per e_vx (default 0)",
+        "Gain of u = K e (9): u2 per e_vx (start value = this FMU's gain; `make fmu` packs K1 of Example 1)",
     ),
     var(
         Vr::K24,
@@ -197,7 +197,7 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
         Parameter,
         "1/s",
         Finite,
-        "Gain of u = K e (9): u2 per e_vy (default K1: -47.1743)",
+        "Gain of u = K e (9): u2 per e_vy (start value = this FMU's gain; `make fmu` packs K1 of Example 1)",
     ),
     var(
         Vr::DX0,
