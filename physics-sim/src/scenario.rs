@@ -212,7 +212,9 @@ struct RawRobot {
     theta: f64,
     v: f64,
     #[serde(rename = "K")]
-    k: Vec<Vec<f64>>,
+    k: Option<Vec<Vec<f64>>>,
+    /// A designer result (`designer design ... -o gains.json`), relative to the scenario.
+    gains: Option<String>,
     d0: Option<[f64; 2]>,
     df: Option<[f64; 2]>,
     lambda_d: Option<f64>,
@@ -369,7 +371,7 @@ impl Scenario {
         }
         let proximity = c.positive("proximity", raw.proximity.unwrap_or(1.0))?;
         let reference = reference(&c, &raw.reference)?;
-        let robots = robots(&c, &raw, control_period)?;
+        let robots = robots(&c, &raw, control_period, dir)?;
         Ok(Scenario {
             file: file.to_string(),
             dir: dir.to_path_buf(),
@@ -559,7 +561,12 @@ fn merged(robot: &Option<RawBody>, defaults: &Option<RawBody>) -> RawBody {
     }
 }
 
-fn robots(c: &Checker, raw: &RawScenario, control_period: f64) -> Result<Vec<Robot>, SimError> {
+fn robots(
+    c: &Checker,
+    raw: &RawScenario,
+    control_period: f64,
+    dir: &Path,
+) -> Result<Vec<Robot>, SimError> {
     if raw.robots.is_empty() {
         return Err(c.err("robots", "[]", "needs at least one robot"));
     }
@@ -643,7 +650,24 @@ fn robots(c: &Checker, raw: &RawScenario, control_period: f64) -> Result<Vec<Rob
             theta: c.finite(&key("theta"), r.theta)?,
             v: c.finite(&key("v"), r.v)?,
         };
-        let k = gain(c, &key("K"), &r.k)?;
+        let k = match (&r.k, &r.gains) {
+            (Some(k), None) => gain(c, &key("K"), k)?,
+            (None, Some(path)) => gains_file(c, &key("gains"), &dir.join(path), path)?,
+            (Some(_), Some(_)) => {
+                return Err(c.err(
+                    &key("gains"),
+                    format!("\"{}\"", r.gains.as_deref().unwrap_or_default()),
+                    "give either K or gains (a designer gains.json), not both",
+                ));
+            }
+            (None, None) => {
+                return Err(c.err(
+                    &key("K"),
+                    "(absent)",
+                    "every robot needs its gains: K = [[...], [...]] or gains = \"gains.json\"",
+                ));
+            }
+        };
         let d0 = c.pair(&key("d0"), r.d0.unwrap_or([0.0, 0.0]))?;
         let df = c.pair(&key("df"), r.df.unwrap_or(d0))?;
         let lambda_d = c.positive(&key("lambda_d"), r.lambda_d.unwrap_or(1.0))?;
@@ -792,6 +816,22 @@ fn robots(c: &Checker, raw: &RawScenario, control_period: f64) -> Result<Vec<Rob
         });
     }
     Ok(out)
+}
+
+/// K from a designer result file: its top-level `K` (rows of u = K e).
+fn gains_file(c: &Checker, key: &str, path: &Path, given: &str) -> Result<[[f64; 4]; 2], SimError> {
+    let bad = |reason: String| c.err(key, format!("\"{given}\""), &reason);
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| bad(format!("cannot read {}: {e}", path.display())))?;
+    let v: serde_json::Value = serde_json::from_str(&text)
+        .map_err(|e| bad(format!("{} is not JSON: {e}", path.display())))?;
+    let rows: Vec<Vec<f64>> = serde_json::from_value(v["K"].clone()).map_err(|_| {
+        bad(format!(
+            "{} has no numeric matrix `K` (a designer result has one)",
+            path.display()
+        ))
+    })?;
+    gain(c, &format!("{key} ({given}).K"), &rows)
 }
 
 fn gain(c: &Checker, key: &str, rows: &[Vec<f64>]) -> Result<[[f64; 4]; 2], SimError> {
@@ -1013,6 +1053,36 @@ body = { accel_limit = 0.5 }
             );
         expect_err(&noisy, &["`robots[1].noise.pos`", "9"]);
         assert!(load(&noisy.replace("hi = 9e-4", "hi = 8e-4")).is_ok());
+    }
+
+    #[test]
+    fn gains_come_from_a_designer_result_relative_to_the_scenario() {
+        let dir = std::env::temp_dir().join(format!("scenario-gains-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(
+            dir.join("g.json"),
+            r#"{"method": "theorem1", "K": [[-3.0, 0.0, -4.0, 0.0], [0.0, -3.0, 0.0, -4.0]]}"#,
+        )
+        .unwrap();
+        let text = MINIMAL.replacen(
+            "K = [[-1.0, 0.0, -2.0, 0.0], [0.0, -1.0, 0.0, -2.0]]\nd0",
+            "gains = \"g.json\"\nd0",
+            1,
+        );
+        let s = Scenario::from_toml_str(&text, "test.toml", &dir).unwrap();
+        assert_eq!(s.robots[1].params.k[1][3], -4.0);
+        std::fs::write(dir.join("g.json"), r#"{"K": [[1.0]]}"#).unwrap();
+        let e = Scenario::from_toml_str(&text, "test.toml", &dir)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("`robots[1].gains (g.json).K`"), "{e}");
+        let e = Scenario::from_toml_str(&text, "test.toml", Path::new("/nonexistent"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("`robots[1].gains`") && e.contains("cannot read"),
+            "{e}"
+        );
     }
 
     #[test]
