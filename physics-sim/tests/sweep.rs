@@ -267,6 +267,14 @@ fn model_deviation(
         .fold(0.0, f64::max)
 }
 
+/// The largest |x| or |y| of any robot over the run (m).
+fn max_coordinate(rows: &Rows) -> f64 {
+    rows.values()
+        .flatten()
+        .map(|r| r["x"].abs().max(r["y"].abs()))
+        .fold(0.0, f64::max)
+}
+
 fn case_kp(case: &Case) -> f64 {
     // h_p(1) = C Gamma kp with C Gamma = h^2 / 2 for the ZOH double integrator.
     let h = case.worst.control_period;
@@ -362,14 +370,16 @@ fn check_unicycle_worst(name: &str) -> Vec<(String, f64, f64, f64)> {
         // Tolerance: the simulated error = the linear model's response to the noise (the L1
         // figure at the aimed step, at most it elsewhere) + its free response to the initial
         // state and d(t) (bounded by the noise-free run's e_p_ss less that run's own model
-        // deviation) + the model deviations of both runs + rounding (1e-9 relative: the sums run
-        // over a few thousand steps in f64).
+        // deviation) + the model deviations of both runs + rounding: e_p is a difference of
+        // absolute coordinates, each rounded to eps |x|, and a rounding error at one step reaches
+        // e_p through at most `horizon` lags of a stable loop: horizon eps max|x|.
         let dev_w = model_deviation(&r.worst_rows, &c.name, &leader, c, h, window);
         let dev_0 = model_deviation(&r.free_rows, &c.name, &leader, c, h, window);
-        let tol = f0.e_p_ss.unwrap() + dev_0 + dev_w + 1e-9 * l1;
+        let rounding = c.worst.horizon as f64 * f64::EPSILON * max_coordinate(&r.worst_rows);
+        let tol = f0.e_p_ss.unwrap() + dev_0 + dev_w + rounding;
         eprintln!(
             "{name} {}: simulated {sim:.6e} m, L1 {l1:.6e} m, |diff| {:.3e}, tolerance {tol:.3e} \
-             (free {:.3e}, deviation {:.3e} + {:.3e})",
+             (free {:.3e}, deviation {:.3e} + {:.3e}, rounding {rounding:.3e})",
             c.name,
             (sim - l1).abs(),
             f0.e_p_ss.unwrap(),
