@@ -92,6 +92,7 @@ struct RobotStats {
     limited_periods: usize,
     saturated_periods: usize,
     wheel_sat_steps: usize,
+    slip_steps: usize,
     guard_periods: usize,
     e_p_max_run: f64,
     window: SteadyWindow,
@@ -177,6 +178,7 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunOutput, SimError> {
             limited_periods: 0,
             saturated_periods: 0,
             wheel_sat_steps: 0,
+            slip_steps: 0,
             guard_periods: 0,
             e_p_max_run: 0.0,
             window: SteadyWindow::new(sc.steady_from),
@@ -279,6 +281,7 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunOutput, SimError> {
             let wheel = act[i].saturated_steps;
             st.limited_periods += limited as usize;
             st.wheel_sat_steps += wheel;
+            st.slip_steps += act[i].slip_steps;
             st.saturated_periods += (limited || wheel > 0) as usize;
             st.guard_periods += y.active.v_guard as usize;
             let e = e_true[i];
@@ -469,6 +472,7 @@ fn summarize(
             wheel_saturated_fraction: frac(stats[i].wheel_sat_steps, steps * sc.substeps()),
             limited_fraction: frac(stats[i].limited_periods, steps),
             v_guard_fraction: frac(stats[i].guard_periods, steps),
+            slip_fraction: frac(stats[i].slip_steps, steps * sc.substeps()),
         })
         .collect();
     let pair = |p: (usize, usize)| [names[p.0].to_string(), names[p.1].to_string()];

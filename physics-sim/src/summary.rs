@@ -118,6 +118,8 @@ pub struct RobotSummary {
     pub limited_fraction: f64,
     /// Fraction of control periods with |v| < v_min.
     pub v_guard_fraction: f64,
+    /// Fraction of physics steps in which the no-slip impulse hit its friction limit (rapier).
+    pub slip_fraction: f64,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]

@@ -1,8 +1,9 @@
 //! The inner wheel loop of a differential-drive robot: from the held (a, omega) of model (1) to
 //! the two wheel torques, with the torque limit applied and reported.
 //!
-//! Longitudinal: F = m (a + k_v (v_ref - v)), where v_ref = v_k + a (t - t_k) is the speed the
-//! unicycle would have under the held a (feed-forward plus a speed servo).
+//! Longitudinal: F = m (a + k_v (v_ref - v)), where v_ref is the speed the unicycle would have
+//! under the commands so far (feed-forward plus a speed servo that also restores what the
+//! discrete no-slip projection takes, v (1 - cos(omega dt)) a step).
 //! Yaw: M = I k_omega (omega_cmd - omega), a first-order yaw-rate servo of bandwidth k_omega
 //! (k_omega = 1 / dt is dead-beat at the physics step).
 //! Wheels at +-track/2: F = F_r + F_l, M = (F_r - F_l) track / 2, each |F_i| <= tau_max / r_w.

@@ -40,6 +40,9 @@ pub struct Actuation {
     pub tau: [f64; 2],
     /// Physics steps of the period in which a wheel torque was clipped to tau_max.
     pub saturated_steps: usize,
+    /// Physics steps of the period in which the no-slip impulse hit its friction limit (the
+    /// robot slid sideways: pushed, or turning faster than mu g allows).
+    pub slip_steps: usize,
 }
 
 /// One contact between two robots, from its start to its end.

@@ -47,6 +47,10 @@ pub struct RapierPlant {
     /// Index into `collisions` of the contact in progress, per pair.
     open: HashMap<(usize, usize), usize>,
     min_distance: Option<MinDistance>,
+    /// The speed the unicycle would have under the commands so far (the speed servo's
+    /// reference at the start of the period); reset to the measured speed after a period in
+    /// which a wheel was clipped (no wind-up).
+    v_ref: Vec<f64>,
     substeps: usize,
     dt: f64,
     time: f64,
@@ -124,6 +128,7 @@ impl RapierPlant {
             collisions: Vec::new(),
             open: HashMap::new(),
             min_distance: None,
+            v_ref: robots.iter().map(|(s, _)| s.v).collect(),
             substeps,
             dt: physics_step,
             time: 0.0,
@@ -241,8 +246,10 @@ impl Plant for RapierPlant {
     }
 
     fn advance(&mut self, t: f64, commands: &[Command]) {
-        let v0: Vec<f64> = self.states.iter().map(|s| s.v).collect();
-        for a in self.actuation.iter_mut() {
+        for (i, a) in self.actuation.iter_mut().enumerate() {
+            if a.saturated_steps > 0 {
+                self.v_ref[i] = self.states[i].v;
+            }
             *a = Actuation::default();
         }
         for n in 0..self.substeps {
@@ -256,14 +263,8 @@ impl Plant for RapierPlant {
                 let normal = Vector::new(-sn, cs);
                 let vel = b.linvel();
                 let v = vel.dot(heading);
-                let w = wheel_torques(
-                    &r.params,
-                    c.a,
-                    c.omega,
-                    v0[i] + c.a * elapsed,
-                    v,
-                    b.angvel(),
-                );
+                let v_ref = self.v_ref[i] + c.a * elapsed;
+                let w = wheel_torques(&r.params, c.a, c.omega, v_ref, v, b.angvel());
                 b.reset_forces(false);
                 b.reset_torques(false);
                 let p = b.translation();
@@ -273,16 +274,22 @@ impl Plant for RapierPlant {
                 // No side slip: remove the lateral velocity, within the friction limit.
                 let m = r.params.mass;
                 let j_max = r.params.lateral_friction * m * G * self.dt;
-                let j = (-m * vel.dot(normal)).clamp(-j_max, j_max);
+                let j_free = -m * vel.dot(normal);
+                let j = j_free.clamp(-j_max, j_max);
                 b.apply_impulse(normal * j, false);
                 let act = &mut self.actuation[i];
                 act.tau[0] += w.tau[0] / self.substeps as f64;
                 act.tau[1] += w.tau[1] / self.substeps as f64;
                 act.saturated_steps += w.saturated as usize;
+                act.slip_steps += (j != j_free) as usize;
             }
             self.world.step_with_events(&(), &self.collector);
             self.time = t + (n + 1) as f64 * self.dt;
             self.drain_events();
+        }
+        let h = self.substeps as f64 * self.dt;
+        for (v_ref, c) in self.v_ref.iter_mut().zip(commands) {
+            *v_ref += c.a * h;
         }
         self.refresh();
         self.update_min_distance();
@@ -298,5 +305,110 @@ impl Plant for RapierPlant {
 
     fn min_distance(&self) -> Option<MinDistance> {
         self.min_distance
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::LimitSource;
+
+    fn body(accel_limit: f64) -> Body {
+        let (mass, wheel_radius) = (1.0, 0.03);
+        Body {
+            length: 0.2,
+            width: 0.15,
+            mass,
+            wheel_radius,
+            track: 0.14,
+            lateral_friction: 0.8,
+            tau_max: accel_limit * mass * wheel_radius / 2.0,
+            accel_limit,
+            limit_source: LimitSource::FromAccel,
+            k_v: 100.0,
+            k_omega: 100.0,
+        }
+    }
+
+    fn start(theta: f64, v: f64) -> InitialState {
+        InitialState {
+            x: 0.0,
+            y: 0.0,
+            theta,
+            v,
+        }
+    }
+
+    #[test]
+    fn torque_limit_from_rho_caps_the_longitudinal_acceleration() {
+        // Asking for 1 m/s^2 from wheels derived from rho = 0.04: the wheels clip every step and
+        // the body gains exactly rho per second (rapier integrates v += dt F / m).
+        let mut p = RapierPlant::new(&[(start(0.3, 0.05), body(0.04))], 1e-3, 10, 1.0);
+        let mut clipped = 0;
+        for k in 0..100 {
+            p.advance(k as f64 * 0.01, &[Command { a: 1.0, omega: 0.0 }]);
+            clipped += p.actuation()[0].saturated_steps;
+        }
+        let s = p.states()[0];
+        assert!((s.v - (0.05 + 0.04)).abs() < 1e-12, "v = {}", s.v);
+        assert_eq!(clipped, 1000);
+        assert!(
+            (s.theta - 0.3).abs() < 1e-12,
+            "no yaw from symmetric wheels"
+        );
+    }
+
+    /// Least-squares (Kasa) circle fit: x^2 + y^2 + D x + E y + F = 0, centre (-D/2, -E/2).
+    fn fit_circle_centre(pts: &[(f64, f64)]) -> (f64, f64) {
+        let mut m = nalgebra::Matrix3::zeros();
+        let mut r = nalgebra::Vector3::zeros();
+        for &(x, y) in pts {
+            let row = nalgebra::Vector3::new(x, y, 1.0);
+            m += row * row.transpose();
+            r -= row * (x * x + y * y);
+        }
+        let sol = m.lu().solve(&r).expect("non-degenerate points");
+        (-sol[0] / 2.0, -sol[1] / 2.0)
+    }
+
+    #[test]
+    fn no_slip_impulse_makes_a_unicycle_circle() {
+        // v = 0.2 m/s, omega = 0.5 rad/s held: a circle of radius v / omega = 0.4 m. Derived
+        // deviations: the yaw servo's lag (the heading trails by omega / k_omega = 5e-3 rad once
+        // settled) moves the centre by v / k_omega = 2e-3 m from the ideal (0, 0.4); each step
+        // moves the body along the heading before that step's rotation, half a step's turn
+        // behind the exact midpoint, another v dt / 2 = 1e-4 m; the radius changes by O(v dt). The lateral demand v omega = 0.1 m/s^2 is far below
+        // mu g: the friction limit never binds.
+        let (v, w, dt) = (0.2, 0.5, 1e-3);
+        // Wheels strong enough for the first yaw-rate step (I k_omega omega = 0.26 N m).
+        let mut p = RapierPlant::new(&[(start(0.0, v), body(10.0))], dt, 10, 1.0);
+        let (mut slipped, mut clipped) = (0, 0);
+        let mut pts = Vec::new();
+        let period = std::f64::consts::TAU / w;
+        for k in 0..1400 {
+            p.advance(k as f64 * 0.01, &[Command { a: 0.0, omega: w }]);
+            slipped += p.actuation()[0].slip_steps;
+            clipped += p.actuation()[0].saturated_steps;
+            let t = (k + 1) as f64 * 0.01;
+            if t >= 1.0 && t < 1.0 + period {
+                let s = p.states()[0];
+                pts.push((s.x, s.y));
+            }
+        }
+        assert_eq!((slipped, clipped), (0, 0));
+        let (cx, cy) = fit_circle_centre(&pts);
+        let shift = cx.hypot(cy - v / w);
+        // v / k_omega + v dt / 2 = 2.1e-3 m, plus 10% for what is not modelled (the speed
+        // servo's transient, rapier's solver); measured: 2.16e-3 m.
+        let bound = 1.1 * (v / 100.0 + v * dt / 2.0);
+        assert!(shift < bound, "centre moved by {shift} (bound {bound})");
+        let worst = pts
+            .iter()
+            .map(|p| ((p.0 - cx).hypot(p.1 - cy) - v / w).abs())
+            .fold(0.0, f64::max);
+        // 2e-4 from the velocity lag, 1e-4 for the fit.
+        assert!(worst < 2e-4 + 1e-4, "radius off by {worst}");
+        let s = p.states()[0];
+        assert!((s.v - v).abs() < 1e-4, "speed held: {}", s.v);
     }
 }

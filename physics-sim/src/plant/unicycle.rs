@@ -55,7 +55,8 @@ impl UnicyclePlant {
             actuation: vec![
                 Actuation {
                     tau: [f64::NAN; 2],
-                    saturated_steps: 0
+                    saturated_steps: 0,
+                    slip_steps: 0,
                 };
                 x.len()
             ],
