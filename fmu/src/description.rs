@@ -68,16 +68,7 @@ fn index(vr: Vr) -> usize {
 /// The knowns an output depends on at initialization: its input dependencies plus the parameters
 /// that enter its formula (all of them `initial="exact"`), ascending by index.
 pub fn initial_dependencies(vr: Vr) -> Vec<Vr> {
-    let k = [
-        Vr::K11,
-        Vr::K12,
-        Vr::K13,
-        Vr::K14,
-        Vr::K21,
-        Vr::K22,
-        Vr::K23,
-        Vr::K24,
-    ];
+    let k = crate::vars::K_FLAT;
     let d = [Vr::DX0, Vr::DXF, Vr::DY0, Vr::DYF, Vr::LambdaD];
     let mut deps: Vec<Vr> = match vr {
         Vr::EPx => vec![Vr::DX0, Vr::DXF, Vr::LambdaD],

@@ -4,7 +4,6 @@
 
 use crate::description::{MODEL_IDENTIFIER, model_description};
 use crate::model::Model;
-use crate::vars::Vr;
 use std::fmt;
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
@@ -147,11 +146,7 @@ pub fn export_with_gains(
         path: base_fmu.to_path_buf(),
         message: e.to_string(),
     })?;
-    const K: [[Vr; 4]; 2] = [
-        [Vr::K11, Vr::K12, Vr::K13, Vr::K14],
-        [Vr::K21, Vr::K22, Vr::K23, Vr::K24],
-    ];
-    for (vrs, values) in K.iter().zip(k.iter()) {
+    for (vrs, values) in crate::vars::K.iter().zip(k.iter()) {
         for (&vr, &value) in vrs.iter().zip(values) {
             // Finite was checked above; K has no other rule.
             let _ = start.set(vr, value);

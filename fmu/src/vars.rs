@@ -39,6 +39,17 @@ pub enum Vr {
     U2,
 }
 
+/// The gain K of (9) row by row: `K[i][j]` is the value reference of `K[i+1,j+1]`.
+pub const K: [[Vr; 4]; 2] = [
+    [Vr::K11, Vr::K12, Vr::K13, Vr::K14],
+    [Vr::K21, Vr::K22, Vr::K23, Vr::K24],
+];
+
+/// The gain's value references in row-major order.
+pub const K_FLAT: [Vr; 8] = [
+    K[0][0], K[0][1], K[0][2], K[0][3], K[1][0], K[1][1], K[1][2], K[1][3],
+];
+
 /// FMI 2.0 causality of a variable (with its fixed variability and initial, see [`Variable`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Causality {

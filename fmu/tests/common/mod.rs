@@ -57,16 +57,7 @@ pub fn start(imp: &Fmi2Import, name: &str, p: &Params, t0: f64) -> InstanceCS {
     inst
 }
 
-pub const K_VRS: [Vr; 8] = [
-    Vr::K11,
-    Vr::K12,
-    Vr::K13,
-    Vr::K14,
-    Vr::K21,
-    Vr::K22,
-    Vr::K23,
-    Vr::K24,
-];
+pub const K_VRS: [Vr; 8] = fmu::vars::K_FLAT;
 
 pub fn raw(vrs: &[Vr]) -> Vec<u32> {
     vrs.iter().map(|v| v.raw()).collect()
