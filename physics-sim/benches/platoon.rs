@@ -1,7 +1,8 @@
 //! `cargo bench -p physics-sim`: the testbench loop (rapier at 1 kHz, FMU at 100 Hz through the
 //! fmi crate, CSV rows) for Example 2 (N = 3) and platoons of 10, 100 and 1000 robots, one
-//! simulated second per iteration; the printed table (`testbench bench`) gives the real-time
-//! factor and the cost per robot-step from longer runs.
+//! simulated second per iteration, set-up (FMU import, instantiation, world) included; the table
+//! of `testbench bench` (run by `make bench-sim` first) separates the set-up and gives the
+//! real-time factor and the cost per robot-step of longer runs.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use physics_sim::bench::platoon_toml;

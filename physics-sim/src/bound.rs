@@ -19,6 +19,10 @@ pub struct CertifiedBound {
     pub certificate_ok: Option<bool>,
     /// False when the designer says the bound is not a certificate (per-component convention).
     pub certified: Option<bool>,
+    /// The control period the designer's sampled-loop check used (s), and the spectral radius
+    /// of the zero-order-hold closed loop there (< 1: the FMU's sampling keeps it stable).
+    pub control_period: Option<f64>,
+    pub discrete_spectral_radius: Option<f64>,
     /// Why there is no bound, if there is none.
     pub error: Option<String>,
 }
@@ -38,6 +42,8 @@ pub fn certify(spec: &designer::Spec, k: &[[f64; 4]; 2]) -> CertifiedBound {
         e_v_bound: None,
         certificate_ok: None,
         certified: None,
+        control_period: spec.control_period,
+        discrete_spectral_radius: None,
         error: Some(error),
     };
     match outcome {
@@ -61,6 +67,8 @@ pub fn certify(spec: &designer::Spec, k: &[[f64; 4]; 2]) -> CertifiedBound {
                 e_v_bound: r.bounds.e_v_bar,
                 certificate_ok: Some(r.certificate.ok),
                 certified: Some(r.certified),
+                control_period: r.certificate.control_period,
+                discrete_spectral_radius: r.certificate.discrete_spectral_radius,
                 error: if bound.is_none() {
                     Some(format!("the designer's result has no {kind}"))
                 } else {
