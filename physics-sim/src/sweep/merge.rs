@@ -1,0 +1,97 @@
+//! `testbench merge DIR...`: shard outputs back into the files one unsharded sweep writes.
+//!
+//! Every directory must come from the same sweep (scenario, plant, controller, base seed and
+//! number of runs); together they must hold each run index exactly once, with the seed the plan
+//! gives it. The runs are put back in index order and the statistics recomputed from them, so
+//! the result is byte for byte what the unsharded sweep wrote.
+
+use super::error::{SweepError, invalid};
+use super::output::{self, CSV, JSON, SweepMeta};
+use super::record::RunRecord;
+use std::path::{Path, PathBuf};
+
+/// Reads and checks the shard directories; returns the whole sweep's meta and its runs.
+pub fn merge(dirs: &[PathBuf]) -> Result<(SweepMeta, Vec<RunRecord>), SweepError> {
+    let Some(first_dir) = dirs.first() else {
+        return Err(SweepError::Usage("merge needs at least one DIR".into()));
+    };
+    let (first, _) = output::read(first_dir)?;
+    let total = first.plan.total_runs;
+    let mut slots: Vec<Option<(RunRecord, &Path)>> = vec![None; total];
+    for dir in dirs {
+        let (meta, records) = output::read(dir)?;
+        let json = dir.join(JSON).display().to_string();
+        let same = |key: &str, a: &str, b: &str| -> Result<(), SweepError> {
+            if a == b {
+                Ok(())
+            } else {
+                Err(invalid(
+                    &json,
+                    key,
+                    format!("\"{b}\""),
+                    format!(
+                        "another shard ({}) has \"{a}\": not the same sweep",
+                        first_dir.display()
+                    ),
+                ))
+            }
+        };
+        same("scenario", &first.scenario, &meta.scenario)?;
+        same("plant", &first.plant, &meta.plant)?;
+        same("controller", &first.controller, &meta.controller)?;
+        same(
+            "plan.base_seed",
+            &first.plan.base_seed.to_string(),
+            &meta.plan.base_seed.to_string(),
+        )?;
+        same(
+            "plan.total_runs",
+            &total.to_string(),
+            &meta.plan.total_runs.to_string(),
+        )?;
+        let csv = dir.join(CSV).display().to_string();
+        for r in records {
+            if r.index >= total {
+                return Err(invalid(
+                    &csv,
+                    "index",
+                    r.index,
+                    format!("outside the sweep's {total} runs"),
+                ));
+            }
+            if r.seed != meta.plan.seed(r.index) {
+                return Err(invalid(
+                    &csv,
+                    format!("seed of run {}", r.index),
+                    r.seed,
+                    format!("the plan gives {}", meta.plan.seed(r.index)),
+                ));
+            }
+            if let Some((_, other)) = &slots[r.index] {
+                return Err(invalid(
+                    &csv,
+                    "index",
+                    r.index,
+                    format!("run {} is also in {}", r.index, other.display()),
+                ));
+            }
+            let index = r.index;
+            slots[index] = Some((r, dir.as_path()));
+        }
+    }
+    let missing: Vec<usize> = (0..total).filter(|&i| slots[i].is_none()).collect();
+    if !missing.is_empty() {
+        let shown: Vec<String> = missing.iter().take(10).map(|i| i.to_string()).collect();
+        return Err(SweepError::Usage(format!(
+            "the shards hold {} of the sweep's {total} runs; missing indices {}{}",
+            total - missing.len(),
+            shown.join(", "),
+            if missing.len() > 10 { ", ..." } else { "" }
+        )));
+    }
+    let meta = SweepMeta {
+        plan: first.plan.whole(),
+        ..first
+    };
+    Ok((meta, slots.into_iter().flatten().map(|(r, _)| r).collect()))
+}

@@ -1,0 +1,26 @@
+//! Monte-Carlo and worst-case noise studies on the testbench: how tight are the certified
+//! bounds of Theorem 2 ((38)) and Theorem 1 ((15))?
+//!
+//! - [`plan`]: which runs, which seeds (run i uses seed `scenario.seed + i`), shards K/M;
+//! - [`runner`]: the runs in parallel (rayon), no per-run files, one progress bar;
+//! - [`record`]: one run reduced to `sweep.csv`'s rows, and their exact text form;
+//! - [`stats`]: `sweep.json`'s figures (held, max e_p_ss / bound and its seed, quantiles);
+//! - [`output`]: writing and reading a sweep directory; [`merge`]: shards into one sweep;
+//! - [`worst`]: the attaining noise of the designer's exact worst case
+//!   (`designer::worst_case`), written as a replay file and simulated;
+//! - [`cli`]: `testbench sweep`, `testbench merge`, `testbench worst`.
+
+pub mod cli;
+pub mod error;
+pub mod merge;
+pub mod output;
+pub mod plan;
+pub mod record;
+pub mod runner;
+pub mod stats;
+pub mod worst;
+
+pub use cli::{merge_main, sweep_main, worst_main};
+pub use error::SweepError;
+pub use plan::{Plan, Shard};
+pub use runner::{SweepOptions, SweepRuns, run_plan};

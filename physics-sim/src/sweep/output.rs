@@ -1,0 +1,68 @@
+//! The files a sweep writes: `sweep.csv` (one row per run and follower, [`super::record`]) and
+//! `sweep.json` (the scenario, the plan and [`SweepStats`]). Neither holds a time or a path that
+//! depends on the machine, so a sweep and its merged shards write the same bytes.
+
+use super::error::SweepError;
+use super::plan::Plan;
+use super::record::{RunRecord, csv_text, parse_csv};
+use super::stats::SweepStats;
+use crate::error::{SimError, output_error};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+pub const CSV: &str = "sweep.csv";
+pub const JSON: &str = "sweep.json";
+
+/// What was swept: the same in every shard of one sweep.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SweepMeta {
+    pub scenario: String,
+    /// The scenario file as given on the command line.
+    pub file: String,
+    pub plant: String,
+    pub controller: String,
+    /// Seed of run i = plan.base_seed + i.
+    pub plan: Plan,
+}
+
+/// `sweep.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SweepJson {
+    #[serde(flatten)]
+    pub meta: SweepMeta,
+    #[serde(flatten)]
+    pub stats: SweepStats,
+}
+
+/// Writes both files into `dir` (created if needed); `records` in index order.
+pub fn write(dir: &Path, meta: &SweepMeta, records: &[RunRecord]) -> Result<SweepJson, SweepError> {
+    std::fs::create_dir_all(dir).map_err(|e| output_error(dir, e))?;
+    let csv = dir.join(CSV);
+    std::fs::write(&csv, csv_text(records)).map_err(|e| output_error(&csv, e))?;
+    let json = SweepJson {
+        meta: meta.clone(),
+        stats: SweepStats::of(records),
+    };
+    let path = dir.join(JSON);
+    let text = serde_json::to_string_pretty(&json).map_err(|e| output_error(&path, e))?;
+    std::fs::write(&path, text + "\n").map_err(|e| output_error(&path, e))?;
+    Ok(json)
+}
+
+/// Reads a sweep directory back: its meta from `sweep.json`, its runs from `sweep.csv`.
+pub fn read(dir: &Path) -> Result<(SweepMeta, Vec<RunRecord>), SweepError> {
+    let read = |name: &str| {
+        let p = dir.join(name);
+        std::fs::read_to_string(&p).map_err(|e| SimError::Parse {
+            file: p.display().to_string(),
+            message: format!("cannot read: {e}"),
+        })
+    };
+    let json_path = dir.join(JSON).display().to_string();
+    let json: SweepJson = serde_json::from_str(&read(JSON)?).map_err(|e| SimError::Parse {
+        file: json_path,
+        message: e.to_string(),
+    })?;
+    let records = parse_csv(&read(CSV)?, &dir.join(CSV).display().to_string())?;
+    Ok((json.meta, records))
+}
