@@ -260,7 +260,7 @@ fn model_deviation(
         .map(|k| {
             g.iter()
                 .enumerate()
-                .take_while(|(lag, _)| lag + 1 <= k)
+                .take_while(|(lag, _)| *lag < k)
                 .map(|(lag, gl)| gl * d[k - lag - 1])
                 .sum::<f64>()
         })
@@ -304,13 +304,12 @@ fn worst_run(name: &str, plant: PlantKind) -> WorstRun {
     for k in 0..steps {
         for c in &cases {
             let d = replay.sample(k, c.robot);
-            for ch in 0..4 {
+            for (ch, x) in d.iter().enumerate() {
                 let (lo, hi) = (c.noise_box.lo[ch], c.noise_box.hi[ch]);
                 assert!(
-                    lo <= d[ch] && d[ch] <= hi,
-                    "{}: step {k} channel {ch}: {} outside [{lo}, {hi}]",
-                    c.name,
-                    d[ch]
+                    lo <= *x && *x <= hi,
+                    "{}: step {k} channel {ch}: {x} outside [{lo}, {hi}]",
+                    c.name
                 );
             }
         }
