@@ -121,8 +121,12 @@ pub fn default_fmu() -> PathBuf {
         .unwrap_or(here)
 }
 
-fn finish(result: Result<(), SweepError>, cmd: &str) -> ExitCode {
-    match result {
+fn finish(args: &[String], run: fn(&[String]) -> Result<(), SweepError>, cmd: &str) -> ExitCode {
+    if args.iter().any(|a| a == "-h" || a == "--help") {
+        println!("{USAGE}");
+        return ExitCode::SUCCESS;
+    }
+    match run(args) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("testbench {cmd}: {e}");
@@ -151,7 +155,7 @@ fn print_stats(dir: &Path, json: &output::SweepJson) {
 
 /// `testbench sweep ...` (the arguments after `sweep`).
 pub fn sweep_main(args: &[String]) -> ExitCode {
-    finish(sweep(args), "sweep")
+    finish(args, sweep, "sweep")
 }
 
 fn sweep(args: &[String]) -> Result<(), SweepError> {
@@ -210,7 +214,7 @@ fn sweep(args: &[String]) -> Result<(), SweepError> {
 
 /// `testbench merge DIR... --out DIR` (the arguments after `merge`).
 pub fn merge_main(args: &[String]) -> ExitCode {
-    finish(merge_cmd(args), "merge")
+    finish(args, merge_cmd, "merge")
 }
 
 fn merge_cmd(args: &[String]) -> Result<(), SweepError> {
@@ -228,7 +232,7 @@ fn merge_cmd(args: &[String]) -> Result<(), SweepError> {
 
 /// `testbench worst SCENARIO ...` (the arguments after `worst`).
 pub fn worst_main(args: &[String]) -> ExitCode {
-    finish(worst_cmd(args), "worst")
+    finish(args, worst_cmd, "worst")
 }
 
 fn worst_cmd(args: &[String]) -> Result<(), SweepError> {
