@@ -5,6 +5,7 @@
 //! testbench run SCENARIO [--fmu PATH] [--out DIR] [--plant rapier|unicycle]
 //!                        [--controller fmi|law] [--noise-out FILE] [--noise-in FILE] [--no-plots]
 //! testbench bench [--fmu PATH] [--sizes 3,10,100,1000] [--duration S]
+//! testbench sweep | merge | worst ...   (physics_sim::sweep::cli)
 //! ```
 
 use physics_sim::scenario::PlantKind;
@@ -15,7 +16,8 @@ use std::process::ExitCode;
 const USAGE: &str = "usage:
   testbench run SCENARIO [--fmu PATH] [--out DIR] [--plant rapier|unicycle]
                          [--controller fmi|law] [--noise-out FILE] [--noise-in FILE] [--no-plots]
-  testbench bench [--fmu PATH] [--sizes 3,10,100,1000] [--duration SECONDS]";
+  testbench bench [--fmu PATH] [--sizes 3,10,100,1000] [--duration SECONDS]
+  testbench sweep | merge | worst ...  (physics-sim/README-sweep.md)";
 
 /// The packed FMU: `target/fmu/FormationFollower.fmu` under the working directory, else beside
 /// the executable's target folder.
@@ -166,6 +168,12 @@ fn cmd_bench(args: &[String]) -> Result<(), String> {
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
+    match args.first().map(String::as_str) {
+        Some("sweep") => return physics_sim::sweep::sweep_main(&args[1..]),
+        Some("merge") => return physics_sim::sweep::merge_main(&args[1..]),
+        Some("worst") => return physics_sim::sweep::worst_main(&args[1..]),
+        _ => {}
+    }
     let result = match args.first().map(String::as_str) {
         Some("run") => cmd_run(&args[1..]),
         Some("bench") => cmd_bench(&args[1..]),
