@@ -14,6 +14,9 @@ pub enum SweepError {
     Run { seed: u64, source: SimError },
     /// The designer could not compute the worst case for a follower.
     Designer { follower: String, message: String },
+    /// A design spec (at one point of a parameter sweep) is not valid: the designer's message,
+    /// which names the spec file, the key and the value.
+    Spec { point: String, message: String },
 }
 
 impl fmt::Display for SweepError {
@@ -25,6 +28,7 @@ impl fmt::Display for SweepError {
             SweepError::Designer { follower, message } => {
                 write!(f, "worst case of {follower}: {message}")
             }
+            SweepError::Spec { point, message } => write!(f, "{point}: {message}"),
         }
     }
 }

@@ -8,19 +8,28 @@
 //! - [`output`]: writing and reading a sweep directory; [`merge`]: shards into one sweep;
 //! - [`worst`]: the attaining noise of the designer's exact worst case
 //!   (`designer::worst_case`), written as a replay file and simulated;
-//! - [`cli`]: `testbench sweep`, `testbench merge`, `testbench worst`.
+//! - [`plots`]: the studies' PNGs; [`figures`]: a sweep's histogram and its worst seed re-run
+//!   with its time series;
+//! - [`gains`]: parameter sweeps over gains (gains files, or b / s_max / alpha designed);
+//! - [`platoon`]: the error along a chain (Remark 3), with [`fit`] for its growth;
+//! - [`cli`]: `testbench sweep`, `merge`, `worst`, `sweep-gains`, `platoon`.
 
 pub mod cli;
 pub mod error;
+pub mod figures;
+pub mod fit;
+pub mod gains;
 pub mod merge;
 pub mod output;
 pub mod plan;
+pub mod platoon;
+pub mod plots;
 pub mod record;
 pub mod runner;
 pub mod stats;
 pub mod worst;
 
-pub use cli::{merge_main, sweep_main, worst_main};
+pub use cli::{merge_main, platoon_main, sweep_gains_main, sweep_main, worst_main};
 pub use error::SweepError;
 pub use plan::{Plan, Shard};
 pub use runner::{SweepOptions, SweepRuns, run_plan};

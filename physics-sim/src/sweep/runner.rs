@@ -34,6 +34,14 @@ impl SweepOptions {
     }
 }
 
+/// `fmi` or `law`, as `sweep.json` and the studies name the controller.
+pub fn controller_name(c: &ControllerKind) -> &'static str {
+    match c {
+        ControllerKind::Fmi(_) => "fmi",
+        ControllerKind::Law => "law",
+    }
+}
+
 /// The number of cores (1 if unknown).
 pub fn default_jobs() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())
