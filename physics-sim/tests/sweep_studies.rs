@@ -372,6 +372,14 @@ fn platoon_study_has_a_row_per_follower_and_noise_raises_every_error() {
             r["follower"]
         );
         assert_eq!(r["noisy_no_window"], "0", "{r:?}");
+        // Without saturation the steady window is the whole stretch from steady_from, so the
+        // settled max (every step from steady_from) is the summary's e_p_ss to the bit; with
+        // noise the settled max over seeds can only be at least the window's.
+        assert_eq!(r["saturated_fraction_free"], "0.0", "{r:?}");
+        assert_eq!(r["e_p_settled_free"], r["e_p_ss_free"], "{r:?}");
+        let settled: f64 = r["e_p_settled_noisy_max"].parse().unwrap();
+        let noisy_max: f64 = r["e_p_ss_noisy_max"].parse().unwrap();
+        assert!(settled >= noisy_max, "{r:?}");
     }
     assert_png(
         &dir.join(platoon::PLOT),

@@ -10,17 +10,23 @@
 //! certify spec covers it: a Theorem 1 bound certifies perfect sensing only, and the study
 //! says so (`noise_certified`). The noisy case is swept over seeds with the sweep runner; each
 //! follower's figure is the max (and the median) over the seeds.
+//!
+//! Two figures per follower: `e_p_ss`, the summary's steady-state max ||e_p|| over the final
+//! unsaturated stretch after `steady_from` (the quantity the certificate bounds; none when the
+//! run ends saturated), and `e_p_settled`, the max ||e_p|| over every control step from
+//! `steady_from` on, saturated or not (always defined; equal to e_p_ss when nothing saturates).
 
 use super::error::SweepError;
 use super::fit::{self, Growth};
 use super::plan::Plan;
 use super::plots::{self, Curve};
 use super::record::RunRecord;
-use super::runner::{SweepOptions, controller_name, run_plan};
-use super::stats::{FollowerStats, SweepStats};
+use super::runner::{SweepOptions, controller_name, run_plan_map};
+use super::stats::{FollowerStats, SweepStats, quantile};
 use super::worst::{box_is_certified, noise_box};
 use crate::error::output_error;
 use crate::noise::{ChannelNoise, NoiseModel};
+use crate::run::RunOutput;
 use crate::scenario::Scenario;
 use serde::Serialize;
 use std::path::Path;
@@ -124,6 +130,11 @@ pub struct Row {
     pub e_p_ss_noisy_median: Option<f64>,
     /// Noisy runs without a steady window for this follower.
     pub noisy_no_window: usize,
+    /// max ||e_p|| over t >= steady_from, saturated or not (m): noise-free, and max / median
+    /// over the noisy seeds.
+    pub e_p_settled_free: Option<f64>,
+    pub e_p_settled_noisy_max: Option<f64>,
+    pub e_p_settled_noisy_median: Option<f64>,
     pub e_v_ss_free: Option<f64>,
     pub e_v_ss_noisy_max: Option<f64>,
     /// The certified bound (m) of the follower's spec (certifies the noise-free case; the
@@ -163,8 +174,54 @@ fn stats_of<'a>(s: &'a SweepStats, name: &str) -> Option<&'a FollowerStats> {
     s.followers.iter().find(|f| f.name == name)
 }
 
-fn rows(sc: &Scenario, free: &[RunRecord], noisy: &[RunRecord]) -> Vec<Row> {
-    let (sf, sn) = (SweepStats::of(free), SweepStats::of(noisy));
+/// One run of the study: its record, and per robot the max ||e_p|| over t >= steady_from
+/// (None for a robot that tracks the reference).
+struct PlatoonRun {
+    record: RunRecord,
+    settled: Vec<Option<f64>>,
+}
+
+/// max ||e_p|| = ||rel - d(t)|| over the control steps from `steady_from` on (the run keeps
+/// every step: series_points = steps).
+fn settled_max(sc: &Scenario, out: &RunOutput) -> Vec<Option<f64>> {
+    sc.robots
+        .iter()
+        .zip(&out.series)
+        .map(|(r, s)| {
+            r.leader?;
+            s.iter()
+                .filter(|p| p.t >= sc.steady_from)
+                .map(|p| (p.rel[0] - p.d[0]).hypot(p.rel[1] - p.d[1]))
+                .reduce(f64::max)
+        })
+        .collect()
+}
+
+fn runs(sc: &Scenario, seeds: usize, opt: &SweepOptions) -> Result<Vec<PlatoonRun>, SweepError> {
+    let plan = Plan::new(sc.seed, seeds, None)?;
+    let (runs, _) = run_plan_map(sc, &plan, opt, sc.steps(), |i, s, out| PlatoonRun {
+        record: RunRecord::from_summary(i, &out.summary),
+        settled: settled_max(s, out),
+    })?;
+    Ok(runs)
+}
+
+/// (max, median) of robot `i`'s settled figures over the runs.
+fn settled(runs: &[PlatoonRun], i: usize) -> (Option<f64>, Option<f64>) {
+    let mut v: Vec<f64> = runs.iter().filter_map(|r| r.settled[i]).collect();
+    v.sort_by(f64::total_cmp);
+    (
+        v.last().copied(),
+        (!v.is_empty()).then(|| quantile(&v, 0.5)),
+    )
+}
+
+fn rows(sc: &Scenario, free: &[PlatoonRun], noisy: &[PlatoonRun]) -> Vec<Row> {
+    let records = |runs: &[PlatoonRun]| runs.iter().map(|r| r.record.clone()).collect::<Vec<_>>();
+    let (sf, sn) = (
+        SweepStats::of(&records(free)),
+        SweepStats::of(&records(noisy)),
+    );
     let mut out: Vec<Row> = sc
         .robots
         .iter()
@@ -172,6 +229,7 @@ fn rows(sc: &Scenario, free: &[RunRecord], noisy: &[RunRecord]) -> Vec<Row> {
         .filter_map(|(i, r)| {
             let j = r.leader?;
             let (f, n) = (stats_of(&sf, &r.name), stats_of(&sn, &r.name));
+            let (noisy_max, noisy_median) = settled(noisy, i);
             Some(Row {
                 position: position(sc, i),
                 name: r.name.clone(),
@@ -180,6 +238,9 @@ fn rows(sc: &Scenario, free: &[RunRecord], noisy: &[RunRecord]) -> Vec<Row> {
                 e_p_ss_noisy_max: n.and_then(|f| f.e_p_ss.map(|q| q.max)),
                 e_p_ss_noisy_median: n.and_then(|f| f.e_p_ss.map(|q| q.p50)),
                 noisy_no_window: n.map_or(noisy.len(), |f| f.no_window),
+                e_p_settled_free: settled(free, i).0,
+                e_p_settled_noisy_max: noisy_max,
+                e_p_settled_noisy_median: noisy_median,
                 e_v_ss_free: f.and_then(|f| f.e_v_ss.map(|q| q.max)),
                 e_v_ss_noisy_max: n.and_then(|f| f.e_v_ss.map(|q| q.max)),
                 bound: f.and_then(|f| f.bound_max),
@@ -211,13 +272,16 @@ pub fn study(
     opt: &SweepOptions,
 ) -> Result<PlatoonStudy, SweepError> {
     let (free, noisy, source) = cases(sc, over);
-    let free_runs = run_plan(&free, &Plan::new(sc.seed, 1, None)?, opt)?;
-    let noisy_runs = run_plan(&noisy, &Plan::new(sc.seed, seeds, None)?, opt)?;
-    let rows = rows(sc, &free_runs.records, &noisy_runs.records);
+    let rows = rows(sc, &runs(&free, 1, opt)?, &runs(&noisy, seeds, opt)?);
     let growth = vec![
         column(&rows, "e_p_ss_free", |r| r.e_p_ss_free),
         column(&rows, "e_p_ss_noisy_max", |r| r.e_p_ss_noisy_max),
         column(&rows, "e_p_ss_noisy_median", |r| r.e_p_ss_noisy_median),
+        column(&rows, "e_p_settled_free", |r| r.e_p_settled_free),
+        column(&rows, "e_p_settled_noisy_max", |r| r.e_p_settled_noisy_max),
+        column(&rows, "e_p_settled_noisy_median", |r| {
+            r.e_p_settled_noisy_median
+        }),
     ];
     let first = noisy.robots.iter().find(|r| r.leader.is_some());
     let noise_certified = noisy.robots.iter().all(|r| match (r.leader, &r.certify) {
@@ -250,7 +314,7 @@ pub fn study(
     })
 }
 
-pub const HEADER: &str = "position,follower,leader,e_p_ss_free,e_p_ss_noisy_max,e_p_ss_noisy_median,noisy_no_window,e_v_ss_free,e_v_ss_noisy_max,bound,saturated_fraction_free,saturated_fraction_noisy_max";
+pub const HEADER: &str = "position,follower,leader,e_p_ss_free,e_p_ss_noisy_max,e_p_ss_noisy_median,noisy_no_window,e_p_settled_free,e_p_settled_noisy_max,e_p_settled_noisy_median,e_v_ss_free,e_v_ss_noisy_max,bound,saturated_fraction_free,saturated_fraction_noisy_max";
 
 fn num(x: Option<f64>) -> String {
     x.map_or(String::new(), |v| format!("{v:?}"))
@@ -261,7 +325,7 @@ pub fn csv_text(rows: &[Row]) -> String {
     let mut out = format!("{HEADER}\n");
     for r in rows {
         out.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{},{:?},{:?}\n",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{:?},{:?}\n",
             r.position,
             r.name,
             r.leader,
@@ -269,6 +333,9 @@ pub fn csv_text(rows: &[Row]) -> String {
             num(r.e_p_ss_noisy_max),
             num(r.e_p_ss_noisy_median),
             r.noisy_no_window,
+            num(r.e_p_settled_free),
+            num(r.e_p_settled_noisy_max),
+            num(r.e_p_settled_noisy_median),
             num(r.e_v_ss_free),
             num(r.e_v_ss_noisy_max),
             num(r.bound),
@@ -313,6 +380,13 @@ pub fn write(dir: &Path, s: &PlatoonStudy) -> Result<(), SweepError> {
             curve(format!("noisy, median over {} seeds", s.seeds), |r| {
                 r.e_p_ss_noisy_median
             }),
+            curve(
+                format!(
+                    "noisy, settled max over {} seeds (saturated or not)",
+                    s.seeds
+                ),
+                |r| r.e_p_settled_noisy_max,
+            ),
             curve("certified bound".into(), |r| r.bound),
         ],
         Some(&names),
@@ -324,7 +398,7 @@ pub fn write(dir: &Path, s: &PlatoonStudy) -> Result<(), SweepError> {
 pub fn text_table(s: &PlatoonStudy) -> String {
     let e = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.4e}"));
     let mut t = format!(
-        "{} ({} plant), noisy case: {} ({}), {} seeds\n  {:<4}{:<10}{:>14}{:>14}{:>14}{:>12}\n",
+        "{} ({} plant), noisy case: {} ({}), {} seeds\n  {:<4}{:<10}{:>12}{:>12}{:>12}{:>10}{:>14}{:>12}\n",
         s.scenario,
         s.plant,
         s.noise_source,
@@ -334,25 +408,29 @@ pub fn text_table(s: &PlatoonStudy) -> String {
         "follower",
         "free [m]",
         "noisy max",
-        "noisy median",
+        "noisy med.",
+        "no window",
+        "settled max",
         "bound"
     );
     for r in &s.rows {
         t.push_str(&format!(
-            "  {:<4}{:<10}{:>14}{:>14}{:>14}{:>12}\n",
+            "  {:<4}{:<10}{:>12}{:>12}{:>12}{:>10}{:>14}{:>12}\n",
             r.position,
             r.name,
             e(r.e_p_ss_free),
             e(r.e_p_ss_noisy_max),
             e(r.e_p_ss_noisy_median),
+            format!("{}/{}", r.noisy_no_window, s.seeds),
+            e(r.e_p_settled_noisy_max),
             e(r.bound)
         ));
     }
     for g in &s.growth {
         match &g.fit {
             Some(f) => t.push_str(&format!(
-                "  {}: x{:.4} per robot (R^2 of ln {:.3}), {:+.3e} m per robot (R^2 {:.3}), last/first {:.3}\n",
-                g.column, f.ratio_per_step, f.r2_log, f.linear.slope, f.linear.r2, f.last_over_first
+                "  {} ({} of {} followers): x{:.4} per robot (R^2 of ln {:.3}), {:+.3e} m per robot (R^2 {:.3}), last/first {:.3}\n",
+                g.column, f.n, s.rows.len(), f.ratio_per_step, f.r2_log, f.linear.slope, f.linear.r2, f.last_over_first
             )),
             None => t.push_str(&format!("  {}: fewer than two values, no fit\n", g.column)),
         }

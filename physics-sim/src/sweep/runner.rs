@@ -5,7 +5,7 @@
 use super::error::SweepError;
 use super::plan::Plan;
 use super::record::RunRecord;
-use crate::run::{ControllerKind, RunOptions, run};
+use crate::run::{ControllerKind, RunOptions, RunOutput, run};
 use crate::scenario::{PlantKind, Scenario};
 use rayon::prelude::*;
 use std::time::Instant;
@@ -76,6 +76,25 @@ impl SweepRuns {
 
 /// Runs every index of `plan`. The first failing run's error is returned, with its seed.
 pub fn run_plan(sc: &Scenario, plan: &Plan, opt: &SweepOptions) -> Result<SweepRuns, SweepError> {
+    let (records, wall_seconds) = run_plan_map(sc, plan, opt, 0, |i, _, out| {
+        RunRecord::from_summary(i, &out.summary)
+    })?;
+    Ok(SweepRuns {
+        records,
+        wall_seconds,
+    })
+}
+
+/// Runs every index of `plan` keeping `series_points` samples per robot (0: none), and maps
+/// each run (index, its scenario, its output) to what the caller keeps; in index order, with
+/// the wall time. The first failing run's error is returned, with its seed.
+pub fn run_plan_map<T: Send>(
+    sc: &Scenario,
+    plan: &Plan,
+    opt: &SweepOptions,
+    series_points: usize,
+    keep: impl Fn(usize, &Scenario, &RunOutput) -> T + Sync,
+) -> Result<(Vec<T>, f64), SweepError> {
     if opt.jobs == 0 {
         return Err(SweepError::Usage("--jobs must be at least 1".into()));
     }
@@ -85,9 +104,10 @@ pub fn run_plan(sc: &Scenario, plan: &Plan, opt: &SweepOptions) -> Result<SweepR
         .map_err(|e| SweepError::Usage(format!("cannot start {} threads: {e}", opt.jobs)))?;
     let indices = plan.indices();
     let bar = progress_bar(indices.len(), opt.progress, &sc.name);
-    let run_opt = run_options(opt);
+    let mut run_opt = run_options(opt);
+    run_opt.series_points = series_points;
     let started = Instant::now();
-    let records = pool.install(|| {
+    let kept = pool.install(|| {
         indices
             .par_iter()
             .map(|&i| {
@@ -97,15 +117,12 @@ pub fn run_plan(sc: &Scenario, plan: &Plan, opt: &SweepOptions) -> Result<SweepR
                     source,
                 })?;
                 bar.inc(1);
-                Ok(RunRecord::from_summary(i, &out.summary))
+                Ok(keep(i, &s, &out))
             })
             .collect::<Result<Vec<_>, SweepError>>()
     })?;
     bar.finish_and_clear();
-    Ok(SweepRuns {
-        records,
-        wall_seconds: started.elapsed().as_secs_f64(),
-    })
+    Ok((kept, started.elapsed().as_secs_f64()))
 }
 
 fn progress_bar(len: usize, show: bool, name: &str) -> indicatif::ProgressBar {
