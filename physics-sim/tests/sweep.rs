@@ -123,7 +123,12 @@ fn merged_shards_equal_the_unsharded_sweep_byte_for_byte() {
         shard_dirs[0].clone(),
         shard_dirs[1].clone(),
     ];
-    m.extend(args(&["--out", &merged.display().to_string()]));
+    m.extend(args(&[
+        "--out",
+        &merged.display().to_string(),
+        "--fmu",
+        fmu.as_str(),
+    ]));
     assert!(code(merge_main(&m)));
     for file in [output::CSV, output::JSON] {
         let (w, g) = (

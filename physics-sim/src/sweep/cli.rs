@@ -325,6 +325,18 @@ fn merge_cmd(args: &[String]) -> Result<(), SweepError> {
     };
     let mut opt = SweepOptions::new(controller_kind(&meta.controller, a.value("--fmu"))?);
     opt.plant = Some(plant_kind(&meta.plant)?);
+    if let ControllerKind::Fmi(fmu) = &opt.controller
+        && a.value("--fmu").is_none()
+        && !fmu.is_file()
+    {
+        eprintln!(
+            "testbench merge: no FMU at {}: worst-seed figures skipped (give --fmu PATH)",
+            fmu.display()
+        );
+        let h = figures::histogram(&out, &meta.scenario, &records)?;
+        println!("wrote {}", h.display());
+        return Ok(());
+    }
     write_figures(&out, &sc, &meta.plan, &records, &opt)
 }
 

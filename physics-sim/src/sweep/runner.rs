@@ -58,6 +58,8 @@ pub fn scenario_for(sc: &Scenario, plan: &Plan, index: usize) -> Scenario {
 pub fn run_options(opt: &SweepOptions) -> RunOptions {
     let mut o = RunOptions::new(opt.controller.clone());
     o.plant = opt.plant;
+    // One FMU import per worker thread of the sweep's own pool, many instances.
+    o.share_fmu = true;
     o
 }
 
