@@ -103,6 +103,39 @@ impl FmuLibrary {
         Ok(Rc::new(lib))
     }
 
+    /// The FMU at `path`, imported once per thread and shared by every later call on that thread
+    /// with the same file (same path, size and modification time): a sweep unpacks the FMU once
+    /// per worker, not once per run. The import (and its unpacked copy) lives until the thread
+    /// ends, so only threads that end (a sweep's own pool) should use it.
+    pub fn load_shared(path: &Path) -> Result<Rc<FmuLibrary>, SimError> {
+        type Key = (std::path::PathBuf, u64, Option<std::time::SystemTime>);
+        thread_local! {
+            static CACHE: std::cell::RefCell<Vec<(Key, Rc<FmuLibrary>)>> = const { std::cell::RefCell::new(Vec::new()) };
+        }
+        let key = |p: &Path| -> Option<Key> {
+            let meta = std::fs::metadata(p).ok()?;
+            Some((p.canonicalize().ok()?, meta.len(), meta.modified().ok()))
+        };
+        let Some(k) = key(path) else {
+            return FmuLibrary::load(path); // reports the missing file
+        };
+        if let Some(lib) = CACHE.with(|c| {
+            c.borrow()
+                .iter()
+                .find(|(ck, _)| *ck == k)
+                .map(|(_, l)| l.clone())
+        }) {
+            return Ok(lib);
+        }
+        let lib = FmuLibrary::load(path)?;
+        CACHE.with(|c| {
+            let mut c = c.borrow_mut();
+            c.retain(|(ck, _)| ck.0 != k.0); // a rewritten file replaces its stale import
+            c.push((k, lib.clone()));
+        });
+        Ok(lib)
+    }
+
     /// The value reference of a variable by name (never a magic number).
     pub fn vr(&self, name: &str) -> Result<u32, SimError> {
         self.import

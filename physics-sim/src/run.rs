@@ -47,6 +47,9 @@ pub struct RunOptions {
     pub progress: bool,
     /// Keep a decimated copy of the samples for plots (at most this many per robot; 0: none).
     pub series_points: usize,
+    /// Import the FMU once per thread and reuse it (`FmuLibrary::load_shared`): for sweeps,
+    /// whose worker threads end with the sweep. Off: each run imports (and cleans up) its own.
+    pub share_fmu: bool,
 }
 
 impl RunOptions {
@@ -59,6 +62,7 @@ impl RunOptions {
             noise_in: None,
             progress: false,
             series_points: 0,
+            share_fmu: false,
         }
     }
 }
@@ -135,7 +139,11 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunOutput, SimError> {
                 None,
             ),
             ControllerKind::Fmi(path) => {
-                let lib = FmuLibrary::load(path)?;
+                let lib = if opt.share_fmu {
+                    FmuLibrary::load_shared(path)?
+                } else {
+                    FmuLibrary::load(path)?
+                };
                 let mut v: Vec<Box<dyn Controller>> = Vec::with_capacity(n);
                 for r in &sc.robots {
                     v.push(Box::new(FmiController::new(
