@@ -11,8 +11,26 @@ use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
 use fmi::traits::FmiImport;
 use fmu::law::{Inputs, Outputs, Params};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::rc::Rc;
+
+/// The packed FMU: `target/fmu/FormationFollower.fmu` under the working directory, else beside
+/// the executable's target folder.
+pub fn default_fmu() -> PathBuf {
+    let here = PathBuf::from("target/fmu/FormationFollower.fmu");
+    if here.is_file() {
+        return here;
+    }
+    std::env::current_exe()
+        .ok()
+        .and_then(|exe| {
+            exe.parent()
+                .and_then(Path::parent)
+                .map(|t| t.join("fmu/FormationFollower.fmu"))
+        })
+        .filter(|p| p.is_file())
+        .unwrap_or(here)
+}
 
 /// One controller instance.
 pub trait Controller {
@@ -108,7 +126,7 @@ impl FmuLibrary {
     /// per worker, not once per run. The import (and its unpacked copy) lives until the thread
     /// ends, so only threads that end (a sweep's own pool) should use it.
     pub fn load_shared(path: &Path) -> Result<Rc<FmuLibrary>, SimError> {
-        type Key = (std::path::PathBuf, u64, Option<std::time::SystemTime>);
+        type Key = (PathBuf, u64, Option<std::time::SystemTime>);
         thread_local! {
             static CACHE: std::cell::RefCell<Vec<(Key, Rc<FmuLibrary>)>> = const { std::cell::RefCell::new(Vec::new()) };
         }

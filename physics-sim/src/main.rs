@@ -17,25 +17,7 @@ const USAGE: &str = "usage:
   testbench run SCENARIO [--fmu PATH] [--out DIR] [--plant rapier|unicycle]
                          [--controller fmi|law] [--noise-out FILE] [--noise-in FILE] [--no-plots]
   testbench bench [--fmu PATH] [--sizes 3,10,100,1000] [--duration SECONDS]
-  testbench sweep | merge | worst ...  (physics-sim/README-sweep.md)";
-
-/// The packed FMU: `target/fmu/FormationFollower.fmu` under the working directory, else beside
-/// the executable's target folder.
-fn default_fmu() -> PathBuf {
-    let here = PathBuf::from("target/fmu/FormationFollower.fmu");
-    if here.is_file() {
-        return here;
-    }
-    std::env::current_exe()
-        .ok()
-        .and_then(|exe| {
-            exe.parent()
-                .and_then(Path::parent)
-                .map(|t| t.join("fmu/FormationFollower.fmu"))
-        })
-        .filter(|p| p.is_file())
-        .unwrap_or(here)
-}
+  testbench sweep | merge | worst | sweep-gains | platoon ...  (`testbench sweep --help`)";
 
 struct Args {
     positional: Vec<String>,
@@ -96,7 +78,7 @@ fn cmd_run(args: &[String]) -> Result<(), String> {
     let fmu = a
         .value("--fmu")
         .map(PathBuf::from)
-        .unwrap_or_else(default_fmu);
+        .unwrap_or_else(physics_sim::controller::default_fmu);
     let controller = match a.value("--controller").unwrap_or("fmi") {
         "fmi" => ControllerKind::Fmi(fmu),
         "law" => ControllerKind::Law,
@@ -144,7 +126,7 @@ fn cmd_bench(args: &[String]) -> Result<(), String> {
     let fmu = a
         .value("--fmu")
         .map(PathBuf::from)
-        .unwrap_or_else(default_fmu);
+        .unwrap_or_else(physics_sim::controller::default_fmu);
     let sizes: Vec<usize> = a
         .value("--sizes")
         .unwrap_or("3,10,100,1000")
@@ -172,6 +154,8 @@ fn main() -> ExitCode {
         Some("sweep") => return physics_sim::sweep::sweep_main(&args[1..]),
         Some("merge") => return physics_sim::sweep::merge_main(&args[1..]),
         Some("worst") => return physics_sim::sweep::worst_main(&args[1..]),
+        Some("sweep-gains") => return physics_sim::sweep::sweep_gains_main(&args[1..]),
+        Some("platoon") => return physics_sim::sweep::platoon_main(&args[1..]),
         _ => {}
     }
     let result = match args.first().map(String::as_str) {

@@ -137,35 +137,18 @@ fn plant_kind(text: &str) -> Result<PlantKind, SweepError> {
     }
 }
 
-/// `fmi` (the FMU at `fmu`, else [`default_fmu`]) or `law`.
+/// `fmi` (the FMU at `fmu`, else [`crate::controller::default_fmu`]) or `law`.
 fn controller_kind(text: &str, fmu: Option<&str>) -> Result<ControllerKind, SweepError> {
     match text {
         "fmi" => Ok(ControllerKind::Fmi(
-            fmu.map(PathBuf::from).unwrap_or_else(default_fmu),
+            fmu.map(PathBuf::from)
+                .unwrap_or_else(crate::controller::default_fmu),
         )),
         "law" => Ok(ControllerKind::Law),
         o => Err(SweepError::Usage(format!(
             "--controller {o}: must be fmi or law"
         ))),
     }
-}
-
-/// `target/fmu/FormationFollower.fmu` under the working directory, else beside the executable's
-/// target folder (where `testbench run` looks for it too).
-pub fn default_fmu() -> PathBuf {
-    let here = PathBuf::from("target/fmu/FormationFollower.fmu");
-    if here.is_file() {
-        return here;
-    }
-    std::env::current_exe()
-        .ok()
-        .and_then(|exe| {
-            exe.parent()
-                .and_then(Path::parent)
-                .map(|t| t.join("fmu/FormationFollower.fmu"))
-        })
-        .filter(|p| p.is_file())
-        .unwrap_or(here)
 }
 
 fn finish(args: &[String], run: fn(&[String]) -> Result<(), SweepError>, cmd: &str) -> ExitCode {
