@@ -239,7 +239,7 @@ fn a_b_grid_holds_its_bound_at_every_point() {
 #[test]
 fn a_gains_file_point_gets_that_k_and_the_scenarios_certificate() {
     // example2's own K2 from a gains file: the point's bound is the scenario's certified
-    // 9.1079e-3 m (README-sweep.md) to the printed digits, and its errors those of a sweep.
+    // 9.1079e-3 m (README.md, "Sweeps and worst-case noise") to the printed digits, and its errors those of a sweep.
     let dir = common::scratch("gains-files");
     let k2 = dir.join("k2.json");
     std::fs::write(
