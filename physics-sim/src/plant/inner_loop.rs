@@ -48,23 +48,9 @@ pub fn wheel_torques(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scenario::LimitSource;
 
     fn body(accel_limit: f64) -> Body {
-        let (mass, wheel_radius) = (1.0, 0.03);
-        Body {
-            length: 0.2,
-            width: 0.15,
-            mass,
-            wheel_radius,
-            track: 0.14,
-            lateral_friction: 0.8,
-            tau_max: accel_limit * mass * wheel_radius / 2.0,
-            accel_limit,
-            limit_source: LimitSource::FromAccel,
-            k_v: 100.0,
-            k_omega: 500.0,
-        }
+        crate::plant::test_body(accel_limit, 500.0)
     }
 
     #[test]

@@ -78,3 +78,24 @@ pub trait Plant {
     /// scenario's `proximity` (None: no two robots came that close).
     fn min_distance(&self) -> Option<MinDistance>;
 }
+
+/// The unit tests' robot: 0.2 x 0.15 m, 1 kg, wheels of 3 cm at a 14 cm track, tau_max derived
+/// from `accel_limit` (both wheels at the limit give exactly that acceleration), yaw servo
+/// bandwidth `k_omega`.
+#[cfg(test)]
+pub(crate) fn test_body(accel_limit: f64, k_omega: f64) -> crate::scenario::Body {
+    let (mass, wheel_radius) = (1.0, 0.03);
+    crate::scenario::Body {
+        length: 0.2,
+        width: 0.15,
+        mass,
+        wheel_radius,
+        track: 0.14,
+        lateral_friction: 0.8,
+        tau_max: accel_limit * mass * wheel_radius / 2.0,
+        accel_limit,
+        limit_source: crate::scenario::LimitSource::FromAccel,
+        k_v: 100.0,
+        k_omega,
+    }
+}

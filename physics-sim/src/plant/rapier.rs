@@ -311,23 +311,9 @@ impl Plant for RapierPlant {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scenario::LimitSource;
 
     fn body(accel_limit: f64) -> Body {
-        let (mass, wheel_radius) = (1.0, 0.03);
-        Body {
-            length: 0.2,
-            width: 0.15,
-            mass,
-            wheel_radius,
-            track: 0.14,
-            lateral_friction: 0.8,
-            tau_max: accel_limit * mass * wheel_radius / 2.0,
-            accel_limit,
-            limit_source: LimitSource::FromAccel,
-            k_v: 100.0,
-            k_omega: 100.0,
-        }
+        crate::plant::test_body(accel_limit, 100.0)
     }
 
     fn start(theta: f64, v: f64) -> InitialState {
