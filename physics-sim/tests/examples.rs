@@ -113,4 +113,22 @@ fn crossing_reports_collisions_and_goes_on() {
     assert!(s.collisions[0].time > 0.5, "{:?}", s.collisions[0]);
     assert!(s.min_distance.unwrap() < 1e-3, "{:?}", s.min_distance);
     assert_eq!(s.steps, sc.steps(), "the run went to its end");
+    // The contacts break Assumption 2 (the struck leader's ||s|| far exceeds rho); once the
+    // leader is back within rho the error converges again (15), so the settled follower holds r.
+    let rho = s
+        .leader
+        .rho
+        .expect("the leader's followers are certified for a rho");
+    assert!(
+        s.leader.max_accel > rho,
+        "the collision shows in the leader's acceleration"
+    );
+    let f = &s.followers[0];
+    assert_eq!(
+        f.holds,
+        Some(true),
+        "crosser after settling: {:?} vs {:?}",
+        f.e_p_ss,
+        f.bound
+    );
 }
