@@ -75,20 +75,15 @@ fn cmd_run(args: &[String]) -> Result<(), String> {
         return Err(format!("run takes one SCENARIO\n{USAGE}"));
     };
     let sc = Scenario::from_file(Path::new(scenario_path)).map_err(|e| e.to_string())?;
-    let fmu = a
-        .value("--fmu")
-        .map(PathBuf::from)
-        .unwrap_or_else(physics_sim::controller::default_fmu);
-    let controller = match a.value("--controller").unwrap_or("fmi") {
-        "fmi" => ControllerKind::Fmi(fmu),
-        "law" => ControllerKind::Law,
-        other => return Err(format!("--controller {other}: must be fmi or law")),
-    };
+    let name = a.value("--controller").unwrap_or("fmi");
+    let controller = ControllerKind::from_name(name, a.value("--fmu"))
+        .ok_or_else(|| format!("--controller {name}: must be fmi or law"))?;
     let plant = match a.value("--plant") {
         None => None,
-        Some("rapier") => Some(PlantKind::Rapier),
-        Some("unicycle") => Some(PlantKind::Unicycle),
-        Some(other) => return Err(format!("--plant {other}: must be rapier or unicycle")),
+        Some(name) => Some(
+            PlantKind::from_name(name)
+                .ok_or_else(|| format!("--plant {name}: must be rapier or unicycle"))?,
+        ),
     };
     let out = a
         .value("--out")

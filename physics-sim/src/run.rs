@@ -31,6 +31,29 @@ pub enum ControllerKind {
     Law,
 }
 
+impl ControllerKind {
+    /// `fmi` (the FMU at `fmu`, else [`crate::controller::default_fmu`]) or `law` (option
+    /// `--controller`).
+    pub fn from_name(name: &str, fmu: Option<&str>) -> Option<ControllerKind> {
+        match name {
+            "fmi" => Some(ControllerKind::Fmi(
+                fmu.map(PathBuf::from)
+                    .unwrap_or_else(crate::controller::default_fmu),
+            )),
+            "law" => Some(ControllerKind::Law),
+            _ => None,
+        }
+    }
+
+    /// `fmi` or `law`, as summaries and sweeps name the controller.
+    pub fn name(&self) -> &'static str {
+        match self {
+            ControllerKind::Fmi(_) => "fmi",
+            ControllerKind::Law => "law",
+        }
+    }
+}
+
 /// How to run a scenario.
 #[derive(Debug, Clone)]
 pub struct RunOptions {
@@ -489,10 +512,7 @@ fn summarize(
         scenario: sc.name.clone(),
         file: sc.file.clone(),
         plant: plant_kind.as_str(),
-        controller: match opt.controller {
-            ControllerKind::Fmi(_) => "fmi",
-            ControllerKind::Law => "law",
-        },
+        controller: opt.controller.name(),
         fmu,
         seed: sc.seed,
         duration: sc.duration,

@@ -20,6 +20,15 @@ pub enum PlantKind {
 }
 
 impl PlantKind {
+    /// The plant named `rapier` or `unicycle` (scenario key `plant`, option `--plant`).
+    pub fn from_name(name: &str) -> Option<PlantKind> {
+        match name {
+            "rapier" => Some(PlantKind::Rapier),
+            "unicycle" => Some(PlantKind::Unicycle),
+            _ => None,
+        }
+    }
+
     pub fn as_str(self) -> &'static str {
         match self {
             PlantKind::Rapier => "rapier",
@@ -349,16 +358,13 @@ impl Scenario {
                 &format!("must be at least one control period ({control_period})"),
             ));
         }
-        let plant = match raw.plant.as_deref().unwrap_or("rapier") {
-            "rapier" => PlantKind::Rapier,
-            "unicycle" => PlantKind::Unicycle,
-            other => {
-                return Err(c.err(
-                    "plant",
-                    format!("\"{other}\""),
-                    "must be \"rapier\" or \"unicycle\"",
-                ));
-            }
+        let plant_name = raw.plant.as_deref().unwrap_or("rapier");
+        let Some(plant) = PlantKind::from_name(plant_name) else {
+            return Err(c.err(
+                "plant",
+                format!("\"{plant_name}\""),
+                "must be \"rapier\" or \"unicycle\"",
+            ));
         };
         let steady_from =
             c.non_negative("steady_from", raw.steady_from.unwrap_or(duration / 2.0))?;

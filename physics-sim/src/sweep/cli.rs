@@ -128,27 +128,14 @@ impl Args {
 }
 
 fn plant_kind(text: &str) -> Result<PlantKind, SweepError> {
-    match text {
-        "rapier" => Ok(PlantKind::Rapier),
-        "unicycle" => Ok(PlantKind::Unicycle),
-        o => Err(SweepError::Usage(format!(
-            "--plant {o}: must be rapier or unicycle"
-        ))),
-    }
+    PlantKind::from_name(text)
+        .ok_or_else(|| SweepError::Usage(format!("--plant {text}: must be rapier or unicycle")))
 }
 
 /// `fmi` (the FMU at `fmu`, else [`crate::controller::default_fmu`]) or `law`.
 fn controller_kind(text: &str, fmu: Option<&str>) -> Result<ControllerKind, SweepError> {
-    match text {
-        "fmi" => Ok(ControllerKind::Fmi(
-            fmu.map(PathBuf::from)
-                .unwrap_or_else(crate::controller::default_fmu),
-        )),
-        "law" => Ok(ControllerKind::Law),
-        o => Err(SweepError::Usage(format!(
-            "--controller {o}: must be fmi or law"
-        ))),
-    }
+    ControllerKind::from_name(text, fmu)
+        .ok_or_else(|| SweepError::Usage(format!("--controller {text}: must be fmi or law")))
 }
 
 fn finish(args: &[String], run: fn(&[String]) -> Result<(), SweepError>, cmd: &str) -> ExitCode {

@@ -36,10 +36,7 @@ impl SweepOptions {
 
 /// `fmi` or `law`, as `sweep.json` and the studies name the controller.
 pub fn controller_name(c: &ControllerKind) -> &'static str {
-    match c {
-        ControllerKind::Fmi(_) => "fmi",
-        ControllerKind::Law => "law",
-    }
+    c.name()
 }
 
 /// The number of cores (1 if unknown).
