@@ -14,12 +14,12 @@ setup:
 build: setup
 	$(CARGO) build --release --workspace --bins
 
-# --- the FMU (issue 3) -------------------------------------------------------------------------
+# --- the FMU ------------------------------------------------------------------------------------
 fmu: build
 	$(CARGO) build --release -p fmu --lib
 	$(CARGO) run --release --quiet -p fmu --bin pack-fmu -- --lib target/release/libfmu.so -o $(FMU)
 
-# --- the designer (issue 2) --------------------------------------------------------------------
+# --- the designer -------------------------------------------------------------------------------
 design: fmu
 	@mkdir -p $(RUN)/design
 	target/release/designer design models/example1.design.toml -o $(RUN)/design/example1.gains.json
@@ -28,7 +28,7 @@ design: fmu
 	target/release/designer export-fmu $(RUN)/design/example2.gains.json -o $(RUN)/design/FormationFollower-example2.fmu
 	@echo "designer: gains, sweep and an FMU with the designed K in $(RUN)/design/"
 
-# --- the main job: designs, FMU, testbench runs (issue 4) ---------------------------------------
+# --- the main job: designs, FMU, testbench runs ---------------------------------------------------
 demo: fmu design
 	./scripts/demo.sh
 
