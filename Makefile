@@ -6,7 +6,7 @@ PY    := $(VENV)/bin/python
 FMU   := target/fmu/FormationFollower.fmu
 RUN   := run
 
-.PHONY: setup build fmu design demo test test-rust test-python lint bench bench-designer bench-fmu bench-sim clean
+.PHONY: setup build fmu design demo readme-tables test test-rust test-python lint bench bench-designer bench-fmu bench-sim clean
 
 setup:
 	@./scripts/setup.sh
@@ -31,6 +31,10 @@ design: fmu
 # --- the main job: designs, FMU, testbench runs ---------------------------------------------------
 demo: fmu design
 	./scripts/demo.sh
+
+# The README's measured tables, regenerated from fresh runs (tests/readme checks they are current).
+readme-tables: fmu
+	$(PY) scripts/readme_tables.py --write
 
 # --- every test ----------------------------------------------------------------------------------
 test: setup lint fmu test-rust test-python
