@@ -10,7 +10,7 @@ usage: scripts/readme_tables.py [--check | --write] [--bin DIR] [--fmu FILE] [TA
   --check   compare README.md with the fresh tables; exit 1 and print a diff where they differ
   --write   put the fresh tables into README.md
   (neither) print the fresh tables
-TABLE: measured, designer-paper, worst, gains-sweep, platoon (default: all of them).
+TABLE: measured, crossing, designer-paper, worst, gains-sweep, platoon (default: all of them).
 
 The benchmark tables (bench-sim, designer-bench, fmu-bench, sweep-throughput) are timings of a
 shared machine, not deterministic figures: `make bench` measures them and they are quoted as run.
@@ -95,14 +95,29 @@ def one_or_all(values):
 
 
 def table_measured(t):
-    rows = ["| scenario | follower | steady \\|\\|e_p\\|\\| [m] | certified bound [m] | paper |",
-            "|---|---|---:|---:|---|"]
+    rows = ["| scenario | follower | steady \\|\\|e_p\\|\\| [m] | certified bound [m] | leader's largest "
+            "\\|\\|s\\|\\| [m/s^2] (rho) | collisions | paper |",
+            "|---|---|---:|---:|---:|---:|---|"]
     for name, label, paper in MEASURED:
         s = t.testbench_json("run", MODELS / f"{name}.toml", f"run_{name}", "summary.json", "--no-plots")
         fs = s["followers"]
         bounds = [f"{BOUND_NAME[f['certify']['kind']]} = {sci(f['bound'], 3)}" for f in fs]
         rows.append(f"| {label} | {' / '.join(f['name'] for f in fs)} | "
-                    f"{' / '.join(sci(f['e_p_ss'], 3) for f in fs)} | {one_or_all(bounds)} | {paper} |")
+                    f"{' / '.join(sci(f['e_p_ss'], 3) for f in fs)} | {one_or_all(bounds)} | "
+                    f"{s['leader']['max_accel']:.4f} ({s['leader']['rho']:g}) | {len(s['collisions'])} | {paper} |")
+    return rows
+
+
+def table_crossing(t):
+    s = t.testbench_json("run", MODELS / "crossing.toml", "run_crossing", "summary.json", "--no-plots")
+    rows = ["| contact | time [s] | pair | impulse [N s] |", "|---:|---:|---|---:|"]
+    for i, c in enumerate(s["collisions"], 1):
+        rows.append(f"| {i} | {c['time']:.3f} | {' / '.join(c['pair'])} | {sci(c['impulse'], 3)} |")
+    lead = s["leader"]
+    rows.append(f"| | | leader's largest \\|\\|s\\|\\| {lead['max_accel']:.3f} m/s^2 (rho {lead['rho']:g}) | |")
+    for f in s["followers"]:
+        rows.append(f"| | | {f['name']}: steady \\|\\|e_p\\|\\| {sci(f['e_p_ss'], 3)} m from "
+                    f"t = {f['steady_window']['from']:g} s, bound {sci(f['bound'], 3)} m, holds {f['holds']} | |")
     return rows
 
 
@@ -247,6 +262,7 @@ def table_platoon(t):
 
 TABLES = {
     "measured": table_measured,
+    "crossing": table_crossing,
     "designer-paper": table_designer_paper,
     "worst": table_worst,
     "gains-sweep": table_gains_sweep,
