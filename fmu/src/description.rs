@@ -2,7 +2,7 @@
 //! start values of a [`Model`] (the law's defaults, or designed gains for an exported FMU).
 
 use crate::model::Model;
-use crate::vars::{Causality, LOG_CATEGORIES, N_VARIABLES, OUTPUTS, UNITS, VARIABLES, Vr};
+use crate::vars::{Causality, LOG_CATEGORIES, N_VARIABLES, OUTPUTS, UNITS, VARIABLES, VarType, Vr};
 use std::fmt::Write;
 
 /// modelIdentifier and model name.
@@ -31,7 +31,7 @@ pub fn guid() -> String {
     for v in VARIABLES {
         feed(v.name.as_bytes());
         feed(&v.vr.raw().to_le_bytes());
-        feed(format!("{:?}{:?}{}", v.causality, v.rule, v.unit).as_bytes());
+        feed(format!("{:?}{:?}{:?}{}", v.causality, v.ty, v.rule, v.unit).as_bytes());
     }
     let s = format!("{:016x}{:016x}", h[0], h[1]);
     format!(
@@ -86,6 +86,13 @@ pub fn initial_dependencies(vr: Vr) -> Vec<Vr> {
             .chain(&d)
             .copied()
             .chain([Vr::VMin, Vr::UMax, Vr::OmegaMax])
+            .collect(),
+        // Every limit's threshold decides a bit.
+        Vr::Limited => k
+            .iter()
+            .chain(&d)
+            .copied()
+            .chain([Vr::VMin, Vr::UMax, Vr::AMax, Vr::OmegaMax])
             .collect(),
         _ => vec![],
     };
@@ -173,10 +180,11 @@ pub fn model_description(start: &Model) -> String {
     );
     x.push_str("  <ModelVariables>\n");
     for v in VARIABLES {
-        let (causality, variability, initial) = match v.causality {
-            Causality::Parameter => ("parameter", "fixed", Some("exact")),
-            Causality::Input => ("input", "continuous", None),
-            Causality::Output => ("output", "continuous", Some("calculated")),
+        let (causality, variability, initial) = match (v.causality, v.ty) {
+            (Causality::Parameter, _) => ("parameter", "fixed", Some("exact")),
+            (Causality::Input, _) => ("input", "continuous", None),
+            (Causality::Output, VarType::Real) => ("output", "continuous", Some("calculated")),
+            (Causality::Output, VarType::Integer) => ("output", "discrete", Some("calculated")),
         };
         let _ = writeln!(x, "    <!-- {} -->", index(v.vr));
         let _ = write!(
@@ -188,6 +196,11 @@ pub fn model_description(start: &Model) -> String {
         );
         if let Some(initial) = initial {
             let _ = write!(x, " initial=\"{initial}\"");
+        }
+        if v.ty == VarType::Integer {
+            // An Integer output: no unit, no start (initial="calculated").
+            x.push_str(">\n      <Integer/>\n    </ScalarVariable>\n");
+            continue;
         }
         let _ = write!(x, ">\n      <Real unit=\"{}\"", escape(v.unit));
         if v.causality == Causality::Parameter
@@ -233,6 +246,31 @@ mod tests {
         assert!(xml.contains("name=\"K[1,1]\""));
         assert!(xml.contains("start=\"-3.25\""));
         assert!(!model_description(&Model::default()).contains("start=\"-3.25\""));
+    }
+
+    #[test]
+    fn limited_is_a_discrete_integer_output_depending_on_every_input() {
+        let xml = model_description(&Model::default());
+        let at = xml.find("name=\"limited\"").expect("limited declared");
+        let decl = &xml[at..at + xml[at..].find("</ScalarVariable>").unwrap()];
+        assert!(decl.contains(&format!("valueReference=\"{}\"", Vr::Limited.raw())));
+        assert!(
+            decl.contains("causality=\"output\" variability=\"discrete\" initial=\"calculated\"")
+        );
+        assert!(
+            decl.contains("<Integer/>") && !decl.contains("<Real"),
+            "{decl}"
+        );
+        let idx = Vr::Limited.raw() + 1;
+        let inputs: Vec<String> = crate::vars::INPUTS
+            .iter()
+            .map(|v| (v.raw() + 1).to_string())
+            .collect();
+        let want = format!(
+            "<Unknown index=\"{idx}\" dependencies=\"{}\"",
+            inputs.join(" ")
+        );
+        assert!(xml.contains(&want), "{want}");
     }
 
     #[test]

@@ -31,6 +31,10 @@ when longer (a leader's u_max is the rho its followers were designed for);</li>
 is logged in category <code>logEvents</code>);</li>
 <li>the saturation <code>|a| &lt;= a_max</code>, <code>|omega| &lt;= omega_max</code>.</li>
 </ol>
+<p>The Integer output <code>limited</code> (<code>fmi2GetInteger</code>) says which limits were
+active at this evaluation, as a bit set: <code>1</code> = u bounded (<code>||K e||_2 &gt; u_max</code>,
+u scaled onto the circle), <code>2</code> = a clipped to a_max, <code>4</code> = omega clipped to
+omega_max, <code>8</code> = v guard (<code>|v| &lt; v_min</code>, Remark 2); <code>0</code> = none.</p>
 <p>Importer protocol: set the inputs measured at t, read <code>a</code> and <code>omega</code>,
 apply them over [t, t + h], call <code>fmi2DoStep(t, h)</code>. Outputs are direct feedthrough of the
 inputs. Exact partial derivatives are available through <code>fmi2GetDirectionalDerivative</code>.
@@ -47,7 +51,7 @@ numbers as in modelDescription.xml).</p>
     }
     h.push_str(
         "<h2>Variables</h2>\n<table><tr><th>name</th><th>value reference</th><th>causality</th>\
-         <th>unit</th><th>start</th><th>description</th></tr>\n",
+         <th>type</th><th>unit</th><th>start</th><th>description</th></tr>\n",
     );
     for v in VARIABLES {
         let causality = match v.causality {
@@ -58,9 +62,10 @@ numbers as in modelDescription.xml).</p>
         let start = start.get(v.vr).map(number).unwrap_or_default();
         let _ = writeln!(
             h,
-            "<tr><td><code>{}</code></td><td>{}</td><td>{causality}</td><td>{}</td><td>{start}</td><td>{}</td></tr>",
+            "<tr><td><code>{}</code></td><td>{}</td><td>{causality}</td><td>{}</td><td>{}</td><td>{start}</td><td>{}</td></tr>",
             escape(v.name),
             v.vr.raw(),
+            v.ty.name(),
             escape(v.unit),
             escape(v.description)
         );

@@ -81,6 +81,41 @@ pub struct Active {
     pub omega_saturated: bool,
 }
 
+impl Active {
+    /// Bit of [`Active::u_bounded`] in the FMU's `limited` output: ||K e||_2 > u_max.
+    pub const U_BOUNDED: i32 = 1;
+    /// Bit of [`Active::a_saturated`]: |a| clipped to a_max.
+    pub const A_SATURATED: i32 = 2;
+    /// Bit of [`Active::omega_saturated`]: |omega| clipped to omega_max.
+    pub const OMEGA_SATURATED: i32 = 4;
+    /// Bit of [`Active::v_guard`]: |v| < v_min, Remark 2.
+    pub const V_GUARD: i32 = 8;
+    /// The four bits together.
+    pub const ALL: i32 =
+        Self::U_BOUNDED | Self::A_SATURATED | Self::OMEGA_SATURATED | Self::V_GUARD;
+
+    /// The bit set of the FMU's Integer output `limited`: 1 u bounded, 2 a clipped, 4 omega
+    /// clipped, 8 v guard; 0 when nothing engaged. This layout is the FMU's contract.
+    pub fn bits(self) -> i32 {
+        let bit = |on: bool, bit: i32| if on { bit } else { 0 };
+        bit(self.u_bounded, Self::U_BOUNDED)
+            | bit(self.a_saturated, Self::A_SATURATED)
+            | bit(self.omega_saturated, Self::OMEGA_SATURATED)
+            | bit(self.v_guard, Self::V_GUARD)
+    }
+
+    /// The flags of a `limited` bit set (the inverse of [`Active::bits`]); bits outside
+    /// [`Active::ALL`] are ignored.
+    pub const fn from_bits(bits: i32) -> Active {
+        Active {
+            v_guard: bits & Self::V_GUARD != 0,
+            u_bounded: bits & Self::U_BOUNDED != 0,
+            a_saturated: bits & Self::A_SATURATED != 0,
+            omega_saturated: bits & Self::OMEGA_SATURATED != 0,
+        }
+    }
+}
+
 /// The law's result at one instant (the FMU's outputs).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Outputs {
@@ -311,6 +346,26 @@ mod tests {
         assert!((y.u[0].hypot(y.u[1]) - 0.04).abs() < 1e-15);
         assert!(y.active.u_bounded);
     }
+
+    #[test]
+    fn active_bits_round_trip_and_keep_the_contract_layout() {
+        for bits in 0..16 {
+            assert_eq!(Active::from_bits(bits).bits(), bits);
+        }
+        let one = |f: fn(&mut Active)| {
+            let mut a = Active::default();
+            f(&mut a);
+            a.bits()
+        };
+        // The layout the FMU's `limited` output promises (docs/fmu.md).
+        assert_eq!(one(|a| a.u_bounded = true), 1);
+        assert_eq!(one(|a| a.a_saturated = true), 2);
+        assert_eq!(one(|a| a.omega_saturated = true), 4);
+        assert_eq!(one(|a| a.v_guard = true), 8);
+        assert_eq!(Active::default().bits(), 0);
+        assert_eq!(Active::from_bits(16 | 2), Active::from_bits(2));
+    }
+
     /// Central differences of `evaluate` w.r.t. input j, step h.
     fn fd(p: &Params, t: f64, x: &Inputs, j: usize, h: f64) -> [f64; 8] {
         let shift = |sign: f64| {

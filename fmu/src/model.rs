@@ -11,7 +11,7 @@ use std::fmt;
 pub struct Model {
     pub params: Params,
     pub inputs: Inputs,
-    /// The FMU's own time: the start time plus the h of every completed step (DESIGN.md).
+    /// The FMU's own time: the start time plus the h of every completed step (docs/fmu.md).
     pub time: f64,
 }
 
@@ -151,7 +151,7 @@ impl Model {
     }
 }
 
-/// The value of output `vr` in `out`; `None` if `vr` is not an output.
+/// The value of Real output `vr` in `out`; `None` if `vr` is not a Real output.
 pub fn output(out: &Outputs, vr: Vr) -> Option<f64> {
     Some(match vr {
         Vr::A => out.a,
@@ -164,6 +164,15 @@ pub fn output(out: &Outputs, vr: Vr) -> Option<f64> {
         Vr::U2 => out.u[1],
         _ => return None,
     })
+}
+
+/// The value of Integer output `vr` in `out` (`limited`: the law's [`law::Active::bits`]);
+/// `None` if `vr` is not an Integer output.
+pub fn output_integer(out: &Outputs, vr: Vr) -> Option<i32> {
+    match vr {
+        Vr::Limited => Some(out.active.bits()),
+        _ => None,
+    }
 }
 
 /// The row of `jac` for output `vr` (inputs in the order of [`crate::vars::INPUTS`]).
@@ -236,7 +245,7 @@ mod tests {
             ..Model::default()
         };
         let y = m.outputs();
-        let got: Vec<f64> = crate::vars::OUTPUTS
+        let got: Vec<f64> = crate::vars::REAL_OUTPUTS
             .iter()
             .map(|&vr| output(&y, vr).unwrap())
             .collect();
@@ -244,5 +253,13 @@ mod tests {
             got,
             vec![y.a, y.omega, y.e[0], y.e[1], y.e[2], y.e[3], y.u[0], y.u[1]]
         );
+        assert_eq!(output_integer(&y, Vr::Limited), Some(y.active.bits()));
+        // Each output has exactly one getter of its type.
+        for vr in crate::vars::OUTPUTS {
+            assert!(
+                output(&y, vr).is_some() != output_integer(&y, vr).is_some(),
+                "{vr:?}"
+            );
+        }
     }
 }

@@ -1,4 +1,4 @@
-//! The one table of the FMU's variables (DESIGN.md's contract). `modelDescription.xml`, the
+//! The one table of the FMU's variables (the contract of docs/fmu.md). `modelDescription.xml`, the
 //! documentation, the start-value resource and the ABI's value-reference dispatch are all derived
 //! from [`VARIABLES`]; a value reference is always written as a [`Vr`], never as a number.
 
@@ -37,6 +37,8 @@ pub enum Vr {
     EVy,
     U1,
     U2,
+    /// The Integer output `limited`: the bit set [`crate::law::Active::bits`].
+    Limited,
 }
 
 /// The gain K of (9) row by row: `K[i][j]` is the value reference of `K[i+1,j+1]`.
@@ -57,8 +59,26 @@ pub enum Causality {
     Parameter,
     /// `causality="input" variability="continuous"` (with a start value).
     Input,
-    /// `causality="output" variability="continuous" initial="calculated"`.
+    /// `causality="output" initial="calculated"`, `variability="continuous"` for a Real and
+    /// `"discrete"` for an Integer (FMI 2.0 has no continuous Integer).
     Output,
+}
+
+/// The FMI 2.0 type of a variable (its element in `ModelVariables`, its `fmi2Get*` function).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum VarType {
+    Real,
+    Integer,
+}
+
+impl VarType {
+    /// The type's name in the model description and in `fmi2GetReal` / `fmi2GetInteger`.
+    pub fn name(self) -> &'static str {
+        match self {
+            VarType::Real => "Real",
+            VarType::Integer => "Integer",
+        }
+    }
 }
 
 /// What a value must satisfy to be accepted by `fmi2SetReal` (or the start-value resource).
@@ -96,13 +116,14 @@ impl Rule {
     }
 }
 
-/// One scalar Real variable.
+/// One scalar variable.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Variable {
     pub vr: Vr,
     pub name: &'static str,
     pub causality: Causality,
-    /// A unit of [`UNITS`].
+    pub ty: VarType,
+    /// A unit of [`UNITS`] for a Real; empty for an Integer (FMI 2.0 gives Integers no unit).
     pub unit: &'static str,
     pub rule: Rule,
     pub description: &'static str,
@@ -131,6 +152,7 @@ const fn var(
         vr,
         name,
         causality,
+        ty: VarType::Real,
         unit,
         rule,
         description,
@@ -141,7 +163,7 @@ use Causality::{Input, Output, Parameter};
 use Rule::{Finite, NonNegative, Positive};
 
 /// Number of variables.
-pub const N_VARIABLES: usize = 31;
+pub const N_VARIABLES: usize = 32;
 
 /// The variables, indexed by value reference. Start values are not here: they are the defaults
 /// of [`crate::law::Params`] and [`crate::law::Inputs`], read through [`crate::model::Model`].
@@ -387,13 +409,37 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
         Finite,
         "Cartesian command u2 of u = K e (9) after the u_max bound, before the inversion of (6)",
     ),
+    Variable {
+        vr: Vr::Limited,
+        name: "limited",
+        causality: Output,
+        ty: VarType::Integer,
+        unit: "",
+        rule: Finite,
+        description: "Bit set of the limits active at this evaluation: 1 = u bounded (||K e||_2 > u_max, \
+                      u scaled onto the circle), 2 = a clipped to a_max, 4 = omega clipped to omega_max, \
+                      8 = v guard (|v| < v_min, Remark 2); 0 = none",
+    },
 ];
 
 /// The inputs in the order of [`crate::law::Jacobian`]'s rows.
 pub const INPUTS: [Vr; 6] = [Vr::RelX, Vr::RelY, Vr::RelVx, Vr::RelVy, Vr::Theta, Vr::V];
 
-/// The outputs in the order of [`VARIABLES`].
-pub const OUTPUTS: [Vr; 8] = [
+/// Every output (Real and Integer) in the order of [`VARIABLES`].
+pub const OUTPUTS: [Vr; 9] = [
+    Vr::A,
+    Vr::Omega,
+    Vr::EPx,
+    Vr::EPy,
+    Vr::EVx,
+    Vr::EVy,
+    Vr::U1,
+    Vr::U2,
+    Vr::Limited,
+];
+
+/// The Real outputs (read with `fmi2GetReal`) in the order of [`VARIABLES`].
+pub const REAL_OUTPUTS: [Vr; 8] = [
     Vr::A,
     Vr::Omega,
     Vr::EPx,
@@ -433,7 +479,9 @@ impl Vr {
             Vr::EVy => &[Vr::RelVy],
             Vr::U1 | Vr::U2 => &MEAS,
             Vr::A => &[Vr::RelX, Vr::RelY, Vr::RelVx, Vr::RelVy, Vr::Theta],
-            Vr::Omega => &INPUTS,
+            // u bounded through the measurements, a clipped also through theta, omega clipped
+            // and the v guard through theta and v.
+            Vr::Omega | Vr::Limited => &INPUTS,
             _ => return None,
         })
     }
@@ -465,12 +513,15 @@ mod tests {
                 "{}",
                 v.name
             );
-            assert!(
-                UNITS.iter().any(|(u, _)| *u == v.unit),
-                "{}: {}",
-                v.name,
-                v.unit
-            );
+            match v.ty {
+                VarType::Real => assert!(
+                    UNITS.iter().any(|(u, _)| *u == v.unit),
+                    "{}: {}",
+                    v.name,
+                    v.unit
+                ),
+                VarType::Integer => assert_eq!(v.unit, "", "{}", v.name),
+            }
             assert_eq!(by_name(v.name).map(|w| w.vr), Some(v.vr));
         }
     }
@@ -485,6 +536,18 @@ mod tests {
         };
         assert!(of(Causality::Input).eq(INPUTS));
         assert!(of(Causality::Output).eq(OUTPUTS));
+        assert!(
+            OUTPUTS
+                .into_iter()
+                .filter(|v| v.variable().ty == VarType::Real)
+                .eq(REAL_OUTPUTS)
+        );
+        // Inputs and parameters are Real: the model stores them as f64.
+        for v in VARIABLES {
+            if v.causality != Causality::Output {
+                assert_eq!(v.ty, VarType::Real, "{}", v.name);
+            }
+        }
         for v in VARIABLES {
             assert_eq!(
                 v.vr.output_dependencies().is_some(),

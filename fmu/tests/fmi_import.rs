@@ -7,7 +7,7 @@ use common::*;
 use fmi::fmi2::instance::{CoSimulation, Common};
 use fmi::traits::{FmiImport, FmiInstance, FmiStatus};
 use fmu::law::{Inputs, Params};
-use fmu::vars::{Causality, OUTPUTS, VARIABLES, Vr};
+use fmu::vars::{Causality, OUTPUTS, REAL_OUTPUTS, VARIABLES, VarType, Vr};
 
 /// Outputs through FMI equal the in-process law bit for bit: both run the same compiled
 /// function on the same f64 inputs and time, so any difference is a wiring error (wrong value
@@ -36,6 +36,80 @@ fn outputs_equal_the_pure_law_on_every_branch() {
     assert!(
         engaged.v_guard && engaged.u_bounded && engaged.a_saturated && engaged.omega_saturated,
         "the sequence must visit every branch: {engaged:?}"
+    );
+}
+
+/// `limited` read through fmi2GetInteger is the law's own `Active::bits()` at the same point,
+/// over random gains, limits and inputs drawn so that each limit engages on a good share of the
+/// points (and is checked to): the FMU reports the branch the law took, not a guess from outputs.
+#[test]
+fn limited_equals_the_laws_active_bits() {
+    let imp = import(packed_fmu());
+    let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+    let mut seen = [0usize; 4];
+    let mut none = 0usize;
+    let n_instances = 40;
+    let n_points = 100;
+    for i in 0..n_instances {
+        let mut k = [[0.0; 4]; 2];
+        for row in k.iter_mut() {
+            for g in row.iter_mut() {
+                *g = rng.range(-30.0, 5.0);
+            }
+        }
+        // Limits around the size of K e and of the commands for these inputs, so each one is
+        // on either side of its threshold on a good share of the points.
+        let p = Params {
+            k,
+            d0: [rng.range(-1.0, 1.0), rng.range(-1.0, 1.0)],
+            df: [rng.range(-1.5, 1.5), rng.range(-1.5, 1.5)],
+            lambda_d: rng.range(0.0, 2.0),
+            v_min: rng.range(0.005, 0.1),
+            u_max: rng.range(1.0, 20.0),
+            a_max: rng.range(0.5, 10.0),
+            omega_max: rng.range(5.0, 200.0),
+        };
+        let t0 = rng.range(0.0, 3.0);
+        let mut inst = start(&imp, &format!("limited {i}"), &p, t0);
+        let mut t = t0;
+        for j in 0..n_points {
+            let v = if rng.unit() < 0.3 {
+                rng.range(-0.1, 0.1)
+            } else {
+                rng.range(-1.0, 1.0)
+            };
+            let x = Inputs {
+                rel_x: rng.range(-2.0, 2.0),
+                rel_y: rng.range(-2.0, 2.0),
+                rel_vx: rng.range(-0.5, 0.5),
+                rel_vy: rng.range(-0.5, 0.5),
+                theta: rng.range(-4.0, 4.0),
+                v,
+            };
+            set_inputs(&mut inst, &x);
+            let want = fmu::law::evaluate(&p, t, &x).active;
+            let got = get_limited(&mut inst);
+            assert_eq!(
+                got,
+                want.bits(),
+                "instance {i} point {j} at t = {t}: {want:?}"
+            );
+            assert_eq!(fmu::law::Active::from_bits(got), want);
+            for (b, count) in seen.iter_mut().enumerate() {
+                *count += usize::from(got & (1 << b) != 0);
+            }
+            none += usize::from(got == 0);
+            let h = rng.range(0.001, 0.05);
+            inst.do_step(t, h, true).expect("doStep");
+            t += h;
+        }
+    }
+    // Each bit (and "none") must occur on at least 5 % of the 4,000 points, or the test would
+    // not exercise that branch of the mapping.
+    let floor = n_instances * n_points / 20;
+    assert!(
+        seen.iter().all(|&c| c >= floor) && none >= floor,
+        "bits 1, 2, 4, 8 seen {seen:?} times, none {none} times (floor {floor})"
     );
 }
 
@@ -78,10 +152,20 @@ fn model_description_agrees_with_the_table() {
             Causality::Output => fmi::fmi2::schema::Causality::Output,
         };
         assert_eq!(sv.causality, want, "{}", v.name);
-        let fmi::fmi2::schema::ScalarVariableElement::Real(real) = &sv.elem else {
-            panic!("{} is not Real", v.name);
-        };
-        assert_eq!(real.start, start.get(v.vr), "{}", v.name);
+        match (&sv.elem, v.ty) {
+            (fmi::fmi2::schema::ScalarVariableElement::Real(real), VarType::Real) => {
+                assert_eq!(real.start, start.get(v.vr), "{}", v.name);
+            }
+            (fmi::fmi2::schema::ScalarVariableElement::Integer(int), VarType::Integer) => {
+                // An output with initial="calculated" has no start value.
+                assert_eq!(int.start, None, "{}", v.name);
+                assert_eq!(
+                    sv.variability,
+                    Some(fmi::fmi2::schema::Variability::Discrete)
+                );
+            }
+            (elem, ty) => panic!("{}: element {elem:?}, table says {ty:?}", v.name),
+        }
         // Found by name, as physics-sim does.
         let by_name = md.model_variable_by_name(v.name).expect("by name");
         assert_eq!(by_name.value_reference, v.vr.raw());
@@ -221,7 +305,7 @@ fn directional_derivatives_are_the_laws_jacobian() {
         // One column per input: seed e_j, read six of the outputs (the fmi crate requires
         // as many unknowns as knowns).
         for (j, &input) in fmu::vars::INPUTS.iter().enumerate() {
-            for outs in [&OUTPUTS[..6], &OUTPUTS[2..]] {
+            for outs in [&REAL_OUTPUTS[..6], &REAL_OUTPUTS[2..]] {
                 let mut got = [0.0; 6];
                 let mut seed = [0.0; 6];
                 seed[0] = 1.0;

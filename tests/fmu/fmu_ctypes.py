@@ -39,6 +39,7 @@ SIGNATURES = {
     "fmi2GetReal": (C.c_int, [C.c_void_p, VR_ARR, C.c_size_t, REAL_ARR]),
     "fmi2SetReal": (C.c_int, [C.c_void_p, VR_ARR, C.c_size_t, REAL_ARR]),
     "fmi2GetInteger": (C.c_int, [C.c_void_p, VR_ARR, C.c_size_t, C.POINTER(C.c_int)]),
+    "fmi2SetInteger": (C.c_int, [C.c_void_p, VR_ARR, C.c_size_t, C.POINTER(C.c_int)]),
     "fmi2SetBoolean": (C.c_int, [C.c_void_p, VR_ARR, C.c_size_t, C.POINTER(C.c_int)]),
     "fmi2GetString": (C.c_int, [C.c_void_p, VR_ARR, C.c_size_t, C.POINTER(C.c_char_p)]),
     "fmi2DoStep": (C.c_int, [C.c_void_p, C.c_double, C.c_double, C.c_int]),

@@ -1,7 +1,7 @@
 """Shared by the FMU tests: where the packed FMU is, an independent NumPy implementation of the
 control law, the open-loop input sequence, and an fmpy driver.
 
-The NumPy law is written from the paper and DESIGN.md, not from the Rust source:
+The NumPy law is written from the paper and docs/fmu.md, not from the Rust source:
   d(t) = d_f + (d_0 - d_f) exp(-lambda_d t)                                (Assumption 1)
   e    = [rel_x - d_x(t), rel_y - d_y(t), rel_vx, rel_vy]                  (2)-(4)
   u    = K e, scaled so that ||u||_2 <= u_max                              (9)
@@ -20,7 +20,11 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 FMU = pathlib.Path(os.environ.get("FORMATION_FMU", ROOT / "target" / "fmu" / "FormationFollower.fmu"))
 
 INPUTS = ["rel_x", "rel_y", "rel_vx", "rel_vy", "theta", "v"]
-OUTPUTS = ["a", "omega", "e_px", "e_py", "e_vx", "e_vy", "u1", "u2"]
+OUTPUTS = ["a", "omega", "e_px", "e_py", "e_vx", "e_vy", "u1", "u2"]  # the Real outputs
+INTEGER_OUTPUTS = ["limited"]
+
+# The bits of the Integer output `limited` (docs/fmu.md): which limit was active.
+LIMIT_BITS = dict(u_bounded=1, a_saturated=2, omega_saturated=4, v_guard=8)
 K_NAMES = [f"K[{i},{j}]" for i in (1, 2) for j in (1, 2, 3, 4)]
 
 K1 = np.array([[-19.7203, 0.0, -47.1743, 0.0], [0.0, -19.7203, 0.0, -47.1743]])
@@ -66,6 +70,11 @@ def law(p, t, x):
     active = dict(v_guard=guard, u_bounded=bounded, a_saturated=a != a_raw,
                   omega_saturated=w != w_raw)
     return np.array([a, w, *e, *u]), active
+
+
+def limited_bits(active):
+    """The `limited` bit set of an `active` dict returned by `law`."""
+    return sum(bit for name, bit in LIMIT_BITS.items() if active[name])
 
 
 def limited_params():
@@ -128,6 +137,9 @@ class FmpySlave:
 
     def get(self, names):
         return np.array(self.fmu.getReal([self.vr[n] for n in names]))
+
+    def get_int(self, names):
+        return list(self.fmu.getInteger([self.vr[n] for n in names]))
 
     def step(self, h):
         self.fmu.doStep(currentCommunicationPoint=self.t, communicationStepSize=h)

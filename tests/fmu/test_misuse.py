@@ -147,15 +147,25 @@ def test_unknown_value_reference(live):
     out = (C.c_double * 2)()
     expect(h, ERROR, h.fmi2GetReal(c, vrs(0, 999), 2, out), "vr[1] = 999",
            "not a value reference")
-    expect(h, ERROR, h.fmi2SetReal(c, vrs(h.vr["rel_x"], 31), 2, reals(5.0, 1.0)),
-           "vr[1] = 31")
+    expect(h, ERROR, h.fmi2SetReal(c, vrs(h.vr["rel_x"], 999), 2, reals(5.0, 1.0)),
+           "vr[1] = 999")
     assert h.get(c, "rel_x") == [1.1] and h.get(c, *OUT) == before  # nothing stored
 
 
 def test_value_reference_of_a_type_it_does_not_have(live):
     h, c, _ = live
     ints = (C.c_int * 1)()
-    expect(h, ERROR, h.fmi2GetInteger(c, vrs(0), 1, ints), "no Integer variables")
+    expect(h, ERROR, h.fmi2GetInteger(c, vrs(0), 1, ints), "vr[0] = 0",
+           "is the Real variable `K[1,1]`, not of type Integer")
+    lim = h.vr["limited"]
+    out = (C.c_double * 1)()
+    expect(h, ERROR, h.fmi2GetReal(c, vrs(lim), 1, out), f"vr[0] = {lim}",
+           "is the Integer variable `limited`, not of type Real")
+    expect(h, ERROR, h.fmi2SetReal(c, vrs(h.vr["rel_x"], lim), 2, reals(5.0, 1.0)),
+           f"vr[1] = {lim}", "Integer variable `limited`")
+    expect(h, ERROR, h.fmi2SetInteger(c, vrs(lim), 1, ints), "`limited`",
+           "is an output and cannot be set")
+    assert h.get(c, "rel_x") == [1.1]  # nothing stored
     expect(h, ERROR, h.fmi2SetBoolean(c, vrs(3), 1, ints), "no Boolean variables")
     strs = (C.c_char_p * 1)()
     expect(h, ERROR, h.fmi2GetString(c, vrs(3), 1, strs), "no String variables")
@@ -170,6 +180,9 @@ def test_directional_derivative_of_non_output_or_w_r_t_non_input(live):
            "vKnown_ref[0] = 0 is not an input")
     expect(h, ERROR, h.fmi2GetDirectionalDerivative(c, vrs(h.vr["v"]), 1, vrs(h.vr["v"]), 1,
                                                     reals(1.0), out), "is not an output")
+    expect(h, ERROR, h.fmi2GetDirectionalDerivative(c, vrs(h.vr["limited"]), 1, vrs(h.vr["v"]),
+                                                    1, reals(1.0), out),
+           "Integer output `limited`, which has no derivative")
 
 
 # -- NaN / Inf and out-of-range values ----------------------------------------------------------

@@ -9,7 +9,7 @@ import zipfile
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
-from fmu_support import INPUTS, K_NAMES, OUTPUTS
+from fmu_support import INPUTS, INTEGER_OUTPUTS, K_NAMES, OUTPUTS
 
 
 def test_fmpy_validate_reports_no_problems(fmu_path):
@@ -49,15 +49,23 @@ def test_model_description_contract(fmu_path):
     by = {v.name: v for v in md.modelVariables}
     params = K_NAMES + ["d_x0", "d_xf", "d_y0", "d_yf", "lambda_d", "v_min", "u_max", "a_max",
                         "omega_max"]
-    assert [v.name for v in md.modelVariables] == params + INPUTS + OUTPUTS
+    assert [v.name for v in md.modelVariables] == params + INPUTS + OUTPUTS + INTEGER_OUTPUTS
     for n in params:
         assert (by[n].causality, by[n].variability, by[n].initial) == ("parameter", "fixed", "exact")
     for n in INPUTS:
         assert by[n].causality == "input" and by[n].start is not None
     for n in OUTPUTS:
         assert (by[n].causality, by[n].initial) == ("output", "calculated")
+        assert (by[n].type, by[n].variability) == ("Real", "continuous"), n
+    # The limit flags: an Integer output, discrete as FMI 2.0 requires, after the existing
+    # variables so no value reference moved.
+    lim = by["limited"]
+    assert (lim.type, lim.causality, lim.variability, lim.initial) == (
+        "Integer", "output", "discrete", "calculated")
+    assert lim.start is None and lim.valueReference == len(params + INPUTS + OUTPUTS)
     for v in md.modelVariables:
-        assert v.unit and v.description, v.name
+        assert v.description, v.name
+        assert bool(v.unit) == (v.type == "Real"), v.name
     units = {"K[1,1]": "1/s2", "K[1,3]": "1/s", "d_x0": "m", "lambda_d": "1/s", "v_min": "m/s",
              "u_max": "m/s2", "omega_max": "rad/s", "theta": "rad", "v": "m/s", "a": "m/s2",
              "omega": "rad/s", "e_px": "m", "e_vx": "m/s", "u1": "m/s2"}
@@ -68,7 +76,8 @@ def test_model_description_contract(fmu_path):
     assert deps["e_px"] == ["rel_x"] and deps["e_vy"] == ["rel_vy"]
     assert deps["u1"] == sorted(["rel_x", "rel_y", "rel_vx", "rel_vy"])
     assert deps["a"] == sorted(INPUTS[:5]) and deps["omega"] == sorted(INPUTS)
-    assert {u.variable.name for u in md.initialUnknowns} == set(OUTPUTS)
+    assert deps["limited"] == sorted(INPUTS)
+    assert {u.variable.name for u in md.initialUnknowns} == set(OUTPUTS + INTEGER_OUTPUTS)
     # Defaults stated: K1 and Example 1's d(t).
     assert float(by["K[1,1]"].start) == -19.7203 and float(by["K[2,4]"].start) == -47.1743
     assert (float(by["d_x0"].start), float(by["d_xf"].start)) == (0.4, 1.4)
@@ -87,5 +96,6 @@ def test_resource_start_values_equal_the_xml(fmu_path):
 def test_documentation_describes_the_equations_and_variables(fmu_path):
     html = zipfile.ZipFile(fmu_path).read("documentation/index.html").decode()
     for needle in ["u = K e", "v_eff = sign(v) max(|v|, v_min)", "exp(-lambda_d t)",
-                   "<code>omega_max</code>", "<code>K[2,4]</code>"]:
+                   "<code>omega_max</code>", "<code>K[2,4]</code>", "<code>limited</code>",
+                   "<code>8</code> = v guard"]:
         assert needle in html, needle

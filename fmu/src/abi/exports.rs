@@ -8,7 +8,7 @@ use super::instance::{INSTANCE_TAG, Instance, Mode, STATE_TAG, StateBox, log_to,
 use super::types::*;
 use crate::model::{self, Model};
 use crate::snapshot::{self, Snapshot};
-use crate::vars::{Causality, INPUTS, LogCategory, Vr};
+use crate::vars::{Causality, INPUTS, LogCategory, VarType, Vr};
 use std::ffi::{CStr, CString, c_char, c_int};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
@@ -354,6 +354,9 @@ pub unsafe extern "C" fn fmi2GetReal(
                         "{F}: vr[{i}] = {raw} is not a value reference of this FMU"
                     ));
                 };
+                if let Err(e) = of_type(v, VarType::Real) {
+                    return inst.error(&format!("{F}: vr[{i}] = {raw} {e}"));
+                }
                 *slot = match inst.model.get(v) {
                     Some(x) => x,
                     None => {
@@ -391,6 +394,9 @@ pub unsafe extern "C" fn fmi2SetReal(
                         "{F}: vr[{i}] = {raw} is not a value reference of this FMU"
                     ));
                 };
+                if let Err(e) = of_type(v, VarType::Real) {
+                    return inst.error(&format!("{F}: vr[{i}] = {raw} {e}"));
+                }
                 let var = v.variable();
                 match var.causality {
                     Causality::Output => {
@@ -448,10 +454,27 @@ unsafe fn no_variables_of_type<T>(
                 None => OK,
                 Some(raw) => inst.error(&format!(
                     "{function}: vr[0] = {raw}: this FMU has no {type_name} variables \
-                     (all its variables are Real)"
+                     (its variables are Real, except the Integer output `limited`)"
                 )),
             }
         })
+    }
+}
+
+/// `Err` with the reason (to follow "vr[i] = raw") if `v` is not of type `want`.
+fn of_type(v: Vr, want: VarType) -> Result<(), String> {
+    let var = v.variable();
+    if var.ty == want {
+        Ok(())
+    } else {
+        Err(format!(
+            "is the {} variable `{}`, not of type {} (use fmi2Get{}/fmi2Set{})",
+            var.ty.name(),
+            var.name,
+            want.name(),
+            var.ty.name(),
+            var.ty.name()
+        ))
     }
 }
 
@@ -462,7 +485,39 @@ pub unsafe extern "C" fn fmi2GetInteger(
     nvr: usize,
     value: *mut c_int,
 ) -> Status {
-    unsafe { no_variables_of_type(c, "fmi2GetInteger", mask::GET, "Integer", vr, nvr, value) }
+    const F: &str = "fmi2GetInteger";
+    unsafe {
+        with_instance(c, F, mask::GET, |inst| {
+            let Some(vrs) = slice(vr, nvr) else {
+                return null(inst, F, "vr[]");
+            };
+            let Some(values) = slice_mut(value, nvr) else {
+                return null(inst, F, "value[]");
+            };
+            // Check every value reference first: a rejected call writes nothing.
+            let mut checked = Vec::with_capacity(nvr);
+            for (i, &raw) in vrs.iter().enumerate() {
+                let Some(v) = Vr::from_raw(raw) else {
+                    return inst.error(&format!(
+                        "{F}: vr[{i}] = {raw} is not a value reference of this FMU"
+                    ));
+                };
+                if let Err(e) = of_type(v, VarType::Integer) {
+                    return inst.error(&format!("{F}: vr[{i}] = {raw} {e}"));
+                }
+                checked.push(v);
+            }
+            if checked.is_empty() {
+                return OK;
+            }
+            let out = inst.outputs();
+            for (slot, v) in values.iter_mut().zip(checked) {
+                // Every Integer variable is an output (checked by the table's tests).
+                *slot = model::output_integer(&out, v).unwrap_or(0);
+            }
+            OK
+        })
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -492,16 +547,33 @@ pub unsafe extern "C" fn fmi2SetInteger(
     nvr: usize,
     value: *const c_int,
 ) -> Status {
+    const F: &str = "fmi2SetInteger";
     unsafe {
-        no_variables_of_type(
-            c,
-            "fmi2SetInteger",
-            mask::SET_OTHER,
-            "Integer",
-            vr,
-            nvr,
-            value,
-        )
+        with_instance(c, F, mask::SET_OTHER, |inst| {
+            let Some(vrs) = slice(vr, nvr) else {
+                return null(inst, F, "vr[]");
+            };
+            if nvr > 0 && value.is_null() {
+                return null(inst, F, "value[]");
+            }
+            // The only Integer variable is the output `limited`, so any value reference is
+            // rejected; the first one is named.
+            let Some(&raw) = vrs.first() else {
+                return OK;
+            };
+            let Some(v) = Vr::from_raw(raw) else {
+                return inst.error(&format!(
+                    "{F}: vr[0] = {raw} is not a value reference of this FMU"
+                ));
+            };
+            if let Err(e) = of_type(v, VarType::Integer) {
+                return inst.error(&format!("{F}: vr[0] = {raw} {e}"));
+            }
+            inst.error(&format!(
+                "{F}: `{}` (vr {raw}) is an output and cannot be set",
+                v.variable().name
+            ))
+        })
     }
 }
 
@@ -753,7 +825,16 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
             let jac = inst.model.jacobian();
             let mut rows = Vec::with_capacity(n_unknown);
             for (i, &raw) in unknown.iter().enumerate() {
-                let row = Vr::from_raw(raw).and_then(|v| model::jacobian_row(&jac, v));
+                let v = Vr::from_raw(raw);
+                if let Some(v) = v.filter(|v| v.variable().ty != VarType::Real) {
+                    return inst.error(&format!(
+                        "{F}: vUnknown_ref[{i}] = {raw} is the {} output `{}`, which has no \
+                         derivative",
+                        v.variable().ty.name(),
+                        v.variable().name
+                    ));
+                }
+                let row = v.and_then(|v| model::jacobian_row(&jac, v));
                 let Some(row) = row else {
                     return inst.error(&format!(
                         "{F}: vUnknown_ref[{i}] = {raw} is not an output of this FMU"

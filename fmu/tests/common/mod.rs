@@ -88,12 +88,39 @@ pub fn set_inputs(inst: &mut InstanceCS, x: &Inputs) {
     inst.set_real(&raw(&INPUTS), &vals).expect("set inputs");
 }
 
-/// All eight outputs in the order of `fmu::vars::OUTPUTS`.
+/// The eight Real outputs in the order of `fmu::vars::REAL_OUTPUTS`.
 pub fn get_outputs(inst: &mut InstanceCS) -> [f64; 8] {
     let mut out = [0.0; 8];
-    inst.get_real(&raw(&fmu::vars::OUTPUTS), &mut out)
+    inst.get_real(&raw(&fmu::vars::REAL_OUTPUTS), &mut out)
         .expect("get outputs");
     out
+}
+
+/// The Integer output `limited` (the bit set of `fmu::law::Active::bits`).
+pub fn get_limited(inst: &mut InstanceCS) -> i32 {
+    let mut out = [0];
+    inst.get_integer(&raw(&[Vr::Limited]), &mut out)
+        .expect("get limited");
+    out[0]
+}
+
+/// A small deterministic generator (xorshift64*) for randomised tests without a dependency.
+pub struct Rng(pub u64);
+
+impl Rng {
+    /// Uniform in [0, 1).
+    pub fn unit(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        let x = self.0.wrapping_mul(0x2545_f491_4f6c_dd1d);
+        (x >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Uniform in [lo, hi).
+    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.unit()
+    }
 }
 
 pub fn law_outputs(p: &Params, t: f64, x: &Inputs) -> [f64; 8] {
