@@ -1,110 +1,121 @@
-//! The `designer` command line: design, certify, sweep-b, export-fmu (see `designer --help`).
+//! The `designer` command line (clap): design, certify, sweep-b, worst-case, export-fmu.
+//! `designer --help` and `designer COMMAND --help` print the usage; the manual is docs/designer.md.
 
+use clap::{Args, Parser, Subcommand};
+use designer::worst_case::NoiseBox;
 use designer::{DesignError, Spec, linalg};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-const USAGE: &str = "\
-designer: LMI gain design and certification for leader-follower formation control
+/// A failed job (exit 1); usage errors are clap's (exit 2).
+struct Failed(String);
 
-usage:
-  designer design SPEC.toml [-o FILE]                 design with the spec's `method`
-  designer certify SPEC.toml --gains FILE [-o FILE]   certify the K of a JSON file ({\"K\": [[...], ...]})
-  designer sweep-b SPEC.toml [--from X] [--to Y] [--points N] [-o FILE]
-                                                      Theorem 2 over b (defaults: the spec's b range, else
-                                                      0.5 to 2 b_spec, 200 points)
-  designer worst-case SPEC.toml --gains FILE [--box LO_P,HI_P,LO_V,HI_V] [-o FILE]
-                                                      the exact worst steady-state ||e_p|| of the sampled
-                                                      loop (peak-to-peak gain) beside the certified bound;
-                                                      the box defaults to |delta| <= the spec's bounds
-  designer export-fmu GAINS.json -o OUT.fmu [--base FMU]
-                                                      an FMU whose K start values are the designed gains
-                                                      (base: target/fmu/FormationFollower.fmu)
-
-Results are JSON on stdout, or in FILE with -o.";
-
-/// A command-line error: usage (exit 2) or a failed job (exit 1).
-enum CliError {
-    Usage(String),
-    Failed(String),
-}
-
-impl From<DesignError> for CliError {
+impl From<DesignError> for Failed {
     fn from(e: DesignError) -> Self {
-        CliError::Failed(e.to_string())
+        Failed(e.to_string())
     }
 }
 
-struct Args {
-    positional: Vec<String>,
-    options: Vec<(String, String)>,
+/// LMI gain design and certification for leader-follower formation control (Clarabel).
+///
+/// Results are JSON on stdout, or in FILE with -o. The manual is docs/designer.md.
+#[derive(Parser)]
+#[command(name = "designer", version, about, long_about = None, propagate_version = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
 }
 
-impl Args {
-    fn parse(raw: &[String]) -> Result<Args, CliError> {
-        let mut positional = Vec::new();
-        let mut options = Vec::new();
-        let mut it = raw.iter();
-        while let Some(a) = it.next() {
-            if a.starts_with('-') && a.len() > 1 && a.parse::<f64>().is_err() {
-                let value = it
-                    .next()
-                    .ok_or_else(|| CliError::Usage(format!("option {a} needs a value")))?;
-                options.push((a.clone(), value.clone()));
-            } else {
-                positional.push(a.clone());
-            }
-        }
-        Ok(Args {
-            positional,
-            options,
-        })
-    }
+/// Where a result goes.
+#[derive(Args)]
+struct Output {
+    /// Write the JSON result to FILE (parent folders are created) instead of stdout.
+    #[arg(short, long, value_name = "FILE")]
+    output: Option<PathBuf>,
+}
 
-    fn take(&mut self, names: &[&str]) -> Option<String> {
-        let i = self
-            .options
-            .iter()
-            .position(|(k, _)| names.contains(&k.as_str()))?;
-        Some(self.options.remove(i).1)
-    }
+#[derive(Subcommand)]
+enum Command {
+    /// Design gains with the spec's `method` (theorem1, theorem2, min-bound).
+    Design {
+        /// The design spec (TOML; keys in docs/designer.md).
+        spec: PathBuf,
+        #[command(flatten)]
+        out: Output,
+    },
+    /// Certify the K of a JSON file (a designer result or {"K": [[...], ...]}) under the spec.
+    Certify {
+        /// The design spec (TOML) whose assumptions the certificate is for.
+        spec: PathBuf,
+        /// The gains: a designer result or any JSON with "K" as rows.
+        #[arg(long, value_name = "FILE")]
+        gains: PathBuf,
+        #[command(flatten)]
+        out: Output,
+    },
+    /// Theorem 2 over a range of b (defaults: the spec's b range, else 0.5 to 2 b, 200 points).
+    SweepB {
+        /// The design spec (TOML), method theorem2 or min-bound.
+        spec: PathBuf,
+        /// The first b of the sweep.
+        #[arg(long, value_name = "X")]
+        from: Option<f64>,
+        /// The last b of the sweep.
+        #[arg(long, value_name = "Y")]
+        to: Option<f64>,
+        /// Number of b values, evenly spread.
+        #[arg(long, value_name = "N")]
+        points: Option<usize>,
+        #[command(flatten)]
+        out: Output,
+    },
+    /// The exact worst steady-state ||e_p|| of the sampled loop beside the certified bound.
+    WorstCase {
+        /// The design spec (TOML); it needs `control_period`.
+        spec: PathBuf,
+        /// The gains: a designer result or any JSON with "K" as rows.
+        #[arg(long, value_name = "FILE")]
+        gains: PathBuf,
+        /// The noise box per channel, the same on both axes (default: |delta_i| <= sqrt(Delta / 2)).
+        #[arg(long = "box", value_name = "LO_P,HI_P,LO_V,HI_V", allow_hyphen_values = true,
+              value_parser = tightness::parse_box)]
+        noise_box: Option<NoiseBox>,
+        #[command(flatten)]
+        out: Output,
+    },
+    /// Write an FMU whose K start values are the designed gains.
+    ExportFmu {
+        /// The gains: a designer result or any JSON with "K" as 2 rows of 4.
+        gains: PathBuf,
+        /// The FMU to write.
+        #[arg(short, long, value_name = "OUT.fmu")]
+        output: PathBuf,
+        /// The packed FMU to copy (`make fmu` builds it).
+        #[arg(
+            long,
+            value_name = "FMU",
+            default_value = "target/fmu/FormationFollower.fmu"
+        )]
+        base: PathBuf,
+    },
+}
 
-    fn number<T: std::str::FromStr>(&mut self, name: &str) -> Result<Option<T>, CliError> {
-        match self.take(&[name]) {
-            None => Ok(None),
-            Some(v) => v.parse().map(Some).map_err(|_| {
-                CliError::Usage(format!("option {name}: `{v}` is not a valid number"))
-            }),
-        }
-    }
-
-    fn finish(self, nargs: usize) -> Result<Vec<String>, CliError> {
-        if let Some((k, _)) = self.options.first() {
-            return Err(CliError::Usage(format!("unknown option {k}")));
-        }
-        if self.positional.len() != nargs {
-            return Err(CliError::Usage(format!(
-                "expected {nargs} argument(s), got {}: {:?}",
-                self.positional.len(),
-                self.positional
-            )));
-        }
-        Ok(self.positional)
+fn create_parent(path: &Path) -> Result<(), Failed> {
+    match path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        Some(dir) => std::fs::create_dir_all(dir)
+            .map_err(|e| Failed(format!("{}: cannot create the folder: {e}", dir.display()))),
+        None => Ok(()),
     }
 }
 
-fn write_output(json: &str, out: Option<String>) -> Result<(), CliError> {
-    match out {
+fn write_output<T: serde::Serialize>(value: &T, out: &Output) -> Result<(), Failed> {
+    let json = serde_json::to_string_pretty(value)
+        .map_err(|e| Failed(format!("cannot serialise the result: {e}")))?;
+    match &out.output {
         Some(path) => {
-            if let Some(dir) = Path::new(&path)
-                .parent()
-                .filter(|d| !d.as_os_str().is_empty())
-            {
-                std::fs::create_dir_all(dir)
-                    .map_err(|e| CliError::Failed(format!("{}: {e}", dir.display())))?;
-            }
-            std::fs::write(&path, format!("{json}\n"))
-                .map_err(|e| CliError::Failed(format!("{path}: cannot write: {e}")))
+            create_parent(path)?;
+            std::fs::write(path, format!("{json}\n"))
+                .map_err(|e| Failed(format!("{}: cannot write: {e}", path.display())))
         }
         None => {
             use std::io::Write;
@@ -115,16 +126,12 @@ fn write_output(json: &str, out: Option<String>) -> Result<(), CliError> {
     }
 }
 
-fn to_json<T: serde::Serialize>(v: &T) -> Result<String, CliError> {
-    serde_json::to_string_pretty(v)
-        .map_err(|e| CliError::Failed(format!("cannot serialise the result: {e}")))
-}
-
 /// Reads `K` (rows) from a gains JSON file (a designer result or `{"K": [[...]]}`).
-fn read_gains(path: &str) -> Result<nalgebra::DMatrix<f64>, CliError> {
-    let fail = |msg: String| CliError::Failed(format!("{path}: {msg}"));
+fn read_gains(path: &Path) -> Result<nalgebra::DMatrix<f64>, Failed> {
+    let path = path.display().to_string();
+    let fail = |msg: String| Failed(format!("{path}: {msg}"));
     let text =
-        std::fs::read_to_string(path).map_err(|e| fail(format!("cannot read the gains: {e}")))?;
+        std::fs::read_to_string(&path).map_err(|e| fail(format!("cannot read the gains: {e}")))?;
     let v: serde_json::Value =
         serde_json::from_str(&text).map_err(|e| fail(format!("not valid JSON: {e}")))?;
     let rows = v
@@ -144,32 +151,25 @@ fn read_gains(path: &str) -> Result<nalgebra::DMatrix<f64>, CliError> {
     Ok(linalg::from_rows(&rows))
 }
 
-fn run(raw: &[String]) -> Result<(), CliError> {
-    let Some((command, rest)) = raw.split_first() else {
-        return Err(CliError::Usage("no command given".to_string()));
-    };
-    let mut args = Args::parse(rest)?;
-    match command.as_str() {
-        "design" => {
-            let out = args.take(&["-o", "--output"]);
-            let spec = Spec::from_file(Path::new(&args.finish(1)?[0]))?;
-            write_output(&to_json(&designer::design(&spec)?)?, out)
+fn run(command: Command) -> Result<(), Failed> {
+    match command {
+        Command::Design { spec, out } => {
+            let spec = Spec::from_file(&spec)?;
+            write_output(&designer::design(&spec)?, &out)
         }
-        "certify" => {
-            let out = args.take(&["-o", "--output"]);
-            let gains = args
-                .take(&["--gains"])
-                .ok_or_else(|| CliError::Usage("certify needs --gains FILE".to_string()))?;
-            let spec = Spec::from_file(Path::new(&args.finish(1)?[0]))?;
+        Command::Certify { spec, gains, out } => {
+            let spec = Spec::from_file(&spec)?;
             let k = read_gains(&gains)?;
-            write_output(&to_json(&designer::certify(&spec, &k)?)?, out)
+            write_output(&designer::certify(&spec, &k)?, &out)
         }
-        "sweep-b" => {
-            let out = args.take(&["-o", "--output"]);
-            let from = args.number::<f64>("--from")?;
-            let to = args.number::<f64>("--to")?;
-            let points = args.number::<usize>("--points")?;
-            let spec = Spec::from_file(Path::new(&args.finish(1)?[0]))?;
+        Command::SweepB {
+            spec,
+            from,
+            to,
+            points,
+            out,
+        } => {
+            let spec = Spec::from_file(&spec)?;
             let (d_from, d_to, d_points) = match spec.b_choice {
                 Some(designer::spec::BChoice::Range { from, to, points }) => (from, to, points),
                 Some(designer::spec::BChoice::One(b)) => (0.5, 2.0 * b, 200),
@@ -181,42 +181,28 @@ fn run(raw: &[String]) -> Result<(), CliError> {
                 to.unwrap_or(d_to),
                 points.unwrap_or(d_points),
             )?;
-            write_output(&to_json(&res)?, out)
+            write_output(&res, &out)
         }
-        "worst-case" => {
-            let out = args.take(&["-o", "--output"]);
-            let gains = args
-                .take(&["--gains"])
-                .ok_or_else(|| CliError::Usage("worst-case needs --gains FILE".to_string()))?;
-            let noise_box = args.take(&["--box"]);
-            let spec = Spec::from_file(Path::new(&args.finish(1)?[0]))?;
+        Command::WorstCase {
+            spec,
+            gains,
+            noise_box,
+            out,
+        } => {
+            let spec = Spec::from_file(&spec)?;
             let k = read_gains(&gains)?;
-            write_output(
-                &to_json(&tightness::report(&spec, &k, noise_box.as_deref())?)?,
-                out,
-            )
+            write_output(&tightness::report(&spec, &k, noise_box)?, &out)
         }
-        "export-fmu" => {
-            let out = args
-                .take(&["-o", "--output"])
-                .ok_or_else(|| CliError::Usage("export-fmu needs -o OUT.fmu".to_string()))?;
-            let base = PathBuf::from(
-                args.take(&["--base"])
-                    .unwrap_or_else(|| "target/fmu/FormationFollower.fmu".to_string()),
-            );
-            let gains = args.finish(1)?.remove(0);
-            export::export_fmu(&gains, &base, Path::new(&out))
-        }
-        "-h" | "--help" | "help" => {
-            println!("{USAGE}");
-            Ok(())
-        }
-        other => Err(CliError::Usage(format!("unknown command `{other}`"))),
+        Command::ExportFmu {
+            gains,
+            output,
+            base,
+        } => export::export_fmu(&gains, &base, &output),
     }
 }
 
 mod tightness {
-    use super::CliError;
+    use super::Failed;
     use designer::Spec;
     use designer::worst_case::{NoiseBox, WorstCase, worst_case};
     use nalgebra::DMatrix;
@@ -234,20 +220,15 @@ mod tightness {
         tightness_ratio: f64,
     }
 
-    fn parse_box(text: &str) -> Result<NoiseBox, CliError> {
+    /// The `--box` value: LO_P,HI_P,LO_V,HI_V (a usage error, exit 2, when malformed).
+    pub fn parse_box(text: &str) -> Result<NoiseBox, String> {
         let v: Vec<f64> = text
             .split(',')
             .map(|x| x.trim().parse::<f64>())
             .collect::<Result<_, _>>()
-            .map_err(|_| {
-                CliError::Usage(format!(
-                    "--box `{text}`: give four numbers LO_P,HI_P,LO_V,HI_V"
-                ))
-            })?;
+            .map_err(|_| format!("`{text}`: give four numbers LO_P,HI_P,LO_V,HI_V"))?;
         if v.len() != 4 || v.iter().any(|x| !x.is_finite()) || v[0] > v[1] || v[2] > v[3] {
-            return Err(CliError::Usage(format!(
-                "--box `{text}`: four finite numbers with LO <= HI"
-            )));
+            return Err(format!("`{text}`: four finite numbers with LO <= HI"));
         }
         Ok(NoiseBox {
             lo: [v[0], v[0], v[2], v[2]],
@@ -258,16 +239,16 @@ mod tightness {
     pub fn report(
         spec: &Spec,
         k: &DMatrix<f64>,
-        noise_box: Option<&str>,
-    ) -> Result<Report, CliError> {
+        noise_box: Option<NoiseBox>,
+    ) -> Result<Report, Failed> {
         let h = spec.control_period.ok_or_else(|| {
-            CliError::Failed(format!(
+            Failed(format!(
                 "{}: the worst case is of the sampled loop: give `control_period`",
                 spec.origin
             ))
         })?;
         let bx = match (noise_box, spec.noise) {
-            (Some(text), _) => parse_box(text)?,
+            (Some(bx), _) => bx,
             (None, Some(n)) => {
                 // The box that the norm bound Delta encloses per component: |delta_i| <= sqrt(Delta / 2).
                 let (p, v) = ((n.delta_ep / 2.0).sqrt(), (n.delta_ev / 2.0).sqrt());
@@ -295,7 +276,7 @@ mod tightness {
 }
 
 mod export {
-    use super::{CliError, read_gains};
+    use super::{Failed, create_parent, read_gains};
     use std::path::Path;
 
     fn escape(s: &str) -> String {
@@ -305,7 +286,7 @@ mod export {
     }
 
     /// The documentation note: the certified bounds and the assumptions behind them.
-    fn note(v: &serde_json::Value, gains: &str) -> String {
+    fn note(v: &serde_json::Value, gains: &Path) -> String {
         let mut rows = String::new();
         let bounds = v.get("bounds").and_then(|b| b.as_object());
         for (key, label) in [
@@ -339,7 +320,7 @@ mod export {
         format!(
             "<h2>Designed gains</h2>\n<p>K from <code>{}</code> (designer method <code>{}</code>); \
              certified: <b>{}</b>.</p>\n<table>\n{rows}</table>\n<ul>{assumptions}</ul>\n",
-            escape(gains),
+            escape(&gains.display().to_string()),
             escape(method),
             if certified {
                 "yes"
@@ -351,21 +332,21 @@ mod export {
 
     /// Writes a copy of the base FMU whose K start values are the gains of `gains` (a designer
     /// result, or any JSON with `K` as 2 rows of 4) and whose documentation records the bounds.
-    pub fn export_fmu(gains: &str, base: &Path, out: &Path) -> Result<(), CliError> {
+    pub fn export_fmu(gains: &Path, base: &Path, out: &Path) -> Result<(), Failed> {
         let k = read_gains(gains)?;
+        let name = gains.display();
         if k.shape() != (2, 4) {
-            return Err(CliError::Failed(format!(
-                "{gains}: `K` is {} x {}; the FMU's controller takes a 2 x 4 K (two axes, e = (e_p, e_v))",
+            return Err(Failed(format!(
+                "{name}: `K` is {} x {}; the FMU's controller takes a 2 x 4 K (two axes, e = (e_p, e_v))",
                 k.nrows(),
                 k.ncols()
             )));
         }
-        let text = std::fs::read_to_string(gains)
-            .map_err(|e| CliError::Failed(format!("{gains}: {e}")))?;
+        let text = std::fs::read_to_string(gains).map_err(|e| Failed(format!("{name}: {e}")))?;
         let v: serde_json::Value =
-            serde_json::from_str(&text).map_err(|e| CliError::Failed(format!("{gains}: {e}")))?;
+            serde_json::from_str(&text).map_err(|e| Failed(format!("{name}: {e}")))?;
         if !base.exists() {
-            return Err(CliError::Failed(format!(
+            return Err(Failed(format!(
                 "base FMU {} does not exist: run `make fmu` first or pass --base",
                 base.display()
             )));
@@ -374,24 +355,18 @@ mod export {
             [k[(0, 0)], k[(0, 1)], k[(0, 2)], k[(0, 3)]],
             [k[(1, 0)], k[(1, 1)], k[(1, 2)], k[(1, 3)]],
         ];
-        if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir)
-                .map_err(|e| CliError::Failed(format!("{}: {e}", dir.display())))?;
-        }
+        create_parent(out)?;
         fmu::pack::export_with_gains(base, rows, &note(&v, gains), out)
-            .map_err(|e| CliError::Failed(e.to_string()))
+            .map_err(|e| Failed(e.to_string()))
     }
 }
 
 fn main() -> ExitCode {
-    let raw: Vec<String> = std::env::args().skip(1).collect();
-    match run(&raw) {
+    // clap prints --help / --version (exit 0) and usage errors (exit 2) itself.
+    let cli = Cli::parse();
+    match run(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
-        Err(CliError::Usage(msg)) => {
-            eprintln!("designer: {msg}\n\n{USAGE}");
-            ExitCode::from(2)
-        }
-        Err(CliError::Failed(msg)) => {
+        Err(Failed(msg)) => {
             eprintln!("designer: error: {msg}");
             ExitCode::from(1)
         }

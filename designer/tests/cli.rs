@@ -143,14 +143,105 @@ fn bad_gains_files_are_named() {
 fn usage_errors_exit_2_and_missing_files_are_named() {
     let out = designer(&["desing", "x.toml"]);
     assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("unknown command `desing`"));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("unrecognized subcommand 'desing'"));
     let out = designer(&["certify", &model("example2.design.toml")]);
     assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--gains"));
     let out = designer(&["design", "no/such/spec.toml"]);
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
         err.contains("no/such/spec.toml") && err.contains("cannot read"),
+        "{err}"
+    );
+}
+
+/// Every subcommand and the options its `--help` must name.
+const SUBCOMMANDS: [(&str, &[&str]); 5] = [
+    ("design", &["<SPEC>", "--output"]),
+    ("certify", &["<SPEC>", "--gains", "--output"]),
+    (
+        "sweep-b",
+        &["<SPEC>", "--from", "--to", "--points", "--output"],
+    ),
+    ("worst-case", &["<SPEC>", "--gains", "--box", "--output"]),
+    ("export-fmu", &["<GAINS>", "--output", "--base"]),
+];
+
+#[test]
+fn help_and_version_on_the_binary_and_every_subcommand() {
+    let version = format!("designer {}", env!("CARGO_PKG_VERSION"));
+    for args in [vec!["--help"], vec!["help"], vec!["--version"], vec!["-V"]] {
+        let out = designer(&args);
+        assert_eq!(out.status.code(), Some(0), "designer {args:?}");
+        let text = String::from_utf8_lossy(&out.stdout);
+        if args[0].contains('V') || args[0] == "--version" {
+            assert_eq!(text.trim(), version);
+        } else {
+            for (name, _) in SUBCOMMANDS {
+                assert!(
+                    text.contains(name),
+                    "designer {args:?} lists `{name}`: {text}"
+                );
+            }
+        }
+    }
+    for (name, options) in SUBCOMMANDS {
+        // `--help` after a positional too: it used to be read as the value of an option.
+        for args in [
+            vec![name, "--help"],
+            vec![name, "x.toml", "--help"],
+            vec!["help", name],
+        ] {
+            let out = designer(&args);
+            assert_eq!(out.status.code(), Some(0), "designer {args:?}: {out:?}");
+            let text = String::from_utf8_lossy(&out.stdout);
+            assert!(text.contains(&format!("Usage: designer {name}")), "{text}");
+            for o in options {
+                assert!(text.contains(o), "designer {args:?} names `{o}`: {text}");
+            }
+        }
+        let out = designer(&[name, "--version"]);
+        assert_eq!(out.status.code(), Some(0), "designer {name} --version");
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert!(text.contains(env!("CARGO_PKG_VERSION")), "{text}");
+    }
+}
+
+#[test]
+fn a_repeated_flag_is_a_usage_error() {
+    let spec = model("example2.design.toml");
+    for args in [
+        vec!["certify", &spec, "--gains", "a.json", "--gains", "b.json"],
+        vec!["design", &spec, "-o", "a.json", "--output", "b.json"],
+        vec!["sweep-b", &spec, "--points", "3", "--points", "4"],
+    ] {
+        let out = designer(&args);
+        assert_eq!(out.status.code(), Some(2), "designer {args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("cannot be used multiple times"), "{err}");
+        assert!(out.stdout.is_empty());
+    }
+}
+
+#[test]
+fn a_failed_job_exits_1_with_the_message_on_stderr() {
+    let bad = scratch("alpha0.toml");
+    std::fs::write(
+        &bad,
+        std::fs::read_to_string(model("example2.design.toml"))
+            .unwrap()
+            .replace("alpha = 0.8", "alpha = 0.0"),
+    )
+    .unwrap();
+    let out = designer(&["design", bad.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(out.stdout.is_empty());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.starts_with("designer: error: ")
+            && err.contains("alpha0.toml")
+            && err.contains("`alpha` = 0"),
         "{err}"
     );
 }
