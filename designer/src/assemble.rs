@@ -4,8 +4,8 @@
 use crate::certificate::{self, Check, lmi14, lmi29};
 use crate::error::DesignError;
 use crate::linalg::{block_diag2, rows};
-use crate::lmi::Solved;
-use crate::result::{Bounds, DesignResult, SolverInfo};
+use crate::lmi::{Solved, Status};
+use crate::result::{Bounds, DesignResult, ResultMethod, SolverInfo};
 use crate::spec::{Convention, Method, Spec, Target};
 use crate::symmetry::{self, Reduction};
 use crate::theorem2::{BoundData, PointBounds};
@@ -71,18 +71,51 @@ pub(crate) fn gain(r: &DMatrix<f64>, s: &DMatrix<f64>) -> Result<DMatrix<f64>, D
     Ok(chol.solve(&s.transpose()).transpose())
 }
 
+/// The solver summary of the solves behind a result: AlmostSolved if any of them is.
 pub(crate) fn solver_info(solved: &[&Solved]) -> SolverInfo {
+    let almost = solved.iter().any(|s| inexact(s.status));
     SolverInfo {
-        status: solved
-            .iter()
-            .map(|s| s.status.as_str())
-            .max_by_key(|s| (*s != "Solved") as u8)
-            .unwrap_or("none")
-            .to_string(),
+        status: if almost {
+            Status::AlmostSolved
+        } else {
+            Status::Solved
+        },
         iterations: solved.iter().map(|s| s.iterations).sum(),
         milliseconds: solved.iter().map(|s| s.milliseconds).sum(),
         solves: solved.len(),
     }
+}
+
+/// Whether an accepted solve met only Clarabel's reduced tolerances.
+fn inexact(status: Status) -> bool {
+    match status {
+        Status::AlmostSolved => true,
+        Status::Solved => false,
+        // Program::solve returns no other status with a point.
+        Status::Unsolved
+        | Status::PrimalInfeasible
+        | Status::DualInfeasible
+        | Status::AlmostPrimalInfeasible
+        | Status::AlmostDualInfeasible
+        | Status::MaxIterations
+        | Status::MaxTime
+        | Status::NumericalError
+        | Status::InsufficientProgress
+        | Status::CallbackTerminated
+        | Status::SetupError => true,
+    }
+}
+
+/// The assumption a result carries when a solve behind it was AlmostSolved: the bounds hold
+/// (they are computed from the returned point, which passed the f64 certificate), but the point
+/// may be short of the optimum.
+fn inexact_note(solved: &[&Solved]) -> Option<String> {
+    solved.iter().any(|s| inexact(s.status)).then(|| {
+        "the solver met only its reduced tolerances (AlmostSolved): the bounds hold for the \
+         returned point, whose certificate passed in f64, but may lie above the optimum (raise \
+         `[solver] max_iter`)"
+            .to_string()
+    })
 }
 
 fn scalar_check(name: &str, value: f64, margin: f64) -> Check {
@@ -106,7 +139,7 @@ pub(crate) fn theorem1_design(spec: &Spec) -> Result<DesignResult, DesignError> 
         spec.alpha,
         spec.s_max,
         spec.u_max,
-        spec.margin,
+        &spec.solver,
     )?;
     let (r, s) = (axes.lift(&pt.r), axes.lift(&pt.s));
     let k = gain(&r, &s)?;
@@ -124,7 +157,7 @@ pub(crate) fn theorem1_design(spec: &Spec) -> Result<DesignResult, DesignError> 
     }
     theorem1_result(
         spec,
-        "theorem1",
+        ResultMethod::Theorem1,
         &k,
         r,
         s,
@@ -135,12 +168,29 @@ pub(crate) fn theorem1_design(spec: &Spec) -> Result<DesignResult, DesignError> 
     )
 }
 
-/// Theorem 1 certification of a user's K.
+/// Theorem 1 certification of a user's K. (14) with S = K R and delta = 1 has a solution exactly
+/// when F = A + BK + (alpha/2) I is Hurwitz (a Lyapunov inequality): anything else is reported as
+/// K not certifying, before any solve.
 pub(crate) fn theorem1_certify(spec: &Spec, k: &DMatrix<f64>) -> Result<DesignResult, DesignError> {
+    let f = &spec.a + &spec.b * k + DMatrix::identity(spec.n(), spec.n()) * (spec.alpha / 2.0);
+    let abscissa = theorem2::spectral_abscissa(&f);
+    if abscissa.is_nan() || abscissa >= 0.0 {
+        return Err(DesignError::NotCertified {
+            b: None,
+            b_threshold: None,
+            reason: format!(
+                "K does not certify (LMI (14) infeasible for this K at alpha = {}): A + BK + \
+                 (alpha/2) I has an eigenvalue with real part {abscissa:.4e} >= 0 (the closed loop \
+                 decays slower than alpha/2), and (14) with S = K R needs it Hurwitz: a smaller \
+                 alpha (Remark 4) or other gains",
+                spec.alpha
+            ),
+        });
+    }
     let axes = Axes::of(spec);
     let (pt, axes) = match axes.reduce_gain(k) {
         Some(k1) => (
-            theorem1::certify(&axes.a, &axes.b, &k1, spec.alpha, spec.margin)?,
+            theorem1::certify(&axes.a, &axes.b, &k1, spec.alpha, &spec.solver)?,
             axes,
         ),
         None => {
@@ -150,7 +200,7 @@ pub(crate) fn theorem1_certify(spec: &Spec, k: &DMatrix<f64>) -> Result<DesignRe
                 red: None,
             };
             (
-                theorem1::certify(&full.a, &full.b, k, spec.alpha, spec.margin)?,
+                theorem1::certify(&full.a, &full.b, k, spec.alpha, &spec.solver)?,
                 full,
             )
         }
@@ -164,7 +214,7 @@ pub(crate) fn theorem1_certify(spec: &Spec, k: &DMatrix<f64>) -> Result<DesignRe
     ];
     theorem1_result(
         spec,
-        "certify-theorem1",
+        ResultMethod::CertifyTheorem1,
         k,
         r,
         s,
@@ -178,7 +228,7 @@ pub(crate) fn theorem1_certify(spec: &Spec, k: &DMatrix<f64>) -> Result<DesignRe
 #[allow(clippy::too_many_arguments)]
 fn theorem1_result(
     spec: &Spec,
-    method: &str,
+    method: ResultMethod,
     k: &DMatrix<f64>,
     r: DMatrix<f64>,
     s: DMatrix<f64>,
@@ -192,7 +242,7 @@ fn theorem1_result(
         Check::new(
             "(14) at S = K R",
             lmi14(&spec.a, &spec.b, k, &r, spec.alpha, delta),
-            spec.margin,
+            spec.solver.margin,
         ),
         Check::new("R > 0", -r.clone(), 0.0),
         scalar_check("delta > 0", delta, 0.0),
@@ -208,8 +258,9 @@ fn theorem1_result(
     ));
     assumptions.push("r bounds ||e|| = ||(e_p, e_v)|| in steady state (15)".to_string());
     assumptions.push(axes_note(axes));
+    assumptions.extend(inexact_note(solved));
     Ok(DesignResult {
-        method: method.to_string(),
+        method,
         k: rows(k),
         r: rows(&r),
         s: rows(&s),
@@ -242,6 +293,86 @@ pub(crate) fn bound_data(spec: &Spec, b: f64) -> BoundData {
     }
 }
 
+/// Refuses, before any solve, a K that (29) cannot certify at b: b at or below the threshold
+/// b_K of [`theorem2::certify_threshold`], or no threshold at all.
+fn check_certifiable(spec: &Spec, b: f64, k: &DMatrix<f64>) -> Result<(), DesignError> {
+    match theorem2::certify_threshold(&spec.a, &spec.b, k, spec.alpha) {
+        Some(b_k) if b > b_k => Ok(()),
+        Some(b_k) => Err(DesignError::NotCertified {
+            b: Some(b),
+            b_threshold: Some(b_k),
+            reason: format!(
+                "K does not certify at b = {b} (LMI (29) infeasible for this K at this b): (29) with \
+                 S = K R has a solution exactly for b > b_K = {b_k:.4} (the mean-square threshold \
+                 of A + BK + (alpha/2) I with the noise coupling BK), so this K certifies at every \
+                 b > b_K, with a bound (38) that grows without limit as b -> b_K: set \
+                 `[theorem2] b` above b_K, or `b_from = {:.2}`, `b_to = {:.2}` for the best over \
+                 a range",
+                1.05 * b_k,
+                4.0 * b_k
+            ),
+        }),
+        None => Err(DesignError::NotCertified {
+            b: Some(b),
+            b_threshold: None,
+            reason: format!(
+                "K does not certify at b = {b}, nor at any b (LMI (29) infeasible for this K): \
+                 A + BK + (alpha/2) I is not Hurwitz (the closed loop decays slower than \
+                 alpha/2 = {}), which (29) needs at every b: a smaller alpha (Remark 4) or other \
+                 gains",
+                spec.alpha / 2.0
+            ),
+        }),
+    }
+}
+
+/// Theorem 2's design or the minimum-bound design at b, on the axes of the spec.
+fn theorem2_design_point(
+    spec: &Spec,
+    axes: &Axes,
+    data: &BoundData,
+) -> Result<theorem2::Point, DesignError> {
+    match spec.method {
+        Method::MinBound => {
+            let s_max = spec
+                .min_bound_s_max
+                .ok_or_else(|| DesignError::InvalidValue {
+                    origin: spec.origin.clone(),
+                    key: "min_bound.s_max".to_string(),
+                    value: "(absent)".to_string(),
+                    reason: "the minimum-bound design is ill-conditioned without a gain budget \
+                         (docs/paper.md): give [min_bound] s_max"
+                        .to_string(),
+                })?;
+            theorem2::min_bound(
+                &axes.a,
+                &axes.b,
+                spec.alpha,
+                data,
+                s_max,
+                spec.eps0_cap,
+                &spec.solver,
+            )
+        }
+        Method::Theorem2 => theorem2::design(
+            &axes.a,
+            &axes.b,
+            spec.alpha,
+            data.b,
+            spec.omega,
+            spec.eps0_cap,
+            spec.target,
+            &spec.solver,
+        ),
+        Method::Theorem1 => Err(DesignError::InvalidValue {
+            origin: spec.origin.clone(),
+            key: "method".to_string(),
+            value: "\"theorem1\"".to_string(),
+            reason: "a Theorem 2 solve needs method \"theorem2\" or \"min-bound\"".to_string(),
+        }),
+    }
+}
+
 /// One Theorem 2-family solve at b (design, minimum-bound design, or certification of `k`),
 /// lifted to the full problem, with its bounds.
 pub(crate) fn theorem2_point(
@@ -252,50 +383,20 @@ pub(crate) fn theorem2_point(
     let axes = Axes::of(spec);
     let data = bound_data(spec, b);
     let (mut pt, reduced) = match k {
-        Some(k) => match axes.reduce_gain(k) {
-            Some(k1) => (
-                theorem2::certify(&axes.a, &axes.b, &k1, spec.alpha, &data, spec.margin)?,
-                axes.reduced(),
-            ),
-            None => (
-                theorem2::certify(&spec.a, &spec.b, k, spec.alpha, &data, spec.margin)?,
-                false,
-            ),
-        },
-        None => {
-            let pt = match spec.method {
-                Method::MinBound => {
-                    let s_max = spec.min_bound_s_max.ok_or_else(|| DesignError::InvalidValue {
-                        origin: spec.origin.clone(),
-                        key: "min_bound.s_max".to_string(),
-                        value: "(absent)".to_string(),
-                        reason: "the minimum-bound design is ill-conditioned without a gain budget (NOTES.md): \
-                                 give [min_bound] s_max"
-                            .to_string(),
-                    })?;
-                    theorem2::min_bound(
-                        &axes.a,
-                        &axes.b,
-                        spec.alpha,
-                        &data,
-                        s_max,
-                        spec.eps0_cap,
-                        spec.margin,
-                    )?
-                }
-                _ => theorem2::design(
-                    &axes.a,
-                    &axes.b,
-                    spec.alpha,
-                    b,
-                    spec.omega,
-                    spec.eps0_cap,
-                    spec.target,
-                    spec.margin,
-                )?,
-            };
-            (pt, axes.reduced())
+        Some(k) => {
+            check_certifiable(spec, b, k)?;
+            match axes.reduce_gain(k) {
+                Some(k1) => (
+                    theorem2::certify(&axes.a, &axes.b, &k1, spec.alpha, &data, &spec.solver)?,
+                    axes.reduced(),
+                ),
+                None => (
+                    theorem2::certify(&spec.a, &spec.b, k, spec.alpha, &data, &spec.solver)?,
+                    false,
+                ),
+            }
         }
+        None => (theorem2_design_point(spec, &axes, &data)?, axes.reduced()),
     };
     if reduced {
         pt.r = axes.lift(&pt.r);
@@ -305,58 +406,49 @@ pub(crate) fn theorem2_point(
     Ok((pt, bounds, reduced))
 }
 
-/// The full result of a Theorem 2-family point at b.
-pub(crate) fn theorem2_result(
+/// What a Theorem 2-family result is: its method, the level of its strict inequalities and the
+/// velocity cap 1/eps0_cap of R_r (None: certify, where gamma1 = 1 caps R_pp instead).
+fn theorem2_kind(spec: &Spec, certify: bool) -> (ResultMethod, f64, Option<f64>) {
+    let cap = 1.0 / spec.eps0_cap;
+    match (certify, spec.method) {
+        (true, _) => (ResultMethod::CertifyTheorem2, spec.solver.margin, None),
+        (false, Method::MinBound) => (ResultMethod::MinBound, spec.solver.margin, Some(cap)),
+        (false, Method::Theorem2 | Method::Theorem1) => (
+            ResultMethod::Theorem2,
+            spec.solver.margin / spec.eps0_cap,
+            Some(cap),
+        ),
+    }
+}
+
+/// The inequalities of Theorem 2 re-assembled at the point: (29), (28a), (28b), the scalars.
+#[allow(clippy::too_many_arguments)]
+fn theorem2_checks(
     spec: &Spec,
     b: f64,
-    k_given: Option<&DMatrix<f64>>,
+    k: &DMatrix<f64>,
     pt: &theorem2::Point,
-    bounds: &PointBounds,
-    reduced: bool,
-    solved: &[&Solved],
-) -> Result<DesignResult, DesignError> {
+    target: Target,
+    level: f64,
+    cap: Option<f64>,
+) -> Vec<Check> {
     let (n, m) = (spec.n(), spec.m());
     let p = n - m;
-    let k = match k_given {
-        Some(k) => k.clone(),
-        None => gain(&pt.r, &pt.s)?,
-    };
-    let (method, level, cap) = match (k_given, spec.method) {
-        (Some(_), _) => ("certify-theorem2", spec.margin, None),
-        (None, Method::MinBound) => ("min-bound", spec.margin, Some(1.0 / spec.eps0_cap)),
-        (None, _) => (
-            "theorem2",
-            spec.margin / spec.eps0_cap,
-            Some(1.0 / spec.eps0_cap),
-        ),
-    };
-    // Remark 5's R_r applies to the Theorem 2 design only; certify and min-bound bound ||e_p||.
-    let target = if method == "theorem2" {
-        spec.target
-    } else {
-        Target::Position
-    };
-    let (e_p_bar, e_v_bar) = match target {
-        Target::Position => (bounds.gamma1_bound, bounds.e_v_a_posteriori),
-        Target::Velocity => (bounds.e_p_a_posteriori, bounds.gamma1_bound),
-    };
     let r_l = block_diag2(pt.beta1, pt.beta2, p, n);
     let mut checks = vec![
         Check::new(
             "(29) at S = K R",
-            lmi29(&spec.a, &spec.b, &k, &pt.r, spec.alpha, pt.delta, b),
+            lmi29(&spec.a, &spec.b, k, &pt.r, spec.alpha, pt.delta, b),
             level,
         ),
         Check::new("R > R_l (28a)", &r_l - &pt.r, level),
     ];
     match cap {
-        Some(cap) => {
-            checks.push(Check::new(
-                "R < R_r (28b)",
-                &pt.r - target.r_r(pt.gamma1, cap, p, n),
-                level,
-            ));
-        }
+        Some(cap) => checks.push(Check::new(
+            "R < R_r (28b)",
+            &pt.r - target.r_r(pt.gamma1, cap, p, n),
+            level,
+        )),
         None => {
             let r_pp = pt.r.view((0, 0), (p, p)).clone_owned();
             checks.push(Check::new(
@@ -374,51 +466,96 @@ pub(crate) fn theorem2_result(
     ] {
         checks.push(scalar_check(name, v, 0.0));
     }
-    let (certificate, eigs) =
-        certificate::certify(checks, &spec.a, &spec.b, &k, spec.control_period)?;
+    checks
+}
+
+/// The assumptions behind a Theorem 2-family result, in words.
+fn theorem2_assumptions(spec: &Spec, b: f64, method: ResultMethod, reduced: bool) -> Vec<String> {
     let noise = spec.noise.expect("validated: Theorem 2 specs have [noise]");
-    let xi = spec.xi();
+    let convention = match noise.convention {
+        Convention::Norm2 => {
+            "norm2: the paper's Delta = max ||delta||^2 of per-component bounds, a certificate"
+        }
+        Convention::PerComponent => {
+            "per-component: Delta = a^2, reproduces the paper's reading but is NOT a certificate for box noise"
+        }
+        Convention::Direct => "given directly as max ||delta||^2",
+    };
     let mut assumptions = vec![
         format!(
-            "noise: Delta_ep = {:.6e}, Delta_ev = {:.6e} ({})",
-            noise.delta_ep,
-            noise.delta_ev,
-            match noise.convention {
-                Convention::Norm2 => "norm2: the paper's Delta = max ||delta||^2 of per-component bounds, a certificate",
-                Convention::PerComponent =>
-                    "per-component: Delta = a^2, reproduces the paper's reading but is NOT a certificate for box noise",
-                Convention::Direct => "given directly as max ||delta||^2",
-            }
+            "noise: Delta_ep = {:.6e}, Delta_ev = {:.6e} ({convention})",
+            noise.delta_ep, noise.delta_ev,
         ),
-        format!("||s^l|| <= rho = {} m/s^2 (Assumption 2); xi = {xi} of (16); b = {b}", spec.rho),
+        format!(
+            "||s^l|| <= rho = {} m/s^2 (Assumption 2); xi = {} of (16); b = {b}",
+            spec.rho,
+            spec.xi()
+        ),
         "e_p_bar of (38) bounds lim ||e_p||; e_v_bar = sqrt(lambda_max(R_vv) c), Remark 5 with xi, for the same R".to_string(),
     ];
-    match method {
-        "certify-theorem2" => assumptions
-            .push("K fixed; gamma1 = 1 (homogeneous); smallest e_p_bar of (38)".to_string()),
-        "min-bound" => assumptions.push(format!(
+    assumptions.push(match method {
+        ResultMethod::CertifyTheorem2 => {
+            "K fixed; gamma1 = 1 (homogeneous); smallest e_p_bar of (38)".to_string()
+        }
+        ResultMethod::MinBound => format!(
             "minimum-bound design: gamma1 = 1, gain budget ||S||_2 <= {}, velocity cap R_vv < {} I",
             spec.min_bound_s_max.unwrap_or(f64::NAN),
             1.0 / spec.eps0_cap
-        )),
-        _ => assumptions.push(format!(
+        ),
+        ResultMethod::Theorem2 | ResultMethod::Theorem1 | ResultMethod::CertifyTheorem1 => format!(
             "Omega = {:?}, velocity cap 1/eps0_cap = {}",
             spec.omega,
             1.0 / spec.eps0_cap
-        )),
-    }
+        ),
+    });
     assumptions.push(if reduced {
         axes_note(&Axes::of(spec))
     } else {
         "solved on the full (A, B)".to_string()
     });
+    assumptions
+}
+
+/// The full result of a Theorem 2-family point at b.
+pub(crate) fn theorem2_result(
+    spec: &Spec,
+    b: f64,
+    k_given: Option<&DMatrix<f64>>,
+    pt: &theorem2::Point,
+    bounds: &PointBounds,
+    reduced: bool,
+    solved: &[&Solved],
+) -> Result<DesignResult, DesignError> {
+    let k = match k_given {
+        Some(k) => k.clone(),
+        None => gain(&pt.r, &pt.s)?,
+    };
+    let (method, level, cap) = theorem2_kind(spec, k_given.is_some());
+    // Remark 5's R_r applies to the Theorem 2 design only; certify and min-bound bound ||e_p||.
+    let target = match method {
+        ResultMethod::Theorem2 => spec.target,
+        ResultMethod::Theorem1
+        | ResultMethod::MinBound
+        | ResultMethod::CertifyTheorem1
+        | ResultMethod::CertifyTheorem2 => Target::Position,
+    };
+    let (e_p_bar, e_v_bar) = match target {
+        Target::Position => (bounds.gamma1_bound, bounds.e_v_a_posteriori),
+        Target::Velocity => (bounds.e_p_a_posteriori, bounds.gamma1_bound),
+    };
+    let checks = theorem2_checks(spec, b, &k, pt, target, level, cap);
+    let (certificate, eigs) =
+        certificate::certify(checks, &spec.a, &spec.b, &k, spec.control_period)?;
+    let noise = spec.noise.expect("validated: Theorem 2 specs have [noise]");
+    let mut assumptions = theorem2_assumptions(spec, b, method, reduced);
+    assumptions.extend(inexact_note(solved));
     Ok(DesignResult {
-        method: method.to_string(),
+        method,
         k: rows(&k),
         r: rows(&pt.r),
         s: rows(&pt.s),
         delta: pt.delta,
-        xi,
+        xi: spec.xi(),
         beta1: Some(pt.beta1),
         beta2: Some(pt.beta2),
         gamma1: Some(pt.gamma1),

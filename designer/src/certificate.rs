@@ -59,6 +59,15 @@ impl Check {
     }
 }
 
+/// How far rounding can move the largest eigenvalue of a matrix assembled in f64: each entry of
+/// (14) / (29) is a sum of O(n) products, so it carries an error of about n eps ||M||, and a
+/// backward-stable symmetric eigensolver adds about n eps ||M|| more (||M|| the Frobenius norm,
+/// an upper bound on the spectral one). A largest eigenvalue within 4 n eps ||M|| of zero proves
+/// nothing about the sign; the solver's margin (1e-7 relative) keeps a sound point far below it.
+pub fn rounding_floor(m: &DMatrix<f64>) -> f64 {
+    4.0 * m.nrows().max(1) as f64 * f64::EPSILON * m.norm()
+}
+
 /// Evaluates every check, the closed loop A + BK and (with a control period) its zero-order-hold
 /// discretisation. Returns the certificate and the closed-loop eigenvalues, or an error naming the
 /// first check that fails.
@@ -72,12 +81,14 @@ pub fn certify(
     let mut lmis = Vec::with_capacity(checks.len());
     for c in checks {
         let max_eigenvalue = max_eigenvalue_sym(&c.matrix);
-        let ok = max_eigenvalue < 0.0 && max_eigenvalue.is_finite();
+        let floor = rounding_floor(&c.matrix);
+        let ok = max_eigenvalue.is_finite() && max_eigenvalue < -floor;
         if !ok {
             return Err(DesignError::CertificateFailed {
                 reason: format!(
                     "{} is not negative definite at the returned point: largest eigenvalue {:.3e} \
-                     (margin imposed {:.1e})",
+                     is not below -{floor:.1e}, the rounding of its f64 assembly (margin imposed \
+                     {:.1e})",
                     c.name, max_eigenvalue, c.margin
                 ),
             });

@@ -1,13 +1,39 @@
-//! The designer's one error type: every variant says what was wrong and where.
+//! The designer's one error type (thiserror): every variant says what was wrong and where, and
+//! keeps the error it came from as its source.
 
-use std::fmt;
+use crate::lmi::Status;
 
 /// Why a design, certification or spec could not be had.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, thiserror::Error)]
 pub enum DesignError {
-    /// The spec (or gains) file could not be read or parsed; `origin` is the file name.
+    /// A file (spec or gains) could not be read; `origin` is the file name.
+    #[error("{origin}: cannot read the {what}: {source}")]
+    Read {
+        origin: String,
+        /// "spec" or "gains".
+        what: &'static str,
+        #[source]
+        source: std::io::Error,
+    },
+    /// The spec is not valid TOML for the spec's keys (unknown key, wrong type, ...).
+    #[error("{origin}: {}", .source.to_string().trim_end())]
+    Toml {
+        origin: String,
+        #[source]
+        source: toml::de::Error,
+    },
+    /// A gains file is not valid JSON.
+    #[error("{origin}: not valid JSON: {source}")]
+    Json {
+        origin: String,
+        #[source]
+        source: serde_json::Error,
+    },
+    /// The spec (or gains) could not be parsed; `origin` is the file name.
+    #[error("{origin}: {message}")]
     Parse { origin: String, message: String },
     /// A key has a value outside its domain: `key = value` and why.
+    #[error("{origin}: `{key}` = {value}: {reason}")]
     InvalidValue {
         origin: String,
         key: String,
@@ -15,39 +41,35 @@ pub enum DesignError {
         reason: String,
     },
     /// The problem as posed has no finite optimum (the solver's dual infeasibility).
+    #[error("unbounded: {reason}")]
     Unbounded { reason: String },
     /// The LMIs have no solution (the solver's primal infeasibility).
+    #[error("infeasible: {reason}")]
     Infeasible { reason: String },
+    /// The gains K cannot be certified under the spec: the LMI has no solution for this K at
+    /// this b (or at any b). Decided from K before any solve, never from an iteration count.
+    #[error("{reason}")]
+    NotCertified {
+        /// The b asked for (Theorem 2), None for Theorem 1.
+        b: Option<f64>,
+        /// (29) with S = K R has a solution exactly for b above this (None: for no b).
+        b_threshold: Option<f64>,
+        reason: String,
+    },
     /// The solver returned an optimum that is degenerate (R at the margin, K meaningless).
+    #[error("degenerate optimum: {reason}")]
     Degenerate { reason: String },
-    /// The solver stopped without a usable solution.
-    Solver { status: String, reason: String },
+    /// The solver stopped without a usable solution (iteration limit, numerical error, ...).
+    #[error("solver status {status}: {reason}")]
+    Solver {
+        status: Status,
+        iterations: u32,
+        reason: String,
+    },
     /// The returned point does not pass its own re-check in f64.
+    #[error("certificate failed: {reason}")]
     CertificateFailed { reason: String },
 }
-
-impl fmt::Display for DesignError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            DesignError::Parse { origin, message } => write!(f, "{origin}: {message}"),
-            DesignError::InvalidValue {
-                origin,
-                key,
-                value,
-                reason,
-            } => {
-                write!(f, "{origin}: `{key}` = {value}: {reason}")
-            }
-            DesignError::Unbounded { reason } => write!(f, "unbounded: {reason}"),
-            DesignError::Infeasible { reason } => write!(f, "infeasible: {reason}"),
-            DesignError::Degenerate { reason } => write!(f, "degenerate optimum: {reason}"),
-            DesignError::Solver { status, reason } => write!(f, "solver status {status}: {reason}"),
-            DesignError::CertificateFailed { reason } => write!(f, "certificate failed: {reason}"),
-        }
-    }
-}
-
-impl std::error::Error for DesignError {}
 
 impl DesignError {
     /// Names the spec a solver-side error came from (spec errors already carry it).
@@ -60,17 +82,52 @@ impl DesignError {
             DesignError::Infeasible { reason } => DesignError::Infeasible {
                 reason: tag(reason),
             },
+            DesignError::NotCertified {
+                b,
+                b_threshold,
+                reason,
+            } => DesignError::NotCertified {
+                b,
+                b_threshold,
+                reason: tag(reason),
+            },
             DesignError::Degenerate { reason } => DesignError::Degenerate {
                 reason: tag(reason),
             },
-            DesignError::Solver { status, reason } => DesignError::Solver {
+            DesignError::Solver {
                 status,
+                iterations,
+                reason,
+            } => DesignError::Solver {
+                status,
+                iterations,
                 reason: tag(reason),
             },
             DesignError::CertificateFailed { reason } => DesignError::CertificateFailed {
                 reason: tag(reason),
             },
-            e @ (DesignError::Parse { .. } | DesignError::InvalidValue { .. }) => e,
+            e @ (DesignError::Read { .. }
+            | DesignError::Toml { .. }
+            | DesignError::Json { .. }
+            | DesignError::Parse { .. }
+            | DesignError::InvalidValue { .. }) => e,
+        }
+    }
+
+    /// Whether the error is about the input (spec or gains), not about one solve.
+    pub fn is_input_error(&self) -> bool {
+        match self {
+            DesignError::Read { .. }
+            | DesignError::Toml { .. }
+            | DesignError::Json { .. }
+            | DesignError::Parse { .. }
+            | DesignError::InvalidValue { .. } => true,
+            DesignError::Unbounded { .. }
+            | DesignError::Infeasible { .. }
+            | DesignError::NotCertified { .. }
+            | DesignError::Degenerate { .. }
+            | DesignError::Solver { .. }
+            | DesignError::CertificateFailed { .. } => false,
         }
     }
 }

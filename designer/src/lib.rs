@@ -10,6 +10,7 @@
 
 pub mod certificate;
 pub mod error;
+pub mod gains;
 pub mod linalg;
 pub mod lmi;
 pub mod result;
@@ -24,7 +25,9 @@ mod assemble;
 mod sweep;
 
 pub use error::DesignError;
-pub use result::{Bounds, DesignResult, SweepResult};
+pub use gains::read_gains;
+pub use lmi::{SolverSettings, Status};
+pub use result::{Bounds, DesignResult, ResultMethod, SweepResult};
 pub use spec::{Method, Spec};
 pub use sweep::sweep_b;
 

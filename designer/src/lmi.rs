@@ -12,6 +12,7 @@ use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
 };
 use nalgebra::DMatrix;
+use serde::Serialize;
 use std::time::Instant;
 
 /// A matrix-affine expression `constant + sum_j x_j * terms[j]` (terms sorted by variable index).
@@ -190,15 +191,142 @@ enum Cone {
 /// One cone's rows: (cone, b entries, A triplets (row within the block, variable, value)).
 type Block = (Cone, Vec<f64>, Vec<(usize, usize, f64)>);
 
+/// What Clarabel reported, one variant per `clarabel::solver::SolverStatus` (and `SetupError` when
+/// the solver could not be set up), serialised under Clarabel's own names ("Solved", ...).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum Status {
+    Unsolved,
+    Solved,
+    PrimalInfeasible,
+    DualInfeasible,
+    AlmostSolved,
+    AlmostPrimalInfeasible,
+    AlmostDualInfeasible,
+    MaxIterations,
+    MaxTime,
+    NumericalError,
+    InsufficientProgress,
+    CallbackTerminated,
+    SetupError,
+}
+
+impl From<SolverStatus> for Status {
+    fn from(s: SolverStatus) -> Status {
+        match s {
+            SolverStatus::Unsolved => Status::Unsolved,
+            SolverStatus::Solved => Status::Solved,
+            SolverStatus::PrimalInfeasible => Status::PrimalInfeasible,
+            SolverStatus::DualInfeasible => Status::DualInfeasible,
+            SolverStatus::AlmostSolved => Status::AlmostSolved,
+            SolverStatus::AlmostPrimalInfeasible => Status::AlmostPrimalInfeasible,
+            SolverStatus::AlmostDualInfeasible => Status::AlmostDualInfeasible,
+            SolverStatus::MaxIterations => Status::MaxIterations,
+            SolverStatus::MaxTime => Status::MaxTime,
+            SolverStatus::NumericalError => Status::NumericalError,
+            SolverStatus::InsufficientProgress => Status::InsufficientProgress,
+            SolverStatus::CallbackTerminated => Status::CallbackTerminated,
+        }
+    }
+}
+
+impl Status {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Status::Unsolved => "Unsolved",
+            Status::Solved => "Solved",
+            Status::PrimalInfeasible => "PrimalInfeasible",
+            Status::DualInfeasible => "DualInfeasible",
+            Status::AlmostSolved => "AlmostSolved",
+            Status::AlmostPrimalInfeasible => "AlmostPrimalInfeasible",
+            Status::AlmostDualInfeasible => "AlmostDualInfeasible",
+            Status::MaxIterations => "MaxIterations",
+            Status::MaxTime => "MaxTime",
+            Status::NumericalError => "NumericalError",
+            Status::InsufficientProgress => "InsufficientProgress",
+            Status::CallbackTerminated => "CallbackTerminated",
+            Status::SetupError => "SetupError",
+        }
+    }
+
+    /// What the status means for the point. `AlmostSolved` (Clarabel's reduced tolerances met)
+    /// is kept: every bound is computed from the returned point and holds only if that point
+    /// passes the f64 certificate, which is checked for every result; the result says the
+    /// optimum is inexact (see `assemble`). The almost-infeasible statuses count as infeasible.
+    pub fn outcome(self) -> Result<(), SolveFailure> {
+        match self {
+            Status::Solved | Status::AlmostSolved => Ok(()),
+            Status::PrimalInfeasible | Status::AlmostPrimalInfeasible => {
+                Err(SolveFailure::Infeasible)
+            }
+            Status::DualInfeasible | Status::AlmostDualInfeasible => Err(SolveFailure::Unbounded),
+            Status::MaxIterations => Err(SolveFailure::IterationLimit),
+            Status::MaxTime => Err(SolveFailure::TimeLimit),
+            Status::InsufficientProgress => Err(SolveFailure::NoProgress),
+            Status::NumericalError => Err(SolveFailure::Numerical),
+            Status::Unsolved | Status::CallbackTerminated | Status::SetupError => {
+                Err(SolveFailure::NotRun)
+            }
+        }
+    }
+}
+
+impl std::fmt::Display for Status {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
 /// Why a conic solve gave no usable point.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub enum SolveFailure {
     /// DualInfeasible (or almost): the objective is unbounded.
     Unbounded,
     /// PrimalInfeasible (or almost): the constraints have no solution.
     Infeasible,
-    /// Any other status: iteration limit, numerical error, ...
-    Other(String),
+    /// MaxIterations: neither a solution nor an infeasibility certificate within `max_iter`.
+    IterationLimit,
+    /// MaxTime (no time limit is set: should not occur).
+    TimeLimit,
+    /// InsufficientProgress: the iterates stalled (often a problem at the edge of feasibility).
+    NoProgress,
+    /// NumericalError: a factorisation failed.
+    Numerical,
+    /// The solver did not run (set-up error, or Unsolved / CallbackTerminated).
+    NotRun,
+}
+
+/// A solve without a usable point: why, Clarabel's status and its iteration count.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Unsolved {
+    pub failure: SolveFailure,
+    pub status: Status,
+    pub iterations: u32,
+    /// The set-up error's text, if the solver could not be set up.
+    pub detail: Option<String>,
+}
+
+/// The solver's settings, apart from the problem data (as in Clarabel).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolverSettings {
+    /// Clarabel's iteration limit (spec key `[solver] max_iter`, default 400).
+    pub max_iter: u32,
+    /// Relative margin of every strict inequality (spec key `margin`, default 1e-7).
+    pub margin: f64,
+}
+
+/// Default iteration limit: Clarabel converges in 20 to 60 iterations on these programs.
+pub const DEFAULT_MAX_ITER: u32 = 400;
+
+/// Default relative margin of the strict inequalities.
+pub const DEFAULT_MARGIN: f64 = 1e-7;
+
+impl Default for SolverSettings {
+    fn default() -> SolverSettings {
+        SolverSettings {
+            max_iter: DEFAULT_MAX_ITER,
+            margin: DEFAULT_MARGIN,
+        }
+    }
 }
 
 /// A solved program: the point and what the solver reported.
@@ -206,7 +334,8 @@ pub enum SolveFailure {
 pub struct Solved {
     pub x: Vec<f64>,
     pub objective: f64,
-    pub status: String,
+    /// Solved or AlmostSolved (every other status is an [`Unsolved`]).
+    pub status: Status,
     pub iterations: u32,
     pub milliseconds: f64,
 }
@@ -342,8 +471,48 @@ impl Program {
         self.nvars
     }
 
-    /// Solves the program with Clarabel.
-    pub fn solve(&self) -> Result<Solved, (SolveFailure, String, u32)> {
+    /// Solves the program with Clarabel under `settings` (its iteration limit).
+    pub fn solve(&self, settings: &SolverSettings) -> Result<Solved, Unsolved> {
+        let (a, b, cones) = self.conic_form();
+        let p = CscMatrix::zeros((self.nvars, self.nvars));
+        let unsolved = |failure, status, iterations, detail| Unsolved {
+            failure,
+            status,
+            iterations,
+            detail,
+        };
+        let clarabel_settings = DefaultSettingsBuilder::default()
+            .verbose(false)
+            .max_iter(settings.max_iter)
+            .build()
+            .map_err(|e| {
+                let detail = Some(format!("{e}"));
+                unsolved(SolveFailure::NotRun, Status::SetupError, 0, detail)
+            })?;
+        let start = Instant::now();
+        let mut solver = DefaultSolver::new(&p, &self.q, &a, &b, &cones, clarabel_settings)
+            .map_err(|e| {
+                let detail = Some(format!("{e}"));
+                unsolved(SolveFailure::NotRun, Status::SetupError, 0, detail)
+            })?;
+        solver.solve();
+        let milliseconds = start.elapsed().as_secs_f64() * 1e3;
+        let sol = &solver.solution;
+        let status = Status::from(sol.status);
+        match status.outcome() {
+            Ok(()) => Ok(Solved {
+                x: sol.x.clone(),
+                objective: sol.obj_val,
+                status,
+                iterations: sol.iterations,
+                milliseconds,
+            }),
+            Err(failure) => Err(unsolved(failure, status, sol.iterations, None)),
+        }
+    }
+
+    /// Clarabel's `A`, `b` and cones of `A x + s = b`, `s` in the cones.
+    fn conic_form(&self) -> (CscMatrix<f64>, Vec<f64>, Vec<SupportedConeT<f64>>) {
         let mut cones = Vec::with_capacity(self.blocks.len());
         let mut b = Vec::new();
         let (mut rows, mut cols, mut vals) = (Vec::new(), Vec::new(), Vec::new());
@@ -361,41 +530,7 @@ impl Program {
             });
         }
         let a = CscMatrix::new_from_triplets(b.len(), self.nvars, rows, cols, vals);
-        let p = CscMatrix::zeros((self.nvars, self.nvars));
-        let settings = DefaultSettingsBuilder::default()
-            .verbose(false)
-            .max_iter(400)
-            .build()
-            .expect("static solver settings are valid");
-        let start = Instant::now();
-        let mut solver =
-            DefaultSolver::new(&p, &self.q, &a, &b, &cones, settings).map_err(|e| {
-                (
-                    SolveFailure::Other(format!("{e}")),
-                    "SetupError".to_string(),
-                    0,
-                )
-            })?;
-        solver.solve();
-        let milliseconds = start.elapsed().as_secs_f64() * 1e3;
-        let sol = &solver.solution;
-        let status = format!("{:?}", sol.status);
-        match sol.status {
-            SolverStatus::Solved | SolverStatus::AlmostSolved => Ok(Solved {
-                x: sol.x.clone(),
-                objective: sol.obj_val,
-                status,
-                iterations: sol.iterations,
-                milliseconds,
-            }),
-            SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => {
-                Err((SolveFailure::Unbounded, status, sol.iterations))
-            }
-            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
-                Err((SolveFailure::Infeasible, status, sol.iterations))
-            }
-            _ => Err((SolveFailure::Other(status.clone()), status, sol.iterations)),
-        }
+        (a, b, cones)
     }
 }
 
@@ -442,8 +577,9 @@ mod tests {
         p.reciprocal_epigraph(t, y);
         p.psd(&MatExpr::constant(DMatrix::from_element(1, 1, 4.0)).sub(&y.expr()));
         p.minimize_term(t, 1.0);
-        let s = p.solve().unwrap();
+        let s = p.solve(&SolverSettings::default()).unwrap();
         assert!((s.x[t.0] - 0.25).abs() < 1e-7, "t = {}", s.x[t.0]);
+        assert_eq!(s.status, Status::Solved);
     }
 
     #[test]
@@ -453,6 +589,46 @@ mod tests {
         let x = p.scalar();
         p.at_least(x, 0.0);
         p.minimize_term(x, -1.0);
-        assert_eq!(p.solve().unwrap_err().0, SolveFailure::Unbounded);
+        let e = p.solve(&SolverSettings::default()).unwrap_err();
+        assert_eq!(e.failure, SolveFailure::Unbounded);
+        assert_eq!(e.status, Status::DualInfeasible);
+    }
+
+    #[test]
+    fn the_iteration_limit_is_a_setting() {
+        // The small SDP above takes more than two iterations: with max_iter = 2 the solver stops.
+        let mut p = Program::new();
+        let t = p.scalar();
+        let y = p.scalar();
+        p.reciprocal_epigraph(t, y);
+        p.psd(&MatExpr::constant(DMatrix::from_element(1, 1, 4.0)).sub(&y.expr()));
+        p.minimize_term(t, 1.0);
+        let settings = SolverSettings {
+            max_iter: 2,
+            ..SolverSettings::default()
+        };
+        let e = p.solve(&settings).unwrap_err();
+        assert_eq!(
+            (e.failure, e.status),
+            (SolveFailure::IterationLimit, Status::MaxIterations)
+        );
+        assert!(e.iterations <= 2, "{} iterations", e.iterations);
+    }
+
+    #[test]
+    fn statuses_serialise_under_clarabel_names() {
+        for (s, name) in [
+            (SolverStatus::Solved, "Solved"),
+            (SolverStatus::AlmostSolved, "AlmostSolved"),
+            (SolverStatus::MaxIterations, "MaxIterations"),
+            (
+                SolverStatus::AlmostPrimalInfeasible,
+                "AlmostPrimalInfeasible",
+            ),
+        ] {
+            let ours = Status::from(s);
+            assert_eq!(ours.as_str(), format!("{s:?}"));
+            assert_eq!(serde_json::to_string(&ours).unwrap(), format!("\"{name}\""));
+        }
     }
 }

@@ -3,7 +3,7 @@
 
 use clap::{Args, Parser, Subcommand};
 use designer::worst_case::NoiseBox;
-use designer::{DesignError, Spec, linalg};
+use designer::{DesignError, Spec};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -34,6 +34,14 @@ struct Output {
     output: Option<PathBuf>,
 }
 
+/// The solver's settings the command line can override.
+#[derive(Args)]
+struct SolverArgs {
+    /// Clarabel's iteration limit (default: the spec's `[solver] max_iter`, else 400).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
+    max_iter: Option<u32>,
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Design gains with the spec's `method` (theorem1, theorem2, min-bound).
@@ -42,6 +50,8 @@ enum Command {
         spec: PathBuf,
         #[command(flatten)]
         out: Output,
+        #[command(flatten)]
+        solver: SolverArgs,
     },
     /// Certify the K of a JSON file (a designer result or {"K": [[...], ...]}) under the spec.
     Certify {
@@ -52,6 +62,8 @@ enum Command {
         gains: PathBuf,
         #[command(flatten)]
         out: Output,
+        #[command(flatten)]
+        solver: SolverArgs,
     },
     /// Theorem 2 over a range of b (defaults: the spec's b range, else 0.5 to 2 b, 200 points).
     SweepB {
@@ -68,6 +80,8 @@ enum Command {
         points: Option<usize>,
         #[command(flatten)]
         out: Output,
+        #[command(flatten)]
+        solver: SolverArgs,
     },
     /// The exact worst steady-state ||e_p|| of the sampled loop beside the certified bound.
     WorstCase {
@@ -82,6 +96,8 @@ enum Command {
         noise_box: Option<NoiseBox>,
         #[command(flatten)]
         out: Output,
+        #[command(flatten)]
+        solver: SolverArgs,
     },
     /// Write an FMU whose K start values are the designed gains.
     ExportFmu {
@@ -126,39 +142,33 @@ fn write_output<T: serde::Serialize>(value: &T, out: &Output) -> Result<(), Fail
     }
 }
 
-/// Reads `K` (rows) from a gains JSON file (a designer result or `{"K": [[...]]}`).
+/// Reads `K` from a gains file (the library's one reader).
 fn read_gains(path: &Path) -> Result<nalgebra::DMatrix<f64>, Failed> {
-    let path = path.display().to_string();
-    let fail = |msg: String| Failed(format!("{path}: {msg}"));
-    let text =
-        std::fs::read_to_string(&path).map_err(|e| fail(format!("cannot read the gains: {e}")))?;
-    let v: serde_json::Value =
-        serde_json::from_str(&text).map_err(|e| fail(format!("not valid JSON: {e}")))?;
-    let rows = v
-        .get("K")
-        .ok_or_else(|| fail("no key `K` (the gain matrix as rows)".to_string()))?;
-    let rows: Vec<Vec<f64>> = serde_json::from_value(rows.clone())
-        .map_err(|e| fail(format!("`K` must be an array of rows of numbers: {e}")))?;
-    if rows.is_empty()
-        || rows
-            .iter()
-            .any(|r| r.len() != rows[0].len() || r.is_empty())
-    {
-        return Err(fail(
-            "`K` must have at least one row, all rows of the same non-zero length".to_string(),
-        ));
+    Ok(designer::read_gains(path)?)
+}
+
+/// Reads a spec and applies the command line's solver settings over its own.
+fn read_spec(path: &Path, solver: &SolverArgs) -> Result<Spec, Failed> {
+    let mut spec = Spec::from_file(path)?;
+    if let Some(n) = solver.max_iter {
+        spec.solver.max_iter = n;
     }
-    Ok(linalg::from_rows(&rows))
+    Ok(spec)
 }
 
 fn run(command: Command) -> Result<(), Failed> {
     match command {
-        Command::Design { spec, out } => {
-            let spec = Spec::from_file(&spec)?;
+        Command::Design { spec, out, solver } => {
+            let spec = read_spec(&spec, &solver)?;
             write_output(&designer::design(&spec)?, &out)
         }
-        Command::Certify { spec, gains, out } => {
-            let spec = Spec::from_file(&spec)?;
+        Command::Certify {
+            spec,
+            gains,
+            out,
+            solver,
+        } => {
+            let spec = read_spec(&spec, &solver)?;
             let k = read_gains(&gains)?;
             write_output(&designer::certify(&spec, &k)?, &out)
         }
@@ -168,8 +178,9 @@ fn run(command: Command) -> Result<(), Failed> {
             to,
             points,
             out,
+            solver,
         } => {
-            let spec = Spec::from_file(&spec)?;
+            let spec = read_spec(&spec, &solver)?;
             let (d_from, d_to, d_points) = match spec.b_choice {
                 Some(designer::spec::BChoice::Range { from, to, points }) => (from, to, points),
                 Some(designer::spec::BChoice::One(b)) => (0.5, 2.0 * b, 200),
@@ -188,8 +199,9 @@ fn run(command: Command) -> Result<(), Failed> {
             gains,
             noise_box,
             out,
+            solver,
         } => {
-            let spec = Spec::from_file(&spec)?;
+            let spec = read_spec(&spec, &solver)?;
             let k = read_gains(&gains)?;
             write_output(&tightness::report(&spec, &k, noise_box)?, &out)
         }
@@ -203,8 +215,8 @@ fn run(command: Command) -> Result<(), Failed> {
 
 mod tightness {
     use super::Failed;
-    use designer::Spec;
     use designer::worst_case::{NoiseBox, WorstCase, worst_case};
+    use designer::{DesignError, Spec};
     use nalgebra::DMatrix;
     use serde::Serialize;
 
@@ -214,10 +226,18 @@ mod tightness {
         noise_lo: [f64; 4],
         noise_hi: [f64; 4],
         worst_case: WorstCase,
-        /// The certified bound for the same gains and assumptions (designer certify).
-        certified_bound: f64,
+        /// The certified bound for the same gains and assumptions (designer certify); null when
+        /// K does not certify under the spec (then `certificate_missing` says why).
+        certified_bound: Option<f64>,
         /// worst_case.total / certified_bound: above 1 would be a counterexample to the certificate.
-        tightness_ratio: f64,
+        tightness_ratio: Option<f64>,
+        /// Whether the spec's Deltas cover the box (the bound speaks about this box only then);
+        /// absent when the spec has no noise bounds.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        box_covered: Option<bool>,
+        /// Why there is no certified bound: K does not certify at the spec's b (and where it does).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        certificate_missing: Option<String>,
     }
 
     /// The `--box` value: LO_P,HI_P,LO_V,HI_V (a usage error, exit 2, when malformed).
@@ -249,28 +269,28 @@ mod tightness {
         })?;
         let bx = match (noise_box, spec.noise) {
             (Some(bx), _) => bx,
-            (None, Some(n)) => {
-                // The box that the norm bound Delta encloses per component: |delta_i| <= sqrt(Delta / 2).
-                let (p, v) = ((n.delta_ep / 2.0).sqrt(), (n.delta_ev / 2.0).sqrt());
-                NoiseBox {
-                    lo: [-p, -p, -v, -v],
-                    hi: [p, p, v, v],
-                }
-            }
+            (None, Some(n)) => n.enclosed_box(),
             (None, None) => NoiseBox {
                 lo: [0.0; 4],
                 hi: [0.0; 4],
             },
         };
         let wc = worst_case(&spec.a, &spec.b, k, h, &bx, spec.rho)?;
-        let cert = designer::certify(spec, k)?;
-        let certified_bound = cert.bounds.e_p_bar.or(cert.bounds.r).unwrap_or(f64::NAN);
+        // The worst case is a property of the sampled loop alone: it is reported even when K
+        // has no certificate under the spec, with the reason in place of the bound.
+        let (certified_bound, certificate_missing) = match designer::certify(spec, k) {
+            Ok(cert) => (cert.bounds.e_p_bar.or(cert.bounds.r), None),
+            Err(e @ DesignError::NotCertified { .. }) => (None, Some(e.to_string())),
+            Err(e) => return Err(e.into()),
+        };
         Ok(Report {
             noise_lo: bx.lo,
             noise_hi: bx.hi,
-            tightness_ratio: wc.total / certified_bound,
+            tightness_ratio: certified_bound.map(|c| wc.total / c),
             worst_case: wc,
             certified_bound,
+            box_covered: spec.noise.map(|n| n.covers_box(&bx)),
+            certificate_missing,
         })
     }
 }

@@ -1,6 +1,43 @@
 //! The result JSON: gains, the certified bounds and the certificate that backs them.
 
+use crate::lmi::Status;
+use crate::spec::Method;
 use serde::Serialize;
+
+/// What produced a result (serialised as `theorem1`, `theorem2`, `min-bound`,
+/// `certify-theorem1`, `certify-theorem2`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ResultMethod {
+    /// Theorem 1's design (max delta with R >= I and the gain budget).
+    Theorem1,
+    /// Theorem 2's design (the Omega objective).
+    Theorem2,
+    /// The minimum-bound design (beyond the paper).
+    MinBound,
+    /// Theorem 1's smallest radius for a K the user brings.
+    CertifyTheorem1,
+    /// Theorem 2's smallest e_p_bar for a K the user brings.
+    CertifyTheorem2,
+}
+
+impl ResultMethod {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ResultMethod::Theorem1 => "theorem1",
+            ResultMethod::Theorem2 => "theorem2",
+            ResultMethod::MinBound => "min-bound",
+            ResultMethod::CertifyTheorem1 => "certify-theorem1",
+            ResultMethod::CertifyTheorem2 => "certify-theorem2",
+        }
+    }
+}
+
+impl std::fmt::Display for ResultMethod {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
 
 /// The certified bounds of a design or certification.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
@@ -38,6 +75,7 @@ pub struct LmiCheck {
     pub max_eigenvalue: f64,
     /// The margin that was imposed on it in the solve.
     pub margin: f64,
+    /// Always true in a returned result (a failed check is an error); kept for the JSON contract.
     pub ok: bool,
 }
 
@@ -50,14 +88,17 @@ pub struct Certificate {
     pub discrete_spectral_radius: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub control_period: Option<f64>,
-    /// Every check passed (strict LMIs negative, closed loop Hurwitz, discrete radius < 1).
+    /// Every check passed (strict LMIs negative, closed loop Hurwitz, discrete radius < 1). Always
+    /// true in a returned result (a failed check is an error); kept for the JSON contract.
     pub ok: bool,
 }
 
 /// What the conic solver did.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SolverInfo {
-    pub status: String,
+    /// Solved, or AlmostSolved when any solve behind the result met only Clarabel's reduced
+    /// tolerances (the result's assumptions then say so).
+    pub status: Status,
     pub iterations: u32,
     pub milliseconds: f64,
     /// Number of conic solves behind this result (a sweep or a per-axis lift may take several).
@@ -68,7 +109,7 @@ pub struct SolverInfo {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct DesignResult {
     /// `theorem1`, `theorem2`, `min-bound`, or `certify-theorem1` / `certify-theorem2`.
-    pub method: String,
+    pub method: ResultMethod,
     /// The gain matrix K (m x n) of u = K e (9), as rows.
     #[serde(rename = "K")]
     pub k: Vec<Vec<f64>>,
@@ -111,7 +152,7 @@ pub struct SweepPoint {
 /// A b sweep: every point, and the best one (e_p_bar_min of Theorem 2).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SweepResult {
-    pub method: String,
+    pub method: Method,
     pub points: Vec<SweepPoint>,
     pub e_p_bar_min: f64,
     pub b_min: f64,

@@ -4,12 +4,15 @@
 //! error that names the file, the key and the value.
 
 use crate::error::DesignError;
+pub use crate::lmi::{DEFAULT_MARGIN, DEFAULT_MAX_ITER, SolverSettings};
+use crate::worst_case::NoiseBox;
 use nalgebra::DMatrix;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-/// Which design the spec asks for.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// Which design the spec asks for (serialised as the spec writes it: "theorem1", "min-bound").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Method {
     /// Theorem 1: max delta subject to LMI (14) with a normalisation and gain budget.
     Theorem1,
@@ -50,10 +53,37 @@ pub struct Noise {
     pub convention: Convention,
 }
 
+/// Relative slack of the coverage rules below, for the rounding of Delta = 2 a^2 and of rho.
+const COVER_SLACK: f64 = 1e-12;
+
 impl Noise {
     /// Whether a bound computed with these Deltas certifies the noise the spec describes.
     pub fn certifies(&self) -> bool {
-        self.convention != Convention::PerComponent
+        match self.convention {
+            Convention::Norm2 | Convention::Direct => true,
+            Convention::PerComponent => false,
+        }
+    }
+
+    /// The box the norm bounds enclose per component: |delta_i| <= sqrt(Delta / 2) on the two
+    /// components of each channel (e_px, e_py, e_vx, e_vy), the largest box centred at 0 whose
+    /// corners satisfy ||delta_ep||^2 <= Delta_ep and ||delta_ev||^2 <= Delta_ev.
+    pub fn enclosed_box(&self) -> NoiseBox {
+        let (p, v) = ((self.delta_ep / 2.0).sqrt(), (self.delta_ev / 2.0).sqrt());
+        NoiseBox {
+            lo: [-p, -p, -v, -v],
+            hi: [p, p, v, v],
+        }
+    }
+
+    /// Whether every delta in the box lies inside the Deltas of Theorem 2:
+    /// `||delta_ep||^2 <= Delta_ep` and `||delta_ev||^2 <= Delta_ev` (Delta = max ||delta||^2).
+    /// The farthest corner decides: `sum_i max(lo_i^2, hi_i^2)` over the channel's two components
+    /// (a box is not symmetric in general, nor the same on both axes). Relative slack 1e-12.
+    pub fn covers_box(&self, b: &NoiseBox) -> bool {
+        let far = |ch: usize| b.lo[ch].abs().max(b.hi[ch].abs()).powi(2);
+        let (p2, v2) = (far(0) + far(1), far(2) + far(3));
+        p2 <= self.delta_ep * (1.0 + COVER_SLACK) && v2 <= self.delta_ev * (1.0 + COVER_SLACK)
     }
 }
 
@@ -88,8 +118,9 @@ pub struct Spec {
     pub eps0: f64,
     /// The velocity cap 1/eps0_cap of R_r in (28b).
     pub eps0_cap: f64,
-    /// Relative margin imposed on every strict inequality (scaled by the problem's size).
-    pub margin: f64,
+    /// The solver's settings: the relative margin imposed on every strict inequality (key
+    /// `margin`, scaled by the problem's size) and Clarabel's iteration limit (`[solver] max_iter`).
+    pub solver: SolverSettings,
     /// The FMU's control period (s), for the zero-order-hold check.
     pub control_period: Option<f64>,
     /// The error dynamics' A (n x n) and B (n x m) of (8).
@@ -124,9 +155,6 @@ pub fn double_integrator() -> (DMatrix<f64>, DMatrix<f64>) {
     (a, b)
 }
 
-/// Default relative margin of the strict inequalities.
-pub const DEFAULT_MARGIN: f64 = 1e-7;
-
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawSpec {
@@ -146,6 +174,7 @@ struct RawSpec {
     theorem2: Option<RawTheorem2>,
     noise: Option<RawNoise>,
     min_bound: Option<RawMinBound>,
+    solver: Option<RawSolver>,
     reduce_axes: Option<bool>,
     /// Free text the user keeps with the spec.
     #[allow(dead_code)]
@@ -184,6 +213,12 @@ struct RawNoise {
 #[serde(deny_unknown_fields)]
 struct RawMinBound {
     s_max: Option<f64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSolver {
+    max_iter: Option<i64>,
 }
 
 /// The paper's Example 2 weights (-1, -1, 5, -5).
@@ -258,97 +293,37 @@ impl Spec {
     /// Reads and validates a spec file.
     pub fn from_file(path: &Path) -> Result<Spec, DesignError> {
         let origin = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| DesignError::Parse {
+        let text = std::fs::read_to_string(path).map_err(|source| DesignError::Read {
             origin: origin.clone(),
-            message: format!("cannot read the spec: {e}"),
+            what: "spec",
+            source,
         })?;
         Spec::from_toml_str(&text, &origin)
     }
 
     /// Parses and validates a spec given as TOML text; `origin` names it in errors.
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Spec, DesignError> {
-        let raw: RawSpec = toml::from_str(text).map_err(|e| DesignError::Parse {
+        let raw: RawSpec = toml::from_str(text).map_err(|source| DesignError::Toml {
             origin: origin.to_string(),
-            message: e.to_string().trim_end().to_string(),
+            source,
         })?;
         Spec::from_raw(raw, origin)
     }
 
     fn from_raw(raw: RawSpec, origin: &str) -> Result<Spec, DesignError> {
         let c = Checker { origin };
-        let method = match raw.method.as_str() {
-            "theorem1" => Method::Theorem1,
-            "theorem2" => Method::Theorem2,
-            "min-bound" => Method::MinBound,
-            other => {
-                return Err(c.err(
-                    "method",
-                    format!("\"{other}\""),
-                    "must be one of \"theorem1\", \"theorem2\", \"min-bound\"",
-                ));
-            }
-        };
+        let method = parse_method(&c, &raw.method)?;
         let alpha = c.positive("alpha", raw.alpha)?;
         let rho = c.non_negative("rho", raw.rho)?;
         let lambda = raw.lambda.map(|l| c.positive("lambda", l)).transpose()?;
-        let eps0 = c.finite("eps0", raw.eps0)?;
-        let xi_cap = match lambda {
-            Some(l) => alpha.min(2.0 * l),
-            None => alpha,
-        };
-        if !(eps0 > 0.0 && eps0 < xi_cap) {
-            let range = match lambda {
-                Some(_) => format!("(0, min(alpha, 2 lambda)) = (0, {xi_cap})"),
-                None => format!("(0, alpha) = (0, {xi_cap})"),
-            };
-            return Err(c.err(
-                "eps0",
-                eps0,
-                &format!("must lie in {range} so that xi of (16) is > 0"),
-            ));
-        }
+        let eps0 = parse_eps0(&c, raw.eps0, alpha, lambda)?;
         let eps0_cap = c.positive("eps0_cap", raw.eps0_cap.unwrap_or(eps0))?;
-        let margin = raw.margin.unwrap_or(DEFAULT_MARGIN);
-        c.finite("margin", margin)?;
-        if !(margin > 0.0 && margin < 0.1) {
-            return Err(c.err(
-                "margin",
-                margin,
-                "must lie in (0, 0.1): it is relative to the problem's scale",
-            ));
-        }
+        let solver = parse_settings(&c, raw.margin, raw.solver.as_ref())?;
         let control_period = raw
             .control_period
             .map(|h| c.positive("control_period", h))
             .transpose()?;
-
-        let (a_default, b_default) = double_integrator();
-        let a = match &raw.a {
-            Some(rows) => c.matrix("A", rows)?,
-            None => a_default,
-        };
-        if a.nrows() != a.ncols() {
-            return Err(c.err(
-                "A",
-                format!("{} x {}", a.nrows(), a.ncols()),
-                "must be square (n x n)",
-            ));
-        }
-        let b = match &raw.b {
-            Some(rows) => c.matrix("B", rows)?,
-            None if raw.a.is_some() => {
-                return Err(c.err("B", "(absent)", "must be given when A is given"));
-            }
-            None => b_default,
-        };
-        if b.nrows() != a.nrows() {
-            return Err(c.err(
-                "B",
-                format!("{} x {}", b.nrows(), b.ncols()),
-                &format!("must have as many rows as A ({})", a.nrows()),
-            ));
-        }
-
+        let (a, b) = parse_dynamics(&c, raw.a.as_deref(), raw.b.as_deref())?;
         let (s_max, u_max) = match &raw.theorem1 {
             Some(t) => (
                 t.s_max
@@ -360,83 +335,14 @@ impl Spec {
             ),
             None => (None, None),
         };
-
-        let mut b_choice = None;
-        let mut omega = PAPER_OMEGA;
-        let mut target = Target::Position;
-        if let Some(t) = &raw.theorem2 {
-            b_choice = match (t.b, t.b_from, t.b_to) {
-                (Some(b), None, None) => Some(BChoice::One(c.positive("theorem2.b", b)?)),
-                (None, Some(from), Some(to)) => {
-                    let from = c.positive("theorem2.b_from", from)?;
-                    let to = c.positive("theorem2.b_to", to)?;
-                    if to <= from {
-                        return Err(c.err(
-                            "theorem2.b_to",
-                            to,
-                            &format!("must be > b_from = {from}"),
-                        ));
-                    }
-                    let points = t.b_points.unwrap_or(50);
-                    if !(2..=100_000).contains(&points) {
-                        return Err(c.err("theorem2.b_points", points, "must lie in [2, 100000]"));
-                    }
-                    Some(BChoice::Range {
-                        from,
-                        to,
-                        points: points as usize,
-                    })
-                }
-                (None, None, None) => None,
-                (Some(_), _, _) => {
-                    return Err(c.err(
-                        "theorem2.b",
-                        "given with b_from/b_to",
-                        "give either b or b_from and b_to",
-                    ));
-                }
-                _ => {
-                    return Err(c.err(
-                        "theorem2.b_from",
-                        "given alone",
-                        "b_from and b_to go together",
-                    ));
-                }
-            };
-            target = match t.target.as_deref() {
-                None | Some("position") => Target::Position,
-                Some("velocity") => Target::Velocity,
-                Some(other) => {
-                    return Err(c.err(
-                        "theorem2.target",
-                        format!("\"{other}\""),
-                        "must be \"position\" ((28b), (38)) or \"velocity\" (Remark 5)",
-                    ));
-                }
-            };
-            if let Some(w) = &t.omega {
-                if w.len() != 4 {
-                    return Err(c.err(
-                        "theorem2.omega",
-                        format!("{w:?}"),
-                        "must have four weights (Omega_beta1, Omega_beta2, Omega_gamma1, Omega_delta)",
-                    ));
-                }
-                for (i, v) in w.iter().enumerate() {
-                    c.finite(&format!("theorem2.omega[{i}]"), *v)?;
-                }
-                let sign_ok = w[0] < 0.0 && w[1] < 0.0 && w[2] > 0.0 && w[3] < 0.0;
-                if !sign_ok {
-                    return Err(c.err(
-                        "theorem2.omega",
-                        format!("{w:?}"),
-                        "Theorem 2 needs Omega_beta1, Omega_beta2 < 0, Omega_gamma1 > 0, Omega_delta < 0",
-                    ));
-                }
-                omega = [w[0], w[1], w[2], w[3]];
-            }
-        }
-
+        let (b_choice, omega, target) = match &raw.theorem2 {
+            Some(t) => (
+                parse_b_choice(&c, t)?,
+                parse_omega(&c, t.omega.as_deref())?,
+                parse_target(&c, t.target.as_deref())?,
+            ),
+            None => (None, PAPER_OMEGA, Target::Position),
+        };
         let noise = raw.noise.as_ref().map(|n| Spec::noise(&c, n)).transpose()?;
         let min_bound_s_max = match &raw.min_bound {
             Some(m) => m
@@ -445,7 +351,6 @@ impl Spec {
                 .transpose()?,
             None => None,
         };
-
         let spec = Spec {
             origin: origin.to_string(),
             method,
@@ -454,7 +359,7 @@ impl Spec {
             lambda,
             eps0,
             eps0_cap,
-            margin,
+            solver,
             control_period,
             a,
             b,
@@ -567,6 +472,23 @@ impl Spec {
         }
     }
 
+    /// Whether the spec's noise bounds cover a measurement-noise box (Theorem 2's Deltas, by
+    /// [`Noise::covers_box`]); a spec without `[noise]` (Theorem 1: perfect sensing) covers only
+    /// the zero box.
+    pub fn covers_noise_box(&self, b: &NoiseBox) -> bool {
+        match &self.noise {
+            Some(n) => n.covers_box(b),
+            None => b.lo.iter().chain(&b.hi).all(|x| *x == 0.0),
+        }
+    }
+
+    /// Assumption 2 for a leader that runs the law with input bound u_max: its Cartesian
+    /// acceleration satisfies ||s^l|| <= u_max, so the certificate needs u_max <= rho (relative
+    /// slack 1e-12 for the rounding of the two figures).
+    pub fn covers_leader_input(&self, u_max: f64) -> bool {
+        u_max <= self.rho * (1.0 + COVER_SLACK)
+    }
+
     /// State dimension n.
     pub fn n(&self) -> usize {
         self.a.nrows()
@@ -575,5 +497,165 @@ impl Spec {
     /// Input dimension m.
     pub fn m(&self) -> usize {
         self.b.ncols()
+    }
+}
+
+fn parse_method(c: &Checker, method: &str) -> Result<Method, DesignError> {
+    match method {
+        "theorem1" => Ok(Method::Theorem1),
+        "theorem2" => Ok(Method::Theorem2),
+        "min-bound" => Ok(Method::MinBound),
+        other => Err(c.err(
+            "method",
+            format!("\"{other}\""),
+            "must be one of \"theorem1\", \"theorem2\", \"min-bound\"",
+        )),
+    }
+}
+
+/// eps0 of (16) must lie in (0, min(alpha, 2 lambda)) (or (0, alpha)) so that xi > 0.
+fn parse_eps0(c: &Checker, eps0: f64, alpha: f64, lambda: Option<f64>) -> Result<f64, DesignError> {
+    let eps0 = c.finite("eps0", eps0)?;
+    let xi_cap = match lambda {
+        Some(l) => alpha.min(2.0 * l),
+        None => alpha,
+    };
+    if eps0 > 0.0 && eps0 < xi_cap {
+        return Ok(eps0);
+    }
+    let range = match lambda {
+        Some(_) => format!("(0, min(alpha, 2 lambda)) = (0, {xi_cap})"),
+        None => format!("(0, alpha) = (0, {xi_cap})"),
+    };
+    Err(c.err(
+        "eps0",
+        eps0,
+        &format!("must lie in {range} so that xi of (16) is > 0"),
+    ))
+}
+
+/// The solver's settings: `margin` (top level) and `[solver] max_iter`.
+fn parse_settings(
+    c: &Checker,
+    margin: Option<f64>,
+    solver: Option<&RawSolver>,
+) -> Result<SolverSettings, DesignError> {
+    let margin = c.finite("margin", margin.unwrap_or(DEFAULT_MARGIN))?;
+    if !(margin > 0.0 && margin < 0.1) {
+        return Err(c.err(
+            "margin",
+            margin,
+            "must lie in (0, 0.1): it is relative to the problem's scale",
+        ));
+    }
+    let max_iter = match solver.and_then(|s| s.max_iter) {
+        None => DEFAULT_MAX_ITER,
+        Some(n) if (1..=1_000_000).contains(&n) => n as u32,
+        Some(n) => return Err(c.err("solver.max_iter", n, "must lie in [1, 1000000]")),
+    };
+    Ok(SolverSettings { max_iter, margin })
+}
+
+/// A (n x n) and B (n x m) of (8): both given, or the paper's double integrator.
+fn parse_dynamics(
+    c: &Checker,
+    a: Option<&[Vec<f64>]>,
+    b: Option<&[Vec<f64>]>,
+) -> Result<(DMatrix<f64>, DMatrix<f64>), DesignError> {
+    let (a_default, b_default) = double_integrator();
+    let a_mat = match a {
+        Some(rows) => c.matrix("A", rows)?,
+        None => a_default,
+    };
+    if a_mat.nrows() != a_mat.ncols() {
+        return Err(c.err(
+            "A",
+            format!("{} x {}", a_mat.nrows(), a_mat.ncols()),
+            "must be square (n x n)",
+        ));
+    }
+    let b_mat = match (b, a) {
+        (Some(rows), _) => c.matrix("B", rows)?,
+        (None, Some(_)) => return Err(c.err("B", "(absent)", "must be given when A is given")),
+        (None, None) => b_default,
+    };
+    if b_mat.nrows() != a_mat.nrows() {
+        return Err(c.err(
+            "B",
+            format!("{} x {}", b_mat.nrows(), b_mat.ncols()),
+            &format!("must have as many rows as A ({})", a_mat.nrows()),
+        ));
+    }
+    Ok((a_mat, b_mat))
+}
+
+/// Theorem 2's b: `b`, or `b_from`, `b_to` (and `b_points`), or none.
+fn parse_b_choice(c: &Checker, t: &RawTheorem2) -> Result<Option<BChoice>, DesignError> {
+    match (t.b, t.b_from, t.b_to) {
+        (Some(b), None, None) => Ok(Some(BChoice::One(c.positive("theorem2.b", b)?))),
+        (None, Some(from), Some(to)) => {
+            let from = c.positive("theorem2.b_from", from)?;
+            let to = c.positive("theorem2.b_to", to)?;
+            if to <= from {
+                return Err(c.err("theorem2.b_to", to, &format!("must be > b_from = {from}")));
+            }
+            let points = t.b_points.unwrap_or(50);
+            if !(2..=100_000).contains(&points) {
+                return Err(c.err("theorem2.b_points", points, "must lie in [2, 100000]"));
+            }
+            Ok(Some(BChoice::Range {
+                from,
+                to,
+                points: points as usize,
+            }))
+        }
+        (None, None, None) => Ok(None),
+        (Some(_), _, _) => Err(c.err(
+            "theorem2.b",
+            "given with b_from/b_to",
+            "give either b or b_from and b_to",
+        )),
+        (None, _, _) => Err(c.err(
+            "theorem2.b_from",
+            "given alone",
+            "b_from and b_to go together",
+        )),
+    }
+}
+
+/// Theorem 2's weights: four, with the signs the theorem needs; the paper's by default.
+fn parse_omega(c: &Checker, w: Option<&[f64]>) -> Result<[f64; 4], DesignError> {
+    let Some(w) = w else {
+        return Ok(PAPER_OMEGA);
+    };
+    if w.len() != 4 {
+        return Err(c.err(
+            "theorem2.omega",
+            format!("{w:?}"),
+            "must have four weights (Omega_beta1, Omega_beta2, Omega_gamma1, Omega_delta)",
+        ));
+    }
+    for (i, v) in w.iter().enumerate() {
+        c.finite(&format!("theorem2.omega[{i}]"), *v)?;
+    }
+    if !(w[0] < 0.0 && w[1] < 0.0 && w[2] > 0.0 && w[3] < 0.0) {
+        return Err(c.err(
+            "theorem2.omega",
+            format!("{w:?}"),
+            "Theorem 2 needs Omega_beta1, Omega_beta2 < 0, Omega_gamma1 > 0, Omega_delta < 0",
+        ));
+    }
+    Ok([w[0], w[1], w[2], w[3]])
+}
+
+fn parse_target(c: &Checker, target: Option<&str>) -> Result<Target, DesignError> {
+    match target {
+        None | Some("position") => Ok(Target::Position),
+        Some("velocity") => Ok(Target::Velocity),
+        Some(other) => Err(c.err(
+            "theorem2.target",
+            format!("\"{other}\""),
+            "must be \"position\" ((28b), (38)) or \"velocity\" (Remark 5)",
+        )),
     }
 }

@@ -33,7 +33,7 @@ fn at_b(
         theorem2_result(spec, b, k, &pt, &bounds, reduced, &[&pt.solved])
     });
     match outcome {
-        Err(e @ (DesignError::InvalidValue { .. } | DesignError::Parse { .. })) => Err(e),
+        Err(e) if e.is_input_error() => Err(e),
         other => Ok(other),
     }
 }
@@ -147,8 +147,27 @@ pub(crate) fn best_over_b(
         BChoice::One(b) => at_b(spec, b, k)?,
         BChoice::Range { from, to, points } => {
             check_range(spec, from, to, points)?;
-            Ok(best(sweep_points(spec, &grid(from, to, points), k)?, spec)?.1)
+            let outcome = best(sweep_points(spec, &grid(from, to, points), k)?, spec);
+            outcome.map(|(_, r)| r).map_err(|e| over_range(e, from, to))
         }
+    }
+}
+
+/// A certification that fails at every b of a range is reported for the range.
+fn over_range(e: DesignError, from: f64, to: f64) -> DesignError {
+    match e {
+        DesignError::NotCertified {
+            b_threshold: Some(b_k),
+            ..
+        } => DesignError::NotCertified {
+            b: None,
+            b_threshold: Some(b_k),
+            reason: format!(
+                "K does not certify at any b in [{from}, {to}] (LMI (29) infeasible for this K \
+                 there): it certifies for b > b_K = {b_k:.4}: move `[theorem2] b_from`, `b_to` above it"
+            ),
+        },
+        other => other,
     }
 }
 
@@ -160,7 +179,7 @@ pub fn sweep_b(spec: &Spec, from: f64, to: f64, points: usize) -> Result<SweepRe
     let (points, best) = best(sweep_points(spec, &grid(from, to, points), None)?, spec)
         .map_err(|e| e.in_spec(&spec.origin))?;
     Ok(SweepResult {
-        method: spec.method.as_str().to_string(),
+        method: spec.method,
         e_p_bar_min: best.bounds.e_p_bar.unwrap_or(f64::NAN),
         b_min: best.bounds.b.unwrap_or(f64::NAN),
         certified: best.certified,

@@ -6,7 +6,7 @@
 //! invariant ellipsoid.
 
 use crate::error::DesignError;
-use crate::lmi::{MatExpr, Program, Solved};
+use crate::lmi::{MatExpr, Program, Solved, SolverSettings};
 use crate::solve::solve_or_explain;
 use nalgebra::DMatrix;
 
@@ -41,8 +41,9 @@ pub fn design(
     alpha: f64,
     s_max: Option<f64>,
     u_max: Option<f64>,
-    margin: f64,
+    settings: &SolverSettings,
 ) -> Result<Point, DesignError> {
+    let margin = settings.margin;
     let (n, m) = (a.nrows(), b.ncols());
     let mut p = Program::new();
     let r = p.symmetric(n);
@@ -62,7 +63,7 @@ pub fn design(
     p.at_least(delta, 0.0);
     p.minimize_term(delta, -1.0);
     let what = "Theorem 1 (max delta subject to (14), R >= I)";
-    let solved = solve_or_explain(&p, what, || {
+    let solved = solve_or_explain(&p, settings, what, || {
         "with R >= I alone, (R, S, delta) feasible implies (cR, cS, c delta) feasible for every c > 1 \
          (NOTES.md): give a gain budget `theorem1.s_max` (||S||_2 <= s_max) or an input bound \
          `theorem1.u_max`"
@@ -95,8 +96,9 @@ pub fn certify(
     b: &DMatrix<f64>,
     k: &DMatrix<f64>,
     alpha: f64,
-    margin: f64,
+    settings: &SolverSettings,
 ) -> Result<Point, DesignError> {
+    let margin = settings.margin;
     let n = a.nrows();
     let acl = a + b * k;
     let mut p = Program::new();
@@ -108,6 +110,7 @@ pub fn certify(
     p.minimize_term(t, 1.0);
     let solved = solve_or_explain(
         &p,
+        settings,
         "Theorem 1 certification (min lambda_max(R) with K fixed)",
         || "the objective is bounded below by 0; this status should not occur".to_string(),
     )?;

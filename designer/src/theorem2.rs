@@ -6,7 +6,7 @@
 
 use crate::error::DesignError;
 use crate::linalg::{block_diag2, max_eigenvalue_sym};
-use crate::lmi::{MatExpr, Program, Scalar, Solved};
+use crate::lmi::{MatExpr, Program, Scalar, Solved, SolverSettings};
 use crate::solve::solve_or_explain;
 pub use crate::spec::Target;
 use crate::theorem1::lmi14_expr;
@@ -132,11 +132,11 @@ pub fn design(
     omega: [f64; 4],
     eps0_cap: f64,
     target: Target,
-    margin: f64,
+    settings: &SolverSettings,
 ) -> Result<Point, DesignError> {
     let (n, m) = (a.nrows(), b.ncols());
     let p_pos = n - m;
-    let level = margin / eps0_cap;
+    let level = settings.margin / eps0_cap;
     let mut prog = Program::new();
     let r = prog.symmetric(n);
     let s = prog.matrix(m, n);
@@ -157,7 +157,7 @@ pub fn design(
         prog.minimize_term(x, w);
     }
     let what = format!("Theorem 2 at b = {b_param}");
-    let solved = solve_or_explain(&prog, &what, || {
+    let solved = solve_or_explain(&prog, settings, &what, || {
         "R_r caps R, so this should not occur".to_string()
     })?;
     let x = &solved.x;
@@ -282,13 +282,13 @@ pub fn certify(
     k: &DMatrix<f64>,
     alpha: f64,
     data: &BoundData,
-    margin: f64,
+    settings: &SolverSettings,
 ) -> Result<Point, DesignError> {
     let mut bp = BoundProgram::new(a.nrows());
     let s = bp.r.pre(k);
-    bp.constrain(a, b, &s, alpha, data, None, margin);
+    bp.constrain(a, b, &s, alpha, data, None, settings.margin);
     let what = format!("Theorem 2 certification at b = {}", data.b);
-    let solved = solve_or_explain(&bp.prog, &what, || {
+    let solved = solve_or_explain(&bp.prog, settings, &what, || {
         "the objective is bounded below by 0; this should not occur".to_string()
     })?;
     Ok(bp.point(&s, solved))
@@ -305,16 +305,54 @@ pub fn min_bound(
     data: &BoundData,
     s_max: f64,
     eps0_cap: f64,
-    margin: f64,
+    settings: &SolverSettings,
 ) -> Result<Point, DesignError> {
     let (n, m) = (a.nrows(), b.ncols());
     let mut bp = BoundProgram::new(n);
     let s = bp.prog.matrix(m, n);
     bp.prog.spectral_norm_at_most(&s, s_max);
-    bp.constrain(a, b, &s, alpha, data, Some(1.0 / eps0_cap), margin);
+    bp.constrain(a, b, &s, alpha, data, Some(1.0 / eps0_cap), settings.margin);
     let what = format!("minimum-bound design at b = {}", data.b);
-    let solved = solve_or_explain(&bp.prog, &what, || {
+    let solved = solve_or_explain(&bp.prog, settings, &what, || {
         "the objective is bounded below by 0; this should not occur".to_string()
     })?;
     Ok(bp.point(&s, solved))
+}
+
+/// For a fixed K: the b above which (29) with S = K R has a solution (None: for no b).
+///
+/// By Schur's complement on `-b R < 0`, (29) at S = K R is
+/// `F R + R F^T + delta B B^T + (1/b) G R G^T < 0` with `F = A + BK + (alpha/2) I`, `G = BK`.
+/// `delta B B^T >= 0` only hurts, so a solution exists iff one exists as delta -> 0+, i.e. iff
+/// some R > 0 has `F R + R F^T + (1/b) G R G^T < 0`. That operator is resolvent positive, so this
+/// holds iff F is Hurwitz and `b > b_K = rho(L_F^-1 Pi)` with `L_F(R) = -(F R + R F^T)`,
+/// `Pi(R) = G R G^T` (the mean-square stability test of `dx = F x dt + b^-1/2 G x dw`; Damm and
+/// Hinrichsen). R_l < R (28a) and R_pp < gamma1 I (28b) are met by scaling R and taking beta
+/// small, so b > b_K is exactly where the certification of K can succeed.
+pub fn certify_threshold(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    k: &DMatrix<f64>,
+    alpha: f64,
+) -> Option<f64> {
+    let n = a.nrows();
+    let eye = DMatrix::<f64>::identity(n, n);
+    let f = a + b * k + &eye * (alpha / 2.0);
+    if spectral_abscissa(&f) >= 0.0 {
+        return None;
+    }
+    let g = b * k;
+    // vec(F R + R F^T) = (I (x) F + F (x) I) vec R; vec(G R G^T) = (G (x) G) vec R.
+    let l_f = -(eye.kronecker(&f) + f.kronecker(&eye));
+    let op = l_f.lu().solve(&g.kronecker(&g))?;
+    let rad = crate::linalg::spectral_radius(&op);
+    rad.is_finite().then_some(rad)
+}
+
+/// The largest real part of the eigenvalues of `m` (NaN when they cannot be computed).
+pub fn spectral_abscissa(m: &DMatrix<f64>) -> f64 {
+    crate::linalg::eigenvalues(m)
+        .iter()
+        .map(|z| z[0])
+        .fold(f64::NEG_INFINITY, f64::max)
 }

@@ -343,3 +343,58 @@ fn worst_case_reports_the_peak_beside_the_certified_bound() {
     ]);
     assert_eq!(out.status.code(), Some(2));
 }
+
+#[test]
+fn worst_case_without_a_certificate_still_reports_the_worst_case() {
+    // Example 1's gains under Example 2's spec: they do not certify at b = 20 (b_K is about 24.5),
+    // so the report has the worst case and says why the bound is missing, and exits 0.
+    let gains = scratch("k1-for-worst.json");
+    let out = designer(&[
+        "design",
+        &model("example1.design.toml"),
+        "-o",
+        gains.to_str().unwrap(),
+    ]);
+    assert!(out.status.success());
+    let v = json(&designer(&[
+        "worst-case",
+        &model("example2.design.toml"),
+        "--gains",
+        gains.to_str().unwrap(),
+        "--box",
+        "0,8e-4,0,1e-3",
+    ]));
+    assert!(v["worst_case"]["total"].as_f64().unwrap() > 0.0);
+    assert!(v["certified_bound"].is_null() && v["tightness_ratio"].is_null());
+    let why = v["certificate_missing"].as_str().unwrap();
+    assert!(
+        why.contains("does not certify at b = 20") && why.contains("b_K"),
+        "{why}"
+    );
+    // certify itself fails with the same reason, exit 1, never an iteration count.
+    let out = designer(&[
+        "certify",
+        &model("example2.design.toml"),
+        "--gains",
+        gains.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("LMI (29) infeasible") && !err.contains("iteration"),
+        "{err}"
+    );
+}
+
+#[test]
+fn max_iter_flag_overrides_the_spec() {
+    let out = designer(&["design", &model("example2.design.toml"), "--max-iter", "3"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("MaxIterations") && err.contains("max_iter = 3"),
+        "{err}"
+    );
+    let out = designer(&["design", &model("example2.design.toml"), "--max-iter", "0"]);
+    assert_eq!(out.status.code(), Some(2));
+}

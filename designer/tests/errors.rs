@@ -196,14 +196,34 @@ fn gains_of_the_wrong_shape_or_nan_are_refused() {
 fn destabilising_gains_cannot_be_certified() {
     let s = spec_with("b = 15.0", "b = 15.0").unwrap();
     let k = DMatrix::from_row_slice(2, 4, &[1.0, 0.0, -6.0, 0.0, 0.0, 1.0, 0.0, -6.0]);
-    // kp > 0 makes A + BK unstable: the solver proves infeasibility, runs out of iterations, or stops
-    // at a point whose f64 re-check fails; each is an error, never a bound.
+    // kp > 0 makes A + BK unstable, so A + BK + (alpha/2) I is not Hurwitz and (29) has no
+    // solution at any b: refused as such from K, before any solve, never as a bound.
     let err = certify(&s, &k).unwrap_err();
-    let refused = matches!(
-        err,
-        DesignError::Infeasible { .. }
-            | DesignError::CertificateFailed { .. }
-            | DesignError::Solver { .. }
+    assert!(
+        matches!(
+            err,
+            DesignError::NotCertified {
+                b: Some(15.0),
+                b_threshold: None,
+                ..
+            }
+        ),
+        "{err}"
     );
-    assert!(refused, "{err}");
+    assert_names(
+        &err.to_string(),
+        &["bad.toml", "does not certify at b = 15", "nor at any b"],
+    );
+    // Theorem 1's certification: (14) needs the same F Hurwitz.
+    let t1 = Spec::from_toml_str(
+        "method = \"theorem1\"\nalpha = 0.8\nrho = 0.04\neps0 = 1e-3\n",
+        "t1.toml",
+    )
+    .unwrap();
+    let err = certify(&t1, &k).unwrap_err();
+    assert!(
+        matches!(err, DesignError::NotCertified { b: None, .. }),
+        "{err}"
+    );
+    assert_names(&err.to_string(), &["t1.toml", "LMI (14) infeasible"]);
 }

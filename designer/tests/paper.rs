@@ -169,7 +169,7 @@ fn certify_k2_with_norm2_noise() {
     let res = certify(&s, &per_axis_gain(-8.6539, -6.1034)).unwrap();
     let e_p_bar = res.bounds.e_p_bar.unwrap();
     assert!(rel(e_p_bar, 9.11e-3) < 1e-3, "e_p_bar = {e_p_bar}");
-    assert_eq!(res.method, "certify-theorem2");
+    assert_eq!(res.method, designer::ResultMethod::CertifyTheorem2);
     assert_eq!(res.k[0][0], -8.6539);
 }
 
@@ -223,32 +223,32 @@ fn per_axis_reduction_gives_the_full_problem_solution() {
         assert!(full.assumptions.iter().any(|a| a.contains("full (A, B)")));
         // Theorem 1's objective delta is unique, but its optimal face is flat in R and K (NOTES.md),
         // so r = f(lambda_max(R)) moves with where the solver lands on it (about 1e-4 seen).
-        let (key, tol): (fn(&designer::DesignResult) -> f64, f64) = if reduced.method == "theorem1"
-        {
-            assert!(rel(reduced.bounds.r.unwrap(), full.bounds.r.unwrap()) < 1e-3);
-            (|r| r.delta, 1e-6)
-        } else {
-            // Theorem 2's objective is unique; the scalars along its optimum trade off within the
-            // solver's tolerance (beta1 moved by 1.5e-3 relative at an equal objective), so the
-            // bound derived from them agrees to 1e-3, the objective to 1e-6 and K to 1e-4.
-            assert!(
-                rel(
-                    reduced.bounds.e_p_bar.unwrap(),
-                    full.bounds.e_p_bar.unwrap()
-                ) < 1e-3
-            );
-            // The minimum-bound program is ill-conditioned (NOTES.md): its optimum agrees to 1e-4.
-            match reduced.method.as_str() {
-                "theorem2" => (
-                    |r| {
-                        -r.beta1.unwrap() - r.beta2.unwrap() + 5.0 * r.gamma1.unwrap()
-                            - 5.0 * r.delta
-                    },
-                    1e-6,
-                ),
-                _ => (|r| r.bounds.e_p_bar.unwrap(), 1e-4),
-            }
-        };
+        let (key, tol): (fn(&designer::DesignResult) -> f64, f64) =
+            if reduced.method == designer::ResultMethod::Theorem1 {
+                assert!(rel(reduced.bounds.r.unwrap(), full.bounds.r.unwrap()) < 1e-3);
+                (|r| r.delta, 1e-6)
+            } else {
+                // Theorem 2's objective is unique; the scalars along its optimum trade off within the
+                // solver's tolerance (beta1 moved by 1.5e-3 relative at an equal objective), so the
+                // bound derived from them agrees to 1e-3, the objective to 1e-6 and K to 1e-4.
+                assert!(
+                    rel(
+                        reduced.bounds.e_p_bar.unwrap(),
+                        full.bounds.e_p_bar.unwrap()
+                    ) < 1e-3
+                );
+                // The minimum-bound program is ill-conditioned (NOTES.md): its optimum agrees to 1e-4.
+                match reduced.method.as_str() {
+                    "theorem2" => (
+                        |r| {
+                            -r.beta1.unwrap() - r.beta2.unwrap() + 5.0 * r.gamma1.unwrap()
+                                - 5.0 * r.delta
+                        },
+                        1e-6,
+                    ),
+                    _ => (|r| r.bounds.e_p_bar.unwrap(), 1e-4),
+                }
+            };
         assert!(
             rel(key(&reduced), key(&full)) < tol,
             "{}: {} vs {}",
