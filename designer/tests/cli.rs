@@ -266,15 +266,11 @@ fn export_fmu_writes_the_designed_gains_as_start_values() {
         "--base",
         base.to_str().unwrap(),
     ]);
-    if !base.exists() {
-        // `make test` packs the FMU before the Python tests; a bare `cargo test` may run first.
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert!(
-            err.contains("make fmu"),
-            "a missing base FMU is named: {err}"
-        );
-        return;
-    }
+    assert!(
+        base.exists(),
+        "{} is missing: run `make fmu` (`make test` does it before cargo test)",
+        base.display()
+    );
     assert!(
         out.status.success(),
         "{}",
@@ -323,7 +319,7 @@ fn worst_case_reports_the_peak_beside_the_certified_bound() {
         "0,8e-4,0,1e-3",
     ];
     let v = json(&designer(&args));
-    // NOTES.md: constant extreme noise attains 2.13e-3 m for K2 (noise alone).
+    // docs/paper.md: constant extreme noise attains 2.13e-3 m for K2 (noise alone).
     let noise_only = v["worst_case"]["noise_only"].as_f64().unwrap();
     assert!((noise_only - 2.13e-3).abs() < 1e-5, "{noise_only}");
     let ratio = v["tightness_ratio"].as_f64().unwrap();
@@ -397,4 +393,69 @@ fn max_iter_flag_overrides_the_spec() {
     );
     let out = designer(&["design", &model("example2.design.toml"), "--max-iter", "0"]);
     assert_eq!(out.status.code(), Some(2));
+}
+
+/// The ```sh block under `## The designer` in the top README.md, one command per line.
+fn readme_designer_block() -> Vec<String> {
+    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../README.md"))
+        .expect("read the top README.md");
+    let section = readme
+        .split("\n## The designer\n")
+        .nth(1)
+        .expect("README.md has a `## The designer` section");
+    let block = section
+        .split("```sh\n")
+        .nth(1)
+        .and_then(|b| b.split("\n```").next())
+        .expect("`## The designer` has a ```sh block");
+    block
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty() && !l.starts_with('#'))
+        .map(str::to_string)
+        .collect()
+}
+
+#[test]
+fn the_readme_designer_block_runs_as_written() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let fmu = root.join("target/fmu/FormationFollower.fmu");
+    assert!(
+        fmu.exists(),
+        "{} is missing: the README's export-fmu line needs the packed FMU; run `make fmu` \
+         (`make test` does it before cargo test)",
+        fmu.display()
+    );
+    // The lines run in a temporary folder that reaches the repository's models/ and packed FMU
+    // through symlinks, so their outputs (gains.json, MyFollower.fmu) land in the temporary folder.
+    let dir = tempfile::tempdir().unwrap();
+    std::os::unix::fs::symlink(root.join("models"), dir.path().join("models")).unwrap();
+    std::fs::create_dir_all(dir.path().join("target")).unwrap();
+    std::os::unix::fs::symlink(root.join("target/fmu"), dir.path().join("target/fmu")).unwrap();
+    let lines = readme_designer_block();
+    assert!(
+        lines.len() >= 5,
+        "the block has the designer's commands: {lines:?}"
+    );
+    for line in &lines {
+        assert!(
+            line.starts_with("target/release/designer "),
+            "a README line that is not a designer command: {line}"
+        );
+        let command = line.replacen("target/release/designer", env!("CARGO_BIN_EXE_designer"), 1);
+        let out = Command::new("sh")
+            .arg("-c")
+            .arg(&command)
+            .current_dir(dir.path())
+            .output()
+            .expect("run sh");
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "README line `{line}` failed:\n{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    assert!(dir.path().join("gains.json").exists());
+    assert!(dir.path().join("MyFollower.fmu").exists());
 }
