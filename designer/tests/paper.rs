@@ -1,4 +1,4 @@
-//! The paper's examples through the designer's library, against NOTES.md's independent figures
+//! The paper's examples through the designer's library, against docs/paper.md's independent figures
 //! and closed forms computed here.
 
 use designer::{DesignError, Spec, certify, design, sweep_b};
@@ -29,44 +29,75 @@ const THEOREM1_K1: &str = "method = \"theorem1\"\nalpha = 0.8\nrho = 0.04\neps0 
 
 #[test]
 fn theorem2_example2_gain_is_independent_of_eps0() {
-    // NOTES.md: K = (-19.7207, -20.0000) per axis; delta eps0 = 17.446, gamma1 eps0 = 0.2200.
-    // The optimum is flat to about 1e-5 relative across solvers and margins: 1e-4 is the tolerance.
-    for eps0 in [1e-2, 1e-4] {
-        let res = design(&spec(&theorem2_spec(eps0, "b = 20.0"))).unwrap();
-        let (kp, kv) = (res.k[0][0], res.k[0][2]);
-        assert!(rel(kp, -19.7207) < 1e-4, "eps0 {eps0}: kp = {kp}");
+    // Apart from the cap 1/eps0_cap, Theorem 2's program is homogeneous (docs/paper.md, "One
+    // eps0, two roles"): K and the bound (38) do not depend on eps0_cap, and delta, beta1, beta2,
+    // gamma1 scale with 1/eps0_cap (here eps0_cap = eps0). The two solves are the same program up to that scaling, so
+    // they agree to the solver's tolerance on the optimum (1e-4 relative: the Omega optimum fixes
+    // the scalars only to about 1e-5 relative across margins, docs/paper.md).
+    let res: Vec<_> = [1e-2, 1e-4]
+        .into_iter()
+        .map(|eps0| {
+            (
+                eps0,
+                design(&spec(&theorem2_spec(eps0, "b = 20.0"))).unwrap(),
+            )
+        })
+        .collect();
+    for (eps0, r) in &res {
+        let (kp, kv) = (r.k[0][0], r.k[0][2]);
+        // kv = -b exactly (docs/paper.md, "Why kv is minus b"): the objective sees kv only
+        // through 2 kv + alpha + kv^2 / b, stationary at kv = -b, so a solve stopped at relative
+        // gap 1e-8 (Clarabel's tol_gap_rel) leaves kv off by up to sqrt(1e-8) b = 1e-4 b.
         assert!(
-            rel(kv, -20.0) < 1e-4,
-            "eps0 {eps0}: kv = {kv} (kv = -b is forced)"
+            (kv + 20.0).abs() <= 1e-4 * 20.0,
+            "eps0 {eps0}: kv = {kv}, b = 20"
         );
+        // kp has no closed form: the paper's figure, which the cvxpy reference reproduces to 3e-5
+        // relative (the optimum fixes K to about that, docs/paper.md).
+        assert!(rel(kp, -19.7207) < 1e-4, "eps0 {eps0}: kp = {kp}");
         assert_eq!(
-            (res.k[0][1], res.k[0][3], res.k[1][0], res.k[1][2]),
+            (r.k[0][1], r.k[0][3], r.k[1][0], r.k[1][2]),
             (0.0, 0.0, 0.0, 0.0)
         );
+        assert!(r.certificate.ok && r.certified);
+        assert!(r.certificate.lmis.iter().all(|l| l.max_eigenvalue < 0.0));
+    }
+    let ((e1, a), (e2, b)) = (&res[0], &res[1]);
+    for (name, x, y) in [
+        ("kp", a.k[0][0], b.k[0][0]),
+        ("kv", a.k[0][2], b.k[0][2]),
+        ("delta eps0", a.delta * e1, b.delta * e2),
+        (
+            "gamma1 eps0",
+            a.gamma1.unwrap() * e1,
+            b.gamma1.unwrap() * e2,
+        ),
+        ("beta2 eps0", a.beta2.unwrap() * e1, b.beta2.unwrap() * e2),
+        // (38) is sqrt(scale-free / xi), and xi = alpha - eps0 differs between the two specs.
+        (
+            "e_p_bar sqrt(xi)",
+            a.bounds.e_p_bar.unwrap() * a.xi.sqrt(),
+            b.bounds.e_p_bar.unwrap() * b.xi.sqrt(),
+        ),
+    ] {
         assert!(
-            rel(res.delta * eps0, 17.446) < 1e-4,
-            "delta eps0 = {}",
-            res.delta * eps0
+            rel(x, y) < 1e-4,
+            "{name}: {x} at eps0 = {e1}, {y} at eps0 = {e2}"
         );
-        assert!(
-            rel(res.gamma1.unwrap() * eps0, 0.2200) < 1e-3,
-            "gamma1 eps0 = {}",
-            res.gamma1.unwrap() * eps0
-        );
-        assert!(res.certificate.ok && res.certified);
-        assert!(res.certificate.lmis.iter().all(|l| l.max_eigenvalue < 0.0));
     }
 }
 
 #[test]
 fn theorem2_bound_38_matches_notes() {
-    // NOTES.md: (38) with rho = 0.04, xi = 0.8 - 1e-3, Delta = 2 a^2, at b = 20: 1.339e-2.
+    // docs/paper.md: (38) with rho = 0.04, xi = 0.8 - 1e-3, Delta = 2 a^2, at b = 20: 1.339e-2.
     let text =
         theorem2_spec(1e-3, "b = 20.0").replace("eps0 = 1e-3", "eps0 = 1e-3\neps0_cap = 1e-2");
     let res = design(&spec(&text)).unwrap();
     let e_p_bar = res.bounds.e_p_bar.unwrap();
+    // The figure of docs/paper.md (the cvxpy reference's); (38) depends on the scalars, which
+    // trade along the optimum within 1.5e-3 relative at an equal objective: 1e-3.
     assert!(rel(e_p_bar, 1.339e-2) < 1e-3, "e_p_bar = {e_p_bar}");
-    // (38) recomputed here from the returned scalars.
+    // (38) as the paper writes it, from the returned scalars: the result reports that formula.
     let (b1, b2, g1, d) = (
         res.beta1.unwrap(),
         res.beta2.unwrap(),
@@ -81,11 +112,23 @@ fn theorem2_bound_38_matches_notes() {
     assert!(rel(e_p_bar, want) < 1e-12);
     // The a-posteriori position bound uses lambda_max(R_pp) <= gamma1: never looser than (38).
     assert!(res.bounds.e_p_bar_a_posteriori.unwrap() <= e_p_bar);
+    // Independently of (38): the exact worst steady-state ||e_p|| of the loop (peak-to-peak gain
+    // of its impulse responses, sampled finely at h = 1e-3 s so it approximates the continuous
+    // loop the bound is for) over the box the Deltas enclose and ||s^l|| <= rho stays below it.
+    let s = spec(&text);
+    let k = designer::linalg::from_rows(&res.k);
+    let bx = s.noise.unwrap().enclosed_box();
+    let wc = designer::worst_case::worst_case(&s.a, &s.b, &k, 1e-3, &bx, s.rho).unwrap();
+    assert!(
+        wc.total < e_p_bar,
+        "worst case {} above the certified {e_p_bar}",
+        wc.total
+    );
 }
 
 #[test]
 fn theorem2_sweep_finds_the_best_b_and_marks_degenerate_points() {
-    // NOTES.md: the best (38) over b is 1.182e-2 at b near 12; below b of about 2.45 the optimum
+    // docs/paper.md: the best (38) over b is 1.182e-2 at b near 12; below b of about 2.45 the optimum
     // is degenerate.
     let text =
         theorem2_spec(1e-3, "b = 20.0").replace("eps0 = 1e-3", "eps0 = 1e-3\neps0_cap = 1e-2");
@@ -146,7 +189,7 @@ fn gramian(f: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
 
 #[test]
 fn certify_k1_reaches_the_gramian_infimum() {
-    // NOTES.md: for fixed K the best radius is r* = sqrt(rho^2 lambda_max(W) / xi), W the Gramian of
+    // docs/paper.md: for fixed K the best radius is r* = sqrt(rho^2 lambda_max(W) / xi), W the Gramian of
     // A + BK + (alpha/2) I; r* = 5.647e-3 m for K1. The margin inflates the certified r slightly.
     let s = spec(THEOREM1_K1);
     let k = per_axis_gain(-19.7203, -47.1743);
@@ -164,7 +207,7 @@ fn certify_k1_reaches_the_gramian_infimum() {
 
 #[test]
 fn certify_k2_with_norm2_noise() {
-    // NOTES.md: the best bound provable for K2 at b = 20 (Delta = 2 a^2) is 9.11e-3.
+    // docs/paper.md: the best bound provable for K2 at b = 20 (Delta = 2 a^2) is 9.11e-3.
     let s = spec(&theorem2_spec(1e-3, "b = 20.0"));
     let res = certify(&s, &per_axis_gain(-8.6539, -6.1034)).unwrap();
     let e_p_bar = res.bounds.e_p_bar.unwrap();
@@ -185,7 +228,9 @@ fn theorem1_without_budget_is_unbounded() {
 
 #[test]
 fn theorem1_with_budget_63() {
-    // NOTES.md / issue: delta = 124.67, r = 6.557e-3 m, K = (-19.78, -48.25) within 1% (flat optimum).
+    // docs/paper.md's figures, which the cvxpy reference reproduces: delta = 124.67 (the objective,
+    // unique: 1e-3), r = 6.557e-3 m (r moves by <= 8e-4 on the optimal face: 1e-3), K =
+    // (-19.78, -48.25) (the optimum is flat in K, about 0.5 %: 1 %).
     let s = spec(&format!("{THEOREM1_K1}[theorem1]\ns_max = 63.0\n"));
     let res = design(&s).unwrap();
     assert!(rel(res.delta, 124.67) < 1e-3, "delta = {}", res.delta);
@@ -204,9 +249,26 @@ fn theorem1_with_budget_63() {
     let want =
         (0.04f64.powi(2) * r_mat.symmetric_eigenvalues().max() / (res.delta * s.xi())).sqrt();
     assert!(rel(res.bounds.r.unwrap(), want) < 1e-12);
-    // The gain budget holds: ||S||_2 <= 63 (to the solver's tolerance).
+    // The gain budget holds and is active (the max-delta optimum spends it): ||S||_2 = 63 to the
+    // solver's feasibility tolerance (1e-8 relative, with room for the margin).
     let s_mat = designer::linalg::from_rows(&res.s);
-    assert!(s_mat.singular_values().max() <= 63.0 * (1.0 + 1e-6));
+    let s_norm = s_mat.singular_values().max();
+    assert!(
+        (63.0 * (1.0 - 1e-4)..=63.0 * (1.0 + 1e-6)).contains(&s_norm),
+        "||S|| = {s_norm}"
+    );
+    // Independently: for the returned K no (R, delta) gives a radius below the Gramian infimum
+    // r*(K) = sqrt(rho^2 lambda_max(W) / xi) (docs/paper.md, "The best radius for a fixed K"),
+    // and the design's own R, delta do not fall below it.
+    let k = designer::linalg::from_rows(&res.k);
+    let f = &s.a + &s.b * &k + DMatrix::identity(4, 4) * (s.alpha / 2.0);
+    let w = gramian(&f, &s.b);
+    let r_star = (0.04f64.powi(2) * w.symmetric_eigenvalues().max() / s.xi()).sqrt();
+    let r = res.bounds.r.unwrap();
+    assert!(
+        r >= r_star * (1.0 - 1e-9),
+        "r = {r} below the infimum {r_star}"
+    );
 }
 
 #[test]
@@ -221,7 +283,7 @@ fn per_axis_reduction_gives_the_full_problem_solution() {
         let full = design(&spec(&format!("reduce_axes = false\n{text}"))).unwrap();
         assert!(reduced.assumptions.iter().any(|a| a.contains("per axis")));
         assert!(full.assumptions.iter().any(|a| a.contains("full (A, B)")));
-        // Theorem 1's objective delta is unique, but its optimal face is flat in R and K (NOTES.md),
+        // Theorem 1's objective delta is unique, but its optimal face is flat in R and K (docs/paper.md),
         // so r = f(lambda_max(R)) moves with where the solver lands on it (about 1e-4 seen).
         let (key, tol): (fn(&designer::DesignResult) -> f64, f64) =
             if reduced.method == designer::ResultMethod::Theorem1 {
@@ -237,7 +299,7 @@ fn per_axis_reduction_gives_the_full_problem_solution() {
                         full.bounds.e_p_bar.unwrap()
                     ) < 1e-3
                 );
-                // The minimum-bound program is ill-conditioned (NOTES.md): its optimum agrees to 1e-4.
+                // The minimum-bound program is ill-conditioned (docs/paper.md): its optimum agrees to 1e-4.
                 match reduced.method.as_str() {
                     "theorem2" => (
                         |r| {
@@ -266,7 +328,7 @@ fn per_axis_reduction_gives_the_full_problem_solution() {
                 );
             }
         } else {
-            // The max-delta optimum is flat in K (NOTES.md): compare loosely.
+            // The max-delta optimum is flat in K (docs/paper.md): compare loosely.
             for (a, b) in reduced.k.iter().flatten().zip(full.k.iter().flatten()) {
                 assert!(
                     (a - b).abs() <= 1e-2 * (1.0 + b.abs()),

@@ -12,7 +12,7 @@ the designer is run as a process and the same problem is solved with reference.p
 - the certify radius lies on the closed form of the controllability Gramian (Theorem 1);
 - the closed-loop eigenvalues, `certified` and, with `control_period`, the zero-order-hold radius.
 
-The reference itself is first checked against the numbers of issue 2 / NOTES.md.
+The reference itself is first checked against the numbers of docs/paper.md.
 """
 
 from __future__ import annotations
@@ -42,7 +42,7 @@ RTOL = 1e-3
 # points within 1e-8 relative of the optimal objective):
 # - Theorem 1 on the Kronecker-lifted specs: r moves by <= 8e-4 on that face (as sqrt of the
 #   objective's gap: a solve must be converged to ~1e-9 for r to 1e-3), K by up to ~0.5 % at 1e-5:
-#   K is compared to 1 % (issue 2: "the optimum is flat in K"). On the coupled A, B spec the
+#   K is compared to 1 % (docs/paper.md: the optimum is flat in K). On the coupled A, B spec the
 #   max-delta optimum does not pin down R (r ranges over several percent), so there only delta is
 #   compared; r must follow from the designer's own point and be no smaller than the least r any
 #   point with the designer's delta can have.
@@ -85,8 +85,9 @@ def load_gains(path: Path) -> np.ndarray:
 
 @pytest.fixture(scope="module")
 def designer():
+    # The binary of the release build, by its path: a missing one is a failure, not a skip.
     if not BIN.exists():
-        pytest.skip(f"{BIN.relative_to(ROOT)} is missing: build it with "
+        pytest.fail(f"{BIN.relative_to(ROOT)} is missing: build it with "
                     "`cargo build --release -p designer` (make test does)")
     return BIN
 
@@ -184,7 +185,12 @@ def test_reference_reproduces_issue_numbers():
                                      noise=dict(delta_ep=2 * 8e-4 ** 2, delta_ev=2 * 1e-3 ** 2)))
         c2 = ref.theorem2_certify(sc, K2)
     kp, kv = ref.per_axis_gain(r2["K"])
-    assert rel(kp, -19.7204) < 2e-4 and rel(kv, -20.0006) < 2e-4, (kp, kv)
+    # kv = -b is exact (docs/paper.md, "Why kv is minus b"): the objective sees kv only through
+    # 2 kv + alpha + kv^2 / b, stationary at kv = -b, so a solve stopped at relative gap 1e-8 leaves
+    # kv off by up to sqrt(1e-8) b = 1e-4 b. kp has no closed form: the designer's figure, to the
+    # 2e-4 the optimum fixes K to (see the comment above R_NOT_UNIQUE).
+    assert abs(kv + 20.0) <= 1e-4 * 20.0, kv
+    assert rel(kp, -19.7207) < 2e-4, kp
     assert rel(r2["delta"] * 1e-2, 17.446) < 1e-4
     assert rel(r2["gamma1"] * 1e-2, 0.2200) < 2e-4
     assert rel(r1["delta"], 124.67) < 1e-4
