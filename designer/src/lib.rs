@@ -1,5 +1,5 @@
 //! LMI gain design and certification for leader-follower formation control of unicycles
-//! under measurement error (the paper in `shared/paper/`), on the Clarabel conic solver.
+//! under measurement error (the paper, in our words in docs/paper.md), on the Clarabel conic solver.
 //!
 //! Entry points: [`design`] (the spec's `method`), [`certify`] (gains a user brings) and
 //! [`sweep_b`] (Theorem 2 over a range of b). Every result carries its certificate

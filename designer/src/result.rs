@@ -48,7 +48,7 @@ pub struct Bounds {
     /// Theorem 2's bound e_p_bar of (38) on the steady-state ||e_p|| (m).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub e_p_bar: Option<f64>,
-    /// Remark 5's velocity bound (m/s), with xi (NOTES.md), for the same R: sqrt(gamma_v c) where
+    /// Remark 5's velocity bound (m/s), with xi (docs/paper.md), for the same R: sqrt(gamma_v c) where
     /// gamma_v = lambda_max(R_vv) (a posteriori; Remark 5's own design is a separate solve).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub e_v_bar: Option<f64>,

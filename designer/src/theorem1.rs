@@ -1,7 +1,7 @@
 //! Theorem 1 (perfect sensing): LMI (14), the radius r of (15).
 //!
 //! As stated, "maximise delta subject to (14)" has no finite optimum ((R, S, delta) feasible implies
-//! (cR, cS, c delta) feasible; NOTES.md). The design here normalises `R >= I` and bounds the gain,
+//! (cR, cS, c delta) feasible; docs/paper.md). The design here normalises `R >= I` and bounds the gain,
 //! `||S||_2 <= s_max`, optionally with the input bound `[[R, S^T], [S, u_max^2 I]] >= 0` on the
 //! invariant ellipsoid.
 
@@ -65,7 +65,7 @@ pub fn design(
     let what = "Theorem 1 (max delta subject to (14), R >= I)";
     let solved = solve_or_explain(&p, settings, what, || {
         "with R >= I alone, (R, S, delta) feasible implies (cR, cS, c delta) feasible for every c > 1 \
-         (NOTES.md): give a gain budget `theorem1.s_max` (||S||_2 <= s_max) or an input bound \
+         (docs/paper.md): give a gain budget `theorem1.s_max` (||S||_2 <= s_max) or an input bound \
          `theorem1.u_max`"
             .to_string()
     })?;
@@ -90,7 +90,7 @@ pub fn design(
 /// For a fixed K: the smallest lambda_max(R) with (14) < 0 at S = K R and delta = 1 (the problem is
 /// homogeneous in (R, delta), so delta = 1 loses nothing). Then r of (15) is
 /// `sqrt(rho^2 lambda_max(R) / xi)`; the infimum is `lambda_max(W)`, W the controllability Gramian of
-/// `A + BK + (alpha / 2) I` with input B (NOTES.md).
+/// `A + BK + (alpha / 2) I` with input B (docs/paper.md).
 pub fn certify(
     a: &DMatrix<f64>,
     b: &DMatrix<f64>,

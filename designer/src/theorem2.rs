@@ -121,7 +121,7 @@ impl Target {
 /// Theorem 2 as stated: minimise Omega . (beta1, beta2, gamma1, delta) subject to (29) and
 /// R_l < R < R_r (28), every strict inequality with the margin `margin / eps0_cap` (the cap sets the
 /// problem's scale). An optimum with a non-negative objective or beta1 at the margin is degenerate
-/// (R -> 0, K meaningless; NOTES.md: b below about 2.45) and is refused. With
+/// (R -> 0, K meaningless; docs/paper.md: b below about 2.45) and is refused. With
 /// `Target::Velocity`, R_r is Remark 5's, and sqrt(gamma1 c) bounds ||e_v|| instead of ||e_p||.
 #[allow(clippy::too_many_arguments)]
 pub fn design(
@@ -174,7 +174,7 @@ pub fn design(
         return Err(DesignError::Degenerate {
             reason: format!(
                 "{what}: the solver's optimum has objective {:.3e} and beta1 = {:.3e} (margin {level:.1e}): \
-                 R sits at the margin and K is meaningless; no non-trivial optimum at this b (NOTES.md: \
+                 R sits at the margin and K is meaningless; no non-trivial optimum at this b (docs/paper.md: \
                  one exists from b near 2.45 up for the paper's problem)",
                 solved.objective, pt.beta1
             ),
@@ -296,7 +296,7 @@ pub fn certify(
 
 /// The minimum-bound design: minimise e_p_bar of (38) itself over R, S, beta, delta with gamma1 = 1,
 /// the gain budget ||S||_2 <= s_max and the velocity cap R_vv < (1/eps0_cap) I. As posed without a
-/// budget it is ill-conditioned (NOTES.md); its K is whatever meets the budget, its bound is the claim.
+/// budget it is ill-conditioned (docs/paper.md); its K is whatever meets the budget, its bound is the claim.
 #[allow(clippy::too_many_arguments)]
 pub fn min_bound(
     a: &DMatrix<f64>,

@@ -182,7 +182,7 @@ mod tests {
 
     #[test]
     fn overdamped_loops_are_worst_under_constant_extreme_noise() {
-        // NOTES.md: for K2 the constant extreme noise attains the worst case, 2.13e-3 m: at DC,
+        // docs/paper.md: for K2 the constant extreme noise attains the worst case, 2.13e-3 m: at DC,
         // e_p = -(delta_p + (kv/kp) delta_v), so the peak per axis is 8e-4 + (kv/kp) 1e-3.
         let (a, b) = double_integrator();
         let bx = NoiseBox {

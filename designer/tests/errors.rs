@@ -1,4 +1,4 @@
-//! Bad input gets a clear error that names the key and the value (issue 2's list, one test each).
+//! Bad input gets a clear error that names the key and the value (one test each).
 
 use designer::{DesignError, Spec, certify, design};
 use nalgebra::DMatrix;

@@ -1,7 +1,7 @@
 """Independent cvxpy + Clarabel reference for the designer's LMI formulations.
 
-Written from the formulations of issue 2 (the paper's Theorem 1, Theorem 2, (14), (15), (16), (28),
-(29), (38) with the normalisations of shared/paper/NOTES.md), not from the Rust code. It reads the
+Written from the formulations in docs/paper.md (the paper's Theorem 1, Theorem 2, (14), (15), (16), (28),
+(29), (38) with the normalisations described there), not from the Rust code. It reads the
 same TOML specs as `designer` and returns plain dicts of floats and numpy arrays.
 
 Notation: n = rows of A, m = cols of B, p = n - m position states first, then m velocity states.
@@ -511,7 +511,7 @@ def per_axis_gain(K: np.ndarray) -> tuple[float, float]:
 
 
 if __name__ == "__main__":
-    # Reproduce the numbers of issue 2 / NOTES.md (a self-check of this reference).
+    # Reproduce the numbers of docs/paper.md (a self-check of this reference).
     A, B = double_integrator()
     base = dict(alpha=0.8, rho=0.04, A=A.tolist(), B=B.tolist())
     s = spec_from_dict(dict(base, method="theorem2", eps0=1e-2, theorem2=dict(b=20.0),
