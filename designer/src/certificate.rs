@@ -133,3 +133,27 @@ pub fn certify(
         eigs,
     ))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spec::double_integrator;
+
+    #[test]
+    fn a_largest_eigenvalue_within_rounding_of_zero_is_refused() {
+        let (a, b) = double_integrator();
+        let k = DMatrix::from_row_slice(2, 4, &[-8.0, 0.0, -6.0, 0.0, 0.0, -8.0, 0.0, -6.0]);
+        let check = |lambda: f64| {
+            // diag(-1e3, lambda): ||M|| is about 1e3, so the floor is about 4 * 2 * eps * 1e3.
+            let m = DMatrix::from_row_slice(2, 2, &[-1e3, 0.0, 0.0, lambda]);
+            certify(vec![Check::new("test", m, 0.0)], &a, &b, &k, None)
+        };
+        assert!(check(-1e-6).is_ok());
+        let floor = rounding_floor(&DMatrix::from_row_slice(2, 2, &[-1e3, 0.0, 0.0, 0.0]));
+        assert!(floor > 1e-13 && floor < 1e-11, "floor {floor}");
+        for lambda in [-floor / 2.0, 0.0, 1e-20] {
+            let err = check(lambda).unwrap_err().to_string();
+            assert!(err.contains("test is not negative definite"), "{err}");
+        }
+    }
+}

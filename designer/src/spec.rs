@@ -659,3 +659,66 @@ fn parse_target(c: &Checker, target: Option<&str>) -> Result<Target, DesignError
         )),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn noise(delta_ep: f64, delta_ev: f64) -> Noise {
+        Noise {
+            delta_ep,
+            delta_ev,
+            convention: Convention::Direct,
+        }
+    }
+
+    #[test]
+    fn the_enclosed_box_has_its_corners_on_the_deltas() {
+        // |delta_i| <= sqrt(Delta / 2): the corner (a, a) has ||delta||^2 = 2 a^2 = Delta.
+        let n = noise(2.0 * 8e-4f64.powi(2), 2.0 * 1e-3f64.powi(2));
+        let b = n.enclosed_box();
+        assert!((b.hi[0] - 8e-4).abs() < 1e-18 && (b.hi[3] - 1e-3).abs() < 1e-18);
+        assert_eq!(b.lo, [-b.hi[0], -b.hi[1], -b.hi[2], -b.hi[3]]);
+        assert!(n.covers_box(&b));
+    }
+
+    #[test]
+    fn the_farthest_corner_decides_coverage() {
+        let n = noise(2.0 * 1e-6, 2.0 * 1e-6);
+        let boxed = |lo: [f64; 4], hi: [f64; 4]| NoiseBox { lo, hi };
+        // Example 2's one-sided noise (0, a) per component: the corner (a, a) is the farthest.
+        assert!(n.covers_box(&boxed([0.0; 4], [1e-3; 4])));
+        // A box wider on x than on y is judged by its own corner: (1.2e-3, 0.7e-3) has
+        // 1.93e-6 <= 2e-6, inside the Deltas, though 2 max|a|^2 = 2.88e-6 would refuse it.
+        assert!(n.covers_box(&boxed([0.0; 4], [1.2e-3, 0.7e-3, 1e-3, 1e-3])));
+        // ... and (1.2e-3, 0.9e-3) has 2.25e-6 > 2e-6: outside, though neither component
+        // exceeds sqrt(Delta) alone.
+        assert!(!n.covers_box(&boxed([0.0; 4], [1.2e-3, 0.9e-3, 1e-3, 1e-3])));
+        // The lower side counts too: |lo| can be the far side.
+        assert!(!n.covers_box(&boxed([-1.1e-3, -1.1e-3, 0.0, 0.0], [1e-4; 4])));
+        // Rounding slack of 1e-12 relative, no more.
+        let a = 1e-3 * (1.0 + 1e-13);
+        assert!(n.covers_box(&boxed([0.0; 4], [a; 4])));
+        let a = 1e-3 * (1.0 + 1e-9);
+        assert!(!n.covers_box(&boxed([0.0; 4], [a; 4])));
+    }
+
+    #[test]
+    fn coverage_of_a_spec_without_noise_and_of_the_leader() {
+        let s = Spec::from_toml_str(
+            "method = \"theorem1\"\nalpha = 0.8\nrho = 0.04\neps0 = 1e-3\n",
+            "t.toml",
+        )
+        .unwrap();
+        let zero = NoiseBox {
+            lo: [0.0; 4],
+            hi: [0.0; 4],
+        };
+        assert!(s.covers_noise_box(&zero));
+        let mut some = zero;
+        some.hi[2] = 1e-9;
+        assert!(!s.covers_noise_box(&some));
+        assert!(s.covers_leader_input(0.04) && s.covers_leader_input(0.04 * (1.0 + 1e-13)));
+        assert!(!s.covers_leader_input(0.0401));
+    }
+}
