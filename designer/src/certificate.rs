@@ -59,6 +59,15 @@ impl Check {
     }
 }
 
+/// How far rounding can move the largest eigenvalue of a matrix assembled in f64: each entry of
+/// (14) / (29) is a sum of O(n) products, so it carries an error of about n eps ||M||, and a
+/// backward-stable symmetric eigensolver adds about n eps ||M|| more (||M|| the Frobenius norm,
+/// an upper bound on the spectral one). A largest eigenvalue within 4 n eps ||M|| of zero proves
+/// nothing about the sign; the solver's margin (1e-7 relative) keeps a sound point far below it.
+pub fn rounding_floor(m: &DMatrix<f64>) -> f64 {
+    4.0 * m.nrows().max(1) as f64 * f64::EPSILON * m.norm()
+}
+
 /// Evaluates every check, the closed loop A + BK and (with a control period) its zero-order-hold
 /// discretisation. Returns the certificate and the closed-loop eigenvalues, or an error naming the
 /// first check that fails.
@@ -72,12 +81,14 @@ pub fn certify(
     let mut lmis = Vec::with_capacity(checks.len());
     for c in checks {
         let max_eigenvalue = max_eigenvalue_sym(&c.matrix);
-        let ok = max_eigenvalue < 0.0 && max_eigenvalue.is_finite();
+        let floor = rounding_floor(&c.matrix);
+        let ok = max_eigenvalue.is_finite() && max_eigenvalue < -floor;
         if !ok {
             return Err(DesignError::CertificateFailed {
                 reason: format!(
                     "{} is not negative definite at the returned point: largest eigenvalue {:.3e} \
-                     (margin imposed {:.1e})",
+                     is not below -{floor:.1e}, the rounding of its f64 assembly (margin imposed \
+                     {:.1e})",
                     c.name, max_eigenvalue, c.margin
                 ),
             });
@@ -121,4 +132,28 @@ pub fn certify(
         },
         eigs,
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spec::double_integrator;
+
+    #[test]
+    fn a_largest_eigenvalue_within_rounding_of_zero_is_refused() {
+        let (a, b) = double_integrator();
+        let k = DMatrix::from_row_slice(2, 4, &[-8.0, 0.0, -6.0, 0.0, 0.0, -8.0, 0.0, -6.0]);
+        let check = |lambda: f64| {
+            // diag(-1e3, lambda): ||M|| is about 1e3, so the floor is about 4 * 2 * eps * 1e3.
+            let m = DMatrix::from_row_slice(2, 2, &[-1e3, 0.0, 0.0, lambda]);
+            certify(vec![Check::new("test", m, 0.0)], &a, &b, &k, None)
+        };
+        assert!(check(-1e-6).is_ok());
+        let floor = rounding_floor(&DMatrix::from_row_slice(2, 2, &[-1e3, 0.0, 0.0, 0.0]));
+        assert!(floor > 1e-13 && floor < 1e-11, "floor {floor}");
+        for lambda in [-floor / 2.0, 0.0, 1e-20] {
+            let err = check(lambda).unwrap_err().to_string();
+            assert!(err.contains("test is not negative definite"), "{err}");
+        }
+    }
 }

@@ -1,5 +1,5 @@
 //! LMI gain design and certification for leader-follower formation control of unicycles
-//! under measurement error (the paper in `shared/paper/`), on the Clarabel conic solver.
+//! under measurement error (the paper, in our words in docs/paper.md), on the Clarabel conic solver.
 //!
 //! Entry points: [`design`] (the spec's `method`), [`certify`] (gains a user brings) and
 //! [`sweep_b`] (Theorem 2 over a range of b). Every result carries its certificate
@@ -10,6 +10,7 @@
 
 pub mod certificate;
 pub mod error;
+pub mod gains;
 pub mod linalg;
 pub mod lmi;
 pub mod result;
@@ -24,7 +25,9 @@ mod assemble;
 mod sweep;
 
 pub use error::DesignError;
-pub use result::{Bounds, DesignResult, SweepResult};
+pub use gains::read_gains;
+pub use lmi::{SolverSettings, Status};
+pub use result::{Bounds, DesignResult, ResultMethod, SweepResult};
 pub use spec::{Method, Spec};
 pub use sweep::sweep_b;
 

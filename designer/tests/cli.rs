@@ -143,14 +143,105 @@ fn bad_gains_files_are_named() {
 fn usage_errors_exit_2_and_missing_files_are_named() {
     let out = designer(&["desing", "x.toml"]);
     assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("unknown command `desing`"));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("unrecognized subcommand 'desing'"));
     let out = designer(&["certify", &model("example2.design.toml")]);
     assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--gains"));
     let out = designer(&["design", "no/such/spec.toml"]);
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
         err.contains("no/such/spec.toml") && err.contains("cannot read"),
+        "{err}"
+    );
+}
+
+/// Every subcommand and the options its `--help` must name.
+const SUBCOMMANDS: [(&str, &[&str]); 5] = [
+    ("design", &["<SPEC>", "--output"]),
+    ("certify", &["<SPEC>", "--gains", "--output"]),
+    (
+        "sweep-b",
+        &["<SPEC>", "--from", "--to", "--points", "--output"],
+    ),
+    ("worst-case", &["<SPEC>", "--gains", "--box", "--output"]),
+    ("export-fmu", &["<GAINS>", "--output", "--base"]),
+];
+
+#[test]
+fn help_and_version_on_the_binary_and_every_subcommand() {
+    let version = format!("designer {}", env!("CARGO_PKG_VERSION"));
+    for args in [vec!["--help"], vec!["help"], vec!["--version"], vec!["-V"]] {
+        let out = designer(&args);
+        assert_eq!(out.status.code(), Some(0), "designer {args:?}");
+        let text = String::from_utf8_lossy(&out.stdout);
+        if args[0].contains('V') || args[0] == "--version" {
+            assert_eq!(text.trim(), version);
+        } else {
+            for (name, _) in SUBCOMMANDS {
+                assert!(
+                    text.contains(name),
+                    "designer {args:?} lists `{name}`: {text}"
+                );
+            }
+        }
+    }
+    for (name, options) in SUBCOMMANDS {
+        // `--help` after a positional too: it used to be read as the value of an option.
+        for args in [
+            vec![name, "--help"],
+            vec![name, "x.toml", "--help"],
+            vec!["help", name],
+        ] {
+            let out = designer(&args);
+            assert_eq!(out.status.code(), Some(0), "designer {args:?}: {out:?}");
+            let text = String::from_utf8_lossy(&out.stdout);
+            assert!(text.contains(&format!("Usage: designer {name}")), "{text}");
+            for o in options {
+                assert!(text.contains(o), "designer {args:?} names `{o}`: {text}");
+            }
+        }
+        let out = designer(&[name, "--version"]);
+        assert_eq!(out.status.code(), Some(0), "designer {name} --version");
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert!(text.contains(env!("CARGO_PKG_VERSION")), "{text}");
+    }
+}
+
+#[test]
+fn a_repeated_flag_is_a_usage_error() {
+    let spec = model("example2.design.toml");
+    for args in [
+        vec!["certify", &spec, "--gains", "a.json", "--gains", "b.json"],
+        vec!["design", &spec, "-o", "a.json", "--output", "b.json"],
+        vec!["sweep-b", &spec, "--points", "3", "--points", "4"],
+    ] {
+        let out = designer(&args);
+        assert_eq!(out.status.code(), Some(2), "designer {args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("cannot be used multiple times"), "{err}");
+        assert!(out.stdout.is_empty());
+    }
+}
+
+#[test]
+fn a_failed_job_exits_1_with_the_message_on_stderr() {
+    let bad = scratch("alpha0.toml");
+    std::fs::write(
+        &bad,
+        std::fs::read_to_string(model("example2.design.toml"))
+            .unwrap()
+            .replace("alpha = 0.8", "alpha = 0.0"),
+    )
+    .unwrap();
+    let out = designer(&["design", bad.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(out.stdout.is_empty());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.starts_with("designer: error: ")
+            && err.contains("alpha0.toml")
+            && err.contains("`alpha` = 0"),
         "{err}"
     );
 }
@@ -175,15 +266,11 @@ fn export_fmu_writes_the_designed_gains_as_start_values() {
         "--base",
         base.to_str().unwrap(),
     ]);
-    if !base.exists() {
-        // `make test` packs the FMU before the Python tests; a bare `cargo test` may run first.
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert!(
-            err.contains("make fmu"),
-            "a missing base FMU is named: {err}"
-        );
-        return;
-    }
+    assert!(
+        base.exists(),
+        "{} is missing: run `make fmu` (`make test` does it before cargo test)",
+        base.display()
+    );
     assert!(
         out.status.success(),
         "{}",
@@ -232,7 +319,7 @@ fn worst_case_reports_the_peak_beside_the_certified_bound() {
         "0,8e-4,0,1e-3",
     ];
     let v = json(&designer(&args));
-    // NOTES.md: constant extreme noise attains 2.13e-3 m for K2 (noise alone).
+    // docs/paper.md: constant extreme noise attains 2.13e-3 m for K2 (noise alone).
     let noise_only = v["worst_case"]["noise_only"].as_f64().unwrap();
     assert!((noise_only - 2.13e-3).abs() < 1e-5, "{noise_only}");
     let ratio = v["tightness_ratio"].as_f64().unwrap();
@@ -251,4 +338,124 @@ fn worst_case_reports_the_peak_beside_the_certified_bound() {
         "1,0,0,1",
     ]);
     assert_eq!(out.status.code(), Some(2));
+}
+
+#[test]
+fn worst_case_without_a_certificate_still_reports_the_worst_case() {
+    // Example 1's gains under Example 2's spec: they do not certify at b = 20 (b_K is about 24.5),
+    // so the report has the worst case and says why the bound is missing, and exits 0.
+    let gains = scratch("k1-for-worst.json");
+    let out = designer(&[
+        "design",
+        &model("example1.design.toml"),
+        "-o",
+        gains.to_str().unwrap(),
+    ]);
+    assert!(out.status.success());
+    let v = json(&designer(&[
+        "worst-case",
+        &model("example2.design.toml"),
+        "--gains",
+        gains.to_str().unwrap(),
+        "--box",
+        "0,8e-4,0,1e-3",
+    ]));
+    assert!(v["worst_case"]["total"].as_f64().unwrap() > 0.0);
+    assert!(v["certified_bound"].is_null() && v["tightness_ratio"].is_null());
+    let why = v["certificate_missing"].as_str().unwrap();
+    assert!(
+        why.contains("does not certify at b = 20") && why.contains("b_K"),
+        "{why}"
+    );
+    // certify itself fails with the same reason, exit 1, never an iteration count.
+    let out = designer(&[
+        "certify",
+        &model("example2.design.toml"),
+        "--gains",
+        gains.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("LMI (29) infeasible") && !err.contains("iteration"),
+        "{err}"
+    );
+}
+
+#[test]
+fn max_iter_flag_overrides_the_spec() {
+    let out = designer(&["design", &model("example2.design.toml"), "--max-iter", "3"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("MaxIterations") && err.contains("max_iter = 3"),
+        "{err}"
+    );
+    let out = designer(&["design", &model("example2.design.toml"), "--max-iter", "0"]);
+    assert_eq!(out.status.code(), Some(2));
+}
+
+/// The ```sh block under `## The designer` in the top README.md, one command per line.
+fn readme_designer_block() -> Vec<String> {
+    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../README.md"))
+        .expect("read the top README.md");
+    let section = readme
+        .split("\n## The designer\n")
+        .nth(1)
+        .expect("README.md has a `## The designer` section");
+    let block = section
+        .split("```sh\n")
+        .nth(1)
+        .and_then(|b| b.split("\n```").next())
+        .expect("`## The designer` has a ```sh block");
+    block
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty() && !l.starts_with('#'))
+        .map(str::to_string)
+        .collect()
+}
+
+#[test]
+fn the_readme_designer_block_runs_as_written() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let fmu = root.join("target/fmu/FormationFollower.fmu");
+    assert!(
+        fmu.exists(),
+        "{} is missing: the README's export-fmu line needs the packed FMU; run `make fmu` \
+         (`make test` does it before cargo test)",
+        fmu.display()
+    );
+    // The lines run in a temporary folder that reaches the repository's models/ and packed FMU
+    // through symlinks, so their outputs (gains.json, MyFollower.fmu) land in the temporary folder.
+    let dir = tempfile::tempdir().unwrap();
+    std::os::unix::fs::symlink(root.join("models"), dir.path().join("models")).unwrap();
+    std::fs::create_dir_all(dir.path().join("target")).unwrap();
+    std::os::unix::fs::symlink(root.join("target/fmu"), dir.path().join("target/fmu")).unwrap();
+    let lines = readme_designer_block();
+    assert!(
+        lines.len() >= 5,
+        "the block has the designer's commands: {lines:?}"
+    );
+    for line in &lines {
+        assert!(
+            line.starts_with("target/release/designer "),
+            "a README line that is not a designer command: {line}"
+        );
+        let command = line.replacen("target/release/designer", env!("CARGO_BIN_EXE_designer"), 1);
+        let out = Command::new("sh")
+            .arg("-c")
+            .arg(&command)
+            .current_dir(dir.path())
+            .output()
+            .expect("run sh");
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "README line `{line}` failed:\n{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    assert!(dir.path().join("gains.json").exists());
+    assert!(dir.path().join("MyFollower.fmu").exists());
 }
