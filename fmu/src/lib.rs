@@ -8,6 +8,9 @@
 //! - [`snapshot`]: the versioned, position-independent serialized FMU state;
 //! - [`abi`]: the generic FMI 2.0 co-simulation C ABI (state machine, masks, logging);
 //! - [`pack`]: writes the `.fmu` archive, and re-exports it with designed gains.
+// Every unsafe block states why it is sound (checked by clippy with -D warnings).
+#![warn(clippy::undocumented_unsafe_blocks)]
+
 pub mod abi;
 pub mod description;
 pub mod docs;

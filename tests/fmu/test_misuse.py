@@ -127,7 +127,8 @@ def test_null_state_and_status_pointers(live):
     expect(h, ERROR, h.fmi2SetFMUstate(c, None), "fmi2SetFMUstate", "FMUstate")
     expect(h, ERROR, h.fmi2GetRealStatus(c, 2, None), "fmi2GetRealStatus", "value")
     size = C.c_size_t()
-    expect(h, ERROR, h.fmi2SerializedFMUstateSize(c, None, C.byref(size)), "FMUstate is null")
+    expect(h, ERROR, h.fmi2SerializedFMUstateSize(c, None, C.byref(size)),
+           "FMUstate is not a live FMU state of this instance")
     expect(h, ERROR, h.fmi2SetDebugLogging(c, 1, 2, None), "categories[]")
 
 
@@ -325,12 +326,55 @@ def test_guard_is_logged_once(h):
 def test_foreign_or_corrupt_state(live):
     h, c, before = live
     fake = C.create_string_buffer(64)
-    expect(h, ERROR, h.fmi2SetFMUstate(c, C.cast(fake, C.c_void_p)), "not created by this FMU")
+    expect(h, ERROR, h.fmi2SetFMUstate(c, C.cast(fake, C.c_void_p)),
+           "not a live FMU state of this instance")
     state = C.c_void_p()
     expect(h, ERROR, h.fmi2DeSerializeFMUstate(c, b"garbage!", 8, C.byref(state)),
            "serialized FMU state rejected", "magic")
     assert not state.value
     assert h.get(c, *OUT) == before
+
+
+def test_freed_state_and_state_of_another_instance_are_rejected(live):
+    """States are looked up among the instance's own: a freed one, or one another instance made,
+    is rejected with a message (the instance's logger is reachable), never dereferenced."""
+    h, c, before = live
+    state = C.c_void_p()
+    assert h.fmi2GetFMUstate(c, C.byref(state)) == OK and state.value
+    stale = C.c_void_p(state.value)
+    assert h.fmi2FreeFMUstate(c, C.byref(state)) == OK and not state.value
+    size = C.c_size_t()
+    for call in (lambda: h.fmi2SetFMUstate(c, stale),
+                 lambda: h.fmi2SerializedFMUstateSize(c, stale, C.byref(size)),
+                 lambda: h.fmi2FreeFMUstate(c, C.byref(C.c_void_p(stale.value)))):
+        expect(h, ERROR, call(), "not a live FMU state of this instance")
+    other = h.initialized()
+    theirs = C.c_void_p()
+    assert h.fmi2GetFMUstate(other, C.byref(theirs)) == OK
+    expect(h, ERROR, h.fmi2SetFMUstate(c, theirs), "fmi2SetFMUstate",
+           "not a live FMU state of this instance")
+    expect(h, ERROR, h.fmi2FreeFMUstate(c, C.byref(theirs)), "fmi2FreeFMUstate")
+    assert theirs.value  # not freed by the wrong instance
+    assert h.fmi2SetFMUstate(other, theirs) == OK  # and still live in its own
+    assert h.get(c, *OUT) == before
+
+
+def test_freed_or_foreign_instance_pointer_is_rejected(h):
+    """A freed instance, a random heap block and a null pointer get fmi2Error (no logger is
+    reachable without an instance), without a crash; freeing twice is harmless."""
+    c = h.initialized()
+    h.instances.remove(c)
+    h.fmi2FreeInstance(c)
+    n = len(h.messages)
+    out = (C.c_double * 1)()
+    block = C.create_string_buffer(4096)  # looks like nothing this FMU made
+    for comp in (c, C.cast(block, C.c_void_p).value, None):
+        assert h.fmi2GetReal(comp, vrs(h.vr["a"]), 1, out) == ERROR
+        assert h.fmi2DoStep(comp, 0.0, 0.01, 1) == ERROR
+        assert h.fmi2SetReal(comp, vrs(h.vr["v"]), 1, reals(1.0)) == ERROR
+        h.fmi2FreeInstance(comp)
+    assert len(h.messages) == n
+    assert h.initialized()  # the library still works
 
 
 def test_serialize_into_a_short_buffer(live):

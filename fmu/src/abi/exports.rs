@@ -1,10 +1,24 @@
-//! The exported FMI 2.0 co-simulation functions. Each one checks the instance pointer, the
-//! allowed-call mask and its pointer arguments, runs inside `catch_unwind` (no panic crosses the
-//! C boundary), and reports every rejection through the logger with a message naming the function
-//! and the offending argument.
-#![allow(non_snake_case, clippy::missing_safety_doc)]
+//! The exported FMI 2.0 co-simulation functions. Each one looks the instance up in the registry
+//! of live instances (a freed, foreign or random pointer is rejected without being read), checks
+//! the allowed-call mask and its pointer arguments, runs inside `catch_unwind` (no panic crosses
+//! the C boundary), and reports every rejection through the logger with a message naming the
+//! function and the offending argument.
+//!
+//! # Safety of the exported functions
+//!
+//! Every `fmi2*` function is `unsafe` for the one reason FMI 2.0 gives: its array and
+//! out-pointer arguments are read and written as the standard describes them, which the function
+//! cannot check beyond null. So, for each function:
+//! - the component `c` may be any value: it is looked up, never trusted;
+//! - FMU states (`fmi2FMUstate`) may be any value: they are looked up among the instance's own;
+//! - a non-null array argument points to as many valid elements as its length argument says
+//!   (`vr`/`value` to `nvr`, `serializedState` to `size` bytes, ...), a non-null out-pointer
+//!   points to writable memory of its type, a non-null C string is NUL-terminated;
+//! - one instance is not called from two threads at once (FMI 2.0, section 2.1.5).
+#![allow(non_snake_case)]
 
-use super::instance::{INSTANCE_TAG, Instance, Mode, STATE_TAG, StateBox, log_to, mask};
+use super::instance::{Instance, Mode, log_to, mask};
+use super::registry;
 use super::types::*;
 use crate::model::{self, Model};
 use crate::snapshot::{self, Snapshot};
@@ -16,28 +30,32 @@ static VERSION: &CStr = c"2.0";
 static TYPES_PLATFORM: &CStr = c"default";
 
 /// Runs `body` on the instance behind `c` if it is live and `function` is allowed in its mode.
-unsafe fn with_instance(
+/// A component that is not live (null, freed, foreign, random) gets fmi2Error and no message:
+/// without an instance there is no logger to reach.
+fn with_instance(
     c: Component,
     function: &str,
     allowed: u32,
     body: impl FnOnce(&mut Instance) -> Status,
 ) -> Status {
-    if c.is_null() {
+    let Some(ptr) = registry::lookup(c) else {
         return ERROR;
-    }
-    // SAFETY: a non-null component is one this binary returned from fmi2Instantiate; the tag
-    // catches a freed or foreign pointer in the common cases.
-    let inst = unsafe { &mut *(c as *mut Instance) };
-    if inst.tag != INSTANCE_TAG {
-        return ERROR;
-    }
-    if !inst.allowed(function, allowed) {
-        return ERROR;
-    }
-    let ptr: *mut Instance = inst;
-    match catch_unwind(AssertUnwindSafe(|| body(unsafe { &mut *ptr }))) {
+    };
+    let ptr = ptr.as_ptr();
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: `ptr` is live in the registry, so it is a boxed Instance that
+        // fmi2FreeInstance has not freed; FMI 2.0 forbids concurrent calls on one instance, so
+        // this is the only reference to it for the duration of the call.
+        let inst = unsafe { &mut *ptr };
+        if !inst.allowed(function, allowed) {
+            return ERROR;
+        }
+        body(inst)
+    }));
+    match result {
         Ok(status) => status,
         Err(_) => {
+            // SAFETY: as above; the reference of the unwound closure is gone.
             let inst = unsafe { &mut *ptr };
             inst.mode = Mode::Fatal;
             inst.log(
@@ -51,22 +69,32 @@ unsafe fn with_instance(
 }
 
 /// `ptr` may be null only when `n == 0`; otherwise the slice it points to.
+///
+/// # Safety
+/// A non-null `ptr` points to `n` initialized `T` that stay valid and unaliased by writes for
+/// `'a`.
 unsafe fn slice<'a, T>(ptr: *const T, n: usize) -> Option<&'a [T]> {
     if n == 0 {
         Some(&[])
     } else if ptr.is_null() {
         None
     } else {
+        // SAFETY: non-null and, by this function's contract, pointing to n valid elements.
         Some(unsafe { std::slice::from_raw_parts(ptr, n) })
     }
 }
 
+/// The mutable counterpart of [`slice`].
+///
+/// # Safety
+/// A non-null `ptr` points to `n` writable `T`, not otherwise accessed during `'a`.
 unsafe fn slice_mut<'a, T>(ptr: *mut T, n: usize) -> Option<&'a mut [T]> {
     if n == 0 {
         Some(&mut [])
     } else if ptr.is_null() {
         None
     } else {
+        // SAFETY: non-null and, by this function's contract, pointing to n writable elements.
         Some(unsafe { std::slice::from_raw_parts_mut(ptr, n) })
     }
 }
@@ -77,12 +105,25 @@ fn null(inst: &Instance, function: &str, argument: &str) -> Status {
     ))
 }
 
+/// The UTF-8 text of a C string; `None` for null or non-UTF-8.
+///
+/// # Safety
+/// A non-null `p` points to a NUL-terminated string valid for `'a`.
 unsafe fn c_str<'a>(p: *const c_char) -> Option<&'a str> {
     if p.is_null() {
         None
     } else {
+        // SAFETY: non-null and NUL-terminated by this function's contract.
         unsafe { CStr::from_ptr(p) }.to_str().ok()
     }
+}
+
+/// The message for an FMU state that is not one of this instance's live states.
+fn foreign_state(function: &str, argument: &str) -> String {
+    format!(
+        "{function}: {argument} is not a live FMU state of this instance (null, already freed, \
+         made by another instance, or not an FMU state at all)"
+    )
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -99,6 +140,8 @@ pub extern "C" fn fmi2GetVersion() -> *const c_char {
     VERSION.as_ptr()
 }
 
+/// # Safety
+/// See the module's safety contract: `categories` points to `n_categories` C strings.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetDebugLogging(
     c: Component,
@@ -107,34 +150,38 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     categories: *const *const c_char,
 ) -> Status {
     const F: &str = "fmi2SetDebugLogging";
-    unsafe {
-        with_instance(c, F, mask::SET_DEBUG_LOGGING, |inst| {
-            let Some(ptrs) = slice(categories, n_categories) else {
-                return null(inst, F, "categories[]");
-            };
-            let mut names = Vec::with_capacity(ptrs.len());
-            for (i, &p) in ptrs.iter().enumerate() {
-                match c_str(p) {
-                    Some(name) => names.push(name),
-                    None => {
-                        return inst.error(&format!(
-                            "{F}: categories[{i}] is a null pointer or not UTF-8"
-                        ));
-                    }
+    with_instance(c, F, mask::SET_DEBUG_LOGGING, |inst| {
+        // SAFETY: categories points to n_categories pointers (this function's contract).
+        let Some(ptrs) = (unsafe { slice(categories, n_categories) }) else {
+            return null(inst, F, "categories[]");
+        };
+        let mut names = Vec::with_capacity(ptrs.len());
+        for (i, &p) in ptrs.iter().enumerate() {
+            // SAFETY: each category is a NUL-terminated C string (this function's contract).
+            match unsafe { c_str(p) } {
+                Some(name) => names.push(name),
+                None => {
+                    return inst.error(&format!(
+                        "{F}: categories[{i}] is a null pointer or not UTF-8"
+                    ));
                 }
             }
-            match inst.set_debug_logging(logging_on != FALSE, &names) {
-                Ok(()) => OK,
-                Err(e) => inst.error(&format!("{F}: {e}")),
-            }
-        })
-    }
+        }
+        match inst.set_debug_logging(logging_on != FALSE, &names) {
+            Ok(()) => OK,
+            Err(e) => inst.error(&format!("{F}: {e}")),
+        }
+    })
 }
 
 // ---------------------------------------------------------------------------------------------
 // Creation, initialization, termination
 // ---------------------------------------------------------------------------------------------
 
+/// # Safety
+/// See the module's safety contract: the three strings are NUL-terminated (or null, which is
+/// rejected), `functions` points to the importer's `fmi2CallbackFunctions` (or is null), and
+/// its logger, if any, is a function of the standard's `fmi2CallbackLogger` type.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2Instantiate(
     instance_name: *const c_char,
@@ -148,35 +195,44 @@ pub unsafe extern "C" fn fmi2Instantiate(
     if functions.is_null() {
         return std::ptr::null_mut();
     }
-    // SAFETY: non-null, points to the importer's callback struct; copied here.
+    // SAFETY: non-null, points to the importer's callback struct (this function's contract);
+    // copied here, so the importer may free it after the call.
     let callbacks = unsafe { *functions };
-    let result = catch_unwind(AssertUnwindSafe(|| unsafe {
-        instantiate(
-            instance_name,
-            fmu_type,
-            fmu_guid,
-            fmu_resource_location,
-            &callbacks,
-            logging_on != FALSE,
-        )
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: the string arguments are as this function's contract says.
+        unsafe {
+            instantiate(
+                instance_name,
+                fmu_type,
+                fmu_guid,
+                fmu_resource_location,
+                &callbacks,
+                logging_on != FALSE,
+            )
+        }
     }));
     match result {
-        Ok(Ok(inst)) => Box::into_raw(Box::new(inst)) as Component,
-        Ok(Err((name, message))) => unsafe {
-            log_to(
-                callbacks.logger,
-                callbacks.component_environment,
-                &name,
-                ERROR,
-                LogCategory::Error,
-                &format!("fmi2Instantiate: {message}"),
-            );
+        Ok(Ok(inst)) => registry::register(inst),
+        Ok(Err((name, message))) => {
+            // SAFETY: logger and environment are the pair the importer passed together.
+            unsafe {
+                log_to(
+                    callbacks.logger,
+                    callbacks.component_environment,
+                    &name,
+                    ERROR,
+                    LogCategory::Error,
+                    &format!("fmi2Instantiate: {message}"),
+                )
+            };
             std::ptr::null_mut()
-        },
+        }
         Err(_) => std::ptr::null_mut(),
     }
 }
 
+/// # Safety
+/// The three strings are null or NUL-terminated.
 unsafe fn instantiate(
     instance_name: *const c_char,
     fmu_type: c_int,
@@ -189,6 +245,7 @@ unsafe fn instantiate(
     if instance_name.is_null() {
         return Err((unnamed(), "argument instanceName is a null pointer".into()));
     }
+    // SAFETY: non-null and NUL-terminated (this function's contract).
     let name = unsafe { CStr::from_ptr(instance_name) }.to_owned();
     let fail = |m: String| Err((name.clone(), m));
     if fmu_type != CO_SIMULATION {
@@ -196,6 +253,7 @@ unsafe fn instantiate(
             "fmuType = {fmu_type}: this FMU supports co-simulation only (fmi2CoSimulation = 1)"
         ));
     }
+    // SAFETY: null or NUL-terminated (this function's contract).
     let Some(guid) = (unsafe { c_str(fmu_guid) }) else {
         return fail("argument fmuGUID is a null pointer".into());
     };
@@ -206,6 +264,7 @@ unsafe fn instantiate(
              (modelDescription.xml and binary come from different builds)"
         ));
     }
+    // SAFETY: null or NUL-terminated (this function's contract).
     let Some(location) = (unsafe { c_str(fmu_resource_location) }) else {
         return fail(
             "argument fmuResourceLocation is a null pointer (the start values are read from \
@@ -224,22 +283,18 @@ unsafe fn instantiate(
     Ok(inst)
 }
 
+/// Frees a live instance and all its FMU states; any other value is ignored (the function
+/// returns nothing to report it with).
+///
+/// # Safety
+/// See the module's safety contract (`c` may be any value).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2FreeInstance(c: Component) {
-    if c.is_null() {
-        return;
-    }
-    let _ = catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: see with_instance.
-        let inst = unsafe { &mut *(c as *mut Instance) };
-        if inst.tag != INSTANCE_TAG {
-            return;
-        }
-        inst.tag = 0;
-        drop(unsafe { Box::from_raw(c as *mut Instance) });
-    }));
+    let _ = catch_unwind(AssertUnwindSafe(|| drop(registry::unregister(c))));
 }
 
+/// # Safety
+/// See the module's safety contract (`c` may be any value).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetupExperiment(
     c: Component,
@@ -250,216 +305,84 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     stop_time: f64,
 ) -> Status {
     const F: &str = "fmi2SetupExperiment";
-    unsafe {
-        with_instance(c, F, mask::SETUP_EXPERIMENT, |inst| {
-            if !start_time.is_finite() {
-                return inst.error(&format!("{F}: startTime = {start_time} is not finite"));
+    with_instance(c, F, mask::SETUP_EXPERIMENT, |inst| {
+        if !start_time.is_finite() {
+            return inst.error(&format!("{F}: startTime = {start_time} is not finite"));
+        }
+        let stop = if stop_time_defined != FALSE {
+            if !(stop_time.is_finite() && stop_time >= start_time) {
+                return inst.error(&format!(
+                    "{F}: stopTime = {stop_time} must be finite and >= startTime = {start_time}"
+                ));
             }
-            let stop = if stop_time_defined != FALSE {
-                if !(stop_time.is_finite() && stop_time >= start_time) {
-                    return inst.error(&format!(
-                        "{F}: stopTime = {stop_time} must be finite and >= startTime = {start_time}"
-                    ));
-                }
-                Some(stop_time)
-            } else {
-                None
-            };
-            inst.model.time = start_time;
-            inst.stop_time = stop;
-            inst.invalidate();
-            OK
-        })
-    }
+            Some(stop_time)
+        } else {
+            None
+        };
+        inst.model.time = start_time;
+        inst.stop_time = stop;
+        inst.invalidate();
+        OK
+    })
 }
 
+/// # Safety
+/// See the module's safety contract (`c` may be any value).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Component) -> Status {
-    unsafe {
-        with_instance(
-            c,
-            "fmi2EnterInitializationMode",
-            mask::ENTER_INITIALIZATION_MODE,
-            |inst| {
-                inst.mode = Mode::InitializationMode;
-                OK
-            },
-        )
-    }
+    with_instance(
+        c,
+        "fmi2EnterInitializationMode",
+        mask::ENTER_INITIALIZATION_MODE,
+        |inst| {
+            inst.mode = Mode::InitializationMode;
+            OK
+        },
+    )
 }
 
+/// # Safety
+/// See the module's safety contract (`c` may be any value).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Component) -> Status {
-    unsafe {
-        with_instance(
-            c,
-            "fmi2ExitInitializationMode",
-            mask::EXIT_INITIALIZATION_MODE,
-            |inst| {
-                inst.mode = Mode::StepComplete;
-                inst.event(&format!(
-                    "initialized at t = {} with K = {:?}",
-                    inst.model.time, inst.model.params.k
-                ));
-                OK
-            },
-        )
-    }
+    with_instance(
+        c,
+        "fmi2ExitInitializationMode",
+        mask::EXIT_INITIALIZATION_MODE,
+        |inst| {
+            inst.mode = Mode::StepComplete;
+            inst.event(&format!(
+                "initialized at t = {} with K = {:?}",
+                inst.model.time, inst.model.params.k
+            ));
+            OK
+        },
+    )
 }
 
+/// # Safety
+/// See the module's safety contract (`c` may be any value).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2Terminate(c: Component) -> Status {
-    unsafe {
-        with_instance(c, "fmi2Terminate", mask::TERMINATE, |inst| {
-            inst.mode = Mode::Terminated;
-            OK
-        })
-    }
+    with_instance(c, "fmi2Terminate", mask::TERMINATE, |inst| {
+        inst.mode = Mode::Terminated;
+        OK
+    })
 }
 
+/// # Safety
+/// See the module's safety contract (`c` may be any value).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2Reset(c: Component) -> Status {
-    unsafe {
-        with_instance(c, "fmi2Reset", mask::RESET, |inst| {
-            inst.reset();
-            OK
-        })
-    }
+    with_instance(c, "fmi2Reset", mask::RESET, |inst| {
+        inst.reset();
+        OK
+    })
 }
 
 // ---------------------------------------------------------------------------------------------
 // Getting and setting variable values
 // ---------------------------------------------------------------------------------------------
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetReal(
-    c: Component,
-    vr: *const ValueReference,
-    nvr: usize,
-    value: *mut f64,
-) -> Status {
-    const F: &str = "fmi2GetReal";
-    unsafe {
-        with_instance(c, F, mask::GET, |inst| {
-            let Some(vrs) = slice(vr, nvr) else {
-                return null(inst, F, "vr[]");
-            };
-            let Some(values) = slice_mut(value, nvr) else {
-                return null(inst, F, "value[]");
-            };
-            let mut outputs = None;
-            for (i, (&raw, slot)) in vrs.iter().zip(values.iter_mut()).enumerate() {
-                let Some(v) = Vr::from_raw(raw) else {
-                    return inst.error(&format!(
-                        "{F}: vr[{i}] = {raw} is not a value reference of this FMU"
-                    ));
-                };
-                if let Err(e) = of_type(v, VarType::Real) {
-                    return inst.error(&format!("{F}: vr[{i}] = {raw} {e}"));
-                }
-                *slot = match inst.model.get(v) {
-                    Some(x) => x,
-                    None => {
-                        let out = *outputs.get_or_insert_with(|| inst.outputs());
-                        model::output(&out, v).unwrap_or(f64::NAN)
-                    }
-                };
-            }
-            OK
-        })
-    }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetReal(
-    c: Component,
-    vr: *const ValueReference,
-    nvr: usize,
-    value: *const f64,
-) -> Status {
-    const F: &str = "fmi2SetReal";
-    unsafe {
-        with_instance(c, F, mask::SET_REAL, |inst| {
-            let Some(vrs) = slice(vr, nvr) else {
-                return null(inst, F, "vr[]");
-            };
-            let Some(values) = slice(value, nvr) else {
-                return null(inst, F, "value[]");
-            };
-            // Check everything first: a rejected call stores nothing.
-            let mut checked = Vec::with_capacity(nvr);
-            for (i, (&raw, &x)) in vrs.iter().zip(values).enumerate() {
-                let Some(v) = Vr::from_raw(raw) else {
-                    return inst.error(&format!(
-                        "{F}: vr[{i}] = {raw} is not a value reference of this FMU"
-                    ));
-                };
-                if let Err(e) = of_type(v, VarType::Real) {
-                    return inst.error(&format!("{F}: vr[{i}] = {raw} {e}"));
-                }
-                let var = v.variable();
-                match var.causality {
-                    Causality::Output => {
-                        return inst.error(&format!(
-                            "{F}: `{}` (vr {raw}) is an output and cannot be set",
-                            var.name
-                        ));
-                    }
-                    Causality::Parameter if inst.mode == Mode::StepComplete => {
-                        return inst.error(&format!(
-                            "{F}: `{}` (vr {raw}) is a fixed parameter: set it before \
-                             fmi2ExitInitializationMode",
-                            var.name
-                        ));
-                    }
-                    _ => {}
-                }
-                if let Err(e) = Model::check(v, x) {
-                    return inst.error(&format!("{F}: value[{i}]: {e}"));
-                }
-                checked.push((v, x));
-            }
-            for (v, x) in checked {
-                // Checked above, cannot fail.
-                let _ = inst.model.set(v, x);
-            }
-            if nvr > 0 {
-                inst.invalidate();
-            }
-            OK
-        })
-    }
-}
-
-/// Get/set of a type this FMU has no variables of: fine for nvr = 0, an error naming the first
-/// value reference otherwise.
-unsafe fn no_variables_of_type<T>(
-    c: Component,
-    function: &str,
-    allowed: u32,
-    type_name: &str,
-    vr: *const ValueReference,
-    nvr: usize,
-    value: *const T,
-) -> Status {
-    unsafe {
-        with_instance(c, function, allowed, |inst| {
-            let Some(vrs) = slice(vr, nvr) else {
-                return null(inst, function, "vr[]");
-            };
-            if nvr > 0 && value.is_null() {
-                return null(inst, function, "value[]");
-            }
-            match vrs.first() {
-                None => OK,
-                Some(raw) => inst.error(&format!(
-                    "{function}: vr[0] = {raw}: this FMU has no {type_name} variables \
-                     (its variables are Real, except the Integer output `limited`)"
-                )),
-            }
-        })
-    }
-}
 
 /// `Err` with the reason (to follow "vr[i] = raw") if `v` is not of type `want`.
 fn of_type(v: Vr, want: VarType) -> Result<(), String> {
@@ -478,6 +401,145 @@ fn of_type(v: Vr, want: VarType) -> Result<(), String> {
     }
 }
 
+/// # Safety
+/// See the module's safety contract: `vr` points to `nvr` value references, `value` to `nvr`
+/// writable reals.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetReal(
+    c: Component,
+    vr: *const ValueReference,
+    nvr: usize,
+    value: *mut f64,
+) -> Status {
+    const F: &str = "fmi2GetReal";
+    with_instance(c, F, mask::GET, |inst| {
+        // SAFETY: vr points to nvr value references (this function's contract).
+        let Some(vrs) = (unsafe { slice(vr, nvr) }) else {
+            return null(inst, F, "vr[]");
+        };
+        // SAFETY: value points to nvr writable reals (this function's contract).
+        let Some(values) = (unsafe { slice_mut(value, nvr) }) else {
+            return null(inst, F, "value[]");
+        };
+        let mut outputs = None;
+        for (i, (&raw, slot)) in vrs.iter().zip(values.iter_mut()).enumerate() {
+            let Some(v) = Vr::from_raw(raw) else {
+                return inst.error(&format!(
+                    "{F}: vr[{i}] = {raw} is not a value reference of this FMU"
+                ));
+            };
+            if let Err(e) = of_type(v, VarType::Real) {
+                return inst.error(&format!("{F}: vr[{i}] = {raw} {e}"));
+            }
+            *slot = match inst.model.get(v) {
+                Some(x) => x,
+                None => {
+                    let out = *outputs.get_or_insert_with(|| inst.outputs());
+                    model::output(&out, v).unwrap_or(f64::NAN)
+                }
+            };
+        }
+        OK
+    })
+}
+
+/// # Safety
+/// See the module's safety contract: `vr` and `value` point to `nvr` elements each.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetReal(
+    c: Component,
+    vr: *const ValueReference,
+    nvr: usize,
+    value: *const f64,
+) -> Status {
+    const F: &str = "fmi2SetReal";
+    with_instance(c, F, mask::SET_REAL, |inst| {
+        // SAFETY: vr points to nvr value references (this function's contract).
+        let Some(vrs) = (unsafe { slice(vr, nvr) }) else {
+            return null(inst, F, "vr[]");
+        };
+        // SAFETY: value points to nvr reals (this function's contract).
+        let Some(values) = (unsafe { slice(value, nvr) }) else {
+            return null(inst, F, "value[]");
+        };
+        // Check everything first: a rejected call stores nothing.
+        let mut checked = Vec::with_capacity(nvr);
+        for (i, (&raw, &x)) in vrs.iter().zip(values).enumerate() {
+            let Some(v) = Vr::from_raw(raw) else {
+                return inst.error(&format!(
+                    "{F}: vr[{i}] = {raw} is not a value reference of this FMU"
+                ));
+            };
+            if let Err(e) = of_type(v, VarType::Real) {
+                return inst.error(&format!("{F}: vr[{i}] = {raw} {e}"));
+            }
+            let var = v.variable();
+            match var.causality {
+                Causality::Output => {
+                    return inst.error(&format!(
+                        "{F}: `{}` (vr {raw}) is an output and cannot be set",
+                        var.name
+                    ));
+                }
+                Causality::Parameter if inst.mode == Mode::StepComplete => {
+                    return inst.error(&format!(
+                        "{F}: `{}` (vr {raw}) is a fixed parameter: set it before \
+                         fmi2ExitInitializationMode",
+                        var.name
+                    ));
+                }
+                _ => {}
+            }
+            if let Err(e) = Model::check(v, x) {
+                return inst.error(&format!("{F}: value[{i}]: {e}"));
+            }
+            checked.push((v, x));
+        }
+        for (v, x) in checked {
+            // Checked above, cannot fail.
+            let _ = inst.model.set(v, x);
+        }
+        if nvr > 0 {
+            inst.invalidate();
+        }
+        OK
+    })
+}
+
+/// Get/set of a type this FMU has no variables of: fine for nvr = 0, an error naming the first
+/// value reference otherwise. Only the pointers' nullness is looked at.
+fn no_variables_of_type<T>(
+    c: Component,
+    function: &str,
+    allowed: u32,
+    type_name: &str,
+    vr: *const ValueReference,
+    nvr: usize,
+    value: *const T,
+) -> Status {
+    with_instance(c, function, allowed, |inst| {
+        if nvr == 0 {
+            return OK;
+        }
+        if vr.is_null() {
+            return null(inst, function, "vr[]");
+        }
+        if value.is_null() {
+            return null(inst, function, "value[]");
+        }
+        // SAFETY: vr is non-null and points to nvr >= 1 value references (the exported
+        // function's contract).
+        let raw = unsafe { *vr };
+        inst.error(&format!(
+            "{function}: vr[0] = {raw}: this FMU has no {type_name} variables \
+             (its variables are Real, except the Integer output `limited`)"
+        ))
+    })
+}
+
+/// # Safety
+/// See the module's safety contract: `vr` points to `nvr` value references, `value` to `nvr`
+/// writable integers.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetInteger(
     c: Component,
@@ -486,40 +548,42 @@ pub unsafe extern "C" fn fmi2GetInteger(
     value: *mut c_int,
 ) -> Status {
     const F: &str = "fmi2GetInteger";
-    unsafe {
-        with_instance(c, F, mask::GET, |inst| {
-            let Some(vrs) = slice(vr, nvr) else {
-                return null(inst, F, "vr[]");
+    with_instance(c, F, mask::GET, |inst| {
+        // SAFETY: vr points to nvr value references (this function's contract).
+        let Some(vrs) = (unsafe { slice(vr, nvr) }) else {
+            return null(inst, F, "vr[]");
+        };
+        // SAFETY: value points to nvr writable integers (this function's contract).
+        let Some(values) = (unsafe { slice_mut(value, nvr) }) else {
+            return null(inst, F, "value[]");
+        };
+        // Check every value reference first: a rejected call writes nothing.
+        let mut checked = Vec::with_capacity(nvr);
+        for (i, &raw) in vrs.iter().enumerate() {
+            let Some(v) = Vr::from_raw(raw) else {
+                return inst.error(&format!(
+                    "{F}: vr[{i}] = {raw} is not a value reference of this FMU"
+                ));
             };
-            let Some(values) = slice_mut(value, nvr) else {
-                return null(inst, F, "value[]");
-            };
-            // Check every value reference first: a rejected call writes nothing.
-            let mut checked = Vec::with_capacity(nvr);
-            for (i, &raw) in vrs.iter().enumerate() {
-                let Some(v) = Vr::from_raw(raw) else {
-                    return inst.error(&format!(
-                        "{F}: vr[{i}] = {raw} is not a value reference of this FMU"
-                    ));
-                };
-                if let Err(e) = of_type(v, VarType::Integer) {
-                    return inst.error(&format!("{F}: vr[{i}] = {raw} {e}"));
-                }
-                checked.push(v);
+            if let Err(e) = of_type(v, VarType::Integer) {
+                return inst.error(&format!("{F}: vr[{i}] = {raw} {e}"));
             }
-            if checked.is_empty() {
-                return OK;
-            }
-            let out = inst.outputs();
-            for (slot, v) in values.iter_mut().zip(checked) {
-                // Every Integer variable is an output (checked by the table's tests).
-                *slot = model::output_integer(&out, v).unwrap_or(0);
-            }
-            OK
-        })
-    }
+            checked.push(v);
+        }
+        if checked.is_empty() {
+            return OK;
+        }
+        let out = inst.outputs();
+        for (slot, v) in values.iter_mut().zip(checked) {
+            // Every Integer variable is an output (checked by the table's tests).
+            *slot = model::output_integer(&out, v).unwrap_or(0);
+        }
+        OK
+    })
 }
 
+/// # Safety
+/// See the module's safety contract: `vr` and `value` point to `nvr` elements each.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetBoolean(
     c: Component,
@@ -527,9 +591,11 @@ pub unsafe extern "C" fn fmi2GetBoolean(
     nvr: usize,
     value: *mut Boolean,
 ) -> Status {
-    unsafe { no_variables_of_type(c, "fmi2GetBoolean", mask::GET, "Boolean", vr, nvr, value) }
+    no_variables_of_type(c, "fmi2GetBoolean", mask::GET, "Boolean", vr, nvr, value)
 }
 
+/// # Safety
+/// See the module's safety contract: `vr` and `value` point to `nvr` elements each.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetString(
     c: Component,
@@ -537,9 +603,11 @@ pub unsafe extern "C" fn fmi2GetString(
     nvr: usize,
     value: *mut *const c_char,
 ) -> Status {
-    unsafe { no_variables_of_type(c, "fmi2GetString", mask::GET, "String", vr, nvr, value) }
+    no_variables_of_type(c, "fmi2GetString", mask::GET, "String", vr, nvr, value)
 }
 
+/// # Safety
+/// See the module's safety contract: `vr` and `value` point to `nvr` elements each.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetInteger(
     c: Component,
@@ -548,35 +616,36 @@ pub unsafe extern "C" fn fmi2SetInteger(
     value: *const c_int,
 ) -> Status {
     const F: &str = "fmi2SetInteger";
-    unsafe {
-        with_instance(c, F, mask::SET_OTHER, |inst| {
-            let Some(vrs) = slice(vr, nvr) else {
-                return null(inst, F, "vr[]");
-            };
-            if nvr > 0 && value.is_null() {
-                return null(inst, F, "value[]");
-            }
-            // The only Integer variable is the output `limited`, so any value reference is
-            // rejected; the first one is named.
-            let Some(&raw) = vrs.first() else {
-                return OK;
-            };
-            let Some(v) = Vr::from_raw(raw) else {
-                return inst.error(&format!(
-                    "{F}: vr[0] = {raw} is not a value reference of this FMU"
-                ));
-            };
-            if let Err(e) = of_type(v, VarType::Integer) {
-                return inst.error(&format!("{F}: vr[0] = {raw} {e}"));
-            }
-            inst.error(&format!(
-                "{F}: `{}` (vr {raw}) is an output and cannot be set",
-                v.variable().name
-            ))
-        })
-    }
+    with_instance(c, F, mask::SET_OTHER, |inst| {
+        // SAFETY: vr points to nvr value references (this function's contract).
+        let Some(vrs) = (unsafe { slice(vr, nvr) }) else {
+            return null(inst, F, "vr[]");
+        };
+        if nvr > 0 && value.is_null() {
+            return null(inst, F, "value[]");
+        }
+        // The only Integer variable is the output `limited`, so any value reference is
+        // rejected; the first one is named.
+        let Some(&raw) = vrs.first() else {
+            return OK;
+        };
+        let Some(v) = Vr::from_raw(raw) else {
+            return inst.error(&format!(
+                "{F}: vr[0] = {raw} is not a value reference of this FMU"
+            ));
+        };
+        if let Err(e) = of_type(v, VarType::Integer) {
+            return inst.error(&format!("{F}: vr[0] = {raw} {e}"));
+        }
+        inst.error(&format!(
+            "{F}: `{}` (vr {raw}) is an output and cannot be set",
+            v.variable().name
+        ))
+    })
 }
 
+/// # Safety
+/// See the module's safety contract: `vr` and `value` point to `nvr` elements each.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetBoolean(
     c: Component,
@@ -584,19 +653,19 @@ pub unsafe extern "C" fn fmi2SetBoolean(
     nvr: usize,
     value: *const Boolean,
 ) -> Status {
-    unsafe {
-        no_variables_of_type(
-            c,
-            "fmi2SetBoolean",
-            mask::SET_OTHER,
-            "Boolean",
-            vr,
-            nvr,
-            value,
-        )
-    }
+    no_variables_of_type(
+        c,
+        "fmi2SetBoolean",
+        mask::SET_OTHER,
+        "Boolean",
+        vr,
+        nvr,
+        value,
+    )
 }
 
+/// # Safety
+/// See the module's safety contract: `vr` and `value` point to `nvr` elements each.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetString(
     c: Component,
@@ -604,105 +673,85 @@ pub unsafe extern "C" fn fmi2SetString(
     nvr: usize,
     value: *const *const c_char,
 ) -> Status {
-    unsafe {
-        no_variables_of_type(
-            c,
-            "fmi2SetString",
-            mask::SET_OTHER,
-            "String",
-            vr,
-            nvr,
-            value,
-        )
-    }
+    no_variables_of_type(
+        c,
+        "fmi2SetString",
+        mask::SET_OTHER,
+        "String",
+        vr,
+        nvr,
+        value,
+    )
 }
 
 // ---------------------------------------------------------------------------------------------
 // FMU state
 // ---------------------------------------------------------------------------------------------
 
-/// The state behind `s` if it was allocated by this binary.
-unsafe fn state_ref<'a>(s: FmuState) -> Option<&'a mut StateBox> {
-    if s.is_null() {
-        return None;
-    }
-    let b = unsafe { &mut *(s as *mut StateBox) };
-    (b.tag == STATE_TAG).then_some(b)
-}
-
-/// Stores `snap` in `*slot`, reusing a state of ours that is already there.
-unsafe fn put_state(slot: *mut FmuState, snap: Snapshot) {
-    unsafe {
-        if let Some(existing) = state_ref(*slot) {
-            existing.snapshot = snap;
-        } else {
-            let b = Box::new(StateBox {
-                tag: STATE_TAG,
-                snapshot: snap,
-            });
-            *slot = Box::into_raw(b) as FmuState;
-        }
-    }
-}
-
+/// # Safety
+/// See the module's safety contract: `state` points to a readable and writable `fmi2FMUstate`
+/// (null, or a state this instance returned, which is then overwritten in place).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetFMUstate(c: Component, state: *mut FmuState) -> Status {
     const F: &str = "fmi2GetFMUstate";
-    unsafe {
-        with_instance(c, F, mask::FMU_STATE, |inst| {
-            if state.is_null() {
-                return null(inst, F, "FMUstate");
-            }
-            put_state(state, inst.snapshot());
-            OK
-        })
-    }
+    with_instance(c, F, mask::FMU_STATE, |inst| {
+        if state.is_null() {
+            return null(inst, F, "FMUstate");
+        }
+        let snap = inst.snapshot();
+        // SAFETY: state is non-null and points to the importer's fmi2FMUstate variable (this
+        // function's contract); its value is only compared with this instance's handles.
+        unsafe { *state = inst.put_state(*state, snap) };
+        OK
+    })
 }
 
+/// # Safety
+/// See the module's safety contract (`state` may be any value).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: Component, state: FmuState) -> Status {
     const F: &str = "fmi2SetFMUstate";
-    unsafe {
-        with_instance(c, F, mask::FMU_STATE, |inst| {
-            if state.is_null() {
-                return null(inst, F, "FMUstate");
+    with_instance(c, F, mask::FMU_STATE, |inst| {
+        if state.is_null() {
+            return null(inst, F, "FMUstate");
+        }
+        match inst.state(state).copied() {
+            Some(snap) => {
+                inst.restore(&snap);
+                OK
             }
-            match state_ref(state) {
-                Some(b) => {
-                    let snap = b.snapshot;
-                    inst.restore(&snap);
-                    OK
-                }
-                None => inst.error(&format!("{F}: FMUstate was not created by this FMU")),
-            }
-        })
-    }
+            None => inst.error(&foreign_state(F, "FMUstate")),
+        }
+    })
 }
 
+/// # Safety
+/// See the module's safety contract: `state` points to a readable and writable `fmi2FMUstate`
+/// (whose value may be anything; null is a no-op).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2FreeFMUstate(c: Component, state: *mut FmuState) -> Status {
     const F: &str = "fmi2FreeFMUstate";
-    unsafe {
-        with_instance(c, F, mask::FMU_STATE, |inst| {
-            if state.is_null() {
-                return null(inst, F, "FMUstate");
-            }
-            if (*state).is_null() {
-                return OK;
-            }
-            match state_ref(*state) {
-                Some(b) => {
-                    b.tag = 0;
-                    drop(Box::from_raw(*state as *mut StateBox));
-                    *state = std::ptr::null_mut();
-                    OK
-                }
-                None => inst.error(&format!("{F}: *FMUstate was not created by this FMU")),
-            }
-        })
-    }
+    with_instance(c, F, mask::FMU_STATE, |inst| {
+        if state.is_null() {
+            return null(inst, F, "FMUstate");
+        }
+        // SAFETY: non-null, points to the importer's fmi2FMUstate variable (this function's
+        // contract).
+        let handle = unsafe { *state };
+        if handle.is_null() {
+            return OK;
+        }
+        if !inst.free_state(handle) {
+            return inst.error(&foreign_state(F, "*FMUstate"));
+        }
+        // SAFETY: as above.
+        unsafe { *state = std::ptr::null_mut() };
+        OK
+    })
 }
 
+/// # Safety
+/// See the module's safety contract: `size` points to a writable `size_t`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     c: Component,
@@ -710,20 +759,21 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     size: *mut usize,
 ) -> Status {
     const F: &str = "fmi2SerializedFMUstateSize";
-    unsafe {
-        with_instance(c, F, mask::FMU_STATE, |inst| {
-            if size.is_null() {
-                return null(inst, F, "size");
-            }
-            if state_ref(state).is_none() {
-                return inst.error(&format!("{F}: FMUstate is null or not created by this FMU"));
-            }
-            *size = snapshot::serialized_size();
-            OK
-        })
-    }
+    with_instance(c, F, mask::FMU_STATE, |inst| {
+        if size.is_null() {
+            return null(inst, F, "size");
+        }
+        if inst.state(state).is_none() {
+            return inst.error(&foreign_state(F, "FMUstate"));
+        }
+        // SAFETY: non-null and writable (this function's contract).
+        unsafe { *size = snapshot::serialized_size() };
+        OK
+    })
 }
 
+/// # Safety
+/// See the module's safety contract: `serialized` points to `size` writable bytes.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SerializeFMUstate(
     c: Component,
@@ -732,27 +782,29 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     size: usize,
 ) -> Status {
     const F: &str = "fmi2SerializeFMUstate";
-    unsafe {
-        with_instance(c, F, mask::FMU_STATE, |inst| {
-            let Some(b) = state_ref(state) else {
-                return inst.error(&format!("{F}: FMUstate is null or not created by this FMU"));
-            };
-            let need = snapshot::serialized_size();
-            if size < need {
-                return inst.error(&format!(
-                    "{F}: size = {size} is smaller than the {need} bytes of a state"
-                ));
-            }
-            if serialized.is_null() {
-                return null(inst, F, "serializedState[]");
-            }
-            let bytes = b.snapshot.encode();
-            std::ptr::copy_nonoverlapping(bytes.as_ptr(), serialized, bytes.len());
-            OK
-        })
-    }
+    with_instance(c, F, mask::FMU_STATE, |inst| {
+        let Some(snap) = inst.state(state) else {
+            return inst.error(&foreign_state(F, "FMUstate"));
+        };
+        let bytes = snap.encode();
+        let need = bytes.len();
+        if size < need {
+            return inst.error(&format!(
+                "{F}: size = {size} is smaller than the {need} bytes of a state"
+            ));
+        }
+        // SAFETY: serialized points to size >= need writable bytes (this function's contract).
+        let Some(out) = (unsafe { slice_mut(serialized, need) }) else {
+            return null(inst, F, "serializedState[]");
+        };
+        out.copy_from_slice(&bytes);
+        OK
+    })
 }
 
+/// # Safety
+/// See the module's safety contract: `serialized` points to `size` bytes and `state` to a
+/// readable and writable `fmi2FMUstate`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     c: Component,
@@ -761,29 +813,33 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     state: *mut FmuState,
 ) -> Status {
     const F: &str = "fmi2DeSerializeFMUstate";
-    unsafe {
-        with_instance(c, F, mask::FMU_STATE, |inst| {
-            if state.is_null() {
-                return null(inst, F, "FMUstate");
+    with_instance(c, F, mask::FMU_STATE, |inst| {
+        if state.is_null() {
+            return null(inst, F, "FMUstate");
+        }
+        // SAFETY: serialized points to size bytes (this function's contract).
+        let Some(bytes) = (unsafe { slice(serialized, size) }) else {
+            return null(inst, F, "serializedState[]");
+        };
+        match Snapshot::decode(bytes) {
+            Ok(snap) => {
+                // SAFETY: state is non-null and points to the importer's fmi2FMUstate variable
+                // (this function's contract); its value is only compared with our handles.
+                unsafe { *state = inst.put_state(*state, snap) };
+                OK
             }
-            let Some(bytes) = slice(serialized, size) else {
-                return null(inst, F, "serializedState[]");
-            };
-            match Snapshot::decode(bytes) {
-                Ok(snap) => {
-                    put_state(state, snap);
-                    OK
-                }
-                Err(e) => inst.error(&format!("{F}: {e}")),
-            }
-        })
-    }
+            Err(e) => inst.error(&format!("{F}: {e}")),
+        }
+    })
 }
 
 // ---------------------------------------------------------------------------------------------
 // Directional derivatives
 // ---------------------------------------------------------------------------------------------
 
+/// # Safety
+/// See the module's safety contract: `v_unknown_ref` and `dv_unknown` point to `n_unknown`
+/// elements, `v_known_ref` and `dv_known` to `n_known`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     c: Component,
@@ -795,65 +851,69 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     dv_unknown: *mut f64,
 ) -> Status {
     const F: &str = "fmi2GetDirectionalDerivative";
-    unsafe {
-        with_instance(c, F, mask::DIRECTIONAL_DERIVATIVE, |inst| {
-            let Some(unknown) = slice(v_unknown_ref, n_unknown) else {
-                return null(inst, F, "vUnknown_ref[]");
+    with_instance(c, F, mask::DIRECTIONAL_DERIVATIVE, |inst| {
+        // SAFETY: the four arrays have the lengths this function's contract says.
+        let Some(unknown) = (unsafe { slice(v_unknown_ref, n_unknown) }) else {
+            return null(inst, F, "vUnknown_ref[]");
+        };
+        // SAFETY: as above.
+        let Some(known) = (unsafe { slice(v_known_ref, n_known) }) else {
+            return null(inst, F, "vKnown_ref[]");
+        };
+        // SAFETY: as above.
+        let Some(seed) = (unsafe { slice(dv_known, n_known) }) else {
+            return null(inst, F, "dvKnown[]");
+        };
+        // SAFETY: as above.
+        let Some(result) = (unsafe { slice_mut(dv_unknown, n_unknown) }) else {
+            return null(inst, F, "dvUnknown[]");
+        };
+        let mut columns = Vec::with_capacity(n_known);
+        for (j, (&raw, &dv)) in known.iter().zip(seed).enumerate() {
+            let col = Vr::from_raw(raw).and_then(|v| INPUTS.iter().position(|&i| i == v));
+            let Some(col) = col else {
+                return inst.error(&format!(
+                    "{F}: vKnown_ref[{j}] = {raw} is not an input of this FMU"
+                ));
             };
-            let Some(known) = slice(v_known_ref, n_known) else {
-                return null(inst, F, "vKnown_ref[]");
-            };
-            let Some(seed) = slice(dv_known, n_known) else {
-                return null(inst, F, "dvKnown[]");
-            };
-            let Some(result) = slice_mut(dv_unknown, n_unknown) else {
-                return null(inst, F, "dvUnknown[]");
-            };
-            let mut columns = Vec::with_capacity(n_known);
-            for (j, (&raw, &dv)) in known.iter().zip(seed).enumerate() {
-                let col = Vr::from_raw(raw).and_then(|v| INPUTS.iter().position(|&i| i == v));
-                let Some(col) = col else {
-                    return inst.error(&format!(
-                        "{F}: vKnown_ref[{j}] = {raw} is not an input of this FMU"
-                    ));
-                };
-                if !dv.is_finite() {
-                    return inst.error(&format!("{F}: dvKnown[{j}] = {dv} is not finite"));
-                }
-                columns.push((col, dv));
+            if !dv.is_finite() {
+                return inst.error(&format!("{F}: dvKnown[{j}] = {dv} is not finite"));
             }
-            let jac = inst.model.jacobian();
-            let mut rows = Vec::with_capacity(n_unknown);
-            for (i, &raw) in unknown.iter().enumerate() {
-                let v = Vr::from_raw(raw);
-                if let Some(v) = v.filter(|v| v.variable().ty != VarType::Real) {
-                    return inst.error(&format!(
-                        "{F}: vUnknown_ref[{i}] = {raw} is the {} output `{}`, which has no \
-                         derivative",
-                        v.variable().ty.name(),
-                        v.variable().name
-                    ));
-                }
-                let row = v.and_then(|v| model::jacobian_row(&jac, v));
-                let Some(row) = row else {
-                    return inst.error(&format!(
-                        "{F}: vUnknown_ref[{i}] = {raw} is not an output of this FMU"
-                    ));
-                };
-                rows.push(row);
+            columns.push((col, dv));
+        }
+        let jac = inst.model.jacobian();
+        let mut rows = Vec::with_capacity(n_unknown);
+        for (i, &raw) in unknown.iter().enumerate() {
+            let v = Vr::from_raw(raw);
+            if let Some(v) = v.filter(|v| v.variable().ty != VarType::Real) {
+                return inst.error(&format!(
+                    "{F}: vUnknown_ref[{i}] = {raw} is the {} output `{}`, which has no \
+                     derivative",
+                    v.variable().ty.name(),
+                    v.variable().name
+                ));
             }
-            for (out, row) in result.iter_mut().zip(rows) {
-                *out = columns.iter().map(|&(col, dv)| row[col] * dv).sum();
-            }
-            OK
-        })
-    }
+            let row = v.and_then(|v| model::jacobian_row(&jac, v));
+            let Some(row) = row else {
+                return inst.error(&format!(
+                    "{F}: vUnknown_ref[{i}] = {raw} is not an output of this FMU"
+                ));
+            };
+            rows.push(row);
+        }
+        for (out, row) in result.iter_mut().zip(rows) {
+            *out = columns.iter().map(|&(col, dv)| row[col] * dv).sum();
+        }
+        OK
+    })
 }
 
 // ---------------------------------------------------------------------------------------------
 // Co-simulation
 // ---------------------------------------------------------------------------------------------
 
+/// # Safety
+/// See the module's safety contract (no array is read: the call is always rejected).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     c: Component,
@@ -863,15 +923,15 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     _value: *const f64,
 ) -> Status {
     const F: &str = "fmi2SetRealInputDerivatives";
-    unsafe {
-        with_instance(c, F, mask::SET_REAL_INPUT_DERIVATIVES, |inst| {
-            inst.error(&format!(
-                "{F}: not supported: this FMU declares canInterpolateInputs=\"false\""
-            ))
-        })
-    }
+    with_instance(c, F, mask::SET_REAL_INPUT_DERIVATIVES, |inst| {
+        inst.error(&format!(
+            "{F}: not supported: this FMU declares canInterpolateInputs=\"false\""
+        ))
+    })
 }
 
+/// # Safety
+/// See the module's safety contract (no array is written: the call is always rejected).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     c: Component,
@@ -881,13 +941,11 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     _value: *mut f64,
 ) -> Status {
     const F: &str = "fmi2GetRealOutputDerivatives";
-    unsafe {
-        with_instance(c, F, mask::GET_REAL_OUTPUT_DERIVATIVES, |inst| {
-            inst.error(&format!(
-                "{F}: not supported: this FMU declares maxOutputDerivativeOrder=\"0\""
-            ))
-        })
-    }
+    with_instance(c, F, mask::GET_REAL_OUTPUT_DERIVATIVES, |inst| {
+        inst.error(&format!(
+            "{F}: not supported: this FMU declares maxOutputDerivativeOrder=\"0\""
+        ))
+    })
 }
 
 /// The tolerance for "the communication point equals the FMU's time": 1e-9 relative (at least
@@ -897,6 +955,8 @@ fn time_tolerance(t: f64) -> f64 {
     1e-9 * t.abs().max(1.0)
 }
 
+/// # Safety
+/// See the module's safety contract (`c` may be any value).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2DoStep(
     c: Component,
@@ -906,59 +966,62 @@ pub unsafe extern "C" fn fmi2DoStep(
 ) -> Status {
     const F: &str = "fmi2DoStep";
     let (t, h) = (current_communication_point, communication_step_size);
-    unsafe {
-        with_instance(c, F, mask::DO_STEP, |inst| {
-            let now = inst.model.time;
-            if !t.is_finite() || !h.is_finite() {
-                return inst.fail(&format!(
-                    "{F}: currentCommunicationPoint = {t} and communicationStepSize = {h} \
-                     must be finite"
-                ));
-            }
-            if h <= 0.0 {
-                return inst.fail(&format!("{F}: communicationStepSize = {h} must be > 0"));
-            }
-            if (t - now).abs() > time_tolerance(now) {
-                return inst.fail(&format!(
-                    "{F}: currentCommunicationPoint = {t} differs from the FMU's time {now} \
-                     (the start time plus the completed steps)"
-                ));
-            }
-            if let Some(stop) = inst.stop_time
-                && now + h > stop + time_tolerance(stop)
-            {
-                return inst.fail(&format!(
-                    "{F}: a step of {h} from {now} passes stopTime = {stop}"
-                ));
-            }
-            inst.model.time = now + h;
-            inst.invalidate();
-            OK
-        })
-    }
+    with_instance(c, F, mask::DO_STEP, |inst| {
+        let now = inst.model.time;
+        if !t.is_finite() || !h.is_finite() {
+            return inst.fail(&format!(
+                "{F}: currentCommunicationPoint = {t} and communicationStepSize = {h} \
+                 must be finite"
+            ));
+        }
+        if h <= 0.0 {
+            return inst.fail(&format!("{F}: communicationStepSize = {h} must be > 0"));
+        }
+        if (t - now).abs() > time_tolerance(now) {
+            return inst.fail(&format!(
+                "{F}: currentCommunicationPoint = {t} differs from the FMU's time {now} \
+                 (the start time plus the completed steps)"
+            ));
+        }
+        if let Some(stop) = inst.stop_time
+            && now + h > stop + time_tolerance(stop)
+        {
+            return inst.fail(&format!(
+                "{F}: a step of {h} from {now} passes stopTime = {stop}"
+            ));
+        }
+        inst.model.time = now + h;
+        inst.invalidate();
+        OK
+    })
 }
 
+/// # Safety
+/// See the module's safety contract (`c` may be any value).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2CancelStep(c: Component) -> Status {
     // Steps are never asynchronous, so mode StepInProgress is never reached and the mask
     // rejects every call with "illegal call sequence".
-    unsafe { with_instance(c, "fmi2CancelStep", mask::CANCEL_STEP, |_| OK) }
+    with_instance(c, "fmi2CancelStep", mask::CANCEL_STEP, |_| OK)
 }
 
+/// Runs `body` with the status out-pointer `value` (null is rejected).
+///
+/// # Safety
+/// A non-null `value` points to a writable `T`.
 unsafe fn status_query<T>(
     c: Component,
     function: &str,
     value: *mut T,
     body: impl FnOnce(&mut Instance, &mut T) -> Status,
 ) -> Status {
-    unsafe {
-        with_instance(c, function, mask::GET_STATUS, |inst| {
-            if value.is_null() {
-                return null(inst, function, "value");
-            }
-            body(inst, &mut *value)
-        })
-    }
+    with_instance(c, function, mask::GET_STATUS, |inst| {
+        // SAFETY: non-null checked by as_mut; writable by this function's contract.
+        match unsafe { value.as_mut() } {
+            Some(v) => body(inst, v),
+            None => null(inst, function, "value"),
+        }
+    })
 }
 
 fn not_available(inst: &Instance, function: &str, kind: c_int) -> Status {
@@ -970,15 +1033,21 @@ fn not_available(inst: &Instance, function: &str, kind: c_int) -> Status {
     DISCARD
 }
 
+/// # Safety
+/// See the module's safety contract: `value` points to a writable `fmi2Status`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetStatus(c: Component, kind: c_int, value: *mut Status) -> Status {
     const F: &str = "fmi2GetStatus";
+    // SAFETY: value is as this function's contract says.
     unsafe { status_query(c, F, value, |inst, _| not_available(inst, F, kind)) }
 }
 
+/// # Safety
+/// See the module's safety contract: `value` points to a writable `fmi2Real`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetRealStatus(c: Component, kind: c_int, value: *mut f64) -> Status {
     const F: &str = "fmi2GetRealStatus";
+    // SAFETY: value is as this function's contract says.
     unsafe {
         status_query(c, F, value, |inst, v| {
             if kind == LAST_SUCCESSFUL_TIME {
@@ -991,6 +1060,8 @@ pub unsafe extern "C" fn fmi2GetRealStatus(c: Component, kind: c_int, value: *mu
     }
 }
 
+/// # Safety
+/// See the module's safety contract: `value` points to a writable `fmi2Integer`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetIntegerStatus(
     c: Component,
@@ -998,9 +1069,12 @@ pub unsafe extern "C" fn fmi2GetIntegerStatus(
     value: *mut c_int,
 ) -> Status {
     const F: &str = "fmi2GetIntegerStatus";
+    // SAFETY: value is as this function's contract says.
     unsafe { status_query(c, F, value, |inst, _| not_available(inst, F, kind)) }
 }
 
+/// # Safety
+/// See the module's safety contract: `value` points to a writable `fmi2Boolean`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetBooleanStatus(
     c: Component,
@@ -1008,6 +1082,7 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
     value: *mut Boolean,
 ) -> Status {
     const F: &str = "fmi2GetBooleanStatus";
+    // SAFETY: value is as this function's contract says.
     unsafe {
         status_query(c, F, value, |inst, v| {
             if kind == TERMINATED {
@@ -1021,6 +1096,8 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
     }
 }
 
+/// # Safety
+/// See the module's safety contract: `value` points to a writable `fmi2String`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetStringStatus(
     c: Component,
@@ -1028,5 +1105,6 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
     value: *mut *const c_char,
 ) -> Status {
     const F: &str = "fmi2GetStringStatus";
+    // SAFETY: value is as this function's contract says.
     unsafe { status_query(c, F, value, |inst, _| not_available(inst, F, kind)) }
 }

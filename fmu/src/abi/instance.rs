@@ -1,12 +1,15 @@
 //! One FMU instance: the FMI 2.0 co-simulation state machine with the Reference FMUs'
-//! allowed-call masks, the copied callbacks and the per-category logging. No globals: everything an
-//! instance needs lives here, so instances are independent and may live in different threads.
+//! allowed-call masks, the copied callbacks, the per-category logging and the instance's FMU
+//! states. The only global is the registry of live instances ([`super::registry`]): everything
+//! else an instance needs lives here, so instances are independent and may live in different
+//! threads.
 
-use super::types::{CallbackFunctions, ERROR, Logger, OK, Status, WARNING};
+use super::types::{CallbackFunctions, ERROR, FmuState, Logger, OK, Status, WARNING};
 use crate::law::Outputs;
 use crate::model::Model;
 use crate::snapshot::Snapshot;
 use crate::vars::LogCategory;
+use std::collections::BTreeMap;
 use std::ffi::{CString, c_void};
 
 /// The states of the FMI 2.0 co-simulation state machine, as bits for the masks.
@@ -81,19 +84,7 @@ pub mod mask {
     pub const GET_STATUS: u32 = m(&[StepComplete, StepInProgress, StepFailed, Terminated]);
 }
 
-/// Marks a live instance (checked on every call, cleared on free).
-pub const INSTANCE_TAG: u64 = 0x464f_524d_4154_494f; // "FORMATIO"
-/// Marks an FMU state allocated by this binary.
-pub const STATE_TAG: u64 = 0x4646_5354_4154_4531; // "FFSTATE1"
-
-/// An `fmi2FMUstate`: a tagged [`Snapshot`] on the heap.
-pub struct StateBox {
-    pub tag: u64,
-    pub snapshot: Snapshot,
-}
-
 pub struct Instance {
-    pub tag: u64,
     name: CString,
     logger: Logger,
     env: *mut c_void,
@@ -106,6 +97,10 @@ pub struct Instance {
     pub stop_time: Option<f64>,
     pub guard_reported: bool,
     cache: Option<Outputs>,
+    /// The live FMU states of this instance, by the address handed out as `fmi2FMUstate`. A
+    /// state is only ever looked up here, so a freed state, one of another instance or a random
+    /// pointer is simply not found (never dereferenced); all are freed with the instance.
+    states: BTreeMap<usize, Box<Snapshot>>,
 }
 
 impl Instance {
@@ -117,7 +112,6 @@ impl Instance {
         start: Model,
     ) -> Instance {
         Instance {
-            tag: INSTANCE_TAG,
             name,
             logger: callbacks.logger,
             env: callbacks.component_environment,
@@ -128,7 +122,38 @@ impl Instance {
             stop_time: None,
             guard_reported: false,
             cache: None,
+            states: BTreeMap::new(),
         }
+    }
+
+    /// Stores `snap` as an FMU state of this instance: into `reuse` if that is one of this
+    /// instance's live states (FMI 2.0's "*FMUstate is not NULL"), else into a new one.
+    pub fn put_state(&mut self, reuse: FmuState, snap: Snapshot) -> FmuState {
+        if let Some(existing) = self.states.get_mut(&reuse.addr()) {
+            **existing = snap;
+            return reuse;
+        }
+        let mut boxed = Box::new(snap);
+        // The box's address is the handle; moving the box into the map does not move its content.
+        let handle: FmuState = (&raw mut *boxed).cast();
+        self.states.insert(handle.addr(), boxed);
+        handle
+    }
+
+    /// The snapshot of the live state `s` of this instance; `None` for null, freed, foreign or
+    /// random handles.
+    pub fn state(&self, s: FmuState) -> Option<&Snapshot> {
+        self.states.get(&s.addr()).map(|b| &**b)
+    }
+
+    /// Frees the live state `s` of this instance; `false` if `s` is not one.
+    pub fn free_state(&mut self, s: FmuState) -> bool {
+        self.states.remove(&s.addr()).is_some()
+    }
+
+    /// The number of live FMU states of this instance.
+    pub fn state_count(&self) -> usize {
+        self.states.len()
     }
 
     /// Sends `message` to the logger if `category` is enabled, through the `"%s"` format.
