@@ -31,14 +31,22 @@ pub fn file_uri_to_path(uri: &str) -> Result<PathBuf, String> {
     Ok(PathBuf::from(text))
 }
 
+/// The value of one hexadecimal digit (RFC 3986 HEXDIG: 0-9, A-F, a-f), nothing else.
+fn hex_digit(b: u8) -> Option<u8> {
+    char::from(b).to_digit(16).map(|d| d as u8)
+}
+
+/// Decodes `%XX` escapes (exactly two hex digits each); `None` for a malformed escape.
+/// (`u8::from_str_radix` is not used: it accepts a sign, so `%+1` would decode to 0x01.)
 fn percent_decode(s: &str) -> Option<Vec<u8>> {
     let b = s.as_bytes();
     let mut out = Vec::with_capacity(b.len());
     let mut i = 0;
     while i < b.len() {
         if b[i] == b'%' {
-            let hex = s.get(i + 1..i + 3)?;
-            out.push(u8::from_str_radix(hex, 16).ok()?);
+            let hi = hex_digit(*b.get(i + 1)?)?;
+            let lo = hex_digit(*b.get(i + 2)?)?;
+            out.push(hi << 4 | lo);
             i += 3;
         } else {
             out.push(b[i]);
@@ -71,6 +79,11 @@ mod tests {
             file_uri_to_path("file:///a/%C3%A9").unwrap(),
             PathBuf::from("/a/\u{e9}")
         );
+        // Both cases of hex digits; a literal multi-byte character passes through.
+        assert_eq!(
+            file_uri_to_path("file:///a/%c3%a9%2B%2b/\u{e9}").unwrap(),
+            PathBuf::from("/a/\u{e9}++/\u{e9}")
+        );
     }
 
     #[test]
@@ -95,6 +108,17 @@ mod tests {
                 .unwrap_err()
                 .contains("percent escape")
         );
+        // Exactly two hex digits: no sign, no space, no multi-byte character.
+        for bad in [
+            "%+1", "%-1", "%+f", "% 1", "%1", "%", "%g0", "%\u{e9}0", "%0\u{e9}",
+        ] {
+            assert!(
+                file_uri_to_path(&format!("file:///a{bad}/b"))
+                    .unwrap_err()
+                    .contains("percent escape"),
+                "{bad} accepted"
+            );
+        }
         assert!(
             file_uri_to_path("file:rel")
                 .unwrap_err()
