@@ -7,10 +7,18 @@ use common::*;
 use fmi::fmi2::instance::CoSimulation;
 use fmu::law::Params;
 
+/// The resident set in KiB, from the `VmRSS:` line of /proc/self/status (which the kernel
+/// states in kB whatever the page size).
 fn resident_kib() -> u64 {
-    let statm = std::fs::read_to_string("/proc/self/statm").expect("/proc/self/statm");
-    let pages: u64 = statm.split_whitespace().nth(1).unwrap().parse().unwrap();
-    pages * 4
+    let status = std::fs::read_to_string("/proc/self/status").expect("/proc/self/status");
+    let line = status
+        .lines()
+        .find(|l| l.starts_with("VmRSS:"))
+        .expect("a VmRSS line in /proc/self/status");
+    let mut fields = line.split_whitespace().skip(1);
+    let kib = fields.next().and_then(|n| n.parse().ok());
+    assert_eq!(fields.next(), Some("kB"), "unexpected unit in `{line}`");
+    kib.unwrap_or_else(|| panic!("cannot parse `{line}`"))
 }
 
 /// 10,000 instantiate/free cycles (each with a step and an FMU state) must not grow the resident

@@ -3,15 +3,15 @@ integrated with RK4; the FMU's commands are held over each 10 ms control period.
 the circle of radius 2 at 0.025 rad/s (v = 0.05 m/s, a = 0, omega = 0.025), the follower starts
 at (2.9, 0.3) (Example 1's initial positions put the leader at (2, 0) on its circle).
 
-NOTES.md: ||e_p|| settles at 6.33e-5 m (exact forced response 6.3275e-5 m, the circle's
-centripetal acceleration 2 * 0.025^2 over kp). The check is within 5%, and the error must be
-steady (it varies by less than 1% over the last 10 s)."""
+||e_p|| settles at the forced response of the closed loop (8)-(9) to the leader's centripetal
+acceleration (docs/paper.md, "What the simulations say"), computed here from K1 and the circle;
+the error must be steady (it varies by less than 1% over the last 10 s)."""
 
 import math
 
 import numpy as np
 
-from fmu_support import FmpySlave, OUTPUTS
+from fmu_support import K1, FmpySlave, OUTPUTS
 
 H = 0.01
 T_END = 60.0
@@ -68,7 +68,14 @@ def test_example1_steady_position_error(fmu_path):
     tail = ep[int(50.0 / H):]
     steady = float(np.mean(tail))
     print(f"steady ||e_p|| = {steady:.5e} m (min {tail.min():.5e}, max {tail.max():.5e})")
-    assert abs(steady - 6.33e-5) <= 0.05 * 6.33e-5, steady
+    # Per axis e'' = kp e + kv e' - a_l, with a_l = v W = 2 W^2 rotating at W (the leader's
+    # centripetal acceleration): in steady state |e| = |a_l| / |kp + W^2 + i W kv| (signs of
+    # K1's negative kp, kv), K1 being the FMU's default gain (Example 1).
+    kp, kv = K1[0, 0], K1[0, 2]
+    forced = 2.0 * W**2 / abs(complex(kp + W**2, W * kv))
+    # The 10 ms hold of (a, omega) and RK4 move it by about 2e-6 relative (measured); 1e-4 keeps
+    # margin, while K off by 1 % or a wrong sign moves it by 1 % or more.
+    assert abs(steady - forced) <= 1e-4 * forced, (steady, forced)
     assert (tail.max() - tail.min()) <= 0.01 * steady
     # It converged from the initial 0.54 m error.
     assert ep[0] > 0.5

@@ -1,5 +1,5 @@
 """The packed FMU passes fmpy's validation and fmu-manipulation-toolbox's checks, and its model
-description carries what the issue asks for."""
+description carries the contract of docs/fmu.md."""
 
 import pathlib
 import subprocess

@@ -10,22 +10,28 @@ use fmu::vars::{INPUTS, Vr};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-/// The cdylib cargo built with this test (`libfmu.so` beside or above the test executable).
+/// The cdylib of this build: `$FMU_CDYLIB` if set, else `libfmu.so` in the directory of the test
+/// executable (cargo writes the cdylib of the same build, profile and target there, beside the
+/// test binaries in `target/<profile>/deps/`).
 pub fn cdylib() -> PathBuf {
-    let exe = std::env::current_exe().expect("test executable path");
-    let deps = exe.parent().expect("deps directory");
-    let candidates = [deps.join("libfmu.so"), deps.join("../libfmu.so")];
-    let newest = candidates
-        .iter()
-        .filter_map(|p| Some((std::fs::metadata(p).ok()?.modified().ok()?, p)))
-        .max_by_key(|(t, _)| *t);
-    match newest {
-        Some((_, p)) => p.clone(),
-        None => panic!(
-            "no libfmu.so next to {}: build the cdylib first",
-            exe.display()
-        ),
+    if let Some(path) = std::env::var_os("FMU_CDYLIB") {
+        let path = PathBuf::from(path);
+        assert!(
+            path.is_file(),
+            "FMU_CDYLIB = {} is not a file: build it with `cargo build --release -p fmu --lib`",
+            path.display()
+        );
+        return path;
     }
+    let exe = std::env::current_exe().expect("test executable path");
+    let path = exe.parent().expect("deps directory").join("libfmu.so");
+    assert!(
+        path.is_file(),
+        "{} is missing: `cargo test -p fmu` builds it with the tests (or build it with \
+         `cargo build -p fmu --lib` in the same profile, or point FMU_CDYLIB at a libfmu.so)",
+        path.display()
+    );
+    path
 }
 
 /// The FMU packed once per test binary into a temporary directory (the `fmi` crate unzips it
