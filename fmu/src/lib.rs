@@ -1,7 +1,8 @@
 //! The follower controller of the leader-follower formation (the paper's control law (9) with the
 //! inversion of (6)), shipped as an FMI 2.0 co-simulation FMU.
 //!
-//! - [`law`]: the pure control law and its exact Jacobian (no FMI types);
+//! - [`law`]: the pure control law and its exact Jacobian (no FMI types), the crate
+//!   `formation-law` re-exported;
 //! - [`vars`]: the one variable table (names, value references, causality, units);
 //! - [`model`]: parameters, inputs and time of one instance, set and read by value reference;
 //! - [`description`], [`docs`], [`startfile`]: the files generated from the table;
@@ -14,7 +15,7 @@
 pub mod abi;
 pub mod description;
 pub mod docs;
-pub mod law;
+pub use formation_law as law;
 pub mod model;
 pub mod pack;
 pub mod snapshot;
