@@ -7,11 +7,12 @@
 //! reference), [`noise`] (delta_e of (25), seeded), [`controller`] (FMU or in-process law),
 //! [`plant`] (unicycle, rapier and the inner wheel loop), [`run`] (the loop), [`metrics`]
 //! (acceleration tolerance, steady window), [`bound`] (the designer's certified bound),
-//! [`trajectory`], [`summary`], [`plots`], [`report`] (outputs), [`bench`] (platoon timing).
+//! [`trajectory`], [`csvio`] (every CSV), [`summary`], [`plots`], [`report`] (outputs), [`bench`] (platoon timing).
 
 pub mod bench;
 pub mod bound;
 pub mod controller;
+pub mod csvio;
 pub mod error;
 pub mod metrics;
 pub mod noise;

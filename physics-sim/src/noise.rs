@@ -6,10 +6,12 @@
 //! noise from a file (`step,robot,d_px,d_py,d_vx,d_vy`), which is how the fmpy cross-check gets
 //! the same sequence.
 
+use crate::csvio;
 use crate::error::SimError;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use std::collections::HashMap;
+use serde::{Deserialize, Serialize};
+use std::collections::HashSet;
 use std::io::Write;
 use std::path::Path;
 
@@ -132,31 +134,18 @@ impl NoiseSource {
             message: format!("cannot read the noise file: {e}"),
         })?;
         let mut samples = vec![vec![[0.0; 4]; robots]; steps];
-        let mut seen = HashMap::new();
-        for (n, line) in text.lines().enumerate().skip(1) {
-            let bad = |what: &str| SimError::Invalid {
-                file: file.clone(),
-                key: format!("line {}", n + 1),
-                value: format!("\"{line}\""),
-                reason: what.to_string(),
-            };
-            let f: Vec<&str> = line.split(',').collect();
-            if f.len() != 6 {
-                return Err(bad("expected step,robot,d_px,d_py,d_vx,d_vy"));
+        let mut seen = HashSet::new();
+        for (line, r) in csvio::from_text::<NoiseRow>(&text, &file)? {
+            if r.step >= steps || r.robot >= robots {
+                return Err(SimError::Invalid {
+                    file: file.clone(),
+                    key: format!("line {line}"),
+                    value: format!("step {}, robot {}", r.step, r.robot),
+                    reason: format!("outside the run ({steps} steps, {robots} robots)"),
+                });
             }
-            let step: usize = f[0].parse().map_err(|_| bad("step is not an integer"))?;
-            let robot: usize = f[1].parse().map_err(|_| bad("robot is not an integer"))?;
-            if step >= steps || robot >= robots {
-                return Err(bad(&format!(
-                    "outside the run ({steps} steps, {robots} robots)"
-                )));
-            }
-            let mut s = [0.0; 4];
-            for (k, v) in s.iter_mut().enumerate() {
-                *v = f[2 + k].parse().map_err(|_| bad("not a number"))?;
-            }
-            samples[step][robot] = s;
-            seen.insert((step, robot), ());
+            samples[r.step][r.robot] = [r.d_px, r.d_py, r.d_vx, r.d_vy];
+            seen.insert((r.step, r.robot));
         }
         if seen.len() != steps * robots {
             return Err(SimError::Invalid {
@@ -170,42 +159,52 @@ impl NoiseSource {
     }
 }
 
+/// One line of the noise file: the sample robot `robot` (its index in the scenario) saw at
+/// control step `step`, full precision ([`csvio::debug`]).
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize)]
+struct NoiseRow {
+    step: usize,
+    robot: usize,
+    #[serde(serialize_with = "csvio::debug")]
+    d_px: f64,
+    #[serde(serialize_with = "csvio::debug")]
+    d_py: f64,
+    #[serde(serialize_with = "csvio::debug")]
+    d_vx: f64,
+    #[serde(serialize_with = "csvio::debug")]
+    d_vy: f64,
+}
+
 /// Writes the samples a run used, full precision (Rust's shortest round-trip form).
 pub struct NoiseWriter {
-    out: std::io::BufWriter<std::fs::File>,
-    path: String,
+    table: csvio::Table<NoiseRow, std::io::BufWriter<std::fs::File>>,
+    path: std::path::PathBuf,
 }
 
 impl NoiseWriter {
     pub fn create(path: &Path) -> Result<Self, SimError> {
         let f = std::fs::File::create(path).map_err(|e| crate::error::output_error(path, e))?;
-        let mut w = NoiseWriter {
-            out: std::io::BufWriter::new(f),
-            path: path.display().to_string(),
-        };
-        w.line(format_args!("step,robot,d_px,d_py,d_vx,d_vy\n"))?;
-        Ok(w)
-    }
-
-    fn line(&mut self, a: std::fmt::Arguments) -> Result<(), SimError> {
-        self.out.write_fmt(a).map_err(|e| SimError::Output {
-            path: self.path.clone(),
-            message: e.to_string(),
+        Ok(NoiseWriter {
+            table: csvio::Table::new(std::io::BufWriter::new(f), path)?,
+            path: path.to_path_buf(),
         })
     }
 
     pub fn write(&mut self, step: usize, robot: usize, s: &Sample) -> Result<(), SimError> {
-        self.line(format_args!(
-            "{step},{robot},{:?},{:?},{:?},{:?}\n",
-            s[0], s[1], s[2], s[3]
-        ))
+        self.table.row(&NoiseRow {
+            step,
+            robot,
+            d_px: s[0],
+            d_py: s[1],
+            d_vx: s[2],
+            d_vy: s[3],
+        })
     }
 
-    pub fn finish(mut self) -> Result<(), SimError> {
-        self.out.flush().map_err(|e| SimError::Output {
-            path: self.path.clone(),
-            message: e.to_string(),
-        })
+    pub fn finish(self) -> Result<(), SimError> {
+        let mut out = self.table.finish()?;
+        out.flush()
+            .map_err(|e| crate::error::output_error(&self.path, e))
     }
 }
 

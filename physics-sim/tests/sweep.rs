@@ -449,3 +449,88 @@ fn worst_case_noise_attains_the_l1_figure_with_the_theorem2_gains() {
         );
     }
 }
+
+/// Example 2 with robot names holding a comma, quotes and a newline, written to `dir`.
+fn hostile_scenario(dir: &Path) -> (std::path::PathBuf, [&'static str; 2]) {
+    let names = ["follower,1", "say \"hi\"\nnext line"];
+    let text = std::fs::read_to_string(common::root().join("models/example2.toml"))
+        .unwrap()
+        .replace("name = \"follower1\"", "name = \"follower,1\"")
+        .replace(
+            "name = \"follower2\"",
+            "name = \"say \\\"hi\\\"\\nnext line\"",
+        );
+    let path = dir.join("hostile.toml");
+    std::fs::write(&path, text).unwrap();
+    let sc = Scenario::from_file(&path).unwrap_or_else(|e| panic!("{e}"));
+    let got: Vec<&str> = sc.robots.iter().map(|r| r.name.as_str()).collect();
+    assert_eq!(got, ["leader", names[0], names[1]], "the edits took");
+    (path, names)
+}
+
+#[test]
+fn names_with_commas_quotes_and_newlines_survive_sweep_shards_merge_and_noise_replay() {
+    let dir = common::scratch("hostile");
+    let (path, names) = hostile_scenario(&dir);
+    let sc_arg = path.display().to_string();
+    let base = ["--seeds", "4", "--plant", "unicycle", "--controller", "law"];
+    let sweep_to = |out: &Path, extra: &[&str]| {
+        let mut a = args(&[&sc_arg]);
+        a.extend(args(&base));
+        a.extend(args(extra));
+        a.extend(args(&["--out", &out.display().to_string()]));
+        assert!(code(sweep_main(&a)), "{a:?}");
+    };
+    let whole = dir.join("whole");
+    sweep_to(&whole, &[]);
+    let shards: Vec<String> = (1..=2)
+        .map(|k| {
+            let d = dir.join(format!("shard-{k}"));
+            sweep_to(&d, &["--shard", &format!("{k}/2")]);
+            d.display().to_string()
+        })
+        .collect();
+    let merged = dir.join("merged");
+    let mut m = shards.clone();
+    m.extend(args(&["--out", &merged.display().to_string()]));
+    assert!(code(merge_main(&m)));
+    for file in [output::CSV, output::JSON] {
+        assert!(
+            std::fs::read(whole.join(file)).unwrap() == std::fs::read(merged.join(file)).unwrap(),
+            "{file}: merged shards differ from the unsharded sweep"
+        );
+    }
+    let (_, records) = output::read(&merged).unwrap();
+    assert_eq!(records.len(), 4);
+    for r in &records {
+        let got: Vec<&str> = r.followers.iter().map(|f| f.name.as_str()).collect();
+        assert_eq!(got, names, "run {}", r.index);
+        assert!(r.followers.iter().all(|f| f.e_p_ss.is_some()));
+    }
+
+    // The noise replay file: --noise-out then --noise-in gives the same run, byte for byte.
+    let sc = Scenario::from_file(&path).unwrap();
+    let noise = dir.join("noise.csv");
+    let run = |noise_out: Option<&Path>, noise_in: Option<&Path>, csv: &Path| {
+        let mut opt = physics_sim::RunOptions::new(ControllerKind::Law);
+        opt.plant = Some(PlantKind::Unicycle);
+        opt.noise_out = noise_out.map(Path::to_path_buf);
+        opt.noise_in = noise_in.map(Path::to_path_buf);
+        opt.trajectory = Some(csv.to_path_buf());
+        physics_sim::run(&sc, &opt).unwrap_or_else(|e| panic!("{e}"))
+    };
+    let (t1, t2) = (dir.join("t1.csv"), dir.join("t2.csv"));
+    let a = run(Some(&noise), None, &t1);
+    let b = run(None, Some(&noise), &t2);
+    assert!(std::fs::read(&t1).unwrap() == std::fs::read(&t2).unwrap());
+    let ep = |o: &RunOutput| -> Vec<Option<f64>> {
+        o.summary.followers.iter().map(|f| f.e_p_ss).collect()
+    };
+    assert_eq!(ep(&a), ep(&b));
+    assert!(ep(&a).iter().all(Option::is_some));
+    // trajectory.csv keeps the names whole: each robot has one row per control step.
+    let rows = common::read_csv(&t1);
+    for n in names {
+        assert_eq!(rows[n].len(), sc.steps(), "{n:?}");
+    }
+}

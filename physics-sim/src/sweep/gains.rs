@@ -490,26 +490,50 @@ pub struct GainsSweep {
     pub counterexamples: usize,
 }
 
-pub const HEADER: &str = "key,value,source,K11,K12,K13,K14,K21,K22,K23,K24,design_bound,bound,worst_e_p_ss,ratio,worst_seed,worst_follower,runs,held,status";
-
-/// A CSV field: quoted when it holds a comma or a quote.
-fn field(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
+/// One line of `gains_sweep.csv` (a [`PointResult`]; the header is these field names): numbers
+/// in [`crate::csvio::debug`] form, an empty field for `None`.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct CsvRow<'a> {
+    pub key: &'a str,
+    #[serde(serialize_with = "crate::csvio::debug")]
+    pub value: f64,
+    pub source: &'a str,
+    #[serde(rename = "K11", serialize_with = "crate::csvio::debug_opt")]
+    pub k11: Option<f64>,
+    #[serde(rename = "K12", serialize_with = "crate::csvio::debug_opt")]
+    pub k12: Option<f64>,
+    #[serde(rename = "K13", serialize_with = "crate::csvio::debug_opt")]
+    pub k13: Option<f64>,
+    #[serde(rename = "K14", serialize_with = "crate::csvio::debug_opt")]
+    pub k14: Option<f64>,
+    #[serde(rename = "K21", serialize_with = "crate::csvio::debug_opt")]
+    pub k21: Option<f64>,
+    #[serde(rename = "K22", serialize_with = "crate::csvio::debug_opt")]
+    pub k22: Option<f64>,
+    #[serde(rename = "K23", serialize_with = "crate::csvio::debug_opt")]
+    pub k23: Option<f64>,
+    #[serde(rename = "K24", serialize_with = "crate::csvio::debug_opt")]
+    pub k24: Option<f64>,
+    #[serde(serialize_with = "crate::csvio::debug_opt")]
+    pub design_bound: Option<f64>,
+    #[serde(serialize_with = "crate::csvio::debug_opt")]
+    pub bound: Option<f64>,
+    #[serde(serialize_with = "crate::csvio::debug_opt")]
+    pub worst_e_p_ss: Option<f64>,
+    #[serde(serialize_with = "crate::csvio::debug_opt")]
+    pub ratio: Option<f64>,
+    pub worst_seed: Option<u64>,
+    /// Empty when no follower has a figure.
+    pub worst_follower: &'a str,
+    pub runs: usize,
+    pub held: usize,
+    /// `no-design`, `no-window`, `counterexample`, `not-held` or `held`.
+    pub status: &'a str,
 }
 
-fn num(x: Option<f64>) -> String {
-    x.map_or(String::new(), |v| format!("{v:?}"))
-}
-
-/// The CSV text: a row per point.
-pub fn csv_text(points: &[PointResult]) -> String {
-    let mut out = format!("{HEADER}\n");
-    for p in points {
-        let k: Vec<String> = (0..8).map(|n| num(p.k.map(|k| k[n / 4][n % 4]))).collect();
+impl<'a> From<&'a PointResult> for CsvRow<'a> {
+    fn from(p: &'a PointResult) -> Self {
+        let k = |i: usize, j: usize| p.k.map(|k| k[i][j]);
         let status = match (&p.note, p.ratio) {
             (Some(_), _) => "no-design",
             (None, None) => "no-window",
@@ -517,31 +541,39 @@ pub fn csv_text(points: &[PointResult]) -> String {
             _ if p.held < p.runs => "not-held",
             _ => "held",
         };
-        out.push_str(&format!(
-            "{},{:?},{},{},{},{},{},{},{},{},{},{},{}\n",
-            p.key,
-            p.value,
-            field(&p.source),
-            k.join(","),
-            num(p.design_bound),
-            num(p.bound),
-            num(p.worst_e_p_ss),
-            num(p.ratio),
-            p.worst_seed.map_or(String::new(), |s| s.to_string()),
-            field(p.worst_follower.as_deref().unwrap_or("")),
-            p.runs,
-            p.held,
-            status
-        ));
+        CsvRow {
+            key: &p.key,
+            value: p.value,
+            source: &p.source,
+            k11: k(0, 0),
+            k12: k(0, 1),
+            k13: k(0, 2),
+            k14: k(0, 3),
+            k21: k(1, 0),
+            k22: k(1, 1),
+            k23: k(1, 2),
+            k24: k(1, 3),
+            design_bound: p.design_bound,
+            bound: p.bound,
+            worst_e_p_ss: p.worst_e_p_ss,
+            ratio: p.ratio,
+            worst_seed: p.worst_seed,
+            worst_follower: p.worst_follower.as_deref().unwrap_or(""),
+            runs: p.runs,
+            held: p.held,
+            status,
+        }
     }
-    out
 }
 
 /// Writes the CSV, the JSON and the plot of bound and worst error against the parameter.
 pub fn write(dir: &Path, sweep: &GainsSweep) -> Result<(), SweepError> {
     std::fs::create_dir_all(dir).map_err(|e| output_error(dir, e))?;
     let csv = dir.join(CSV);
-    std::fs::write(&csv, csv_text(&sweep.points)).map_err(|e| output_error(&csv, e))?;
+    crate::csvio::write_file(
+        &csv,
+        &sweep.points.iter().map(CsvRow::from).collect::<Vec<_>>(),
+    )?;
     let json = dir.join(JSON);
     let text = serde_json::to_string_pretty(sweep).map_err(|e| output_error(&json, e))?;
     std::fs::write(&json, text + "\n").map_err(|e| output_error(&json, e))?;
@@ -642,8 +674,27 @@ mod tests {
     }
 
     #[test]
-    fn csv_fields_with_commas_are_quoted() {
-        assert_eq!(field("a,b"), "\"a,b\"");
-        assert_eq!(field("plain"), "plain");
+    fn csv_fields_with_commas_quotes_and_newlines_are_quoted() {
+        let p = PointResult {
+            key: "gains".into(),
+            value: 0.0,
+            source: "g,1.json".into(),
+            k: None,
+            design_bound: None,
+            bound: Some(0.5),
+            worst_e_p_ss: None,
+            ratio: None,
+            worst_seed: Some(3),
+            worst_follower: Some("say \"hi\"\n".into()),
+            runs: 1,
+            held: 1,
+            note: None,
+        };
+        let text = crate::csvio::to_text(&[CsvRow::from(&p)]).unwrap();
+        let line = text.split_once('\n').unwrap().1;
+        assert_eq!(
+            line,
+            "gains,0.0,\"g,1.json\",,,,,,,,,,0.5,,,3,\"say \"\"hi\"\"\n\",1,1,no-window\n"
+        );
     }
 }

@@ -38,7 +38,7 @@ pub struct SweepJson {
 pub fn write(dir: &Path, meta: &SweepMeta, records: &[RunRecord]) -> Result<SweepJson, SweepError> {
     std::fs::create_dir_all(dir).map_err(|e| output_error(dir, e))?;
     let csv = dir.join(CSV);
-    std::fs::write(&csv, csv_text(records)).map_err(|e| output_error(&csv, e))?;
+    std::fs::write(&csv, csv_text(records)?).map_err(|e| output_error(&csv, e))?;
     let json = SweepJson {
         meta: meta.clone(),
         stats: SweepStats::of(records),

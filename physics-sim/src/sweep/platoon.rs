@@ -314,43 +314,65 @@ pub fn study(
     })
 }
 
-pub const HEADER: &str = "position,follower,leader,e_p_ss_free,e_p_ss_noisy_max,e_p_ss_noisy_median,noisy_no_window,e_p_settled_free,e_p_settled_noisy_max,e_p_settled_noisy_median,e_v_ss_free,e_v_ss_noisy_max,bound,saturated_fraction_free,saturated_fraction_noisy_max";
-
-fn num(x: Option<f64>) -> String {
-    x.map_or(String::new(), |v| format!("{v:?}"))
+/// One line of `platoon_study.csv` (a [`Row`]; the header is these field names): numbers in
+/// [`crate::csvio::debug`] form, an empty field for `None`.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct CsvRow<'a> {
+    pub position: usize,
+    pub follower: &'a str,
+    pub leader: &'a str,
+    #[serde(serialize_with = "crate::csvio::debug_opt")]
+    pub e_p_ss_free: Option<f64>,
+    #[serde(serialize_with = "crate::csvio::debug_opt")]
+    pub e_p_ss_noisy_max: Option<f64>,
+    #[serde(serialize_with = "crate::csvio::debug_opt")]
+    pub e_p_ss_noisy_median: Option<f64>,
+    pub noisy_no_window: usize,
+    #[serde(serialize_with = "crate::csvio::debug_opt")]
+    pub e_p_settled_free: Option<f64>,
+    #[serde(serialize_with = "crate::csvio::debug_opt")]
+    pub e_p_settled_noisy_max: Option<f64>,
+    #[serde(serialize_with = "crate::csvio::debug_opt")]
+    pub e_p_settled_noisy_median: Option<f64>,
+    #[serde(serialize_with = "crate::csvio::debug_opt")]
+    pub e_v_ss_free: Option<f64>,
+    #[serde(serialize_with = "crate::csvio::debug_opt")]
+    pub e_v_ss_noisy_max: Option<f64>,
+    #[serde(serialize_with = "crate::csvio::debug_opt")]
+    pub bound: Option<f64>,
+    #[serde(serialize_with = "crate::csvio::debug")]
+    pub saturated_fraction_free: f64,
+    #[serde(serialize_with = "crate::csvio::debug")]
+    pub saturated_fraction_noisy_max: f64,
 }
 
-/// The CSV text: a row per follower, in chain order.
-pub fn csv_text(rows: &[Row]) -> String {
-    let mut out = format!("{HEADER}\n");
-    for r in rows {
-        out.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{:?},{:?}\n",
-            r.position,
-            r.name,
-            r.leader,
-            num(r.e_p_ss_free),
-            num(r.e_p_ss_noisy_max),
-            num(r.e_p_ss_noisy_median),
-            r.noisy_no_window,
-            num(r.e_p_settled_free),
-            num(r.e_p_settled_noisy_max),
-            num(r.e_p_settled_noisy_median),
-            num(r.e_v_ss_free),
-            num(r.e_v_ss_noisy_max),
-            num(r.bound),
-            r.saturated_fraction_free,
-            r.saturated_fraction_noisy_max,
-        ));
+impl<'a> From<&'a Row> for CsvRow<'a> {
+    fn from(r: &'a Row) -> Self {
+        CsvRow {
+            position: r.position,
+            follower: &r.name,
+            leader: &r.leader,
+            e_p_ss_free: r.e_p_ss_free,
+            e_p_ss_noisy_max: r.e_p_ss_noisy_max,
+            e_p_ss_noisy_median: r.e_p_ss_noisy_median,
+            noisy_no_window: r.noisy_no_window,
+            e_p_settled_free: r.e_p_settled_free,
+            e_p_settled_noisy_max: r.e_p_settled_noisy_max,
+            e_p_settled_noisy_median: r.e_p_settled_noisy_median,
+            e_v_ss_free: r.e_v_ss_free,
+            e_v_ss_noisy_max: r.e_v_ss_noisy_max,
+            bound: r.bound,
+            saturated_fraction_free: r.saturated_fraction_free,
+            saturated_fraction_noisy_max: r.saturated_fraction_noisy_max,
+        }
     }
-    out
 }
 
 /// Writes the CSV, the JSON and the plot of the error against the position in the chain.
 pub fn write(dir: &Path, s: &PlatoonStudy) -> Result<(), SweepError> {
     std::fs::create_dir_all(dir).map_err(|e| output_error(dir, e))?;
     let csv = dir.join(CSV);
-    std::fs::write(&csv, csv_text(&s.rows)).map_err(|e| output_error(&csv, e))?;
+    crate::csvio::write_file(&csv, &s.rows.iter().map(CsvRow::from).collect::<Vec<_>>())?;
     let json = dir.join(JSON);
     let text = serde_json::to_string_pretty(s).map_err(|e| output_error(&json, e))?;
     std::fs::write(&json, text + "\n").map_err(|e| output_error(&json, e))?;

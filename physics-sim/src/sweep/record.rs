@@ -3,13 +3,14 @@
 //! One row per run and follower: `index,seed,follower,e_p_ss,e_v_ss,bound,ratio,holds,
 //! saturated_fraction,collisions,min_distance`. Numbers are written in Rust's shortest
 //! round-trip form, so reading a file back and writing it again gives the same bytes (what makes
-//! merged shards identical to an unsharded sweep); a missing value is an empty field.
+//! merged shards identical to an unsharded sweep); a missing value is an empty field; a name
+//! with a comma, a quote or a newline is quoted ([`crate::csvio`]).
 
 use super::error::{SweepError, invalid};
+use crate::csvio;
+use crate::error::SimError;
 use crate::summary::Summary;
-
-/// The columns of `sweep.csv`.
-pub const HEADER: &str = "index,seed,follower,e_p_ss,e_v_ss,bound,ratio,holds,saturated_fraction,collisions,min_distance";
+use serde::{Deserialize, Serialize};
 
 /// One follower of one run (the fields of `summary.json`'s `followers[]`).
 #[derive(Debug, Clone, PartialEq)]
@@ -80,122 +81,94 @@ impl RunRecord {
             })
     }
 
-    /// The rows of this run, each ending in a newline.
-    pub fn csv_rows(&self) -> String {
-        let mut out = String::new();
-        for f in &self.followers {
-            out.push_str(&format!(
-                "{},{},{},{},{},{},{},{},{:?},{},{}\n",
-                self.index,
-                self.seed,
-                f.name,
-                num(f.e_p_ss),
-                num(f.e_v_ss),
-                num(f.bound),
-                num(f.ratio()),
-                f.holds.map_or(String::new(), |h| h.to_string()),
-                f.saturated_fraction,
-                self.collisions,
-                num(self.min_distance),
-            ));
-        }
-        out
+    /// The rows of this run.
+    pub fn csv_rows(&self) -> Vec<CsvRow> {
+        self.followers
+            .iter()
+            .map(|f| CsvRow {
+                index: self.index,
+                seed: self.seed,
+                follower: f.name.clone(),
+                e_p_ss: f.e_p_ss,
+                e_v_ss: f.e_v_ss,
+                bound: f.bound,
+                ratio: f.ratio(),
+                holds: f.holds,
+                saturated_fraction: f.saturated_fraction,
+                collisions: self.collisions,
+                min_distance: self.min_distance,
+            })
+            .collect()
     }
 }
 
-fn num(x: Option<f64>) -> String {
-    x.map_or(String::new(), |v| format!("{v:?}"))
+/// One line of `sweep.csv` (the header is these field names): a run's fields repeated on each
+/// of its followers' rows. Numbers in [`csvio::debug`] form, an empty field for `None`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct CsvRow {
+    pub index: usize,
+    pub seed: u64,
+    pub follower: String,
+    #[serde(serialize_with = "csvio::debug_opt")]
+    pub e_p_ss: Option<f64>,
+    #[serde(serialize_with = "csvio::debug_opt")]
+    pub e_v_ss: Option<f64>,
+    #[serde(serialize_with = "csvio::debug_opt")]
+    pub bound: Option<f64>,
+    /// e_p_ss / bound (written for the reader; recomputed, not read back).
+    #[serde(serialize_with = "csvio::debug_opt")]
+    pub ratio: Option<f64>,
+    pub holds: Option<bool>,
+    #[serde(serialize_with = "csvio::debug")]
+    pub saturated_fraction: f64,
+    pub collisions: usize,
+    #[serde(serialize_with = "csvio::debug_opt")]
+    pub min_distance: Option<f64>,
 }
 
 /// The whole file: header, then the runs in index order.
-pub fn csv_text(records: &[RunRecord]) -> String {
-    let mut out = String::from(HEADER);
-    out.push('\n');
-    for r in records {
-        out.push_str(&r.csv_rows());
-    }
-    out
+pub fn csv_text(records: &[RunRecord]) -> Result<String, SimError> {
+    let rows: Vec<CsvRow> = records.iter().flat_map(RunRecord::csv_rows).collect();
+    csvio::to_text(&rows)
 }
 
 /// Reads `sweep.csv` text back into runs (rows of one index grouped, in file order); `file`
 /// names it in errors.
 pub fn parse_csv(text: &str, file: &str) -> Result<Vec<RunRecord>, SweepError> {
-    let mut lines = text.lines();
-    match lines.next() {
-        Some(h) if h == HEADER => {}
-        other => {
-            return Err(invalid(
-                file,
-                "line 1",
-                format!("\"{}\"", other.unwrap_or("")),
-                format!("expected the header {HEADER}"),
-            ));
-        }
-    }
     let mut runs: Vec<RunRecord> = Vec::new();
-    for (n, line) in lines.enumerate() {
-        let at = format!("line {}", n + 2);
-        let f: Vec<&str> = line.split(',').collect();
-        if f.len() != 11 {
-            return Err(invalid(
-                file,
-                &at,
-                format!("\"{line}\""),
-                "expected 11 comma-separated fields",
-            ));
-        }
-        let col = |i: usize| format!("{at}, column {}", HEADER.split(',').nth(i).unwrap_or("?"));
-        let int = |i: usize| -> Result<u64, SweepError> {
-            f[i].parse()
-                .map_err(|_| invalid(file, col(i), f[i], "not a non-negative integer"))
-        };
-        let opt = |i: usize| -> Result<Option<f64>, SweepError> {
-            if f[i].is_empty() {
-                return Ok(None);
-            }
-            f[i].parse()
-                .map(Some)
-                .map_err(|_| invalid(file, col(i), f[i], "not a number"))
-        };
-        let index = int(0)? as usize;
-        let seed = int(1)?;
-        let holds = match f[7] {
-            "" => None,
-            "true" => Some(true),
-            "false" => Some(false),
-            v => return Err(invalid(file, col(7), v, "expected true, false or empty")),
-        };
+    for (line, row) in csvio::from_text::<CsvRow>(text, file)? {
         let follower = FollowerRecord {
-            name: f[2].to_string(),
-            e_p_ss: opt(3)?,
-            e_v_ss: opt(4)?,
-            bound: opt(5)?,
-            holds,
-            saturated_fraction: opt(8)?
-                .ok_or_else(|| invalid(file, col(8), "\"\"", "must be given"))?,
+            name: row.follower,
+            e_p_ss: row.e_p_ss,
+            e_v_ss: row.e_v_ss,
+            bound: row.bound,
+            holds: row.holds,
+            saturated_fraction: row.saturated_fraction,
         };
-        let collisions = int(9)? as usize;
-        let min_distance = opt(10)?;
         match runs.last_mut() {
-            Some(r) if r.index == index => {
-                if r.seed != seed || r.collisions != collisions || r.min_distance != min_distance {
+            Some(r) if r.index == row.index => {
+                if r.seed != row.seed
+                    || r.collisions != row.collisions
+                    || r.min_distance != row.min_distance
+                {
                     return Err(invalid(
                         file,
-                        &at,
-                        format!("\"{line}\""),
+                        format!("line {line}"),
+                        format!("run {} seed {}", row.index, row.seed),
                         format!(
-                            "disagrees with the earlier rows of run {index} on the run's fields"
+                            "disagrees with the earlier rows of run {} on the run's fields",
+                            row.index
                         ),
                     ));
                 }
                 r.followers.push(follower);
             }
             _ => runs.push(RunRecord {
-                index,
-                seed,
+                index: row.index,
+                seed: row.seed,
                 followers: vec![follower],
-                collisions,
-                min_distance,
+                collisions: row.collisions,
+                min_distance: row.min_distance,
             }),
         }
     }
@@ -241,10 +214,12 @@ mod tests {
 
     #[test]
     fn csv_round_trips_to_the_same_bytes() {
-        let text = csv_text(&sample());
+        let mut runs = sample();
+        runs[1].followers[0].name = "follower,1 say \"hi\"\nline two".into();
+        let text = csv_text(&runs).unwrap();
         let back = parse_csv(&text, "sweep.csv").unwrap();
-        assert_eq!(back, sample());
-        assert_eq!(csv_text(&back), text);
+        assert_eq!(back, runs);
+        assert_eq!(csv_text(&back).unwrap(), text);
     }
 
     #[test]
@@ -258,7 +233,14 @@ mod tests {
 
     #[test]
     fn bad_rows_name_the_file_line_and_column() {
-        let text = format!("{HEADER}\n0,2,a,x,,,,,0,0,\n");
+        let header = csvio::header::<CsvRow>().join(",");
+        assert_eq!(
+            header,
+            "index,seed,follower,e_p_ss,e_v_ss,bound,ratio,holds,saturated_fraction,collisions,\
+             min_distance",
+            "the columns of existing sweep.csv files"
+        );
+        let text = format!("{header}\n0,2,a,x,,,,,0,0,\n");
         let e = parse_csv(&text, "d/sweep.csv").unwrap_err().to_string();
         assert!(
             e.contains("d/sweep.csv")
@@ -269,7 +251,7 @@ mod tests {
         );
         let e = parse_csv("nope\n", "s.csv").unwrap_err().to_string();
         assert!(e.contains("s.csv") && e.contains("line 1"), "{e}");
-        let text = format!("{HEADER}\n0,2,a,1,1,1,1,maybe,0,0,\n");
+        let text = format!("{header}\n0,2,a,1,1,1,1,maybe,0,0,\n");
         let e = parse_csv(&text, "s.csv").unwrap_err().to_string();
         assert!(e.contains("holds") && e.contains("maybe"), "{e}");
     }

@@ -77,21 +77,26 @@ pub fn run_with(
     physics_sim::run(sc, &opt).unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// trajectory.csv as rows per robot: column name -> value.
+/// trajectory.csv as rows per robot: column name -> value (read with the csv crate, so a
+/// robot name holding a comma, a quote or a newline is one field).
 pub fn read_csv(path: &Path) -> HashMap<String, Vec<HashMap<String, f64>>> {
-    let text = std::fs::read_to_string(path).expect("read csv");
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().expect("header").split(',').collect();
+    let mut r = csv::Reader::from_path(path).expect("read csv");
+    let header: Vec<String> = r
+        .headers()
+        .expect("header")
+        .iter()
+        .map(str::to_string)
+        .collect();
     let mut out: HashMap<String, Vec<HashMap<String, f64>>> = HashMap::new();
-    for line in lines {
-        let f: Vec<&str> = line.split(',').collect();
+    for rec in r.records() {
+        let rec = rec.expect("a csv record");
         let mut row = HashMap::new();
-        for (k, v) in header.iter().zip(&f) {
-            if *k != "robot" {
-                row.insert(k.to_string(), v.parse::<f64>().expect("number"));
+        for (k, v) in header.iter().zip(&rec) {
+            if k != "robot" {
+                row.insert(k.clone(), v.parse::<f64>().expect("number"));
             }
         }
-        out.entry(f[1].to_string()).or_default().push(row);
+        out.entry(rec[1].to_string()).or_default().push(row);
     }
     out
 }
