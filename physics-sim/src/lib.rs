@@ -7,7 +7,8 @@
 //! reference), [`noise`] (delta_e of (25), seeded), [`controller`] (FMU or in-process law),
 //! [`plant`] (unicycle, rapier and the inner wheel loop), [`run`] (the loop), [`metrics`]
 //! (acceleration tolerance, steady window), [`bound`] (the designer's certified bound),
-//! [`trajectory`], [`csvio`] (every CSV), [`summary`], [`plots`], [`report`] (outputs), [`bench`] (platoon timing).
+//! [`trajectory`], [`csvio`] (every CSV), [`summary`], [`plots`], [`report`] (outputs), [`staging`] (output folders written all or nothing), [`bench`]
+//! (platoon timing).
 
 pub mod bench;
 pub mod bound;
@@ -22,6 +23,7 @@ pub mod reference;
 pub mod report;
 pub mod run;
 pub mod scenario;
+pub mod staging;
 pub mod summary;
 pub mod sweep;
 pub mod trajectory;

@@ -193,7 +193,7 @@ fn merged_shards_equal_the_unsharded_sweep_byte_for_byte() {
 }
 
 #[test]
-fn bad_command_lines_fail_with_exit_code_2() {
+fn bad_command_lines_exit_2_and_failed_jobs_exit_1() {
     let sc = common::root()
         .join("models/example2.toml")
         .display()
@@ -204,14 +204,19 @@ fn bad_command_lines_fail_with_exit_code_2() {
         vec![sc.as_str(), "--seeds", "4", "--shard", "3/2"],
         vec![sc.as_str(), "--seeds", "4", "--jobs", "0"],
         vec![sc.as_str(), "--seeds", "4", "--plant", "mars"],
-        vec!["/nonexistent.toml", "--seeds", "4"],
         vec![sc.as_str(), "--seeds", "4", "--frobnicate", "1"],
+        vec![sc.as_str(), "--seeds", "4", "--seeds", "5"], // a single-value flag repeated
     ] {
         assert_eq!(sweep_main(&args(&bad)), ExitCode::from(2), "{bad:?}");
     }
     assert_eq!(
+        sweep_main(&args(&["/nonexistent.toml", "--seeds", "4"])),
+        ExitCode::from(1),
+        "a scenario that cannot be read is a failed job"
+    );
+    assert_eq!(
         merge_main(&args(&["/nonexistent-dir", "--out", "/tmp/x"])),
-        ExitCode::from(2)
+        ExitCode::from(1)
     );
     assert_eq!(
         merge_main(&args(&["somewhere"])),

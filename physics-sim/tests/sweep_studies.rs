@@ -51,6 +51,8 @@ fn assert_png(path: &Path, size: (u32, u32), min_bytes: usize) {
         "{}: truncated",
         path.display()
     );
+    // Decodes, and is a figure rather than a blank canvas.
+    assert_eq!(common::assert_png(path), size, "{}", path.display());
 }
 
 /// The bytes of a blank white PNG of the size (plotters' encoder), the floor for "non-trivial".
@@ -148,7 +150,7 @@ fn sweep_and_merge_write_the_histogram_and_the_worst_seed_figures() {
         "--scenario",
         &model("example1.toml"),
     ]);
-    assert_eq!(physics_sim::sweep::merge_main(&other), ExitCode::from(2));
+    assert_eq!(physics_sim::sweep::merge_main(&other), ExitCode::from(1));
     assert!(
         !dir.join("m2").exists(),
         "nothing written for a refused merge"
@@ -268,10 +270,10 @@ fn a_gains_file_point_gets_that_k_and_the_scenarios_certificate() {
     let bound: f64 = rows[0]["bound"].parse().unwrap();
     assert!((bound - 9.1079e-3).abs() < 5e-8, "bound {bound}");
     assert_eq!(rows[0]["K11"], "-8.6539");
-    // A malformed gains file fails with exit code 2 before anything runs.
+    // A malformed gains file fails (exit code 1) before anything runs.
     assert_eq!(
         sweep_gains_main(&base(&[&bad.display().to_string()], &out)),
-        ExitCode::from(2)
+        ExitCode::from(1)
     );
     let e = gains::read_gains(&bad).unwrap_err().to_string();
     assert!(

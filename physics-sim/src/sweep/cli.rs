@@ -1,156 +1,273 @@
-//! The command lines `testbench sweep`, `merge`, `worst`, `sweep-gains` and `platoon` (the
-//! binary dispatches to these functions); [`USAGE`] lists them.
+//! The command lines `testbench sweep`, `merge`, `worst`, `sweep-gains` and `platoon`: their
+//! arguments (clap, derive; the binary embeds them as subcommands) and what each one does. The
+//! `*_main` functions parse and run one of them from its arguments (for tests). Exit codes:
+//! 0 done, 2 a usage error (bad or missing argument), 1 a failed job. Each command writes its
+//! folder through [`crate::staging`]: all or nothing.
 
 use super::error::SweepError;
 use super::plan::{Plan, Shard};
 use super::runner::{SweepOptions, controller_name, default_jobs, run_plan};
 use super::{figures, gains, merge, output, platoon, worst};
+use crate::noise::NoiseModel;
 use crate::run::ControllerKind;
 use crate::scenario::{PlantKind, Scenario};
+use crate::staging::Staged;
+use clap::{Args, FromArgMatches, ValueEnum};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-pub const USAGE: &str = "usage:
-  testbench sweep SCENARIO --seeds N [--jobs J] [--shard K/M] [--out DIR]
-                  [--plant rapier|unicycle] [--controller fmi|law] [--fmu PATH]
-  testbench merge DIR... --out DIR [--scenario FILE] [--fmu PATH]
-  testbench worst SCENARIO [--out DIR] [--plant rapier|unicycle] [--controller fmi|law] [--fmu PATH]
-  testbench sweep-gains SCENARIO (--gains A.json B.json ... [--design SPEC.toml]
-                                  | --grid b|s_max|alpha=FROM:TO:N --design SPEC.toml)
-                  --seeds N [--jobs J] [--out DIR] [--plant ...] [--controller ...] [--fmu PATH]
-  testbench platoon SCENARIO [--out DIR] [--seeds N] [--noise-pos LO:HI] [--noise-vel LO:HI]
-                  [--jobs J] [--plant ...] [--controller ...] [--fmu PATH]";
-
-/// Positional arguments, `--flag value` pairs, and lists (`--gains A B ...`: the values up to
-/// the next `--flag`).
-struct Args {
-    positional: Vec<String>,
-    flags: Vec<(String, String)>,
-    lists: Vec<(String, Vec<String>)>,
+/// The plant (`--plant`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum PlantArg {
+    /// rapier2d differential-drive rigid bodies
+    Rapier,
+    /// model (1), the exact unicycle (RK4)
+    Unicycle,
 }
 
-impl Args {
-    fn parse(args: &[String], known: &[&str]) -> Result<Args, SweepError> {
-        Args::parse_with_lists(args, known, &[])
-    }
-
-    fn parse_with_lists(
-        args: &[String],
-        known: &[&str],
-        lists: &[&str],
-    ) -> Result<Args, SweepError> {
-        let mut out = Args {
-            positional: Vec::new(),
-            flags: Vec::new(),
-            lists: Vec::new(),
-        };
-        let mut it = args.iter().peekable();
-        while let Some(a) = it.next() {
-            if lists.contains(&a.as_str()) {
-                let mut values = Vec::new();
-                while let Some(v) = it.next_if(|v| !v.starts_with("--")) {
-                    values.push(v.clone());
-                }
-                if values.is_empty() {
-                    return Err(SweepError::Usage(format!(
-                        "{a} needs at least one value\n{USAGE}"
-                    )));
-                }
-                out.lists.push((a.clone(), values));
-            } else if known.contains(&a.as_str()) {
-                let v = it
-                    .next()
-                    .ok_or_else(|| SweepError::Usage(format!("{a} needs a value\n{USAGE}")))?;
-                out.flags.push((a.clone(), v.clone()));
-            } else if a.starts_with("--") {
-                return Err(SweepError::Usage(format!("unknown option {a}\n{USAGE}")));
-            } else {
-                out.positional.push(a.clone());
-            }
+impl From<PlantArg> for PlantKind {
+    fn from(p: PlantArg) -> PlantKind {
+        match p {
+            PlantArg::Rapier => PlantKind::Rapier,
+            PlantArg::Unicycle => PlantKind::Unicycle,
         }
-        Ok(out)
-    }
-
-    fn value(&self, name: &str) -> Option<&str> {
-        self.flags
-            .iter()
-            .rev()
-            .find(|(n, _)| n == name)
-            .map(|(_, v)| v.as_str())
-    }
-
-    fn list(&self, name: &str) -> Vec<String> {
-        self.lists
-            .iter()
-            .filter(|(n, _)| n == name)
-            .flat_map(|(_, v)| v.iter().cloned())
-            .collect()
-    }
-
-    fn count(&self, name: &str) -> Result<Option<usize>, SweepError> {
-        self.value(name)
-            .map(|v| {
-                v.parse()
-                    .map_err(|_| SweepError::Usage(format!("{name} `{v}`: not a count")))
-            })
-            .transpose()
-    }
-
-    fn one_scenario(&self, cmd: &str) -> Result<Scenario, SweepError> {
-        let [path] = self.positional.as_slice() else {
-            return Err(SweepError::Usage(format!(
-                "{cmd} takes one SCENARIO\n{USAGE}"
-            )));
-        };
-        Ok(Scenario::from_file(Path::new(path))?)
-    }
-
-    fn plant(&self) -> Result<Option<PlantKind>, SweepError> {
-        self.value("--plant").map(plant_kind).transpose()
-    }
-
-    fn controller(&self) -> Result<ControllerKind, SweepError> {
-        controller_kind(
-            self.value("--controller").unwrap_or("fmi"),
-            self.value("--fmu"),
-        )
-    }
-
-    /// The sweep options every simulating command shares: controller, plant, --jobs, and a
-    /// progress bar on a terminal.
-    fn sweep_options(&self) -> Result<SweepOptions, SweepError> {
-        let mut opt = SweepOptions::new(self.controller()?);
-        opt.plant = self.plant()?;
-        opt.jobs = self.count("--jobs")?.unwrap_or_else(default_jobs);
-        opt.progress = std::io::IsTerminal::is_terminal(&std::io::stderr());
-        Ok(opt)
     }
 }
 
-fn plant_kind(text: &str) -> Result<PlantKind, SweepError> {
-    PlantKind::from_name(text)
-        .ok_or_else(|| SweepError::Usage(format!("--plant {text}: must be rapier or unicycle")))
+/// The controller (`--controller`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ControllerArg {
+    /// the packed FMU through the fmi crate
+    Fmi,
+    /// the same law (fmu::law) in process
+    Law,
+}
+
+/// `--plant`, `--controller`, `--fmu`: who simulates.
+#[derive(Debug, Clone, Args)]
+pub struct SimFlags {
+    /// The plant [default: the scenario's `plant`]
+    #[arg(long, value_enum)]
+    pub plant: Option<PlantArg>,
+    /// The controller
+    #[arg(long, value_enum, default_value = "fmi")]
+    pub controller: ControllerArg,
+    /// The FMU for `--controller fmi` [default: target/fmu/FormationFollower.fmu]
+    #[arg(long, value_name = "PATH")]
+    pub fmu: Option<PathBuf>,
+}
+
+impl SimFlags {
+    pub fn plant(&self) -> Option<PlantKind> {
+        self.plant.map(PlantKind::from)
+    }
+
+    pub fn controller(&self) -> ControllerKind {
+        controller_of(self.controller, self.fmu.as_deref())
+    }
 }
 
 /// `fmi` (the FMU at `fmu`, else [`crate::controller::default_fmu`]) or `law`.
-fn controller_kind(text: &str, fmu: Option<&str>) -> Result<ControllerKind, SweepError> {
-    ControllerKind::from_name(text, fmu)
-        .ok_or_else(|| SweepError::Usage(format!("--controller {text}: must be fmi or law")))
+fn controller_of(c: ControllerArg, fmu: Option<&Path>) -> ControllerKind {
+    match c {
+        ControllerArg::Fmi => ControllerKind::Fmi(
+            fmu.map(Path::to_path_buf)
+                .unwrap_or_else(crate::controller::default_fmu),
+        ),
+        ControllerArg::Law => ControllerKind::Law,
+    }
 }
 
-fn finish(args: &[String], run: fn(&[String]) -> Result<(), SweepError>, cmd: &str) -> ExitCode {
-    if args.iter().any(|a| a == "-h" || a == "--help") {
-        println!("{USAGE}");
-        return ExitCode::SUCCESS;
+/// A count of at least 1 (`--seeds`, `--jobs`).
+pub fn positive_count(text: &str) -> Result<usize, String> {
+    match text.parse::<usize>() {
+        Ok(n) if n >= 1 => Ok(n),
+        Ok(_) => Err("must be at least 1".into()),
+        Err(_) => Err(format!("`{text}` is not a count")),
     }
-    match run(args) {
+}
+
+fn shard_arg(text: &str) -> Result<Shard, String> {
+    Shard::parse(text).map_err(|e| e.to_string())
+}
+
+fn grid_arg(text: &str) -> Result<gains::Grid, String> {
+    gains::Grid::parse(text).map_err(|e| e.to_string())
+}
+
+fn noise_pos(text: &str) -> Result<NoiseModel, String> {
+    platoon::parse_uniform("--noise-pos", text).map_err(|e| e.to_string())
+}
+
+fn noise_vel(text: &str) -> Result<NoiseModel, String> {
+    platoon::parse_uniform("--noise-vel", text).map_err(|e| e.to_string())
+}
+
+/// `testbench sweep`.
+#[derive(Debug, Clone, Args)]
+pub struct SweepArgs {
+    /// The scenario TOML
+    pub scenario: PathBuf,
+    /// Runs in the whole sweep (run i has seed scenario.seed + i)
+    #[arg(long, value_name = "N", value_parser = positive_count)]
+    pub seeds: usize,
+    /// Worker threads [default: the cores]
+    #[arg(long, value_name = "J", value_parser = positive_count)]
+    pub jobs: Option<usize>,
+    /// Run only shard K of M (runs i with i mod M = K - 1)
+    #[arg(long, value_name = "K/M", value_parser = shard_arg)]
+    pub shard: Option<Shard>,
+    /// Output folder [default: sweep/NAME, or sweep/NAME/shard-K-of-M]
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub sim: SimFlags,
+}
+
+/// `testbench merge`.
+#[derive(Debug, Clone, Args)]
+pub struct MergeArgs {
+    /// The shard folders
+    #[arg(required = true, value_name = "DIR")]
+    pub dirs: Vec<PathBuf>,
+    /// Output folder
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// The swept scenario, for the worst seed's figures [default: the one the shards name]
+    #[arg(long, value_name = "FILE")]
+    pub scenario: Option<PathBuf>,
+    /// The FMU the worst seed is re-run with (if the shards used the FMU)
+    #[arg(long, value_name = "PATH")]
+    pub fmu: Option<PathBuf>,
+}
+
+/// `testbench worst`.
+#[derive(Debug, Clone, Args)]
+pub struct WorstArgs {
+    /// The scenario TOML
+    pub scenario: PathBuf,
+    /// Output folder [default: worst/NAME]
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub sim: SimFlags,
+}
+
+/// `testbench sweep-gains`.
+#[derive(Debug, Clone, Args)]
+pub struct SweepGainsArgs {
+    /// The scenario TOML
+    pub scenario: PathBuf,
+    /// Gains files (the designer's JSON), one point each
+    #[arg(long, value_name = "FILE", num_args = 1.., required_unless_present = "grid",
+          conflicts_with = "grid")]
+    pub gains: Vec<PathBuf>,
+    /// A grid designed from --design: KEY=FROM:TO:N with KEY b, s_max or alpha
+    #[arg(long, value_name = "KEY=FROM:TO:N", value_parser = grid_arg, requires = "design")]
+    pub grid: Option<gains::Grid>,
+    /// The design spec the grid is designed from (with --gains: certify each file with it)
+    #[arg(long, value_name = "SPEC.toml")]
+    pub design: Option<PathBuf>,
+    /// Seeds per point
+    #[arg(long, value_name = "N", value_parser = positive_count)]
+    pub seeds: usize,
+    /// Worker threads [default: the cores]
+    #[arg(long, value_name = "J", value_parser = positive_count)]
+    pub jobs: Option<usize>,
+    /// Output folder [default: sweep-gains/NAME]
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub sim: SimFlags,
+}
+
+/// `testbench platoon`.
+#[derive(Debug, Clone, Args)]
+pub struct PlatoonArgs {
+    /// The scenario TOML (a chain: follower i follows robot i - 1)
+    pub scenario: PathBuf,
+    /// Output folder [default: platoon/NAME]
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Seeds of the noisy case
+    #[arg(long, value_name = "N", value_parser = positive_count, default_value_t = 10)]
+    pub seeds: usize,
+    /// Uniform position noise on (LO, HI) for every follower in the noisy case
+    #[arg(long, value_name = "LO:HI", value_parser = noise_pos)]
+    pub noise_pos: Option<NoiseModel>,
+    /// Uniform velocity noise on (LO, HI) for every follower in the noisy case
+    #[arg(long, value_name = "LO:HI", value_parser = noise_vel)]
+    pub noise_vel: Option<NoiseModel>,
+    /// Worker threads [default: the cores]
+    #[arg(long, value_name = "J", value_parser = positive_count)]
+    pub jobs: Option<usize>,
+    #[command(flatten)]
+    pub sim: SimFlags,
+}
+
+/// The exit code of a finished command: 0, 2 for a usage error, 1 for a failed job (the error
+/// printed as `testbench CMD: ...`).
+pub fn exit_code<E: std::fmt::Display>(cmd: &str, r: Result<(), E>, usage: bool) -> ExitCode {
+    match r {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("testbench {cmd}: {e}");
-            ExitCode::from(2)
+            ExitCode::from(if usage { 2 } else { 1 })
         }
     }
 }
+
+/// [`exit_code`] of a sweep command ([`SweepError::Usage`] is a usage error).
+pub fn finish(cmd: &str, r: Result<(), SweepError>) -> ExitCode {
+    let usage = matches!(r, Err(SweepError::Usage(_)));
+    exit_code(cmd, r, usage)
+}
+
+/// Parses `args` (after the subcommand's name) as `A` and runs it: what the binary does for
+/// `testbench CMD args...`.
+fn main_of<A: Args + FromArgMatches>(
+    cmd: &'static str,
+    args: &[String],
+    run: fn(A) -> Result<(), SweepError>,
+) -> ExitCode {
+    let command = A::augment_args(
+        clap::Command::new(cmd)
+            .bin_name(format!("testbench {cmd}"))
+            .version(env!("CARGO_PKG_VERSION")),
+    );
+    let parsed = command
+        .try_get_matches_from(std::iter::once(cmd.to_string()).chain(args.iter().cloned()))
+        .and_then(|m| A::from_arg_matches(&m));
+    match parsed {
+        Ok(a) => finish(cmd, run(a)),
+        Err(e) => {
+            let _ = e.print();
+            ExitCode::from(e.exit_code() as u8)
+        }
+    }
+}
+
+fn jobs(j: Option<usize>) -> usize {
+    j.unwrap_or_else(default_jobs)
+}
+
+/// The sweep options every simulating command shares: controller, plant, --jobs, and a
+/// progress bar on a terminal.
+fn sweep_options(sim: &SimFlags, j: Option<usize>) -> SweepOptions {
+    let mut opt = SweepOptions::new(sim.controller());
+    opt.plant = sim.plant();
+    opt.jobs = jobs(j);
+    opt.progress = std::io::IsTerminal::is_terminal(&std::io::stderr());
+    opt
+}
+
+/// What a sweep (or merge) folder holds.
+const SWEEP_FILES: &[&str] = &[
+    output::CSV,
+    output::JSON,
+    figures::HISTOGRAM,
+    figures::WORST_DIR,
+];
 
 fn print_stats(dir: &Path, json: &output::SweepJson) {
     let s = &json.stats;
@@ -172,32 +289,16 @@ fn print_stats(dir: &Path, json: &output::SweepJson) {
 
 /// `testbench sweep ...` (the arguments after `sweep`).
 pub fn sweep_main(args: &[String]) -> ExitCode {
-    finish(args, sweep, "sweep")
+    main_of("sweep", args, sweep)
 }
 
-fn sweep(args: &[String]) -> Result<(), SweepError> {
-    let a = Args::parse(
-        args,
-        &[
-            "--seeds",
-            "--jobs",
-            "--shard",
-            "--out",
-            "--plant",
-            "--controller",
-            "--fmu",
-        ],
-    )?;
-    let sc = a.one_scenario("sweep")?;
-    let n = a
-        .count("--seeds")?
-        .ok_or_else(|| SweepError::Usage(format!("sweep needs --seeds N\n{USAGE}")))?;
-    let shard = a.value("--shard").map(Shard::parse).transpose()?;
-    let plan = Plan::new(sc.seed, n, shard)?;
-    let opt = a.sweep_options()?;
-    let out = a.value("--out").map(PathBuf::from).unwrap_or_else(|| {
+pub fn sweep(a: SweepArgs) -> Result<(), SweepError> {
+    let sc = Scenario::from_file(&a.scenario)?;
+    let plan = Plan::new(sc.seed, a.seeds, a.shard)?;
+    let opt = sweep_options(&a.sim, a.jobs);
+    let out = a.out.unwrap_or_else(|| {
         let base = PathBuf::from("sweep").join(&sc.name);
-        match shard {
+        match a.shard {
             Some(s) => base.join(format!("shard-{}-of-{}", s.k, s.m)),
             None => base,
         }
@@ -210,7 +311,8 @@ fn sweep(args: &[String]) -> Result<(), SweepError> {
         controller: controller_name(&opt.controller).to_string(),
         plan,
     };
-    let json = output::write(&out, &meta, &runs.records)?;
+    let stage = Staged::new(&out, SWEEP_FILES)?;
+    let json = output::write(stage.dir(), &meta, &runs.records)?;
     eprintln!(
         "{} runs in {:.2} s on {} threads: {:.2} runs/s",
         runs.records.len(),
@@ -218,60 +320,57 @@ fn sweep(args: &[String]) -> Result<(), SweepError> {
         opt.jobs,
         runs.runs_per_second()
     );
+    let shown = write_figures(&stage, &sc, &plan, &runs.records, &opt)?;
+    let out = stage.commit()?;
     print_stats(&out, &json);
-    write_figures(&out, &sc, &plan, &runs.records, &opt)
+    print!("{shown}");
+    Ok(())
 }
 
-/// The histogram and the worst seed's figures ([`figures`]), and what was written.
+/// The histogram and the worst seed's figures ([`figures`]) into the staged folder; returns
+/// what to print once they are in place.
 fn write_figures(
-    out: &Path,
+    stage: &Staged,
     sc: &Scenario,
     plan: &Plan,
     records: &[super::record::RunRecord],
     opt: &SweepOptions,
-) -> Result<(), SweepError> {
+) -> Result<String, SweepError> {
     if records
         .iter()
         .flat_map(|r| &r.followers)
         .all(|f| f.e_p_ss.is_none())
     {
-        println!("no run has a steady-state figure: no histogram, no worst seed");
-        return Ok(());
+        return Ok("no run has a steady-state figure: no histogram, no worst seed\n".into());
     }
-    let h = figures::histogram(out, &sc.name, records)?;
-    println!("wrote {}", h.display());
-    if let Some(w) = figures::worst_seed(out, sc, plan, records, opt)? {
-        println!(
+    let h = figures::histogram(stage.dir(), &sc.name, records)?;
+    let mut shown = format!("wrote {}\n", stage.shown(&h).display());
+    if let Some(w) = figures::worst_seed(stage.dir(), sc, plan, records, opt)? {
+        shown.push_str(&format!(
             "worst seed {} (run {}, {}) again with its time series: wrote {} ({} figures, \
-             summary.json)",
+             summary.json)\n",
             w.seed,
             w.index,
             w.follower,
-            w.dir.display(),
+            stage.shown(&w.dir).display(),
             w.figures.len()
-        );
+        ));
     }
-    Ok(())
+    Ok(shown)
 }
 
 /// `testbench merge DIR... --out DIR` (the arguments after `merge`).
 pub fn merge_main(args: &[String]) -> ExitCode {
-    finish(args, merge_cmd, "merge")
+    main_of("merge", args, merge_cmd)
 }
 
-fn merge_cmd(args: &[String]) -> Result<(), SweepError> {
-    let a = Args::parse(args, &["--out", "--scenario", "--fmu"])?;
-    let out = a
-        .value("--out")
-        .map(PathBuf::from)
-        .ok_or_else(|| SweepError::Usage(format!("merge needs --out DIR\n{USAGE}")))?;
-    let dirs: Vec<PathBuf> = a.positional.iter().map(PathBuf::from).collect();
-    let (meta, records) = merge::merge(&dirs)?;
+pub fn merge_cmd(a: MergeArgs) -> Result<(), SweepError> {
+    let (meta, records) = merge::merge(&a.dirs)?;
     // The worst seed is re-run from the scenario the shards name (or --scenario), on their
     // plant and controller; without a scenario only the histogram can be drawn. A scenario
     // given but not the swept one is refused before anything is written.
-    let scenario = match a.value("--scenario") {
-        Some(f) => Some(Scenario::from_file(Path::new(f))?),
+    let scenario = match &a.scenario {
+        Some(f) => Some(Scenario::from_file(f)?),
         None => Scenario::from_file(Path::new(&meta.file))
             .map_err(|e| {
                 eprintln!("testbench merge: {e}: worst-seed figures skipped (give --scenario FILE)")
@@ -286,43 +385,76 @@ fn merge_cmd(args: &[String]) -> Result<(), SweepError> {
             format!("the shards swept \"{}\"", meta.scenario),
         ));
     }
-    let json = output::write(&out, &meta, &records)?;
-    print_stats(&out, &json);
-    let Some(sc) = scenario else {
-        let h = figures::histogram(&out, &meta.scenario, &records)?;
-        println!("wrote {}", h.display());
-        return Ok(());
+    let controller = match meta.controller.as_str() {
+        "fmi" => ControllerArg::Fmi,
+        "law" => ControllerArg::Law,
+        other => {
+            return Err(super::error::invalid(
+                &a.dirs[0].join(output::JSON).display().to_string(),
+                "controller",
+                format!("\"{other}\""),
+                "must be fmi or law",
+            ));
+        }
     };
-    let mut opt = SweepOptions::new(controller_kind(&meta.controller, a.value("--fmu"))?);
-    opt.plant = Some(plant_kind(&meta.plant)?);
-    if let ControllerKind::Fmi(fmu) = &opt.controller
-        && a.value("--fmu").is_none()
-        && !fmu.is_file()
-    {
-        eprintln!(
-            "testbench merge: no FMU at {}: worst-seed figures skipped (give --fmu PATH)",
-            fmu.display()
-        );
-        let h = figures::histogram(&out, &meta.scenario, &records)?;
-        println!("wrote {}", h.display());
-        return Ok(());
-    }
-    write_figures(&out, &sc, &meta.plan, &records, &opt)
+    let plant = PlantKind::from_name(&meta.plant).ok_or_else(|| {
+        super::error::invalid(
+            &a.dirs[0].join(output::JSON).display().to_string(),
+            "plant",
+            format!("\"{}\"", meta.plant),
+            "must be rapier or unicycle",
+        )
+    })?;
+    let stage = Staged::new(&a.out, SWEEP_FILES)?;
+    let json = output::write(stage.dir(), &meta, &records)?;
+    let histogram_only = |why: Option<String>| -> Result<String, SweepError> {
+        let h = figures::histogram(stage.dir(), &meta.scenario, &records)?;
+        Ok(why.unwrap_or_default() + &format!("wrote {}\n", stage.shown(&h).display()))
+    };
+    let shown = match scenario {
+        None => histogram_only(None)?,
+        Some(sc) => {
+            let mut opt = SweepOptions::new(controller_of(controller, a.fmu.as_deref()));
+            opt.plant = Some(plant);
+            match &opt.controller {
+                ControllerKind::Fmi(fmu) if a.fmu.is_none() && !fmu.is_file() => {
+                    eprintln!(
+                        "testbench merge: no FMU at {}: worst-seed figures skipped (give --fmu \
+                         PATH)",
+                        fmu.display()
+                    );
+                    histogram_only(None)?
+                }
+                _ => write_figures(&stage, &sc, &meta.plan, &records, &opt)?,
+            }
+        }
+    };
+    let out = stage.commit()?;
+    print_stats(&out, &json);
+    print!("{shown}");
+    Ok(())
 }
 
 /// `testbench worst SCENARIO ...` (the arguments after `worst`).
 pub fn worst_main(args: &[String]) -> ExitCode {
-    finish(args, worst_cmd, "worst")
+    main_of("worst", args, worst_cmd)
 }
 
-fn worst_cmd(args: &[String]) -> Result<(), SweepError> {
-    let a = Args::parse(args, &["--out", "--plant", "--controller", "--fmu"])?;
-    let sc = a.one_scenario("worst")?;
+pub fn worst_cmd(a: WorstArgs) -> Result<(), SweepError> {
+    let sc = Scenario::from_file(&a.scenario)?;
     let out = a
-        .value("--out")
-        .map(PathBuf::from)
+        .out
         .unwrap_or_else(|| PathBuf::from("worst").join(&sc.name));
-    let study = worst::study(&sc, &a.controller()?, a.plant()?, &out)?;
+    let stage = Staged::new(&out, &[worst::NOISE_FILE, "worst.json"])?;
+    let target = stage.target().to_path_buf();
+    let study = worst::study_in(
+        &sc,
+        &a.sim.controller(),
+        a.sim.plant(),
+        stage.dir(),
+        &target,
+    )?;
+    let out = stage.commit()?;
     print!("{}", worst::text_table(&study));
     println!("wrote {}", out.display());
     Ok(())
@@ -330,61 +462,34 @@ fn worst_cmd(args: &[String]) -> Result<(), SweepError> {
 
 /// `testbench sweep-gains SCENARIO ...` (the arguments after `sweep-gains`).
 pub fn sweep_gains_main(args: &[String]) -> ExitCode {
-    finish(args, sweep_gains, "sweep-gains")
+    main_of("sweep-gains", args, sweep_gains)
 }
 
-fn sweep_gains(args: &[String]) -> Result<(), SweepError> {
-    let a = Args::parse_with_lists(
-        args,
-        &[
-            "--grid",
-            "--design",
-            "--seeds",
-            "--jobs",
-            "--out",
-            "--plant",
-            "--controller",
-            "--fmu",
-        ],
-        &["--gains"],
-    )?;
-    let sc = a.one_scenario("sweep-gains")?;
-    let seeds = a
-        .count("--seeds")?
-        .ok_or_else(|| SweepError::Usage(format!("sweep-gains needs --seeds N\n{USAGE}")))?;
+pub fn sweep_gains(a: SweepGainsArgs) -> Result<(), SweepError> {
+    let sc = Scenario::from_file(&a.scenario)?;
     let design = a
-        .value("--design")
-        .map(|d| gains::DesignSpec::read(Path::new(d)))
+        .design
+        .as_deref()
+        .map(gains::DesignSpec::read)
         .transpose()?;
-    let files: Vec<PathBuf> = a.list("--gains").into_iter().map(PathBuf::from).collect();
     let h = sc.control_period;
-    let points = match (a.value("--grid"), files.is_empty(), &design) {
-        (Some(g), true, Some(d)) => gains::grid_points(&gains::Grid::parse(g)?, d, h)?,
-        (Some(_), true, None) => {
-            return Err(SweepError::Usage(format!(
-                "--grid needs --design SPEC.toml (the spec the designer designs from)\n{USAGE}"
-            )));
+    let points = match (&a.grid, &design) {
+        (Some(g), Some(d)) => gains::grid_points(g, d, h)?,
+        (Some(_), None) => {
+            return Err(SweepError::Usage(
+                "--grid needs --design SPEC.toml (the spec the designer designs from)".into(),
+            ));
         }
-        (None, false, d) => gains::file_points(&files, d.as_ref(), h)?,
-        (Some(_), false, _) => {
-            return Err(SweepError::Usage(format!(
-                "give --gains or --grid, not both\n{USAGE}"
-            )));
-        }
-        (None, true, _) => {
-            return Err(SweepError::Usage(format!(
-                "sweep-gains needs --gains FILE... or --grid KEY=FROM:TO:N\n{USAGE}"
-            )));
-        }
+        (None, d) => gains::file_points(&a.gains, d.as_ref(), h)?,
     };
-    let opt = a.sweep_options()?;
-    let results = gains::simulate(&sc, &points, seeds, &opt)?;
+    let opt = sweep_options(&a.sim, a.jobs);
+    let results = gains::simulate(&sc, &points, a.seeds, &opt)?;
     let sweep = gains::GainsSweep {
         scenario: sc.name.clone(),
         file: sc.file.clone(),
         plant: opt.plant.unwrap_or(sc.plant).as_str().to_string(),
         controller: controller_name(&opt.controller).to_string(),
-        seeds,
+        seeds: a.seeds,
         design: design.map(|d| d.file),
         counterexamples: results
             .iter()
@@ -393,10 +498,11 @@ fn sweep_gains(args: &[String]) -> Result<(), SweepError> {
         points: results,
     };
     let out = a
-        .value("--out")
-        .map(PathBuf::from)
+        .out
         .unwrap_or_else(|| PathBuf::from("sweep-gains").join(&sc.name));
-    gains::write(&out, &sweep)?;
+    let stage = Staged::new(&out, &[gains::CSV, gains::JSON, gains::PLOT])?;
+    gains::write(stage.dir(), &sweep)?;
+    let out = stage.commit()?;
     print!("{}", gains::text_table(&sweep));
     if sweep.counterexamples > 0 {
         println!(
@@ -410,41 +516,22 @@ fn sweep_gains(args: &[String]) -> Result<(), SweepError> {
 
 /// `testbench platoon SCENARIO ...` (the arguments after `platoon`).
 pub fn platoon_main(args: &[String]) -> ExitCode {
-    finish(args, platoon_cmd, "platoon")
+    main_of("platoon", args, platoon_cmd)
 }
 
-fn platoon_cmd(args: &[String]) -> Result<(), SweepError> {
-    let a = Args::parse(
-        args,
-        &[
-            "--out",
-            "--seeds",
-            "--noise-pos",
-            "--noise-vel",
-            "--jobs",
-            "--plant",
-            "--controller",
-            "--fmu",
-        ],
-    )?;
-    let sc = a.one_scenario("platoon")?;
+pub fn platoon_cmd(a: PlatoonArgs) -> Result<(), SweepError> {
+    let sc = Scenario::from_file(&a.scenario)?;
     let over = platoon::NoiseOverride {
-        pos: a
-            .value("--noise-pos")
-            .map(|t| platoon::parse_uniform("--noise-pos", t))
-            .transpose()?,
-        vel: a
-            .value("--noise-vel")
-            .map(|t| platoon::parse_uniform("--noise-vel", t))
-            .transpose()?,
+        pos: a.noise_pos,
+        vel: a.noise_vel,
     };
-    let seeds = a.count("--seeds")?.unwrap_or(10);
-    let study = platoon::study(&sc, over, seeds, &a.sweep_options()?)?;
+    let study = platoon::study(&sc, over, a.seeds, &sweep_options(&a.sim, a.jobs))?;
     let out = a
-        .value("--out")
-        .map(PathBuf::from)
+        .out
         .unwrap_or_else(|| PathBuf::from("platoon").join(&sc.name));
-    platoon::write(&out, &study)?;
+    let stage = Staged::new(&out, &[platoon::CSV, platoon::JSON, platoon::PLOT])?;
+    platoon::write(stage.dir(), &study)?;
+    let out = stage.commit()?;
     print!("{}", platoon::text_table(&study));
     println!("wrote {}", out.display());
     Ok(())

@@ -259,11 +259,23 @@ pub fn study(
     dir: &Path,
 ) -> Result<WorstStudy, SweepError> {
     std::fs::create_dir_all(dir).map_err(|e| output_error(dir, e))?;
+    study_in(sc, controller, plant, dir, dir)
+}
+
+/// [`study`] into the existing folder `dir`, whose files will be moved to `shown` (what
+/// `worst.json` names as the noise file), as [`crate::staging::Staged`] does.
+pub fn study_in(
+    sc: &Scenario,
+    controller: &ControllerKind,
+    plant: Option<PlantKind>,
+    dir: &Path,
+    shown: &Path,
+) -> Result<WorstStudy, SweepError> {
     let cs = cases(sc)?;
     let noise_file = dir.join(NOISE_FILE);
     write_noise(&noise_file, &worst_samples(sc, &cs))?;
     let out = simulate(sc, controller, plant, &noise_file, None)?;
-    let s = compare(sc, &cs, &out, &noise_file);
+    let s = compare(sc, &cs, &out, &shown.join(NOISE_FILE));
     let path = dir.join("worst.json");
     let text = serde_json::to_string_pretty(&s).map_err(|e| output_error(&path, e))?;
     std::fs::write(&path, text + "\n").map_err(|e| output_error(&path, e))?;

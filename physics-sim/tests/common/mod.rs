@@ -100,3 +100,23 @@ pub fn read_csv(path: &Path) -> HashMap<String, Vec<HashMap<String, f64>>> {
     }
     out
 }
+
+/// Asserts that `path` is a PNG image that decodes to a non-trivial picture: at least 200 x 200
+/// pixels, and more than one colour (a figure, not a blank canvas). Returns its size.
+pub fn assert_png(path: &Path) -> (u32, u32) {
+    let img = image::open(path)
+        .unwrap_or_else(|e| panic!("{}: not a decodable image: {e}", path.display()))
+        .to_rgb8();
+    let (w, h) = img.dimensions();
+    assert!(w >= 200 && h >= 200, "{}: {w} x {h}", path.display());
+    let first = img.get_pixel(0, 0);
+    let other = img.pixels().filter(|p| *p != first).count();
+    // A figure's axes, labels and curves cover well over 1 % of the canvas.
+    assert!(
+        other * 100 > (w * h) as usize,
+        "{}: {other} of {} pixels differ from the background: blank",
+        path.display(),
+        w * h
+    );
+    (w, h)
+}
