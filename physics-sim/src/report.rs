@@ -89,15 +89,21 @@ pub fn write(sc: &Scenario, s: &Summary, figures: &[Figure], path: &Path) -> Res
     if let Some(note) = paper.and_then(|p| p.note.as_deref()) {
         let _ = writeln!(h, "<p><small>{}</small></p>", esc(note));
     }
+    for l in &s.leaders {
+        let _ = writeln!(
+            h,
+            "<p>Leader <b>{}</b>: largest realized Cartesian acceleration {:.5} \
+             m/s<sup>2</sup> against rho = {} (within, with the hold/inner-loop tolerance: \
+             {}).</p>",
+            esc(&l.name),
+            l.max_accel,
+            l.rho.map_or("&ndash;".into(), |r| r.to_string()),
+            l.within.map_or("&ndash;".into(), |w| w.to_string()),
+        );
+    }
     let _ = writeln!(
         h,
-        "<p>Leader <b>{}</b>: largest realized Cartesian acceleration {:.5} m/s<sup>2</sup> \
-         against rho = {} (within, with the hold/inner-loop tolerance: {}). Collisions: {}. \
-         Smallest distance between robots: {}.</p>",
-        esc(&s.leader.name),
-        s.leader.max_accel,
-        s.leader.rho.map_or("&ndash;".into(), |r| r.to_string()),
-        s.leader.within.map_or("&ndash;".into(), |w| w.to_string()),
+        "<p>Collisions: {}. Smallest distance between robots: {}.</p>",
         s.collisions.len(),
         s.min_distance
             .map_or(format!("none closer than {} m", s.proximity), |d| format!(
@@ -180,13 +186,15 @@ pub fn text_table(s: &Summary) -> String {
                 .map_or("none".into(), |w| format!("{:.2}-{:.2}", w.from, w.to)),
         );
     }
-    out += &format!(
-        "  leader {}: max ||s|| = {:.5} m/s^2 against rho = {} (within: {})\n",
-        s.leader.name,
-        s.leader.max_accel,
-        s.leader.rho.map_or("-".into(), |r| r.to_string()),
-        s.leader.within.map_or("-".into(), |w| w.to_string())
-    );
+    for l in &s.leaders {
+        out += &format!(
+            "  leader {}: max ||s|| = {:.5} m/s^2 against rho = {} (within: {})\n",
+            l.name,
+            l.max_accel,
+            l.rho.map_or("-".into(), |r| r.to_string()),
+            l.within.map_or("-".into(), |w| w.to_string())
+        );
+    }
     out += &format!(
         "  collisions: {}, min distance: {}\n",
         s.collisions.len(),

@@ -461,22 +461,22 @@ fn summarize(
             })
         })
         .collect();
-    let root = sc
-        .robots
-        .iter()
-        .position(|r| r.leader.is_none())
-        .unwrap_or(0);
-    let rho_root = sc
-        .followers_of(root)
-        .filter_map(|j| sc.robots[j].rho())
-        .reduce(f64::min);
-    let leader = LeaderSummary {
+    // Every robot that tracks the reference (no leader), in scenario order; `leader` is the
+    // first (the summary's contract), `leaders` all of them.
+    let leader_of = |root: usize| LeaderSummary {
         name: names[root].to_string(),
         max_accel: stats[root].max_accel,
-        rho: rho_root,
+        rho: sc
+            .followers_of(root)
+            .filter_map(|j| sc.robots[j].rho())
+            .reduce(f64::min),
         tolerance: stats[root].worst_excess.map_or(0.0, |(_, t)| t),
         within: stats[root].worst_excess.map(|(e, _)| e <= 0.0),
     };
+    let leaders: Vec<LeaderSummary> = (0..sc.robots.len())
+        .filter(|&i| sc.robots[i].leader.is_none())
+        .map(leader_of)
+        .collect();
     let robots = sc
         .robots
         .iter()
@@ -520,7 +520,9 @@ fn summarize(
         control_period: sc.control_period,
         steps,
         followers,
-        leader,
+        // The scenario check makes some robot track the reference; robot 0 as before if not.
+        leader: leaders.first().cloned().unwrap_or_else(|| leader_of(0)),
+        leaders,
         robots,
         collisions: plant
             .collisions()

@@ -1,7 +1,8 @@
 //! `summary.json` (the contract for scripts: rename nothing, add freely).
 //!
 //! `followers[]`: `name`, `e_p_ss`, `e_v_ss`, `bound`, `holds`, `saturated_fraction`;
-//! `leader`: `name`, `max_accel`, `rho`; `collisions[]`: `time`, `pair`, `impulse`;
+//! `leader`: `name`, `max_accel`, `rho` (the first robot tracking the reference); `leaders[]`:
+//! the same for every robot tracking the reference; `collisions[]`: `time`, `pair`, `impulse`;
 //! `min_distance`; `real_time_factor`.
 
 use crate::bound::CertifiedBound;
@@ -149,7 +150,10 @@ pub struct Summary {
     pub control_period: f64,
     pub steps: usize,
     pub followers: Vec<FollowerSummary>,
+    /// The first robot that tracks the reference (kept for scripts; see `leaders`).
     pub leader: LeaderSummary,
+    /// Every robot that tracks the reference, in scenario order (`leaders[0]` is `leader`).
+    pub leaders: Vec<LeaderSummary>,
     pub robots: Vec<RobotSummary>,
     pub collisions: Vec<CollisionSummary>,
     /// Smallest distance between two robot footprints (m), from parry distance queries on the

@@ -281,3 +281,72 @@ fn a_no_plots_rerun_leaves_no_stale_png_or_report() {
         "no temporary folder left"
     );
 }
+
+#[test]
+fn every_reference_tracking_robot_is_in_the_summary_and_the_report() {
+    // Example 2 with a second robot tracking the reference (1 m to the side), which follower2
+    // now follows: two leaders, each with a follower certified for rho = 0.04.
+    let dir = common::scratch("cli-two-leaders");
+    let text = std::fs::read_to_string(common::root().join("models/example2.toml"))
+        .unwrap()
+        .replacen("leader = \"leader\"", "leader = \"LEADER\"", 2)
+        .replacen("leader = \"LEADER\"", "leader = \"leader\"", 1)
+        .replace("leader = \"LEADER\"", "leader = \"second\"")
+        + r#"
+[[robots]]
+name = "second"
+x = 1.0
+y = 0.0
+theta = 0.7853981633974483
+v = 0.05656854249492381
+K = [[-8.6539, 0.0, -6.1034, 0.0], [0.0, -8.6539, 0.0, -6.1034]]
+"#;
+    let path = dir.join("two_leaders.toml");
+    std::fs::write(&path, text).unwrap();
+    let out = dir.join("out");
+    let st = testbench()
+        .arg("run")
+        .arg(&path)
+        .args(["--controller", "law", "--plant", "unicycle", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let leaders = summary["leaders"].as_array().expect("leaders[]");
+    let names: Vec<&str> = leaders
+        .iter()
+        .map(|l| l["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["leader", "second"]);
+    assert_eq!(summary["leader"], leaders[0], "`leader` stays the first");
+    for l in leaders {
+        assert_eq!(l["rho"], 0.04, "{l}");
+        assert!(
+            l["max_accel"].is_number() && l["within"].is_boolean(),
+            "{l}"
+        );
+    }
+    let followers: Vec<(&str, &str)> = summary["followers"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| (f["name"].as_str().unwrap(), f["leader"].as_str().unwrap()))
+        .collect();
+    assert_eq!(
+        followers,
+        [("follower1", "leader"), ("follower2", "second")]
+    );
+    let report = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(
+        report.contains("Leader <b>leader</b>") && report.contains("Leader <b>second</b>"),
+        "report.html shows both leaders"
+    );
+    let stdout = String::from_utf8_lossy(&st.stdout);
+    assert!(stdout.contains("leader second"), "{stdout}");
+}
