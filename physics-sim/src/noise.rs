@@ -15,8 +15,13 @@ use std::collections::HashSet;
 use std::io::Write;
 use std::path::Path;
 
-/// The distribution of one channel's error, the same for both components.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// The distribution of one channel's error, the same for both components. Serialized (JSON,
+/// TOML) as the scenario writes it: `{ kind = "uniform", lo = 0.0, hi = 8e-4 }`; [`Display`]
+/// prints that inline TOML table.
+///
+/// [`Display`]: std::fmt::Display
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
 pub enum NoiseModel {
     /// No error.
     None,
@@ -58,8 +63,31 @@ impl NoiseModel {
     }
 }
 
-/// A robot's two channels.
-#[derive(Debug, Clone, Copy, PartialEq)]
+impl std::fmt::Display for NoiseModel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            NoiseModel::None => write!(f, "{{ kind = \"none\" }}"),
+            NoiseModel::Uniform { lo, hi } => {
+                write!(f, "{{ kind = \"uniform\", lo = {lo:?}, hi = {hi:?} }}")
+            }
+            NoiseModel::Symmetric { bound } => {
+                write!(f, "{{ kind = \"symmetric\", bound = {bound:?} }}")
+            }
+            NoiseModel::Gaussian { sigma, clip } => write!(
+                f,
+                "{{ kind = \"gaussian\", sigma = {sigma:?}, clip = {clip:?} }}"
+            ),
+            NoiseModel::Constant { value } => write!(
+                f,
+                "{{ kind = \"constant\", value = [{:?}, {:?}] }}",
+                value[0], value[1]
+            ),
+        }
+    }
+}
+
+/// A robot's two channels (serialized as `{ pos = ..., vel = ... }`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ChannelNoise {
     pub pos: NoiseModel,
     pub vel: NoiseModel,
@@ -244,6 +272,38 @@ mod tests {
         let n = 20000;
         let mean: f64 = (0..n).map(|k| s.sample(k, 0)[0]).sum::<f64>() / n as f64;
         assert!((mean - 4e-4).abs() < 8e-6, "mean {mean}");
+    }
+
+    #[test]
+    fn models_serialize_as_the_scenario_writes_them() {
+        let m = NoiseModel::Uniform { lo: 0.0, hi: 8e-5 };
+        assert_eq!(
+            serde_json::to_value(m).unwrap(),
+            serde_json::json!({"kind": "uniform", "lo": 0.0, "hi": 8e-5})
+        );
+        assert_eq!(
+            m.to_string(),
+            r#"{ kind = "uniform", lo = 0.0, hi = 8e-5 }"#
+        );
+        for m in [
+            NoiseModel::None,
+            m,
+            NoiseModel::Symmetric { bound: 1e-3 },
+            NoiseModel::Gaussian {
+                sigma: 1e-3,
+                clip: 3e-3,
+            },
+            NoiseModel::Constant {
+                value: [1e-4, -2e-4],
+            },
+        ] {
+            // The printed form is the scenario's TOML: it reads back to the same model.
+            let back: NoiseModel = toml::from_str::<toml::Table>(&format!("m = {m}")).unwrap()["m"]
+                .clone()
+                .try_into()
+                .unwrap();
+            assert_eq!(back, m);
+        }
     }
 
     #[test]

@@ -178,20 +178,32 @@ struct RawScenario {
     robots: Vec<RawRobot>,
 }
 
+/// `[reference]`: its `kind` selects the variant; serde refuses an unknown kind, a missing key
+/// and a key the kind does not use, naming it. The values are checked in [`reference`].
 #[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct RawReference {
-    kind: String,
-    center: Option<[f64; 2]>,
-    radius: Option<f64>,
-    rate: Option<f64>,
-    phase: Option<f64>,
-    start: Option<[f64; 2]>,
-    velocity: Option<[f64; 2]>,
-    a: Option<f64>,
-    b: Option<f64>,
-    points: Option<Vec<[f64; 2]>>,
-    speed: Option<f64>,
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+enum RawReference {
+    Circle {
+        center: [f64; 2],
+        radius: f64,
+        rate: f64,
+        #[serde(default)]
+        phase: f64,
+    },
+    Ramp {
+        start: [f64; 2],
+        velocity: [f64; 2],
+    },
+    FigureEight {
+        center: [f64; 2],
+        a: f64,
+        b: f64,
+        rate: f64,
+    },
+    Waypoints {
+        points: Vec<[f64; 2]>,
+        speed: f64,
+    },
 }
 
 #[derive(Deserialize, Default, Clone)]
@@ -233,23 +245,12 @@ struct RawRobot {
     certify: Option<toml::Table>,
 }
 
+/// A robot's `noise`: each channel a [`NoiseModel`] (tagged by `kind`, as serde reads it).
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawChannels {
-    pos: Option<RawNoise>,
-    vel: Option<RawNoise>,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct RawNoise {
-    kind: String,
-    lo: Option<f64>,
-    hi: Option<f64>,
-    bound: Option<f64>,
-    sigma: Option<f64>,
-    clip: Option<f64>,
-    value: Option<[f64; 2]>,
+    pos: Option<NoiseModel>,
+    vel: Option<NoiseModel>,
 }
 
 /// Builds errors that name the scenario file.
@@ -286,9 +287,6 @@ impl Checker<'_> {
         } else {
             Err(self.err(key, v, "must be >= 0"))
         }
-    }
-    fn required<T>(&self, key: &str, v: Option<T>, kind: &str) -> Result<T, SimError> {
-        v.ok_or_else(|| self.err(key, "(absent)", &format!("{kind} needs it")))
     }
     fn pair(&self, key: &str, v: [f64; 2]) -> Result<[f64; 2], SimError> {
         self.finite(&format!("{key}[0]"), v[0])?;
@@ -402,76 +400,37 @@ impl Scenario {
     }
 }
 
+/// The reference with its values checked (finite, positive where a length or speed).
 fn reference(c: &Checker, r: &RawReference) -> Result<Reference, SimError> {
-    let kind = r.kind.as_str();
-    let what = format!("reference kind \"{kind}\"");
-    let num = |key: &str, v: Option<f64>| -> Result<f64, SimError> {
-        let k = format!("reference.{key}");
-        c.finite(&k, c.required(&k, v, &what)?)
-    };
-    let pair = |key: &str, v: Option<[f64; 2]>| -> Result<[f64; 2], SimError> {
-        let k = format!("reference.{key}");
-        c.pair(&k, c.required(&k, v, &what)?)
-    };
-    let keys_used: &[&str] = match kind {
-        "circle" => &["center", "radius", "rate", "phase"],
-        "ramp" => &["start", "velocity"],
-        "figure-eight" => &["center", "a", "b", "rate"],
-        "waypoints" => &["points", "speed"],
-        other => {
-            return Err(c.err(
-                "reference.kind",
-                format!("\"{other}\""),
-                "must be \"circle\", \"ramp\", \"figure-eight\" or \"waypoints\"",
-            ));
-        }
-    };
-    let given = [
-        ("center", r.center.is_some()),
-        ("radius", r.radius.is_some()),
-        ("rate", r.rate.is_some()),
-        ("phase", r.phase.is_some()),
-        ("start", r.start.is_some()),
-        ("velocity", r.velocity.is_some()),
-        ("a", r.a.is_some()),
-        ("b", r.b.is_some()),
-        ("points", r.points.is_some()),
-        ("speed", r.speed.is_some()),
-    ];
-    for (key, present) in given {
-        if present && !keys_used.contains(&key) {
-            return Err(c.err(
-                &format!("reference.{key}"),
-                "(given)",
-                &format!("{what} does not use it (it takes {})", keys_used.join(", ")),
-            ));
-        }
-    }
-    Ok(match kind {
-        "circle" => Reference::Circle {
-            center: pair("center", r.center)?,
-            radius: c.positive("reference.radius", num("radius", r.radius)?)?,
-            rate: num("rate", r.rate)?,
-            phase: r
-                .phase
-                .map_or(Ok(0.0), |p| c.finite("reference.phase", p))?,
+    let num = |key: &str, v: f64| c.finite(&format!("reference.{key}"), v);
+    let pair = |key: &str, v: [f64; 2]| c.pair(&format!("reference.{key}"), v);
+    Ok(match r {
+        RawReference::Circle {
+            center,
+            radius,
+            rate,
+            phase,
+        } => Reference::Circle {
+            center: pair("center", *center)?,
+            radius: c.positive("reference.radius", *radius)?,
+            rate: num("rate", *rate)?,
+            phase: num("phase", *phase)?,
         },
-        "ramp" => Reference::Ramp {
-            start: pair("start", r.start)?,
-            velocity: pair("velocity", r.velocity)?,
+        RawReference::Ramp { start, velocity } => Reference::Ramp {
+            start: pair("start", *start)?,
+            velocity: pair("velocity", *velocity)?,
         },
-        "figure-eight" => Reference::FigureEight {
-            center: pair("center", r.center)?,
-            a: c.positive("reference.a", num("a", r.a)?)?,
-            b: c.positive("reference.b", num("b", r.b)?)?,
-            rate: num("rate", r.rate)?,
+        RawReference::FigureEight { center, a, b, rate } => Reference::FigureEight {
+            center: pair("center", *center)?,
+            a: c.positive("reference.a", *a)?,
+            b: c.positive("reference.b", *b)?,
+            rate: num("rate", *rate)?,
         },
-        _ => {
-            let points = c.required("reference.points", r.points.clone(), &what)?;
+        RawReference::Waypoints { points, speed } => {
             if points.len() < 2 {
                 return Err(c.err(
                     "reference.points",
-                    format!("{points:?}"),
+                    format!("{} point(s)", points.len()),
                     "needs at least two points",
                 ));
             }
@@ -479,72 +438,40 @@ fn reference(c: &Checker, r: &RawReference) -> Result<Reference, SimError> {
                 c.pair(&format!("reference.points[{i}]"), *p)?;
             }
             Reference::Waypoints {
-                points,
-                speed: c.positive("reference.speed", num("speed", r.speed)?)?,
+                points: points.clone(),
+                speed: c.positive("reference.speed", *speed)?,
             }
         }
     })
 }
 
-fn noise_model(c: &Checker, key: &str, n: Option<&RawNoise>) -> Result<NoiseModel, SimError> {
-    let Some(n) = n else {
+/// A channel's noise model with its values checked (finite; hi >= lo; bounds >= 0).
+fn noise_model(c: &Checker, key: &str, n: Option<&NoiseModel>) -> Result<NoiseModel, SimError> {
+    let Some(&n) = n else {
         return Ok(NoiseModel::None);
     };
-    let what = format!("noise kind \"{}\"", n.kind);
-    let get = |k: &str, v: Option<f64>| -> Result<f64, SimError> {
-        let full = format!("{key}.{k}");
-        c.finite(&full, c.required(&full, v, &what)?)
-    };
-    let (model, used): (NoiseModel, &[&str]) = match n.kind.as_str() {
-        "none" => (NoiseModel::None, &[]),
-        "uniform" => {
-            let (lo, hi) = (get("lo", n.lo)?, get("hi", n.hi)?);
+    let num = |k: &str, v: f64| c.finite(&format!("{key}.{k}"), v);
+    let non_negative = |k: &str, v: f64| c.non_negative(&format!("{key}.{k}"), v);
+    match n {
+        NoiseModel::None => {}
+        NoiseModel::Uniform { lo, hi } => {
+            let (lo, hi) = (num("lo", lo)?, num("hi", hi)?);
             if hi < lo {
                 return Err(c.err(&format!("{key}.hi"), hi, &format!("must be >= lo = {lo}")));
             }
-            (NoiseModel::Uniform { lo, hi }, &["lo", "hi"])
         }
-        "symmetric" => {
-            let bound = get("bound", n.bound)?;
-            c.non_negative(&format!("{key}.bound"), bound)?;
-            (NoiseModel::Symmetric { bound }, &["bound"])
+        NoiseModel::Symmetric { bound } => {
+            non_negative("bound", bound)?;
         }
-        "gaussian" => {
-            let sigma = c.non_negative(&format!("{key}.sigma"), get("sigma", n.sigma)?)?;
-            let clip = c.non_negative(&format!("{key}.clip"), get("clip", n.clip)?)?;
-            (NoiseModel::Gaussian { sigma, clip }, &["sigma", "clip"])
+        NoiseModel::Gaussian { sigma, clip } => {
+            non_negative("sigma", sigma)?;
+            non_negative("clip", clip)?;
         }
-        "constant" => {
-            let full = format!("{key}.value");
-            let value = c.pair(&full, c.required(&full, n.value, &what)?)?;
-            (NoiseModel::Constant { value }, &["value"])
-        }
-        other => {
-            return Err(c.err(
-                &format!("{key}.kind"),
-                format!("\"{other}\""),
-                "must be \"none\", \"uniform\", \"symmetric\", \"gaussian\" or \"constant\"",
-            ));
-        }
-    };
-    let given = [
-        ("lo", n.lo.is_some()),
-        ("hi", n.hi.is_some()),
-        ("bound", n.bound.is_some()),
-        ("sigma", n.sigma.is_some()),
-        ("clip", n.clip.is_some()),
-        ("value", n.value.is_some()),
-    ];
-    for (k, present) in given {
-        if present && !used.contains(&k) {
-            return Err(c.err(
-                &format!("{key}.{k}"),
-                "(given)",
-                &format!("{what} does not use it"),
-            ));
+        NoiseModel::Constant { value } => {
+            c.pair(&format!("{key}.value"), value)?;
         }
     }
-    Ok(model)
+    Ok(n)
 }
 
 /// Merges the robot's body table over the scenario's `[body]` defaults.
@@ -1011,7 +938,39 @@ body = { accel_limit = 0.5 }
         );
         expect_err(
             &MINIMAL.replace("kind = \"ramp\"", "kind = \"spiral\""),
-            &["`reference.kind`", "\"spiral\""],
+            &[
+                "kind = \"spiral\"",
+                "unknown variant",
+                "circle",
+                "waypoints",
+            ],
+        );
+        // A key the kind does not use, a missing key, a channel's unknown kind and key.
+        expect_err(
+            &MINIMAL.replace("kind = \"ramp\"", "kind = \"ramp\"\nradius = 2.0"),
+            &["[reference]", "unknown field `radius`", "start", "velocity"],
+        );
+        expect_err(
+            &MINIMAL.replace("velocity = [0.04, 0.04]\n", ""),
+            &["[reference]", "missing field `velocity`"],
+        );
+        let noisy = |n: &str| {
+            MINIMAL.replace(
+                "body = { accel_limit = 0.5 }",
+                &format!("body = {{ accel_limit = 0.5 }}\nnoise = {{ pos = {n} }}"),
+            )
+        };
+        expect_err(
+            &noisy("{ kind = \"laplace\", bound = 1e-3 }"),
+            &["noise", "laplace", "uniform", "gaussian"],
+        );
+        expect_err(
+            &noisy("{ kind = \"symmetric\", bound = 1e-3, lo = 0.0 }"),
+            &["noise", "unknown field `lo`", "bound"],
+        );
+        expect_err(
+            &noisy("{ kind = \"uniform\", lo = 1e-3, hi = 0.0 }"),
+            &["`robots[1].noise.pos.hi`", "0", "lo = 0.001"],
         );
         expect_err(
             &MINIMAL.replace("leader = \"leader\"", "leader = \"nobody\""),

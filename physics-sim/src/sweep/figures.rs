@@ -104,11 +104,15 @@ pub fn worst_seed(
         return Err(invalid(
             &sc.file,
             format!("seed {seed}"),
-            format!("{:?}", again.max_ratio().map(|r| r.0)),
+            again
+                .max_ratio()
+                .map_or("none".into(), |r| format!("{:?}", r.0)),
             format!(
                 "re-running the sweep's worst seed gave another result than its record (e_p_ss \
-                 / bound {:?}): this scenario (or FMU) is not the one the sweep ran",
-                record.max_ratio().map(|r| r.0)
+                 / bound {}): this scenario (or FMU) is not the one the sweep ran",
+                record
+                    .max_ratio()
+                    .map_or("none".into(), |r| format!("{:?}", r.0))
             ),
         ));
     }

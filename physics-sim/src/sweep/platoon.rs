@@ -161,8 +161,9 @@ pub struct PlatoonStudy {
     /// Noisy seeds (run i: the scenario's seed + i).
     pub seeds: usize,
     pub noise_source: String,
-    /// The followers' noise models (position, velocity) in the noisy case.
-    pub noise: Vec<String>,
+    /// The first follower's noise models in the noisy case (`{"pos": {"kind": "uniform", "lo":
+    /// 0.0, "hi": 8e-5}, "vel": ...}`, the scenario's form); null without followers.
+    pub noise: Option<ChannelNoise>,
     /// Every follower's spec covers the noisy case's box (else the bound is not a certificate
     /// for it).
     pub noise_certified: bool,
@@ -302,12 +303,7 @@ pub fn study(
         controller: controller_name(&opt.controller).to_string(),
         seeds,
         noise_source: source,
-        noise: first.map_or(Vec::new(), |r| {
-            vec![
-                format!("pos {:?}", r.noise.pos),
-                format!("vel {:?}", r.noise.vel),
-            ]
-        }),
+        noise: first.map(|r| r.noise),
         noise_certified,
         rows,
         growth,
@@ -424,7 +420,8 @@ pub fn text_table(s: &PlatoonStudy) -> String {
         s.scenario,
         s.plant,
         s.noise_source,
-        s.noise.join(", "),
+        s.noise
+            .map_or("-".into(), |n| format!("pos = {}, vel = {}", n.pos, n.vel)),
         s.seeds,
         "pos",
         "follower",
