@@ -2,7 +2,7 @@
 //!
 //! Two implementations of one [`Controller`] contract: [`FmiController`], the packed FMU loaded
 //! with the `fmi` crate (what the testbench uses), and [`LawController`], the in-process
-//! `fmu::law` (for comparison; both must agree). The protocol is DESIGN.md's: set the inputs
+//! `fmu::law` (for comparison; both must agree). The protocol is docs/fmu.md's: set the inputs
 //! measured at t, read the outputs, apply them over [t, t + h], then `do_step(t, h)`; the
 //! controller's time is its start time plus the sum of completed steps.
 
@@ -78,7 +78,7 @@ impl Controller for LawController {
     }
 }
 
-/// Names of the FMU's inputs, in [`Inputs`] order (DESIGN.md's table).
+/// Names of the FMU's inputs, in [`Inputs`] order (docs/fmu.md's variable table).
 pub const INPUT_NAMES: [&str; 6] = ["rel_x", "rel_y", "rel_vx", "rel_vy", "theta", "v"];
 /// Names of the FMU's outputs read each step.
 pub const OUTPUT_NAMES: [&str; 8] = ["a", "omega", "e_px", "e_py", "e_vx", "e_vy", "u1", "u2"];

@@ -2,7 +2,7 @@
 //!
 //! Every key is checked here, once; a bad value is an error that names the file, the key and
 //! the value ([`SimError::Invalid`]), an unknown or mistyped key is the TOML parser's error with
-//! its line. The keys are listed in `physics-sim/README-section.md`.
+//! its line. The keys are listed in docs/testbench.md.
 
 use crate::error::SimError;
 use crate::noise::{ChannelNoise, NoiseModel};
@@ -118,7 +118,7 @@ pub struct PaperFigures {
     pub bound: Option<f64>,
     /// The steady-state ||e_p|| the paper reports from its simulation (m).
     pub e_p_ss: Option<f64>,
-    /// Where the numbers come from and what NOTES.md says about them.
+    /// Where the numbers come from and what docs/paper.md says about them.
     pub note: Option<String>,
 }
 
@@ -611,7 +611,7 @@ fn robots(
                 "a robot that tracks the reference has no offset d(t): it tracks it with d = 0",
             ));
         }
-        // rho assumed by the followers of robot i: its u_max (DESIGN.md, u_max).
+        // rho assumed by the followers of robot i: its u_max (docs/fmu.md, u_max).
         let followers_rho = leaders
             .iter()
             .enumerate()

@@ -57,7 +57,7 @@ pub struct LeaderSummary {
     pub within: Option<bool>,
 }
 
-/// The parameters the robot's FMU instance was given (DESIGN.md's names).
+/// The parameters the robot's FMU instance was given (docs/fmu.md's names).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FmuParams {
     #[serde(rename = "K")]

@@ -34,7 +34,7 @@ fn run_writes_trajectory_summary_plots_and_report() {
     );
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    // The contract of summary.json (issue 4): these keys, with these types.
+    // The contract of summary.json (docs/testbench.md): these keys, with these types.
     for f in summary["followers"].as_array().unwrap() {
         for key in ["e_p_ss", "e_v_ss", "bound", "saturated_fraction"] {
             assert!(f[key].is_number(), "followers[].{key}: {}", f[key]);

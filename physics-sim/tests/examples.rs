@@ -87,7 +87,7 @@ fn example2_bounds_hold_on_rapier() {
 
 #[test]
 fn example1_steady_error_is_the_circles_forced_response() {
-    // NOTES.md: with K1 the steady ||e_p|| is the forced response to the centripetal
+    // docs/paper.md: with K1 the steady ||e_p|| is the forced response to the centripetal
     // acceleration r w^2 = 2 * 0.025^2 = 1.25e-3 m/s^2 over kp: 1.25e-3 / 19.7203 = 6.34e-5 m
     // (exact 6.3275e-5). On rapier the leader's own tracking and the physics step perturb it by
     // well under 1%.

@@ -421,7 +421,7 @@ fn check_unicycle_worst(name: &str) -> Vec<(String, f64, f64, f64)> {
 fn worst_case_noise_attains_the_l1_figure_on_the_unicycle_and_beats_every_random_seed() {
     let lines = check_unicycle_worst("example2");
     // K2 = (-8.6539, -6.1034) is overdamped: the constant extreme noise attains the peak, whose
-    // DC value per axis is delta_p + (kv / kp) delta_v (NOTES.md: 2.13e-3 m for both axes).
+    // DC value per axis is delta_p + (kv / kp) delta_v (docs/paper.md: 2.13e-3 m for both axes).
     let per_axis = 8e-4 + 6.1034 / 8.6539 * 1e-3;
     for (name, sim, l1, _) in &lines {
         assert!(
@@ -445,7 +445,7 @@ fn worst_case_noise_attains_the_l1_figure_on_the_unicycle_and_beats_every_random
 #[test]
 fn worst_case_noise_attains_the_l1_figure_with_the_theorem2_gains() {
     let lines = check_unicycle_worst("example2_theorem2");
-    // NOTES.md: 2.57e-3 m for the Theorem 2 gains (-19.7207, -20): sqrt2 (8e-4 + 20/19.7207 1e-3).
+    // docs/paper.md: 2.57e-3 m for the Theorem 2 gains (-19.7207, -20): sqrt2 (8e-4 + 20/19.7207 1e-3).
     let per_axis = 8e-4 + 20.0 / 19.7207 * 1e-3;
     for (name, _, l1, _) in &lines {
         assert!(

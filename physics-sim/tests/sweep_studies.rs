@@ -214,7 +214,7 @@ fn a_b_grid_holds_its_bound_at_every_point() {
             worst < bound && f("ratio") < 1.0,
             "b = {b}: {worst} vs {bound}"
         );
-        // The designed K reached the followers: Theorem 2 forces kv = -b (NOTES.md; 1e-4
+        // The designed K reached the followers: Theorem 2 forces kv = -b (docs/paper.md; 1e-4
         // relative covers the solver's tolerance, the printed kv differ from -b by < 2e-5 b).
         assert!(
             (f("K13") + b).abs() < 1e-4 * b,
@@ -241,7 +241,7 @@ fn a_b_grid_holds_its_bound_at_every_point() {
 #[test]
 fn a_gains_file_point_gets_that_k_and_the_scenarios_certificate() {
     // example2's own K2 from a gains file: the point's bound is the scenario's certified
-    // 9.1079e-3 m (README.md, "Sweeps and worst-case noise") to the printed digits, and its errors those of a sweep.
+    // 9.1079e-3 m (docs/sweeps.md) to the printed digits, and its errors those of a sweep.
     let dir = common::scratch("gains-files");
     let k2 = dir.join("k2.json");
     std::fs::write(

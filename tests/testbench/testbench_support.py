@@ -9,7 +9,7 @@ What is shared with the Rust run, and how:
   home, the Rust scenario loader;
 - the noise: the Rust run writes the samples it used (`--noise-out`), this loop reads them.
 
-What is written again here, from the paper and DESIGN.md (not from the Rust source):
+What is written again here, from the paper and docs/fmu.md (not from the Rust source):
 - model (1) integrated with the classical RK4 at the physics step, commands held per control
   period;
 - the loop: inputs measured at t = k h (follower minus leader, or minus the reference),
