@@ -6,15 +6,22 @@
 //! noise from a file (`step,robot,d_px,d_py,d_vx,d_vy`), which is how the fmpy cross-check gets
 //! the same sequence.
 
+use crate::csvio;
 use crate::error::SimError;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use std::collections::HashMap;
+use serde::{Deserialize, Serialize};
+use std::collections::HashSet;
 use std::io::Write;
 use std::path::Path;
 
-/// The distribution of one channel's error, the same for both components.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// The distribution of one channel's error, the same for both components. Serialized (JSON,
+/// TOML) as the scenario writes it: `{ kind = "uniform", lo = 0.0, hi = 8e-4 }`; [`Display`]
+/// prints that inline TOML table.
+///
+/// [`Display`]: std::fmt::Display
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
 pub enum NoiseModel {
     /// No error.
     None,
@@ -56,8 +63,31 @@ impl NoiseModel {
     }
 }
 
-/// A robot's two channels.
-#[derive(Debug, Clone, Copy, PartialEq)]
+impl std::fmt::Display for NoiseModel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            NoiseModel::None => write!(f, "{{ kind = \"none\" }}"),
+            NoiseModel::Uniform { lo, hi } => {
+                write!(f, "{{ kind = \"uniform\", lo = {lo:?}, hi = {hi:?} }}")
+            }
+            NoiseModel::Symmetric { bound } => {
+                write!(f, "{{ kind = \"symmetric\", bound = {bound:?} }}")
+            }
+            NoiseModel::Gaussian { sigma, clip } => write!(
+                f,
+                "{{ kind = \"gaussian\", sigma = {sigma:?}, clip = {clip:?} }}"
+            ),
+            NoiseModel::Constant { value } => write!(
+                f,
+                "{{ kind = \"constant\", value = [{:?}, {:?}] }}",
+                value[0], value[1]
+            ),
+        }
+    }
+}
+
+/// A robot's two channels (serialized as `{ pos = ..., vel = ... }`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ChannelNoise {
     pub pos: NoiseModel,
     pub vel: NoiseModel,
@@ -132,31 +162,18 @@ impl NoiseSource {
             message: format!("cannot read the noise file: {e}"),
         })?;
         let mut samples = vec![vec![[0.0; 4]; robots]; steps];
-        let mut seen = HashMap::new();
-        for (n, line) in text.lines().enumerate().skip(1) {
-            let bad = |what: &str| SimError::Invalid {
-                file: file.clone(),
-                key: format!("line {}", n + 1),
-                value: format!("\"{line}\""),
-                reason: what.to_string(),
-            };
-            let f: Vec<&str> = line.split(',').collect();
-            if f.len() != 6 {
-                return Err(bad("expected step,robot,d_px,d_py,d_vx,d_vy"));
+        let mut seen = HashSet::new();
+        for (line, r) in csvio::from_text::<NoiseRow>(&text, &file)? {
+            if r.step >= steps || r.robot >= robots {
+                return Err(SimError::Invalid {
+                    file: file.clone(),
+                    key: format!("line {line}"),
+                    value: format!("step {}, robot {}", r.step, r.robot),
+                    reason: format!("outside the run ({steps} steps, {robots} robots)"),
+                });
             }
-            let step: usize = f[0].parse().map_err(|_| bad("step is not an integer"))?;
-            let robot: usize = f[1].parse().map_err(|_| bad("robot is not an integer"))?;
-            if step >= steps || robot >= robots {
-                return Err(bad(&format!(
-                    "outside the run ({steps} steps, {robots} robots)"
-                )));
-            }
-            let mut s = [0.0; 4];
-            for (k, v) in s.iter_mut().enumerate() {
-                *v = f[2 + k].parse().map_err(|_| bad("not a number"))?;
-            }
-            samples[step][robot] = s;
-            seen.insert((step, robot), ());
+            samples[r.step][r.robot] = [r.d_px, r.d_py, r.d_vx, r.d_vy];
+            seen.insert((r.step, r.robot));
         }
         if seen.len() != steps * robots {
             return Err(SimError::Invalid {
@@ -170,42 +187,52 @@ impl NoiseSource {
     }
 }
 
+/// One line of the noise file: the sample robot `robot` (its index in the scenario) saw at
+/// control step `step`, full precision ([`csvio::debug`]).
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize)]
+struct NoiseRow {
+    step: usize,
+    robot: usize,
+    #[serde(serialize_with = "csvio::debug")]
+    d_px: f64,
+    #[serde(serialize_with = "csvio::debug")]
+    d_py: f64,
+    #[serde(serialize_with = "csvio::debug")]
+    d_vx: f64,
+    #[serde(serialize_with = "csvio::debug")]
+    d_vy: f64,
+}
+
 /// Writes the samples a run used, full precision (Rust's shortest round-trip form).
 pub struct NoiseWriter {
-    out: std::io::BufWriter<std::fs::File>,
-    path: String,
+    table: csvio::Table<NoiseRow, std::io::BufWriter<std::fs::File>>,
+    path: std::path::PathBuf,
 }
 
 impl NoiseWriter {
     pub fn create(path: &Path) -> Result<Self, SimError> {
         let f = std::fs::File::create(path).map_err(|e| crate::error::output_error(path, e))?;
-        let mut w = NoiseWriter {
-            out: std::io::BufWriter::new(f),
-            path: path.display().to_string(),
-        };
-        w.line(format_args!("step,robot,d_px,d_py,d_vx,d_vy\n"))?;
-        Ok(w)
-    }
-
-    fn line(&mut self, a: std::fmt::Arguments) -> Result<(), SimError> {
-        self.out.write_fmt(a).map_err(|e| SimError::Output {
-            path: self.path.clone(),
-            message: e.to_string(),
+        Ok(NoiseWriter {
+            table: csvio::Table::new(std::io::BufWriter::new(f), path)?,
+            path: path.to_path_buf(),
         })
     }
 
     pub fn write(&mut self, step: usize, robot: usize, s: &Sample) -> Result<(), SimError> {
-        self.line(format_args!(
-            "{step},{robot},{:?},{:?},{:?},{:?}\n",
-            s[0], s[1], s[2], s[3]
-        ))
+        self.table.row(&NoiseRow {
+            step,
+            robot,
+            d_px: s[0],
+            d_py: s[1],
+            d_vx: s[2],
+            d_vy: s[3],
+        })
     }
 
-    pub fn finish(mut self) -> Result<(), SimError> {
-        self.out.flush().map_err(|e| SimError::Output {
-            path: self.path.clone(),
-            message: e.to_string(),
-        })
+    pub fn finish(self) -> Result<(), SimError> {
+        let mut out = self.table.finish()?;
+        out.flush()
+            .map_err(|e| crate::error::output_error(&self.path, e))
     }
 }
 
@@ -245,6 +272,38 @@ mod tests {
         let n = 20000;
         let mean: f64 = (0..n).map(|k| s.sample(k, 0)[0]).sum::<f64>() / n as f64;
         assert!((mean - 4e-4).abs() < 8e-6, "mean {mean}");
+    }
+
+    #[test]
+    fn models_serialize_as_the_scenario_writes_them() {
+        let m = NoiseModel::Uniform { lo: 0.0, hi: 8e-5 };
+        assert_eq!(
+            serde_json::to_value(m).unwrap(),
+            serde_json::json!({"kind": "uniform", "lo": 0.0, "hi": 8e-5})
+        );
+        assert_eq!(
+            m.to_string(),
+            r#"{ kind = "uniform", lo = 0.0, hi = 8e-5 }"#
+        );
+        for m in [
+            NoiseModel::None,
+            m,
+            NoiseModel::Symmetric { bound: 1e-3 },
+            NoiseModel::Gaussian {
+                sigma: 1e-3,
+                clip: 3e-3,
+            },
+            NoiseModel::Constant {
+                value: [1e-4, -2e-4],
+            },
+        ] {
+            // The printed form is the scenario's TOML: it reads back to the same model.
+            let back: NoiseModel = toml::from_str::<toml::Table>(&format!("m = {m}")).unwrap()["m"]
+                .clone()
+                .try_into()
+                .unwrap();
+            assert_eq!(back, m);
+        }
     }
 
     #[test]

@@ -51,6 +51,8 @@ fn assert_png(path: &Path, size: (u32, u32), min_bytes: usize) {
         "{}: truncated",
         path.display()
     );
+    // Decodes, and is a figure rather than a blank canvas.
+    assert_eq!(common::assert_png(path), size, "{}", path.display());
 }
 
 /// The bytes of a blank white PNG of the size (plotters' encoder), the floor for "non-trivial".
@@ -148,7 +150,7 @@ fn sweep_and_merge_write_the_histogram_and_the_worst_seed_figures() {
         "--scenario",
         &model("example1.toml"),
     ]);
-    assert_eq!(physics_sim::sweep::merge_main(&other), ExitCode::from(2));
+    assert_eq!(physics_sim::sweep::merge_main(&other), ExitCode::from(1));
     assert!(
         !dir.join("m2").exists(),
         "nothing written for a refused merge"
@@ -212,7 +214,7 @@ fn a_b_grid_holds_its_bound_at_every_point() {
             worst < bound && f("ratio") < 1.0,
             "b = {b}: {worst} vs {bound}"
         );
-        // The designed K reached the followers: Theorem 2 forces kv = -b (NOTES.md; 1e-4
+        // The designed K reached the followers: Theorem 2 forces kv = -b (docs/paper.md; 1e-4
         // relative covers the solver's tolerance, the printed kv differ from -b by < 2e-5 b).
         assert!(
             (f("K13") + b).abs() < 1e-4 * b,
@@ -239,7 +241,7 @@ fn a_b_grid_holds_its_bound_at_every_point() {
 #[test]
 fn a_gains_file_point_gets_that_k_and_the_scenarios_certificate() {
     // example2's own K2 from a gains file: the point's bound is the scenario's certified
-    // 9.1079e-3 m (README.md, "Sweeps and worst-case noise") to the printed digits, and its errors those of a sweep.
+    // 9.1079e-3 m (docs/sweeps.md) to the printed digits, and its errors those of a sweep.
     let dir = common::scratch("gains-files");
     let k2 = dir.join("k2.json");
     std::fs::write(
@@ -268,10 +270,10 @@ fn a_gains_file_point_gets_that_k_and_the_scenarios_certificate() {
     let bound: f64 = rows[0]["bound"].parse().unwrap();
     assert!((bound - 9.1079e-3).abs() < 5e-8, "bound {bound}");
     assert_eq!(rows[0]["K11"], "-8.6539");
-    // A malformed gains file fails with exit code 2 before anything runs.
+    // A malformed gains file fails (exit code 1) before anything runs.
     assert_eq!(
         sweep_gains_main(&base(&[&bad.display().to_string()], &out)),
-        ExitCode::from(2)
+        ExitCode::from(1)
     );
     let e = gains::read_gains(&bad).unwrap_err().to_string();
     assert!(

@@ -77,21 +77,46 @@ pub fn run_with(
     physics_sim::run(sc, &opt).unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// trajectory.csv as rows per robot: column name -> value.
+/// trajectory.csv as rows per robot: column name -> value (read with the csv crate, so a
+/// robot name holding a comma, a quote or a newline is one field).
 pub fn read_csv(path: &Path) -> HashMap<String, Vec<HashMap<String, f64>>> {
-    let text = std::fs::read_to_string(path).expect("read csv");
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().expect("header").split(',').collect();
+    let mut r = csv::Reader::from_path(path).expect("read csv");
+    let header: Vec<String> = r
+        .headers()
+        .expect("header")
+        .iter()
+        .map(str::to_string)
+        .collect();
     let mut out: HashMap<String, Vec<HashMap<String, f64>>> = HashMap::new();
-    for line in lines {
-        let f: Vec<&str> = line.split(',').collect();
+    for rec in r.records() {
+        let rec = rec.expect("a csv record");
         let mut row = HashMap::new();
-        for (k, v) in header.iter().zip(&f) {
-            if *k != "robot" {
-                row.insert(k.to_string(), v.parse::<f64>().expect("number"));
+        for (k, v) in header.iter().zip(&rec) {
+            if k != "robot" {
+                row.insert(k.clone(), v.parse::<f64>().expect("number"));
             }
         }
-        out.entry(f[1].to_string()).or_default().push(row);
+        out.entry(rec[1].to_string()).or_default().push(row);
     }
     out
+}
+
+/// Asserts that `path` is a PNG image that decodes to a non-trivial picture: at least 200 x 200
+/// pixels, and more than one colour (a figure, not a blank canvas). Returns its size.
+pub fn assert_png(path: &Path) -> (u32, u32) {
+    let img = image::open(path)
+        .unwrap_or_else(|e| panic!("{}: not a decodable image: {e}", path.display()))
+        .to_rgb8();
+    let (w, h) = img.dimensions();
+    assert!(w >= 200 && h >= 200, "{}: {w} x {h}", path.display());
+    let first = img.get_pixel(0, 0);
+    let other = img.pixels().filter(|p| *p != first).count();
+    // A figure's axes, labels and curves cover well over 1 % of the canvas.
+    assert!(
+        other * 100 > (w * h) as usize,
+        "{}: {other} of {} pixels differ from the background: blank",
+        path.display(),
+        w * h
+    );
+    (w, h)
 }
