@@ -10,7 +10,7 @@ usage: scripts/readme_tables.py [--check | --write] [--bin DIR] [--fmu FILE] [TA
   --check   compare README.md with the fresh tables; exit 1 and print a diff where they differ
   --write   put the fresh tables into README.md
   (neither) print the fresh tables
-TABLE: measured, crossing, designer-paper, worst, gains-sweep, platoon (default: all of them).
+TABLE: measured, crossing, sweep, designer-paper, worst, gains-sweep, platoon (default: all of them).
 
 The benchmark tables (bench-sim, designer-bench, fmu-bench, sweep-throughput) are timings of a
 shared machine, not deterministic figures: `make bench` measures them and they are quoted as run.
@@ -118,6 +118,23 @@ def table_crossing(t):
     for f in s["followers"]:
         rows.append(f"| | | {f['name']}: steady \\|\\|e_p\\|\\| {sci(f['e_p_ss'], 3)} m from "
                     f"t = {f['steady_window']['from']:g} s, bound {sci(f['bound'], 3)} m, holds {f['holds']} | |")
+    return rows
+
+
+# --- sweep: 200 seeds of Example 2 ------------------------------------------------------------
+
+def table_sweep(t):
+    d = t.testbench_json("sweep", MODELS / "example2.toml", "sweep", "sweep.json",
+                         "--seeds", "200", "--plant", "unicycle")
+    rows = ["| follower | runs held | e_p_ss: min / median / max [m] | bound [m] | e_p_ss / bound: min / "
+            "median / p99 / max |", "|---|---:|---|---:|---|"]
+    for f in d["followers"]:
+        e, r = f["e_p_ss"], f["ratio"]
+        rows.append(f"| {f['name']} | {f['held']}/{d['runs']} | {sci(e['min'], 3)} / {sci(e['p50'], 3)} / "
+                    f"{sci(e['max'], 3)} | {sci(f['bound_max'], 3)} | {r['min']:.4f} / {r['p50']:.4f} / "
+                    f"{r['p99']:.4f} / {r['max']:.4f} |")
+    rows.append(f"| all | {d['held']}/{d['runs']} | | | worst: seed {d['worst_seed']} "
+                f"({d['worst_follower']}), ratio {d['max_ratio']:.4f} |")
     return rows
 
 
@@ -263,6 +280,7 @@ def table_platoon(t):
 TABLES = {
     "measured": table_measured,
     "crossing": table_crossing,
+    "sweep": table_sweep,
     "designer-paper": table_designer_paper,
     "worst": table_worst,
     "gains-sweep": table_gains_sweep,
