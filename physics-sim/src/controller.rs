@@ -10,7 +10,7 @@ use crate::error::SimError;
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
 use fmi::traits::FmiImport;
-use fmu::law::{Inputs, Outputs, Params};
+use fmu::law::{Active, Inputs, Outputs, Params};
 use std::path::{Path, PathBuf};
 use std::rc::Rc;
 
@@ -40,14 +40,17 @@ pub trait Controller {
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), SimError>;
 }
 
-/// Which limits were active, recovered from the outputs (the FMU exposes no flags).
-pub fn active_limits(p: &Params, x: &Inputs, y: &Outputs) -> fmu::law::Active {
-    fmu::law::Active {
-        v_guard: fmu::law::v_eff(x.v, p.v_min).1,
-        // The law scales u onto the u_max circle: ||u|| equals u_max to rounding.
-        u_bounded: y.u[0].hypot(y.u[1]) >= p.u_max * (1.0 - 1e-12),
-        a_saturated: y.a.abs() >= p.a_max,
-        omega_saturated: y.omega.abs() >= p.omega_max,
+/// The testbench's reading of the law's [`Active`] flags (the flags themselves and their bit
+/// layout are `fmu::law`'s one definition).
+pub trait Limits {
+    /// A controller limit engaged: u bounded to u_max, a clipped to a_max or omega clipped to
+    /// omega_max (the `limited` column; the v guard of Remark 2 is reported apart).
+    fn any_limit(&self) -> bool;
+}
+
+impl Limits for Active {
+    fn any_limit(&self) -> bool {
+        self.u_bounded || self.a_saturated || self.omega_saturated
     }
 }
 
@@ -68,9 +71,8 @@ impl LawController {
 
 impl Controller for LawController {
     fn evaluate(&mut self, inputs: &Inputs) -> Result<Outputs, SimError> {
-        let mut y = fmu::law::evaluate(&self.params, self.time, inputs);
-        y.active = active_limits(&self.params, inputs, &y);
-        Ok(y)
+        // The law's own flags (`Outputs::active`), as the FMU reports them in `limited`.
+        Ok(fmu::law::evaluate(&self.params, self.time, inputs))
     }
     fn do_step(&mut self, _t: f64, h: f64) -> Result<(), SimError> {
         self.time += h;
@@ -82,6 +84,8 @@ impl Controller for LawController {
 pub const INPUT_NAMES: [&str; 6] = ["rel_x", "rel_y", "rel_vx", "rel_vy", "theta", "v"];
 /// Names of the FMU's outputs read each step.
 pub const OUTPUT_NAMES: [&str; 8] = ["a", "omega", "e_px", "e_py", "e_vx", "e_vy", "u1", "u2"];
+/// Name of the FMU's Integer output that carries [`Active::bits`].
+pub const LIMITED_NAME: &str = "limited";
 
 /// The packed FMU, imported once; instances share it.
 pub struct FmuLibrary {
@@ -89,6 +93,8 @@ pub struct FmuLibrary {
     path: String,
     inputs: [u32; 6],
     outputs: [u32; 8],
+    /// Value reference of the Integer output `limited`.
+    limited: u32,
 }
 
 impl FmuLibrary {
@@ -109,6 +115,7 @@ impl FmuLibrary {
         let mut lib = FmuLibrary {
             inputs: [0; 6],
             outputs: [0; 8],
+            limited: 0,
             import,
             path: p.clone(),
         };
@@ -118,6 +125,7 @@ impl FmuLibrary {
         for (i, name) in OUTPUT_NAMES.iter().enumerate() {
             lib.outputs[i] = lib.vr(name)?;
         }
+        lib.limited = lib.vr(LIMITED_NAME)?;
         Ok(Rc::new(lib))
     }
 
@@ -178,7 +186,6 @@ impl FmuLibrary {
 pub struct FmiController {
     lib: Rc<FmuLibrary>,
     instance: InstanceCS,
-    params: Params,
     inputs_buf: [f64; 6],
 }
 
@@ -239,7 +246,6 @@ impl FmiController {
         Ok(FmiController {
             lib,
             instance,
-            params,
             inputs_buf: [0.0; 6],
         })
     }
@@ -262,15 +268,17 @@ impl Controller for FmiController {
         self.instance
             .get_real(&self.lib.outputs, &mut out)
             .map_err(|e| self.fail("fmi2GetReal (outputs)", e))?;
-        let mut y = Outputs {
+        let mut limited = [0];
+        self.instance
+            .get_integer(&[self.lib.limited], &mut limited)
+            .map_err(|e| self.fail("fmi2GetInteger (limited)", e))?;
+        Ok(Outputs {
             a: out[0],
             omega: out[1],
             e: [out[2], out[3], out[4], out[5]],
             u: [out[6], out[7]],
-            active: Default::default(),
-        };
-        y.active = active_limits(&self.params, x, &y);
-        Ok(y)
+            active: Active::from_bits(limited[0]),
+        })
     }
 
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), SimError> {

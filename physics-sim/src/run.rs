@@ -8,7 +8,7 @@
 //! over [t, t + h], and each controller completes `do_step(t_c, h)` on its own clock.
 
 use crate::bound;
-use crate::controller::{Controller, FmiController, FmuLibrary, LawController};
+use crate::controller::{Controller, FmiController, FmuLibrary, LawController, Limits};
 use crate::error::SimError;
 use crate::metrics::{SteadyWindow, accel_tolerance};
 use crate::noise::{NoiseSource, NoiseWriter};
@@ -308,7 +308,7 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunOutput, SimError> {
                 }
                 None => true,
             };
-            let limited = y.active.u_bounded || y.active.a_saturated || y.active.omega_saturated;
+            let limited = y.active.any_limit();
             let wheel = act[i].saturated_steps;
             st.limited_periods += limited as usize;
             st.wheel_sat_steps += wheel;
@@ -345,7 +345,7 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunOutput, SimError> {
                 u: y.u,
                 tau: act[i].tau,
                 wheel_sat: act[i].saturated_steps,
-                limited: y.active.u_bounded || y.active.a_saturated || y.active.omega_saturated,
+                limited: y.active.any_limit(),
                 v_guard: y.active.v_guard,
                 accel: accel[i],
             };
@@ -403,7 +403,7 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunOutput, SimError> {
 impl RobotStats {
     /// The follower is unsaturated in this period: no wheel clipped, no controller limit.
     fn saturated_periods_ok(&self, wheel_sat: usize, y: &fmu::law::Outputs) -> bool {
-        wheel_sat == 0 && !(y.active.u_bounded || y.active.a_saturated || y.active.omega_saturated)
+        wheel_sat == 0 && !y.active.any_limit()
     }
 }
 
