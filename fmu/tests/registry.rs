@@ -190,3 +190,24 @@ fn a_state_of_another_instance_is_rejected() {
         fmi2FreeInstance(b);
     }
 }
+
+/// Found by tests/call_sequences.rs: a finite step whose end overflows f64 (h = f64::MAX, or
+/// 1e300 from there) made the FMU's time infinite, after which no step, serialized state or
+/// d(t) was usable. Such a step is now an error that moves the instance to mode Error.
+#[test]
+fn a_step_that_overflows_the_time_is_rejected() {
+    let _g = serial();
+    let res = resources();
+    let c = instance(&res, "overflow");
+    let mut t = 0.0;
+    // SAFETY: c is live; t is a writable real.
+    unsafe {
+        assert_eq!(fmi2DoStep(c, 0.0, f64::MAX, 1), OK);
+        assert_eq!(fmi2GetRealStatus(c, 2, &mut t), OK);
+        assert_eq!(t, f64::MAX);
+        assert_eq!(fmi2DoStep(c, f64::MAX, 1e300, 1), ERROR);
+        // Mode Error: no further step; the time is still the last finite one.
+        assert_eq!(fmi2DoStep(c, f64::MAX, 1.0, 1), ERROR);
+        fmi2FreeInstance(c);
+    }
+}

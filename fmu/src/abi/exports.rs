@@ -990,7 +990,14 @@ pub unsafe extern "C" fn fmi2DoStep(
                 "{F}: a step of {h} from {now} passes stopTime = {stop}"
             ));
         }
-        inst.model.time = now + h;
+        let next = now + h;
+        if !next.is_finite() {
+            // The FMU's time must stay a number: d(t) and every later check are evaluated on it.
+            return inst.fail(&format!(
+                "{F}: a step of {h} from {now} overflows the FMU's time to {next}"
+            ));
+        }
+        inst.model.time = next;
         inst.invalidate();
         OK
     })
