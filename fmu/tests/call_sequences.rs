@@ -599,6 +599,29 @@ struct Model {
     states: BTreeMap<usize, Snap>,
 }
 
+/// The crate's model at the state `snap` holds (every value was accepted, so `set` succeeds).
+fn crate_model(snap: &Snap) -> fmu::model::Model {
+    let mut m = fmu::model::Model {
+        time: snap.time,
+        ..fmu::model::Model::default()
+    };
+    for var in VARIABLES
+        .iter()
+        .filter(|v| v.causality != Causality::Output)
+    {
+        m.set(var.vr, snap.values[var.vr.raw() as usize])
+            .expect("a stored value the FMU accepted");
+    }
+    m
+}
+
+/// Whether the law overflows at `snap` for Real output `vr` (its value is not finite): the one
+/// case where reading a Real output is refused (the law is the oracle of overflow only).
+fn overflows(snap: &Snap, vr: u32) -> bool {
+    let v = fmu::vars::Vr::from_raw(vr).expect("a value reference");
+    fmu::model::output(&crate_model(snap).outputs(), v).is_some_and(|x| !x.is_finite())
+}
+
 fn start_snap() -> Snap {
     let m = fmu::model::Model::default();
     let mut values = [0.0; N_VARS as usize];
@@ -983,6 +1006,9 @@ impl<'a> World<'a> {
                     {
                         return Ok(ERROR);
                     }
+                    if vrs.iter().any(|&vr| !stored(vr) && overflows(&m.now, vr)) {
+                        return Ok(ERROR);
+                    }
                     if got == OK {
                         for (&vr, &x) in vrs.iter().zip(&out) {
                             if stored(vr) {
@@ -1299,7 +1325,7 @@ impl<'a> World<'a> {
                         out.as_mut_ptr(),
                     )
                 };
-                let expect = self.check(comp, GET, |_| {
+                let expect = self.check(comp, GET, |m| {
                     if !unknown.is_empty() && *null_unknown {
                         return Ok(ERROR);
                     }
@@ -1314,6 +1340,23 @@ impl<'a> World<'a> {
                         })
                     };
                     if !unknown.iter().all(|&vr| real_output(vr)) {
+                        return Ok(ERROR);
+                    }
+                    // Overflow of the law's Jacobian times the seed (the law as oracle).
+                    let jac = crate_model(&m.now).jacobian();
+                    let col = |vr: u32| {
+                        fmu::vars::INPUTS
+                            .iter()
+                            .position(|i| i.raw() == vr)
+                            .expect("an input")
+                    };
+                    let overflow = unknown.iter().any(|&vr| {
+                        let v = fmu::vars::Vr::from_raw(vr).expect("an output");
+                        let row = fmu::model::jacobian_row(&jac, v).expect("a Real output");
+                        let d: f64 = known.iter().map(|&(k, dv)| row[col(k)] * dv).sum();
+                        !d.is_finite()
+                    });
+                    if overflow {
                         return Ok(ERROR);
                     }
                     if got == OK {

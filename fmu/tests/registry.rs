@@ -211,3 +211,29 @@ fn a_step_that_overflows_the_time_is_rejected() {
         fmi2FreeInstance(c);
     }
 }
+
+/// Found by tests/call_sequences.rs: with rel_y = 1e300 and K[2,2] = 1e300 (each accepted: they
+/// are finite) the law overflows and `a` came back as NaN with fmi2OK. Such a read is now
+/// fmi2Error naming the output, and nothing else changes (the inputs stay readable).
+#[test]
+fn an_overflowing_law_is_an_error_not_a_nan() {
+    let _g = serial();
+    let res = resources();
+    let name = CString::new("overflow").unwrap();
+    let guid = CString::new(fmu::description::guid()).unwrap();
+    let cb = callbacks();
+    // SAFETY: live strings and callbacks; one value reference and one real per array.
+    unsafe {
+        let c = fmi2Instantiate(name.as_ptr(), 1, guid.as_ptr(), res.uri.as_ptr(), &cb, 0, 0);
+        assert!(!c.is_null());
+        let vrs = [Vr::RelY.raw(), Vr::K22.raw()];
+        assert_eq!(fmi2SetReal(c, vrs.as_ptr(), 2, [1e300, 1e300].as_ptr()), OK);
+        assert_eq!(fmi2EnterInitializationMode(c), OK);
+        let (status, a) = get_a(c);
+        assert_eq!(status, ERROR, "a = {a} returned with fmi2OK");
+        let mut y = f64::NAN;
+        assert_eq!(fmi2GetReal(c, [Vr::RelY.raw()].as_ptr(), 1, &mut y), OK);
+        assert_eq!(y, 1e300);
+        fmi2FreeInstance(c);
+    }
+}

@@ -438,6 +438,16 @@ pub unsafe extern "C" fn fmi2GetReal(
                     model::output(&out, v).unwrap_or(f64::NAN)
                 }
             };
+            if !slot.is_finite() {
+                // Every stored value is finite, but the law can overflow (e.g. K and e near
+                // 1e300): report it instead of handing the importer a NaN.
+                return inst.error(&format!(
+                    "{F}: vr[{i}] = {raw}: output `{}` = {} is not finite at the current \
+                     parameters and inputs (the law overflowed)",
+                    v.variable().name,
+                    *slot
+                ));
+            }
         }
         OK
     })
@@ -901,8 +911,15 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
             };
             rows.push(row);
         }
-        for (out, row) in result.iter_mut().zip(rows) {
+        for (i, (out, row)) in result.iter_mut().zip(rows).enumerate() {
             *out = columns.iter().map(|&(col, dv)| row[col] * dv).sum();
+            if !out.is_finite() {
+                return inst.error(&format!(
+                    "{F}: dvUnknown[{i}] = {} is not finite at the current parameters and \
+                     inputs (the law's Jacobian overflowed)",
+                    *out
+                ));
+            }
         }
         OK
     })
