@@ -67,3 +67,9 @@ bench-sim: fmu
 clean:
 	$(CARGO) clean
 	rm -rf $(RUN)
+
+# --- docs/sweeps.md's Slurm array on a real single-node Slurm cluster (installs slurm-wlm and munge;
+# needs root; not part of `make test`) -------------------------------------------------------------
+.PHONY: test-slurm
+test-slurm: fmu
+	./scripts/slurm/test.sh

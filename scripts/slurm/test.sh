@@ -156,6 +156,7 @@ JobCompType=jobcomp/filetxt
 JobCompLoc=$STATE/log/jobcomp.txt
 # Finished jobs stay visible to scontrol for the whole test (no accounting database for sacct).
 MinJobAge=3600
+MailProg=/bin/true
 ReturnToService=2
 $NODE State=UNKNOWN
 PartitionName=test Nodes=localhost Default=YES MaxTime=INFINITE State=UP
@@ -270,6 +271,7 @@ say "merged $OUT/all/sweep.csv and sweep.json == the unsharded sweep's, byte for
 cp -r "$OUT/all" "$STATE/results/merged-1"
 
 # --- 2. one task cancelled while it runs, merge refuses, the task requeued ----------------------------
+T3=$SECONDS
 rm -rf "$OUT"
 JOB2=$(submit_array)
 JOBS+=("$JOB2")
@@ -291,8 +293,11 @@ say "merge refused, as it must: $(grep -i -m1 missing "$STATE/log/merge-2.out" |
 # The cancelled task re-run in its own array (same SLURM_ARRAY_TASK_ID and _COUNT).
 scontrol requeue "${JOB2}_$KILLED" || fail "scontrol requeue ${JOB2}_$KILLED failed"
 say "requeued array task ${JOB2}_$KILLED"
-task_pending_or_running() { [ -n "$(squeue -h -j "${JOB2}_$KILLED" -o %T 2>/dev/null)" ]; }
-wait_until "array task ${JOB2}_$KILLED to be queued again" 30 task_pending_or_running
+task_queued() { [ -n "$(squeue -h -j "${JOB2}_$KILLED" -o %T 2>/dev/null)" ]; }
+wait_until "array task ${JOB2}_$KILLED to be queued again" 30 task_queued
+# Slurm holds a requeued job for two minutes (BeginTime); nothing is left to clean up here.
+scontrol update JobId="${JOB2}_$KILLED" StartTime=now ||
+    say "could not lift the requeue's BeginTime hold: the task starts in about two minutes"
 wait_until "array job $JOB2 to finish" "$TIMEOUT" array_done "$JOB2"
 check_tasks "$JOB2"
 eval "$MERGE_CMD" >"$STATE/log/merge-3.out" 2>&1 ||
@@ -301,14 +306,18 @@ compare "$OUT/all"
 say "after the requeue: merge completes, sweep.csv and sweep.json == the unsharded sweep's, byte for byte"
 cp -r "$OUT/all" "$STATE/results/merged-2"
 
+T_KILL=$((SECONDS - T3))
+
 # --- report ----------------------------------------------------------------------------------------
 ok=1
+SWEEP_LINE=$(grep -m1 ' runs, ' "$STATE/log/merge-3.out" || true)
 RUNS=$((SEEDS + SEEDS + SEEDS / SHARDS + SEEDS))
 cat <<EOF
 test-slurm: report
   cluster     one node (localhost), $(sinfo -h -N -o '%c CPUs, %m MB' | head -1), Slurm $(sinfo -V | cut -d' ' -f2)
   shards      $SHARDS array tasks x $((SEEDS / SHARDS)) runs (--seeds $SEEDS), twice; task $KILLED cancelled and requeued
   runs        $RUNS ($SEEDS + $SEEDS + a requeued $((SEEDS / SHARDS)) on Slurm, $SEEDS unsharded local)
-  wall time   ${SECONDS}s total: install ${T_INSTALL}s, cluster up at ${T_CLUSTER}s, first array ${T_ARRAY}s, unsharded ${T_LOCAL}s
+  sweep       $SWEEP_LINE
+  wall time   $((SECONDS - T0))s in all: install ${T_INSTALL}s, cluster up at ${T_CLUSTER}s, array ${T_ARRAY}s, unsharded local ${T_LOCAL}s, cancel/refuse/requeue ${T_KILL}s
   result      PASS: merged sweep.csv and sweep.json == unsharded, byte for byte (twice); merge refused the missing shard
 EOF
