@@ -7,6 +7,8 @@
 # sweep.json equal an unsharded local sweep byte for byte. Then one array task is cancelled while
 # it runs: merge must refuse (missing indices); the task is requeued and the merge then matches.
 # Every daemon it started is stopped on exit (trap). Exits non-zero on any failure, saying what.
+# Needs root (as another user with password-less sudo it runs itself again under sudo) and the
+# built target/release/testbench and target/fmu/FormationFollower.fmu (`make test-slurm` builds).
 #
 # Sizes (environment): SLURM_TEST_SHARDS (4), SLURM_TEST_SEEDS (400), SLURM_TEST_TIMEOUT (seconds
 # per wait, 300). SLURM_TEST_KEEP=1 keeps the state folder (config, logs, outputs) on success.
@@ -30,7 +32,20 @@ fail() {
 [ -f target/fmu/FormationFollower.fmu ] || fail "no target/fmu/FormationFollower.fmu (run: make fmu)"
 [ "$SHARDS" -ge "$KILLED" ] || fail "SLURM_TEST_SHARDS=$SHARDS: need at least $KILLED shards"
 
-# Debian packages, installed the way scripts/setup.sh installs its own.
+# The cluster daemons need root (slurmd starts jobs as their user; munged's key is root's): as
+# another user with password-less sudo the script runs itself again under sudo, else it stops.
+if [ "$(id -u)" -ne 0 ]; then
+    if command -v sudo >/dev/null 2>&1 && sudo -n true 2>/dev/null; then
+        say "the cluster daemons need root: running again with sudo"
+        exec sudo -n env PATH="$PATH" SLURM_TEST_SHARDS="$SHARDS" SLURM_TEST_SEEDS="$SEEDS" \
+            SLURM_TEST_TIMEOUT="$TIMEOUT" SLURM_TEST_KEEP="${SLURM_TEST_KEEP:-0}" "$REPO/scripts/slurm/test.sh"
+    fi
+    echo "test-slurm: error: the Slurm and munge daemons need root or password-less sudo" >&2
+    echo "test-slurm: run it as root (sudo ./scripts/slurm/test.sh after make fmu)." >&2
+    exit 1
+fi
+
+# Debian packages, installed (as root, see above) the way scripts/setup.sh installs its own.
 DEB_PACKAGES=(slurm-wlm munge)
 missing=()
 for pkg in "${DEB_PACKAGES[@]}"; do
@@ -38,22 +53,11 @@ for pkg in "${DEB_PACKAGES[@]}"; do
 done
 if [ ${#missing[@]} -gt 0 ]; then
     say "installing Debian packages: ${missing[*]}"
-    if [ "$(id -u)" -eq 0 ]; then
-        SUDO=()
-    elif command -v sudo >/dev/null 2>&1 && sudo -n true 2>/dev/null; then
-        SUDO=(sudo -n)
-    else
-        echo "test-slurm: error: need root or password-less sudo to install: ${missing[*]}" >&2
-        echo "test-slurm: install them by hand (apt-get install ${missing[*]}) and run again." >&2
-        exit 1
-    fi
-    "${SUDO[@]}" apt-get update -qq
-    DEBIAN_FRONTEND=noninteractive "${SUDO[@]}" apt-get install -y -qq --no-install-recommends \
-        "${missing[@]}" >/dev/null
+    apt-get update -qq || fail "apt-get update failed"
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}" \
+        >/dev/null || fail "apt-get install ${missing[*]} failed"
 fi
 T_INSTALL=$((SECONDS - T0))
-# slurmd must run as root to start jobs as their user (and munged's key must be root's here).
-[ "$(id -u)" -eq 0 ] || fail "the cluster daemons need root: run as root (e.g. sudo make test-slurm)"
 
 # --- state folder, clean-up trap -------------------------------------------------------------------
 STATE=$(mktemp -d -t test-slurm.XXXXXX)
@@ -77,6 +81,8 @@ cleanup() {
             sleep 0.2
         done
     fi
+    # The job steps (slurmstepd, under init) end with their jobs: let them go before slurmd.
+    for _ in $(seq 50); do pgrep -x slurmstepd >/dev/null || break; sleep 0.2; done
     for ((i = ${#PIDS[@]} - 1; i >= 0; i--)); do
         kill "${PIDS[i]}" 2>/dev/null
     done
@@ -87,6 +93,7 @@ cleanup() {
             kill -9 "$pid" 2>/dev/null
         fi
     done
+    pgrep -a -x slurmstepd >&2 && echo "test-slurm: job steps above still run after the cluster stopped" >&2
     # The test's own shard folders go; a sweep/example2 that was there before comes back.
     rm -rf "$REPO/$OUT"
     if [ -n "$SAVED" ]; then
@@ -280,6 +287,8 @@ wait_until "array task ${JOB2}_$KILLED to run" "$TIMEOUT" task_running
 scancel "${JOB2}_$KILLED"
 say "cancelled array task ${JOB2}_$KILLED while it ran"
 wait_until "array job $JOB2 to finish" "$TIMEOUT" array_done "$JOB2"
+[ "$(task_state "$JOB2" "$KILLED")" != COMPLETED ] ||
+    fail "array task ${JOB2}_$KILLED finished before scancel reached it (a larger SLURM_TEST_SEEDS gives it longer)"
 check_tasks "$JOB2" "$KILLED=CANCELLED"
 
 if eval "$MERGE_CMD" >"$STATE/log/merge-2.out" 2>&1; then
