@@ -240,8 +240,8 @@ fn a_b_grid_holds_its_bound_at_every_point() {
 
 #[test]
 fn a_gains_file_point_gets_that_k_and_the_scenarios_certificate() {
-    // example2's own K2 from a gains file: the point's bound is the scenario's certified
-    // 9.1079e-3 m (docs/sweeps.md) to the printed digits, and its errors those of a sweep.
+    // example2's own K2 from a gains file: the point's bound is the scenario's certified bound
+    // for K2, and its errors those of a sweep.
     let dir = common::scratch("gains-files");
     let k2 = dir.join("k2.json");
     std::fs::write(
@@ -268,7 +268,33 @@ fn a_gains_file_point_gets_that_k_and_the_scenarios_certificate() {
     let rows = read_rows(&dir.join("out").join(gains::CSV));
     assert_eq!(rows.len(), 1);
     let bound: f64 = rows[0]["bound"].parse().unwrap();
-    assert!((bound - 9.1079e-3).abs() < 5e-8, "bound {bound}");
+    // The designer's certify result for the same K and the scenario's spec, computed here: the
+    // point reports the worst follower's, and the CSV prints f64 to the shortest round trip, so
+    // it is one of these to the last bit (same solver, same data).
+    let sc = common::scenario("example2");
+    let km = nalgebra::DMatrix::from_row_slice(
+        2,
+        4,
+        &[-8.6539, 0.0, -6.1034, 0.0, 0.0, -8.6539, 0.0, -6.1034],
+    );
+    let certified: Vec<f64> = sc
+        .robots
+        .iter()
+        .filter_map(|r| r.certify.as_ref())
+        .map(|spec| {
+            let r = designer::certify(spec, &km).unwrap_or_else(|e| panic!("certify: {e}"));
+            match spec.method {
+                designer::Method::Theorem1 => r.bounds.r,
+                _ => r.bounds.e_p_bar,
+            }
+            .expect("the designer certifies K2 under example2's spec")
+        })
+        .collect();
+    assert!(!certified.is_empty());
+    assert!(
+        certified.contains(&bound),
+        "bound {bound} is none of the designer's {certified:?}"
+    );
     assert_eq!(rows[0]["K11"], "-8.6539");
     // A malformed gains file fails (exit code 1) before anything runs.
     assert_eq!(

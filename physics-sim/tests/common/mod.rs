@@ -1,4 +1,4 @@
-//! Shared by the integration tests: the FMU packed from this build's cdylib, the bundled
+//! Shared by the integration tests: the FMU `make fmu` packs, the bundled
 //! scenarios, and a reader for `trajectory.csv`.
 #![allow(dead_code)]
 
@@ -20,22 +20,24 @@ pub fn scratch(name: &str) -> PathBuf {
     d
 }
 
-/// The FMU packed once per test binary from the cdylib cargo built with these tests
-/// (`fmu::pack`, the packer `make fmu` uses), so the tests run what this source builds.
+/// Environment variable naming the FMU the tests drive (default: the one `make fmu` packs; the Python tests read the same variable).
+pub const FMU_ENV: &str = "FORMATION_FMU";
+
+/// The FMU the tests drive: `$FORMATION_FMU` if set, else `make fmu`'s
+/// target/fmu/FormationFollower.fmu under the workspace root (a fixed path from the build, so
+/// `make test`, which packs it first, tests what this source builds).
 pub fn fmu() -> &'static Path {
     static FMU: OnceLock<PathBuf> = OnceLock::new();
     FMU.get_or_init(|| {
-        let exe = std::env::current_exe().expect("test executable");
-        let deps = exe.parent().expect("deps dir");
-        let lib = [deps.join("libfmu.so"), deps.join("../libfmu.so")]
-            .into_iter()
-            .filter_map(|p| Some((std::fs::metadata(&p).ok()?.modified().ok()?, p)))
-            .max_by_key(|(t, _)| *t)
-            .map(|(_, p)| p)
-            .unwrap_or_else(|| panic!("no libfmu.so beside {}", exe.display()));
-        let out = scratch("fmu").join("FormationFollower.fmu");
-        fmu::pack::pack(&lib, &out).expect("pack the FMU");
-        out
+        let path = std::env::var_os(FMU_ENV)
+            .map(PathBuf::from)
+            .unwrap_or_else(|| root().join("target/fmu/FormationFollower.fmu"));
+        assert!(
+            path.is_file(),
+            "no FMU at {}: run `make fmu` (or set {FMU_ENV} to a packed FormationFollower.fmu)",
+            path.display()
+        );
+        path
     })
 }
 
