@@ -47,6 +47,17 @@ impl NoiseModel {
         }
     }
 
+    /// The (lo, hi) that component `component` (0: x, 1: y) can take.
+    pub fn range(&self, component: usize) -> (f64, f64) {
+        match *self {
+            NoiseModel::None => (0.0, 0.0),
+            NoiseModel::Uniform { lo, hi } => (lo, hi),
+            NoiseModel::Symmetric { bound } => (-bound, bound),
+            NoiseModel::Gaussian { clip, .. } => (-clip, clip),
+            NoiseModel::Constant { value } => (value[component], value[component]),
+        }
+    }
+
     /// One component from two uniform numbers in [0, 1) (the second only for the Gaussian).
     fn sample(&self, u1: f64, u2: f64, component: usize) -> f64 {
         match *self {
@@ -91,6 +102,31 @@ impl std::fmt::Display for NoiseModel {
 pub struct ChannelNoise {
     pub pos: NoiseModel,
     pub vel: NoiseModel,
+}
+
+impl ChannelNoise {
+    /// The box these models produce, in channel order (e_px, e_py, e_vx, e_vy): uniform
+    /// (lo, hi) -> [lo, hi], symmetric -> [-bound, bound], clipped Gaussian -> [-clip, clip],
+    /// constant -> [value, value]. Whether a spec covers it is the designer's rule
+    /// (`Spec::covers_noise_box`).
+    pub fn noise_box(&self) -> designer::worst_case::NoiseBox {
+        let mut b = designer::worst_case::NoiseBox {
+            lo: [0.0; 4],
+            hi: [0.0; 4],
+        };
+        for (ch, (model, comp)) in [
+            (&self.pos, 0),
+            (&self.pos, 1),
+            (&self.vel, 0),
+            (&self.vel, 1),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            (b.lo[ch], b.hi[ch]) = model.range(comp);
+        }
+        b
+    }
 }
 
 impl Default for ChannelNoise {

@@ -624,7 +624,10 @@ fn robots(
         let u_max = match (r.u_max, followers_rho) {
             (Some(u), Some((j, rho))) => {
                 let u = c.positive(&key("u_max"), u)?;
-                if u > rho {
+                if !certify[j]
+                    .as_ref()
+                    .is_some_and(|spec| spec.covers_leader_input(u))
+                {
                     return Err(c.err(
                         &key("u_max"),
                         u,
@@ -751,20 +754,16 @@ fn robots(
     Ok(out)
 }
 
-/// K from a designer result file: its top-level `K` (rows of u = K e).
+/// K from a designer result file: its top-level `K` (rows of u = K e), read by the designer's
+/// one reader (`designer::read_gains`) and checked 2 x 4 here.
 fn gains_file(c: &Checker, key: &str, path: &Path, given: &str) -> Result<[[f64; 4]; 2], SimError> {
-    let bad = |reason: String| c.err(key, format!("\"{given}\""), &reason);
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| bad(format!("cannot read {}: {e}", path.display())))?;
-    let v: serde_json::Value = serde_json::from_str(&text)
-        .map_err(|e| bad(format!("{} is not JSON: {e}", path.display())))?;
-    let rows: Vec<Vec<f64>> = serde_json::from_value(v["K"].clone()).map_err(|_| {
-        bad(format!(
-            "{} has no numeric matrix `K` (a designer result has one)",
-            path.display()
-        ))
-    })?;
-    gain(c, &format!("{key} ({given}).K"), &rows)
+    let k = designer::read_gains(path)
+        .map_err(|e| c.err(key, format!("\"{given}\""), &e.to_string()))?;
+    gain(
+        c,
+        &format!("{key} ({given}).K"),
+        &designer::linalg::rows(&k),
+    )
 }
 
 fn gain(c: &Checker, key: &str, rows: &[Vec<f64>]) -> Result<[[f64; 4]; 2], SimError> {
@@ -825,42 +824,61 @@ fn certify_spec(
     })
 }
 
-/// A bound is only a certificate when the spec's noise covers the noise the run draws:
-/// Delta = max ||delta||^2 <= 2 max|component|^2 per channel (two components).
+/// A bound is only a certificate when the spec's noise covers the noise the run draws: the
+/// designer's rule (`Spec::covers_noise_box`, the box's farthest corner inside the Deltas),
+/// checked per channel so that the error names the channel.
 fn check_noise_certified(
     c: &Checker,
     i: usize,
     spec: &designer::Spec,
     noise: &ChannelNoise,
 ) -> Result<(), SimError> {
-    let (ap, av) = (noise.pos.max_abs(), noise.vel.max_abs());
-    let noisy = ap > 0.0 || av > 0.0;
-    match spec.noise {
-        None if noisy => Err(c.err(
+    let bx = noise.noise_box();
+    if spec.covers_noise_box(&bx) {
+        return Ok(());
+    }
+    let Some(n) = &spec.noise else {
+        return Err(c.err(
             &format!("robots[{i}].noise"),
-            format!("max |delta_p| = {ap}, max |delta_v| = {av}"),
+            format!("box {:?} .. {:?}", bx.lo, bx.hi),
             "the certify spec has no [noise] (Theorem 1 certifies perfect sensing): \
              use method = \"theorem2\" with the noise bounds",
-        )),
-        None => Ok(()),
-        Some(n) => {
-            let tol = 1.0 + 1e-12;
-            for (name, a, delta) in [("pos", ap, n.delta_ep), ("vel", av, n.delta_ev)] {
-                if 2.0 * a * a > delta * tol {
-                    return Err(c.err(
-                        &format!("robots[{i}].noise.{name}"),
-                        format!("max |component| = {a}"),
-                        &format!(
-                            "2 a^2 = {} exceeds the certify spec's Delta = {delta}: the bound \
-                             would not cover this noise",
-                            2.0 * a * a
-                        ),
-                    ));
-                }
-            }
-            Ok(())
+        ));
+    };
+    // The channel whose part of the box (the other channel zeroed) the Deltas do not cover.
+    for (name, ch, delta) in [("pos", 0, n.delta_ep), ("vel", 2, n.delta_ev)] {
+        let mut part = designer::worst_case::NoiseBox {
+            lo: [0.0; 4],
+            hi: [0.0; 4],
+        };
+        for j in ch..ch + 2 {
+            (part.lo[j], part.hi[j]) = (bx.lo[j], bx.hi[j]);
+        }
+        if !n.covers_box(&part) {
+            let far = |j: usize| part.lo[j].abs().max(part.hi[j].abs());
+            return Err(c.err(
+                &format!("robots[{i}].noise.{name}"),
+                format!(
+                    "box [{}, {}] x [{}, {}]",
+                    part.lo[ch],
+                    part.hi[ch],
+                    part.lo[ch + 1],
+                    part.hi[ch + 1]
+                ),
+                &format!(
+                    "its farthest corner has ||delta||^2 = {}, over the certify spec's \
+                     Delta = {delta}: the bound would not cover this noise",
+                    far(ch).powi(2) + far(ch + 1).powi(2)
+                ),
+            ));
         }
     }
+    // Covered channel by channel is covered as a whole; kept as an error, never a panic.
+    Err(c.err(
+        &format!("robots[{i}].noise"),
+        format!("box {:?} .. {:?}", bx.lo, bx.hi),
+        "the certify spec's Deltas do not cover this noise",
+    ))
 }
 
 #[cfg(test)]
@@ -1018,6 +1036,21 @@ body = { accel_limit = 0.5 }
             );
         expect_err(&noisy, &["`robots[1].noise.pos`", "9"]);
         assert!(load(&noisy.replace("hi = 9e-4", "hi = 8e-4")).is_ok());
+        // The corner rule (the designer's): a constant error (1.1e-3, 0) has ||delta_p||^2 =
+        // 1.21e-6 within Delta_ep = 2 (8e-4)^2 = 1.28e-6, so it is certified. The rule this
+        // replaced, 2 max|component|^2 <= Delta, refused it (2.42e-6): it took the larger
+        // component for both, which only a box symmetric in x and y justifies.
+        let constant = |v: &str| {
+            noisy.replace(
+                "noise = { pos = { kind = \"uniform\", lo = 0.0, hi = 9e-4 } }",
+                &format!("noise = {{ pos = {{ kind = \"constant\", value = {v} }} }}"),
+            )
+        };
+        assert!(load(&constant("[1.1e-3, 0.0]")).is_ok());
+        expect_err(
+            &constant("[1.1e-3, 5e-4]"),
+            &["`robots[1].noise.pos`", "0.0011"],
+        );
     }
 
     #[test]

@@ -15,7 +15,6 @@ use super::error::{SweepError, invalid};
 use super::plan::Plan;
 use super::runner::{SweepOptions, run_plan};
 use super::stats::SweepStats;
-use super::worst::{box_is_certified, noise_box};
 use crate::error::output_error;
 use crate::scenario::Scenario;
 use designer::spec::Method;
@@ -241,22 +240,18 @@ fn gain_of(rows: &[Vec<f64>], file: &str, key: &str) -> Result<Gain, SweepError>
     Ok(k)
 }
 
-/// The top-level `K` of a designer result file (`designer design ... -o gains.json`).
+/// The top-level `K` of a designer result file (`designer design ... -o gains.json`), read by
+/// the designer's one reader and checked 2 x 4 here.
 pub fn read_gains(path: &Path) -> Result<Gain, SweepError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| invalid(&file, "(file)", &file, format!("cannot read: {e}")))?;
-    let v: serde_json::Value = serde_json::from_str(&text)
-        .map_err(|e| invalid(&file, "(file)", &file, format!("not JSON: {e}")))?;
-    let rows: Vec<Vec<f64>> = serde_json::from_value(v["K"].clone()).map_err(|_| {
-        invalid(
-            &file,
-            "K",
-            v.get("K").map_or("(absent)".to_string(), |k| k.to_string()),
-            "a designer result has a numeric matrix K",
-        )
+    let k = designer::read_gains(path).map_err(|e| {
+        let key = match &e {
+            designer::DesignError::InvalidValue { key, .. } => key.clone(),
+            _ => "(file)".to_string(),
+        };
+        invalid(&file, key, &file, e.to_string())
     })?;
-    gain_of(&rows, &file, "K")
+    gain_of(&designer::linalg::rows(&k), &file, "K")
 }
 
 /// The scenario with every follower on gain `k`, certified by `spec` when given (else by its
@@ -275,13 +270,8 @@ pub fn with_gain(
         out.robots[i].params.k = *k;
         let Some(spec) = spec else { continue };
         let r = &out.robots[i];
-        let bx = noise_box(&r.noise);
-        let noisy = bx.lo.iter().chain(&bx.hi).any(|x| *x != 0.0);
-        let covered = match &spec.noise {
-            None => !noisy,
-            Some(n) => box_is_certified(&bx, n),
-        };
-        if !covered {
+        let bx = r.noise.noise_box();
+        if !spec.covers_noise_box(&bx) {
             return Err(invalid(
                 &spec.origin,
                 "noise",
@@ -291,7 +281,7 @@ pub fn with_gain(
             ));
         }
         let leader = &sc.robots[j];
-        if leader.params.u_max > spec.rho * (1.0 + 1e-12) {
+        if !spec.covers_leader_input(leader.params.u_max) {
             return Err(invalid(
                 &spec.origin,
                 "rho",

@@ -23,7 +23,6 @@ use super::plots::{self, Curve};
 use super::record::RunRecord;
 use super::runner::{SweepOptions, controller_name, run_plan_map};
 use super::stats::{FollowerStats, SweepStats, quantile};
-use super::worst::{box_is_certified, noise_box};
 use crate::error::output_error;
 use crate::noise::{ChannelNoise, NoiseModel};
 use crate::run::RunOutput;
@@ -287,13 +286,7 @@ pub fn study(
     let first = noisy.robots.iter().find(|r| r.leader.is_some());
     let noise_certified = noisy.robots.iter().all(|r| match (r.leader, &r.certify) {
         (None, _) => true,
-        (Some(_), Some(spec)) => {
-            let bx = noise_box(&r.noise);
-            match &spec.noise {
-                Some(n) => box_is_certified(&bx, n),
-                None => r.noise == ChannelNoise::default(),
-            }
-        }
+        (Some(_), Some(spec)) => spec.covers_noise_box(&r.noise.noise_box()),
         (Some(_), None) => false,
     });
     Ok(PlatoonStudy {

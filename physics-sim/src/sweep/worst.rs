@@ -18,7 +18,7 @@
 
 use super::error::SweepError;
 use crate::error::output_error;
-use crate::noise::{ChannelNoise, NoiseModel, NoiseWriter};
+use crate::noise::{ChannelNoise, NoiseWriter};
 use crate::run::{ControllerKind, RunOptions, RunOutput, run};
 use crate::scenario::{PlantKind, Scenario};
 use designer::worst_case::{NoiseBox, WorstCase, worst_case};
@@ -29,48 +29,9 @@ use std::path::{Path, PathBuf};
 /// The file name of the worst-case noise in a study's directory.
 pub const NOISE_FILE: &str = "worst_noise.csv";
 
-/// The (lo, hi) that one component of a channel model can take.
-fn model_range(m: &NoiseModel, component: usize) -> (f64, f64) {
-    match *m {
-        NoiseModel::None => (0.0, 0.0),
-        NoiseModel::Uniform { lo, hi } => (lo, hi),
-        NoiseModel::Symmetric { bound } => (-bound, bound),
-        NoiseModel::Gaussian { clip, .. } => (-clip, clip),
-        NoiseModel::Constant { value } => (value[component], value[component]),
-    }
-}
-
-/// The box a robot's noise models produce, in channel order (e_px, e_py, e_vx, e_vy).
+/// The box a robot's noise models produce (kept for callers; [`ChannelNoise::noise_box`]).
 pub fn noise_box(n: &ChannelNoise) -> NoiseBox {
-    let mut b = NoiseBox {
-        lo: [0.0; 4],
-        hi: [0.0; 4],
-    };
-    for (ch, (model, comp)) in [(&n.pos, 0), (&n.pos, 1), (&n.vel, 0), (&n.vel, 1)]
-        .into_iter()
-        .enumerate()
-    {
-        (b.lo[ch], b.hi[ch]) = model_range(model, comp);
-    }
-    b
-}
-
-/// The symmetric box enclosed by the certificate's Deltas: |delta_i| <= sqrt(Delta / 2).
-pub fn certificate_box(noise: &designer::spec::Noise) -> NoiseBox {
-    let (p, v) = ((noise.delta_ep / 2.0).sqrt(), (noise.delta_ev / 2.0).sqrt());
-    NoiseBox {
-        lo: [-p, -p, -v, -v],
-        hi: [p, p, v, v],
-    }
-}
-
-/// Whether every delta in `b` satisfies ||delta_p||^2 <= Delta_ep and ||delta_v||^2 <= Delta_ev
-/// (the farthest corner decides), with a relative slack of 1e-12 for the rounding of Delta.
-pub fn box_is_certified(b: &NoiseBox, noise: &designer::spec::Noise) -> bool {
-    let far = |ch: usize| b.lo[ch].abs().max(b.hi[ch].abs());
-    let p2 = far(0).powi(2) + far(1).powi(2);
-    let v2 = far(2).powi(2) + far(3).powi(2);
-    p2 <= noise.delta_ep * (1.0 + 1e-12) && v2 <= noise.delta_ev * (1.0 + 1e-12)
+    n.noise_box()
 }
 
 /// One follower's worst case.
@@ -106,7 +67,7 @@ pub fn cases(sc: &Scenario) -> Result<Vec<Case>, SweepError> {
         let worst = worst_case(&spec.a, &spec.b, &k, h, &bx, spec.rho).map_err(fail)?;
         let certificate_noise_only = match &spec.noise {
             Some(n) => Some(
-                worst_case(&spec.a, &spec.b, &k, h, &certificate_box(n), 0.0)
+                worst_case(&spec.a, &spec.b, &k, h, &n.enclosed_box(), 0.0)
                     .map_err(fail)?
                     .noise_only,
             ),
@@ -118,7 +79,7 @@ pub fn cases(sc: &Scenario) -> Result<Vec<Case>, SweepError> {
             noise_box: bx,
             worst,
             certificate_noise_only,
-            box_certified: spec.noise.as_ref().map(|n| box_is_certified(&bx, n)),
+            box_certified: spec.noise.as_ref().map(|n| n.covers_box(&bx)),
         });
     }
     Ok(out)
