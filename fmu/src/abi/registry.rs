@@ -39,8 +39,16 @@ pub fn lookup(c: Component) -> Option<NonNull<Instance>> {
 /// Removes `c` from the live set and hands back its box; `None` if `c` was not live.
 pub fn unregister(c: Component) -> Option<Box<Instance>> {
     let ptr = c.cast::<Instance>();
-    if !live().remove(&ptr.addr()) {
-        return None;
+    {
+        let mut set = live();
+        if !set.remove(&ptr.addr()) {
+            return None;
+        }
+        if set.is_empty() {
+            // An emptied BTreeSet keeps its root node; an importer that dlcloses the library
+            // after freeing every instance would lose it (valgrind: 104 bytes definitely lost).
+            *set = BTreeSet::new();
+        }
     }
     // SAFETY: the address was in the live set, so `ptr` came from `Box::into_raw` in `register`
     // and has not been turned back into a box since (removal from the set happens exactly once,
