@@ -37,7 +37,7 @@ readme-tables: fmu
 	$(PY) scripts/readme_tables.py --write
 
 # --- every test ----------------------------------------------------------------------------------
-test: setup lint fmu test-rust test-python
+test: setup lint fmu test-rust test-python test-memcheck
 
 lint: setup
 	$(CARGO) fmt --all --check
@@ -67,3 +67,38 @@ bench-sim: fmu
 clean:
 	$(CARGO) clean
 	rm -rf $(RUN)
+
+# --- robustness: fuzzed FMI call sequences and memcheck (issue 12) ---------------------------------
+# `make fuzz-fmu` runs the randomized call-sequence test at 10^6 sequences (`make test` runs 10^4);
+# FUZZ_SEED picks another seed. `make memcheck` runs the C importer and the FMU's Rust test
+# binaries under valgrind; `test-memcheck` (the C importer alone) is part of `make test`.
+FUZZ_CASES   ?= 1000000
+FUZZ_SEED    ?= 0x0f0e2d3c4b5a6978
+MEMCHECK_DIR := target/memcheck
+VALGRIND     := valgrind --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite
+
+.PHONY: fuzz-fmu memcheck memcheck-rust test-memcheck
+
+fuzz-fmu:
+	FMU_FUZZ_CASES=$(FUZZ_CASES) FMU_FUZZ_SEED=$(FUZZ_SEED) \
+	  $(CARGO) test --release -p fmu --test call_sequences -- --nocapture
+
+# The packed FMU unzipped, fmu/tests/c/importer.c built with gcc, the misuse catalogue in C.
+test-memcheck: fmu
+	rm -rf $(MEMCHECK_DIR)/fmu && mkdir -p $(MEMCHECK_DIR)/fmu
+	unzip -q -o $(FMU) -d $(MEMCHECK_DIR)/fmu
+	gcc -std=gnu11 -O1 -g -Wall -Wextra -Werror -o $(MEMCHECK_DIR)/importer fmu/tests/c/importer.c -ldl -lm
+	$(VALGRIND) $(MEMCHECK_DIR)/importer "$(abspath $(MEMCHECK_DIR)/fmu)"
+
+# Every test binary of the fmu crate (unit tests, fmi_import with its threads and FMU states,
+# lifecycle, registry, the randomized test at 300 sequences), each under valgrind.
+memcheck-rust:
+	@mkdir -p $(MEMCHECK_DIR)
+	$(CARGO) test --release -p fmu --no-run 2>&1 | tee $(MEMCHECK_DIR)/build.log
+	@set -e; for bin in $$(grep -o 'target/release/deps/[A-Za-z0-9_]*-[0-9a-f]*' $(MEMCHECK_DIR)/build.log | sort -u); do \
+	  echo "== valgrind $$bin"; \
+	  (cd fmu && FMU_FUZZ_CASES=300 FMU_CDYLIB=$(CURDIR)/target/release/libfmu.so \
+	    $(VALGRIND) $(CURDIR)/$$bin --test-threads=1 -q); \
+	done
+
+memcheck: test-memcheck memcheck-rust
