@@ -91,13 +91,13 @@ test-memcheck: fmu
 	$(VALGRIND) $(MEMCHECK_DIR)/importer "$(abspath $(MEMCHECK_DIR)/fmu)"
 
 # Every test binary of the fmu crate (unit tests, fmi_import with its threads and FMU states,
-# lifecycle, registry, the randomized test at 300 sequences), each under valgrind.
+# lifecycle at 200 cycles, registry, the randomized test at 300 sequences), each under valgrind.
 memcheck-rust:
 	@mkdir -p $(MEMCHECK_DIR)
 	$(CARGO) test --release -p fmu --no-run 2>&1 | tee $(MEMCHECK_DIR)/build.log
 	@set -e; for bin in $$(grep -o 'target/release/deps/[A-Za-z0-9_]*-[0-9a-f]*' $(MEMCHECK_DIR)/build.log | sort -u); do \
 	  echo "== valgrind $$bin"; \
-	  (cd fmu && FMU_FUZZ_CASES=300 FMU_CDYLIB=$(CURDIR)/target/release/libfmu.so \
+	  (cd fmu && FMU_FUZZ_CASES=300 FMU_LIFECYCLE_CYCLES=200 FMU_CDYLIB=$(CURDIR)/target/release/libfmu.so \
 	    $(VALGRIND) $(CURDIR)/$$bin --test-threads=1 -q); \
 	done
 

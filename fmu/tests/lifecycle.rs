@@ -23,9 +23,14 @@ fn resident_kib() -> u64 {
 
 /// 10,000 instantiate/free cycles (each with a step and an FMU state) must not grow the resident
 /// set: leaking even one 300-byte instance per cycle would add about 3 MiB, so 2 MiB of slack
-/// (allocator and loader noise) detects a leak of any instance.
+/// (allocator and loader noise) detects a leak of any instance. `make memcheck-rust` sets
+/// `FMU_LIFECYCLE_CYCLES` lower (10,000 cycles take over 20 minutes under valgrind); valgrind's
+/// leak check then finds a leak of even one cycle, and the resident-set bound is not asserted.
 #[test]
 fn ten_thousand_instantiate_free_cycles_do_not_leak() {
+    let cycles: usize = std::env::var("FMU_LIFECYCLE_CYCLES")
+        .map(|s| s.parse().expect("FMU_LIFECYCLE_CYCLES is a count"))
+        .unwrap_or(10_000);
     let imp = import(packed_fmu());
     let p = Params::default();
     let cycle = |i: usize| {
@@ -36,17 +41,19 @@ fn ten_thousand_instantiate_free_cycles_do_not_leak() {
         let bytes = inst.serialize_fmu_state(&s).unwrap();
         assert_eq!(bytes.len(), fmu::snapshot::serialized_size(), "cycle {i}");
     };
-    for i in 0..500 {
+    for i in 0..500.min(cycles) {
         cycle(i);
     }
     let before = resident_kib();
-    for i in 0..10_000 {
+    for i in 0..cycles {
         cycle(i);
     }
     let grown = resident_kib().saturating_sub(before);
-    eprintln!("resident set growth over 10,000 cycles: {grown} KiB");
-    assert!(
-        grown < 2048,
-        "resident set grew by {grown} KiB over 10,000 cycles"
-    );
+    eprintln!("resident set growth over {cycles} cycles: {grown} KiB");
+    if cycles >= 10_000 {
+        assert!(
+            grown < 2048,
+            "resident set grew by {grown} KiB over {cycles} cycles"
+        );
+    }
 }
