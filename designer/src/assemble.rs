@@ -278,6 +278,7 @@ fn theorem1_result(
         closed_loop_eigenvalues: eigs,
         solver: solver_info(solved),
         assumptions,
+        sampled: None,
     })
 }
 
@@ -573,5 +574,6 @@ pub(crate) fn theorem2_result(
         closed_loop_eigenvalues: eigs,
         solver: solver_info(solved),
         assumptions,
+        sampled: None,
     })
 }

@@ -14,6 +14,7 @@ pub mod gains;
 pub mod linalg;
 pub mod lmi;
 pub mod result;
+pub mod sampled;
 pub mod solve;
 pub mod spec;
 pub mod symmetry;
@@ -41,6 +42,7 @@ pub fn design(spec: &Spec) -> Result<DesignResult, DesignError> {
         Method::Theorem1 => assemble::theorem1_design(spec),
         Method::Theorem2 | Method::MinBound => sweep::best_over_b(spec, None),
     }
+    .and_then(|res| with_sampled(spec, res))
     .map_err(|e| e.in_spec(&spec.origin))
 }
 
@@ -54,7 +56,45 @@ pub fn certify(spec: &Spec, k: &DMatrix<f64>) -> Result<DesignResult, DesignErro
         Method::Theorem1 => assemble::theorem1_certify(spec, k),
         Method::Theorem2 | Method::MinBound => sweep::best_over_b(spec, Some(k)),
     }
+    .and_then(|res| with_sampled(spec, res))
     .map_err(|e| e.in_spec(&spec.origin))
+}
+
+/// The noise box a spec's sampled-loop figure ranges over: the one its Deltas enclose
+/// (|delta_i| <= sqrt(Delta / 2)), or none.
+pub fn spec_noise_box(spec: &Spec) -> worst_case::NoiseBox {
+    spec.noise
+        .map(|n| n.enclosed_box())
+        .unwrap_or(worst_case::NoiseBox {
+            lo: [0.0; 4],
+            hi: [0.0; 4],
+        })
+}
+
+/// Adds the sampled-loop certificate at the spec's control period (when it has one and its
+/// axes are two identical decoupled ones; otherwise an assumption line says why there is none).
+fn with_sampled(spec: &Spec, mut res: DesignResult) -> Result<DesignResult, DesignError> {
+    let Some(h) = spec.control_period else {
+        return Ok(res);
+    };
+    let k = linalg::from_rows(&res.k);
+    if worst_case::per_axis(&spec.a, &spec.b, &k).is_err() {
+        res.assumptions.push(
+            "no sampled-loop figure: it is computed for two identical decoupled axes only"
+                .to_string(),
+        );
+        return Ok(res);
+    }
+    let s = sampled::sampled_bound(&spec.a, &spec.b, &k, h, &spec_noise_box(spec), spec.rho)?;
+    res.assumptions.push(format!(
+        "sampled.e_p_sampled = {:.6e} m bounds sup_t ||e_p(t)|| of the sampled loop (zero-order \
+         hold at h = {h} s, noise sampled once a period in the box the Deltas enclose, ||s^l|| <= \
+         rho at every instant, between the samples included) while nothing saturates; the bounds \
+         of Theorems 1 and 2 are of the continuous-time loop",
+        s.e_p_sampled
+    ));
+    res.sampled = Some(s);
+    Ok(res)
 }
 
 /// K must be m x n and finite.

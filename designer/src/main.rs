@@ -215,6 +215,7 @@ fn run(command: Command) -> Result<(), Failed> {
 
 mod tightness {
     use super::Failed;
+    use designer::sampled::{SampledBound, sampled_bound};
     use designer::worst_case::{NoiseBox, WorstCase, worst_case};
     use designer::{DesignError, Spec};
     use nalgebra::DMatrix;
@@ -226,6 +227,13 @@ mod tightness {
         noise_lo: [f64; 4],
         noise_hi: [f64; 4],
         worst_case: WorstCase,
+        /// The sampled-loop certificate over the same box, rho and control period: a proven bound
+        /// on sup_t ||e_p(t)||, between the samples included (never below worst_case.total).
+        sampled: SampledBound,
+        /// sampled.e_p_sampled / worst_case.total: how far the sampled-loop bound is above the
+        /// worst case (absent when the worst case is zero).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        sampled_ratio: Option<f64>,
         /// The certified bound for the same gains and assumptions (designer certify); null when
         /// K does not certify under the spec (then `certificate_missing` says why).
         certified_bound: Option<f64>,
@@ -276,6 +284,7 @@ mod tightness {
             },
         };
         let wc = worst_case(&spec.a, &spec.b, k, h, &bx, spec.rho)?;
+        let sampled = sampled_bound(&spec.a, &spec.b, k, h, &bx, spec.rho)?;
         // The worst case is a property of the sampled loop alone: it is reported even when K
         // has no certificate under the spec, with the reason in place of the bound.
         let (certified_bound, certificate_missing) = match designer::certify(spec, k) {
@@ -287,6 +296,8 @@ mod tightness {
             noise_lo: bx.lo,
             noise_hi: bx.hi,
             tightness_ratio: certified_bound.map(|c| wc.total / c),
+            sampled_ratio: (wc.total > 0.0).then(|| sampled.e_p_sampled / wc.total),
+            sampled,
             worst_case: wc,
             certified_bound,
             box_covered: spec.noise.map(|n| n.covers_box(&bx)),

@@ -134,6 +134,12 @@ pub struct DesignResult {
     pub solver: SolverInfo,
     /// The assumptions behind the bounds, in words (normalisation, noise convention, ...).
     pub assumptions: Vec<String>,
+    /// The sampled-loop certificate at `control_period` (zero-order hold, noise sampled once a
+    /// period in the box the Deltas enclose, the leader arbitrary within rho, the error between
+    /// the samples included); absent without a control period or for a spec that is not two
+    /// identical decoupled axes. The bounds above are of the continuous-time loop.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sampled: Option<crate::sampled::SampledBound>,
 }
 
 /// One point of a b sweep.

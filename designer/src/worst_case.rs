@@ -51,14 +51,16 @@ pub struct WorstCase {
     pub impulse: Vec<[f64; 2]>,
 }
 
-/// The per-axis impulse responses of the sampled loop (A = A1 (x) I, B = B1 (x) I, K = K1 (x) I
-/// with A1 2 x 2 and B1 2 x 1: positions then velocities).
-fn impulse_responses(
+/// (A1, B1, K1) of one axis.
+pub type PerAxis = (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>);
+
+/// The per-axis blocks (A1, B1, K1) of A = A1 (x) I2, B = B1 (x) I2, K = K1 (x) I2 with A1 2 x 2
+/// and B1 2 x 1 (positions then velocities), or an error naming the shapes.
+pub fn per_axis(
     a: &DMatrix<f64>,
     b: &DMatrix<f64>,
     k: &DMatrix<f64>,
-    h: f64,
-) -> Result<(Vec<[f64; 2]>, Vec<f64>), DesignError> {
+) -> Result<PerAxis, DesignError> {
     let not_per_axis = || DesignError::InvalidValue {
         origin: "worst case".to_string(),
         key: "A, B, K".to_string(),
@@ -80,7 +82,18 @@ fn impulse_responses(
         .filter(|r| r.q == 2 && r.a1.nrows() == 2 && r.b1.ncols() == 1)
         .ok_or_else(not_per_axis)?;
     let k1 = symmetry::factor(k, 2).ok_or_else(not_per_axis)?;
-    let (phi, gamma) = zoh(&red.a1, &red.b1, h);
+    Ok((red.a1, red.b1, k1))
+}
+
+/// The per-axis impulse responses of the sampled loop.
+fn impulse_responses(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    k: &DMatrix<f64>,
+    h: f64,
+) -> Result<(Vec<[f64; 2]>, Vec<f64>), DesignError> {
+    let (a1, b1, k1) = per_axis(a, b, k)?;
+    let (phi, gamma) = zoh(&a1, &b1, h);
     let m = &phi + &gamma * &k1;
     let gk = &gamma * &k1; // 2 x 2: noise (delta_p, delta_v) -> state
     let mut noise = Vec::new();
