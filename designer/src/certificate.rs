@@ -102,7 +102,12 @@ pub fn certify(
     }
     let acl = a + b * k;
     let eigs = eigenvalues(&acl);
-    let worst = eigs.iter().map(|z| z[0]).fold(f64::NEG_INFINITY, f64::max);
+    // NaN eigenvalues (a matrix that is not finite) must fail, not vanish in the max.
+    let worst = if eigs.iter().any(|z| z[0].is_nan()) {
+        f64::NAN
+    } else {
+        eigs.iter().map(|z| z[0]).fold(f64::NEG_INFINITY, f64::max)
+    };
     if worst.is_nan() || worst >= 0.0 {
         return Err(DesignError::CertificateFailed {
             reason: format!("A + BK is not Hurwitz: an eigenvalue has real part {worst:.3e}"),

@@ -74,6 +74,7 @@ pub fn spec_noise_box(spec: &Spec) -> worst_case::NoiseBox {
 /// Adds the sampled-loop certificate at the spec's control period (when it has one and its
 /// axes are two identical decoupled ones; otherwise an assumption line says why there is none).
 fn with_sampled(spec: &Spec, mut res: DesignResult) -> Result<DesignResult, DesignError> {
+    // Never fatal: the continuous-time result stands; a missing figure is said in words.
     let Some(h) = spec.control_period else {
         return Ok(res);
     };
@@ -85,7 +86,14 @@ fn with_sampled(spec: &Spec, mut res: DesignResult) -> Result<DesignResult, Desi
         );
         return Ok(res);
     }
-    let s = sampled::sampled_bound(&spec.a, &spec.b, &k, h, &spec_noise_box(spec), spec.rho)?;
+    let s = match sampled::sampled_bound(&spec.a, &spec.b, &k, h, &spec_noise_box(spec), spec.rho) {
+        Ok(s) => s,
+        Err(e) => {
+            res.assumptions
+                .push(format!("no sampled-loop figure at h = {h} s: {e}"));
+            return Ok(res);
+        }
+    };
     res.assumptions.push(format!(
         "sampled.e_p_sampled = {:.6e} m bounds sup_t ||e_p(t)|| of the sampled loop (zero-order \
          hold at h = {h} s, noise sampled once a period in the box the Deltas enclose, ||s^l|| <= \

@@ -7,35 +7,54 @@ pub fn kron(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
     a.kronecker(b)
 }
 
-/// Largest eigenvalue of the symmetric part of `m`.
+/// Iteration limit of the eigen-solvers: nalgebra's plain `symmetric_eigenvalues` and
+/// `complex_eigenvalues` iterate without one and never return on a matrix with NaN or inf.
+const EIGEN_MAX_ITER: usize = 10_000;
+
+/// The eigenvalues of the symmetric part of `m`, or None when an entry is not finite or the
+/// iteration does not converge.
+fn symmetric_eigenvalues(m: &DMatrix<f64>) -> Option<nalgebra::DVector<f64>> {
+    if m.iter().any(|x| !x.is_finite()) {
+        return None;
+    }
+    let s = (m + m.transpose()) * 0.5;
+    nalgebra::SymmetricEigen::try_new(s, f64::EPSILON, EIGEN_MAX_ITER).map(|e| e.eigenvalues)
+}
+
+/// Largest eigenvalue of the symmetric part of `m` (NaN when it cannot be computed).
 pub fn max_eigenvalue_sym(m: &DMatrix<f64>) -> f64 {
-    let s = (m + m.transpose()) * 0.5;
-    s.symmetric_eigenvalues().max()
+    symmetric_eigenvalues(m).map_or(f64::NAN, |e| e.max())
 }
 
-/// Smallest eigenvalue of the symmetric part of `m`.
+/// Smallest eigenvalue of the symmetric part of `m` (NaN when it cannot be computed).
 pub fn min_eigenvalue_sym(m: &DMatrix<f64>) -> f64 {
-    let s = (m + m.transpose()) * 0.5;
-    s.symmetric_eigenvalues().min()
+    symmetric_eigenvalues(m).map_or(f64::NAN, |e| e.min())
 }
 
-/// Eigenvalues of a general square matrix as (re, im), sorted by real part, then imaginary part.
+/// The eigenvalues of a general square matrix, or None when an entry is not finite or the Schur
+/// iteration does not converge.
+fn complex_eigenvalues(m: &DMatrix<f64>) -> Option<Vec<nalgebra::Complex<f64>>> {
+    if m.iter().any(|x| !x.is_finite()) {
+        return None;
+    }
+    let schur = nalgebra::Schur::try_new(m.clone(), f64::EPSILON, EIGEN_MAX_ITER)?;
+    Some(schur.complex_eigenvalues().iter().copied().collect())
+}
+
+/// Eigenvalues of a general square matrix as (re, im), sorted by real part, then imaginary part
+/// (every pair NaN when they cannot be computed).
 pub fn eigenvalues(m: &DMatrix<f64>) -> Vec<[f64; 2]> {
-    let mut ev: Vec<[f64; 2]> = m
-        .complex_eigenvalues()
-        .iter()
-        .map(|z| [z.re, z.im])
-        .collect();
+    let Some(z) = complex_eigenvalues(m) else {
+        return vec![[f64::NAN, f64::NAN]; m.nrows()];
+    };
+    let mut ev: Vec<[f64; 2]> = z.iter().map(|z| [z.re, z.im]).collect();
     ev.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
     ev
 }
 
-/// The largest modulus of the eigenvalues.
+/// The largest modulus of the eigenvalues (NaN when they cannot be computed).
 pub fn spectral_radius(m: &DMatrix<f64>) -> f64 {
-    m.complex_eigenvalues()
-        .iter()
-        .map(|z| z.norm())
-        .fold(0.0, f64::max)
+    complex_eigenvalues(m).map_or(f64::NAN, |z| z.iter().map(|z| z.norm()).fold(0.0, f64::max))
 }
 
 /// The zero-order-hold discretisation of `x' = A x + B u` over a period h: `(Phi, Gamma)` with

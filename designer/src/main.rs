@@ -130,8 +130,20 @@ fn write_output<T: serde::Serialize>(value: &T, out: &Output) -> Result<(), Fail
     match &out.output {
         Some(path) => {
             create_parent(path)?;
-            std::fs::write(path, format!("{json}\n"))
-                .map_err(|e| Failed(format!("{}: cannot write: {e}", path.display())))
+            // A temporary file beside the output, renamed over it only when whole: a failed or
+            // interrupted write never leaves a partial result (nor touches an older one).
+            let fail = |e: std::io::Error| Failed(format!("{}: cannot write: {e}", path.display()));
+            let dir = path
+                .parent()
+                .filter(|d| !d.as_os_str().is_empty())
+                .unwrap_or(Path::new("."));
+            let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(fail)?;
+            use std::io::Write;
+            tmp.write_all(format!("{json}\n").as_bytes())
+                .and_then(|()| tmp.as_file().sync_all())
+                .map_err(fail)?;
+            tmp.persist(path).map_err(|e| fail(e.error))?;
+            Ok(())
         }
         None => {
             use std::io::Write;

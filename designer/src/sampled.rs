@@ -36,7 +36,10 @@ const TAIL_FRACTION: f64 = 1e-9;
 /// The tau grid is chosen so that its Lipschitz remainder is at most this fraction of the figure.
 const GRID_FRACTION: f64 = 2e-3;
 const MAX_TAU_POINTS: usize = 4096;
-const MAX_HORIZON: usize = 10_000_000;
+/// Work limits: lags summed, and lags times tau points. Beyond them the figure stays a bound
+/// (the tail and the Lipschitz remainder are proven at any horizon and grid), only a looser one.
+const MAX_HORIZON: usize = 2_000_000;
+const MAX_WORK: usize = 50_000_000;
 
 /// The sampled-loop certificate and its parts (m): e_p_sampled = noise + leader + inter_sample + tail.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -166,6 +169,18 @@ pub fn sampled_bound(
         ));
     }
     let (a1, b1, k1) = per_axis(a, b, k)?;
+    if a1
+        .iter()
+        .chain(b1.iter())
+        .chain(k1.iter())
+        .any(|x| !x.is_finite())
+    {
+        return Err(invalid(
+            "A, B, K",
+            "a non-finite entry".into(),
+            "must be finite",
+        ));
+    }
     let a1 = m2(&a1);
     let b1 = Vector2::new(b1[(0, 0)], b1[(1, 0)]);
     let k1 = RowVector2::new(k1[(0, 0)], k1[(0, 1)]);
@@ -179,6 +194,11 @@ pub fn sampled_bound(
         reason: format!("sampled loop at control_period = {h} s: {why}"),
     };
     let p = lyapunov(&m).ok_or_else(|| unstable("no Lyapunov matrix (M^T P M - P = -I)".into()))?;
+    if p.iter().any(|x| !x.is_finite()) || m.iter().any(|x| !x.is_finite()) {
+        return Err(unstable(
+            "the sampled loop's matrices are not finite".into(),
+        ));
+    }
     let eig = p.symmetric_eigenvalues();
     let (lmin, lmax) = (eig.min(), eig.max());
     if !(lmin > 0.0 && lmax.is_finite()) {
@@ -328,7 +348,13 @@ pub fn sampled_bound(
     // A uniform tau grid fine enough that the Lipschitz remainder of a cell, lip ell_tau / 2, is
     // within tol; on a cell [t0, t1], F <= max(F(t0), F(t1)) + lip (t1 - t0) / 2.
     let cells = if tol > 0.0 {
-        ((lip * h / (2.0 * tol)).ceil() as usize).clamp(1, MAX_TAU_POINTS)
+        let wanted = (lip * h / (2.0 * tol)).ceil();
+        let affordable = (MAX_WORK / horizon).clamp(1, MAX_TAU_POINTS);
+        if wanted.is_finite() {
+            (wanted as usize).clamp(1, affordable)
+        } else {
+            affordable
+        }
     } else {
         1
     };

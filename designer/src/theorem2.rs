@@ -338,7 +338,8 @@ pub fn certify_threshold(
     let n = a.nrows();
     let eye = DMatrix::<f64>::identity(n, n);
     let f = a + b * k + &eye * (alpha / 2.0);
-    if spectral_abscissa(&f) >= 0.0 {
+    let abscissa = spectral_abscissa(&f);
+    if abscissa.is_nan() || abscissa >= 0.0 {
         return None;
     }
     let g = b * k;
@@ -351,8 +352,9 @@ pub fn certify_threshold(
 
 /// The largest real part of the eigenvalues of `m` (NaN when they cannot be computed).
 pub fn spectral_abscissa(m: &DMatrix<f64>) -> f64 {
-    crate::linalg::eigenvalues(m)
-        .iter()
-        .map(|z| z[0])
-        .fold(f64::NEG_INFINITY, f64::max)
+    let ev = crate::linalg::eigenvalues(m);
+    if ev.iter().any(|z| z[0].is_nan()) {
+        return f64::NAN;
+    }
+    ev.iter().map(|z| z[0]).fold(f64::NEG_INFINITY, f64::max)
 }
