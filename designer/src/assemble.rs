@@ -279,6 +279,7 @@ fn theorem1_result(
         solver: solver_info(solved),
         assumptions,
         sampled: None,
+        actuators: None,
     })
 }
 
@@ -575,5 +576,6 @@ pub(crate) fn theorem2_result(
         solver: solver_info(solved),
         assumptions,
         sampled: None,
+        actuators: None,
     })
 }

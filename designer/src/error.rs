@@ -66,6 +66,14 @@ pub enum DesignError {
         iterations: u32,
         reason: String,
     },
+    /// The gains are certified but the wheels cannot follow their commands: the binding limit,
+    /// its numbers and the smallest change that makes it feasible ([`crate::actuators`]).
+    #[error("{origin}: {message}")]
+    ActuatorLimit {
+        origin: String,
+        message: String,
+        check: Box<crate::actuators::ActuatorCheck>,
+    },
     /// The returned point does not pass its own re-check in f64.
     #[error("certificate failed: {reason}")]
     CertificateFailed { reason: String },
@@ -110,7 +118,8 @@ impl DesignError {
             | DesignError::Toml { .. }
             | DesignError::Json { .. }
             | DesignError::Parse { .. }
-            | DesignError::InvalidValue { .. }) => e,
+            | DesignError::InvalidValue { .. }
+            | DesignError::ActuatorLimit { .. }) => e,
         }
     }
 
@@ -127,6 +136,7 @@ impl DesignError {
             | DesignError::NotCertified { .. }
             | DesignError::Degenerate { .. }
             | DesignError::Solver { .. }
+            | DesignError::ActuatorLimit { .. }
             | DesignError::CertificateFailed { .. } => false,
         }
     }

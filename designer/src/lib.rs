@@ -8,6 +8,7 @@
 //! When A = A1 (x) I_q and B = B1 (x) I_q (the paper's two identical axes), the programs are solved
 //! per axis and lifted ([`symmetry`]); the certificate is always checked on the full problem.
 
+pub mod actuators;
 pub mod certificate;
 pub mod error;
 pub mod gains;
@@ -43,6 +44,7 @@ pub fn design(spec: &Spec) -> Result<DesignResult, DesignError> {
         Method::Theorem2 | Method::MinBound => sweep::best_over_b(spec, None),
     }
     .and_then(|res| with_sampled(spec, res))
+    .and_then(|res| with_actuators(spec, res))
     .map_err(|e| e.in_spec(&spec.origin))
 }
 
@@ -57,6 +59,7 @@ pub fn certify(spec: &Spec, k: &DMatrix<f64>) -> Result<DesignResult, DesignErro
         Method::Theorem2 | Method::MinBound => sweep::best_over_b(spec, Some(k)),
     }
     .and_then(|res| with_sampled(spec, res))
+    .and_then(|res| with_actuators(spec, res))
     .map_err(|e| e.in_spec(&spec.origin))
 }
 
@@ -102,6 +105,25 @@ fn with_sampled(spec: &Spec, mut res: DesignResult) -> Result<DesignResult, Desi
         s.e_p_sampled
     ));
     res.sampled = Some(s);
+    Ok(res)
+}
+
+/// Adds the actuator check of the spec's `[body]`; a limit that binds is a refusal
+/// ([`DesignError::ActuatorLimit`]) naming the limit and the smallest change that makes it hold.
+fn with_actuators(spec: &Spec, mut res: DesignResult) -> Result<DesignResult, DesignError> {
+    let Some(body) = &spec.body else {
+        return Ok(res);
+    };
+    let k = linalg::from_rows(&res.k);
+    let check = actuators::check(spec, &k, body, spec.u_limit)?;
+    if let Some(message) = check.refusal() {
+        return Err(DesignError::ActuatorLimit {
+            origin: spec.origin.clone(),
+            message,
+            check: Box::new(check),
+        });
+    }
+    res.actuators = Some(check);
     Ok(res)
 }
 

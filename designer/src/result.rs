@@ -140,6 +140,10 @@ pub struct DesignResult {
     /// identical decoupled axes. The bounds above are of the continuous-time loop.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub sampled: Option<crate::sampled::SampledBound>,
+    /// The actuator check of the spec's `[body]` (a verdict per limit, [`crate::actuators`]);
+    /// absent without a body. A returned result's check holds (a binding limit is a refusal).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub actuators: Option<crate::actuators::ActuatorCheck>,
 }
 
 /// One point of a b sweep.

@@ -95,7 +95,7 @@ fn gamma_of(a: &Matrix2<f64>, b: &Vector2<f64>, s: f64) -> Vector2<f64> {
 }
 
 /// P with M^T P M - P = -I (vec(P) from (M^T (x) M^T - I) vec(P) = -vec(I)), symmetrised.
-fn lyapunov(m: &Matrix2<f64>) -> Option<Matrix2<f64>> {
+pub(crate) fn lyapunov(m: &Matrix2<f64>) -> Option<Matrix2<f64>> {
     let mt = m.transpose();
     let big = DMatrix::from_fn(4, 4, |r, c| {
         // vec is column-major: index 2 col + row. (M^T P M)[i,j] = sum mt[i,k] P[k,l] m[l,j].

@@ -142,6 +142,11 @@ pub struct Spec {
     pub min_bound_s_max: Option<f64>,
     /// Solve per axis when A = A1 (x) I and B = B1 (x) I (key `reduce_axes`, default true).
     pub reduce_axes: bool,
+    /// The robot (`[body]`, the scenarios' keys): with it, design and certify check the
+    /// actuators ([`crate::actuators`]) and refuse gains whose commands the wheels cannot follow.
+    pub body: Option<crate::actuators::Body>,
+    /// The bound on ||u|| the follower must respect (key `u_max`): its own followers' rho.
+    pub u_limit: Option<f64>,
 }
 
 /// The paper's double integrator (8): A = [[0, I], [0, 0]], B = [[0], [I]] with 2 axes.
@@ -176,6 +181,8 @@ struct RawSpec {
     min_bound: Option<RawMinBound>,
     solver: Option<RawSolver>,
     reduce_axes: Option<bool>,
+    body: Option<crate::actuators::RawBody>,
+    u_max: Option<f64>,
     /// Free text the user keeps with the spec.
     #[allow(dead_code)]
     description: Option<String>,
@@ -371,6 +378,12 @@ impl Spec {
             target,
             min_bound_s_max,
             reduce_axes: raw.reduce_axes.unwrap_or(true),
+            body: raw
+                .body
+                .as_ref()
+                .map(|b| crate::actuators::Body::from_raw(b, origin, "body"))
+                .transpose()?,
+            u_limit: raw.u_max.map(|u| c.positive("u_max", u)).transpose()?,
         };
         spec.check_method_keys(&c)?;
         Ok(spec)

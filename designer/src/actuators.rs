@@ -1,0 +1,668 @@
+//! The actuator-aware check: do the commands of a certified follower stay inside what its wheels
+//! deliver, everywhere on the certified set, with the worst noise its Deltas admit?
+//!
+//! The robot is the scenarios' differential-drive body (`[body]`: the same keys, the same
+//! defaults). The loop is the one the FMU closes: per axis `x_{k+1} = M x_k + Gamma K1 delta_k -
+//! int_0^h v(sigma) s(kh + sigma) dsigma` (the zero-order hold of (30), M = Phi + Gamma K1,
+//! v(sigma) = e^(A1 (h - sigma)) B1), the command `u_k = K1 (x_k + delta_k)` of (9) held for a
+//! period, every delta_k anywhere with ||delta_ep||^2 <= Delta_ep, ||delta_ev||^2 <= Delta_ev, and
+//! ||s^l(t)|| <= rho at every instant. Each figure below is an upper bound over all of these in the
+//! steady state while nothing saturates:
+//!
+//! - `u` >= sup ||u_k||: the L1 sum of the kernels from each lag's noise and leader to u_k
+//!   (a sum of norms bounds the norm of the sum; each 2-D noise vector contributes
+//!   |kernel| sqrt(Delta)), plus a proven tail (Lyapunov matrix of M) and the quadrature remainder of
+//!   the leader's integrals (midpoint rule, |f'| ell^2 / 4 per cell).
+//! - `a` >= |a| = |cos(theta) u1 + sin(theta) u2| <= ||u|| (the inversion of (6)).
+//! - `omega` >= |omega| = |-sin(theta) u1 + cos(theta) u2| / v_eff <= ||u|| / v_lo, with v_lo the
+//!   lowest operating speed (`speed_min`, at least the FMU's guard v_min: Remark 2).
+//! - `delta_u` >= sup ||u_{k+1} - u_k||, the same L1 sum for the kernels of the difference
+//!   (delta_{k+1} and delta_k are independent: the noise changes arbitrarily between samples).
+//! - `delta_omega` >= |omega_{k+1} - omega_k| <= (delta_u + 2 u^2 h / v_lo) / v_lo: the change of
+//!   u, of the heading (|dtheta| <= omega h) and of 1/v (|dv| <= u h) over a period.
+//! - `torque` >= the larger wheel torque of the inner loop: F = m (a + k_v (v_ref - v)) and
+//!   M = I k_omega (omega_cmd - omega) at wheels +-track/2, |tau| <= r_w (|F| / 2 + |M| / track).
+//!   The yaw servo's error peaks at delta_omega / (1 - e^(-k_omega h)) (a jump of at most
+//!   delta_omega a period, decaying by (1 - k_omega dt)^(h/dt) <= e^(-k_omega h) in between); the
+//!   speed servo carries what the no-slip projection takes, v (1 - cos(omega dt)) <= v omega^2
+//!   dt^2 / 2 a step, so k_v |v_ref - v| <= speed_max omega^2 h / 2 (dt <= h).
+//!
+//! A limit that binds gets a computed remedy: the tau_max (and accel_limit) that the figures need,
+//! the largest scale of the noise bounds that passes, and the lowest operating speed that passes.
+
+use crate::error::DesignError;
+use crate::worst_case::per_axis;
+use nalgebra::{DMatrix, Matrix2, RowVector2, Vector2};
+use serde::{Deserialize, Serialize};
+
+/// The scenarios' `[body]` table, key for key (physics-sim's scenario reads the same table), plus
+/// the operating speed range (`speed_min`, `speed_max`) that only the check needs.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawBody {
+    pub length: Option<f64>,
+    pub width: Option<f64>,
+    pub mass: Option<f64>,
+    pub wheel_radius: Option<f64>,
+    pub track: Option<f64>,
+    pub lateral_friction: Option<f64>,
+    pub accel_limit: Option<f64>,
+    pub tau_max: Option<f64>,
+    pub omega_max: Option<f64>,
+    pub k_v: Option<f64>,
+    pub k_omega: Option<f64>,
+    pub v_min: Option<f64>,
+    /// The lowest speed the follower operates at (m/s); default v_min (then the figure holds at
+    /// every speed, through the FMU's guard).
+    pub speed_min: Option<f64>,
+    /// The highest speed (m/s), for the speed servo's share of the torque; default none (the share
+    /// is then left out and an assumption line says so).
+    pub speed_max: Option<f64>,
+}
+
+/// The built-in robot of the scenarios: a 0.2 m x 0.15 m, 1 kg base with 3 cm wheels 0.14 m
+/// apart, inner-loop gains 100 1/s, the FMU's guard v_min = 0.01 m/s.
+pub const DEFAULT_BODY: [(&str, f64); 9] = [
+    ("length", 0.2),
+    ("width", 0.15),
+    ("mass", 1.0),
+    ("wheel_radius", 0.03),
+    ("track", 0.14),
+    ("lateral_friction", 0.8),
+    ("k_v", 100.0),
+    ("k_omega", 100.0),
+    ("v_min", 0.01),
+];
+
+/// The FMU's default omega_max (rad/s): no clipping in practice.
+pub const DEFAULT_OMEGA_MAX: f64 = 1.0e6;
+
+/// A validated body.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Body {
+    pub length: f64,
+    pub width: f64,
+    pub mass: f64,
+    pub wheel_radius: f64,
+    pub track: f64,
+    pub lateral_friction: f64,
+    /// Wheel torque limit per wheel (N m); None when the body leaves it to be designed (a chain).
+    pub tau_max: Option<f64>,
+    pub omega_max: f64,
+    pub k_v: f64,
+    pub k_omega: f64,
+    pub v_min: f64,
+    pub speed_min: f64,
+    pub speed_max: Option<f64>,
+}
+
+impl Body {
+    /// Validates a `[body]` table; `origin` and `prefix` (e.g. "body") name the keys in errors.
+    pub fn from_raw(raw: &RawBody, origin: &str, prefix: &str) -> Result<Body, DesignError> {
+        let err = |key: &str, value: String, reason: &str| DesignError::InvalidValue {
+            origin: origin.to_string(),
+            key: format!("{prefix}.{key}"),
+            value,
+            reason: reason.to_string(),
+        };
+        let positive = |key: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(v)
+            } else {
+                Err(err(key, v.to_string(), "must be a finite number > 0"))
+            }
+        };
+        let val = |key: &str, v: Option<f64>| {
+            let d = DEFAULT_BODY.iter().find(|(k, _)| *k == key).map(|p| p.1);
+            match v.or(d) {
+                Some(v) => positive(key, v),
+                None => Err(err(key, "(absent)".into(), "must be given")),
+            }
+        };
+        let mass = val("mass", raw.mass)?;
+        let wheel_radius = val("wheel_radius", raw.wheel_radius)?;
+        // 2 wheels: a_long,max = 2 tau_max / (m r_w), as the scenarios derive it.
+        let tau_max = match (raw.tau_max, raw.accel_limit) {
+            (Some(_), Some(_)) => {
+                return Err(err(
+                    "tau_max",
+                    "(given with accel_limit)".into(),
+                    "give either tau_max or accel_limit (the other follows)",
+                ));
+            }
+            (Some(t), None) => Some(positive("tau_max", t)?),
+            (None, Some(a)) => Some(positive("accel_limit", a)? * mass * wheel_radius / 2.0),
+            (None, None) => None,
+        };
+        let v_min = val("v_min", raw.v_min)?;
+        let speed_min = positive("speed_min", raw.speed_min.unwrap_or(v_min))?;
+        let speed_max = raw
+            .speed_max
+            .map(|s| positive("speed_max", s))
+            .transpose()?;
+        if let Some(s) = speed_max.filter(|s| *s < speed_min) {
+            return Err(err(
+                "speed_max",
+                s.to_string(),
+                &format!("must be >= speed_min = {speed_min}"),
+            ));
+        }
+        Ok(Body {
+            length: val("length", raw.length)?,
+            width: val("width", raw.width)?,
+            mass,
+            wheel_radius,
+            track: val("track", raw.track)?,
+            lateral_friction: val("lateral_friction", raw.lateral_friction)?,
+            tau_max,
+            omega_max: positive("omega_max", raw.omega_max.unwrap_or(DEFAULT_OMEGA_MAX))?,
+            k_v: val("k_v", raw.k_v)?,
+            k_omega: val("k_omega", raw.k_omega)?,
+            v_min,
+            speed_min,
+            speed_max,
+        })
+    }
+
+    /// Parses a `[body]` table given as TOML (a scenario's table, checked as it is).
+    pub fn from_table(table: &toml::Table, origin: &str) -> Result<Body, DesignError> {
+        let raw: RawBody = table
+            .clone()
+            .try_into()
+            .map_err(|source: toml::de::Error| DesignError::Parse {
+                origin: origin.to_string(),
+                message: format!("body: {}", source.to_string().trim_end()),
+            })?;
+        Body::from_raw(&raw, origin, "body")
+    }
+
+    /// Yaw inertia of the uniform rectangular footprint, m (L^2 + W^2) / 12 (as the rapier plant).
+    pub fn inertia(&self) -> f64 {
+        self.mass * (self.length * self.length + self.width * self.width) / 12.0
+    }
+
+    /// The longitudinal acceleration both wheels at tau_max give, 2 tau_max / (m r_w).
+    pub fn accel_limit(&self) -> Option<f64> {
+        self.tau_max
+            .map(|t| 2.0 * t / (self.mass * self.wheel_radius))
+    }
+
+    /// The speed the inversion of (6) divides by at worst: max(speed_min, v_min).
+    pub fn v_lo(&self) -> f64 {
+        self.speed_min.max(self.v_min)
+    }
+}
+
+/// The loop's L1 figures that do not depend on the body (m/s^2): sup ||u_k|| and
+/// sup ||u_{k+1} - u_k||, each split into noise and leader parts (tails and remainders included).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct InputPeaks {
+    /// Noise share of sup ||u_k||, per unit noise scale (m/s^2).
+    pub u_noise: f64,
+    /// Leader share of sup ||u_k||: rho times the L1 norm of the leader-to-u kernel (m/s^2).
+    pub u_leader: f64,
+    pub delta_u_noise: f64,
+    pub delta_u_leader: f64,
+    /// Lags summed exactly before the proven tail.
+    pub horizon: usize,
+}
+
+impl InputPeaks {
+    pub fn u(&self) -> f64 {
+        self.u_noise + self.u_leader
+    }
+    pub fn delta_u(&self) -> f64 {
+        self.delta_u_noise + self.delta_u_leader
+    }
+    /// The same figures with the noise bounds scaled by `s` (Deltas by s^2): linear in s.
+    pub fn scaled_noise(&self, s: f64) -> InputPeaks {
+        InputPeaks {
+            u_noise: s * self.u_noise,
+            delta_u_noise: s * self.delta_u_noise,
+            ..*self
+        }
+    }
+}
+
+const SIGMA_NODES: usize = 16;
+const TAIL_FRACTION: f64 = 1e-9;
+const MAX_HORIZON: usize = 2_000_000;
+
+/// The L1 figures of u_k and u_{k+1} - u_k for gains K (A = A1 (x) I2, ...), control period h,
+/// noise radii `sqrt_deltas` = (sqrt(Delta_ep), sqrt(Delta_ev)) and leader bound rho.
+pub fn input_peaks(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    k: &DMatrix<f64>,
+    h: f64,
+    sqrt_deltas: [f64; 2],
+    rho: f64,
+) -> Result<InputPeaks, DesignError> {
+    let (a1, b1, k1) = per_axis(a, b, k)?;
+    let a1 = Matrix2::new(a1[(0, 0)], a1[(0, 1)], a1[(1, 0)], a1[(1, 1)]);
+    let b1 = Vector2::new(b1[(0, 0)], b1[(1, 0)]);
+    let k1 = RowVector2::new(k1[(0, 0)], k1[(0, 1)]);
+    let unstable = |why: String| DesignError::CertificateFailed {
+        reason: format!("actuator check at control_period = {h} s: {why}"),
+    };
+    let phi = (a1 * h).exp();
+    let gam = crate::linalg::zoh(
+        &DMatrix::from_column_slice(2, 2, a1.as_slice()),
+        &DMatrix::from_column_slice(2, 1, b1.as_slice()),
+        h,
+    )
+    .1;
+    let gam = Vector2::new(gam[(0, 0)], gam[(1, 0)]);
+    let m = phi + gam * k1;
+    let gk = gam * k1;
+    let p = crate::sampled::lyapunov(&m).ok_or_else(|| unstable("no Lyapunov matrix".into()))?;
+    let l = p
+        .cholesky()
+        .ok_or_else(|| unstable("the sampled closed loop is not stable".into()))?
+        .l();
+    let lmin = p.symmetric_eigenvalues().min();
+    let l_inv = l
+        .try_inverse()
+        .ok_or_else(|| unstable("singular Lyapunov factor".into()))?;
+    let q = (l_inv * m.transpose() * p * m * l_inv.transpose())
+        .symmetric_eigenvalues()
+        .max()
+        .sqrt();
+    if !(q < 1.0 && lmin > 0.0) {
+        return Err(unstable(format!("||M||_P = {q:.9} is not below 1")));
+    }
+    // Midpoint rule over [0, h] for int |w v(sigma)|: per cell the error is at most
+    // ell^2 / 4 sup |f'|, |f'| <= ||w|| sup ||A1 e^(A1 s) B1|| <= ||w|| d_v.
+    let ell = h / SIGMA_NODES as f64;
+    let ab = a1 * b1;
+    let d_v = ab.norm() + h * a1.norm() * (a1.norm() * h).exp() * ab.norm();
+    let v_sup = b1.norm() + h * a1.norm() * (a1.norm() * h).exp() * b1.norm();
+    let v: Vec<Vector2<f64>> = (0..SIGMA_NODES)
+        .map(|i| (a1 * (h - (i as f64 + 0.5) * ell)).exp() * b1)
+        .collect();
+    let integral = |w: RowVector2<f64>| -> f64 {
+        v.iter().map(|vi| ell * (w * vi)[0].abs()).sum::<f64>()
+            + SIGMA_NODES as f64 * ell * ell / 4.0 * w.norm() * d_v
+    };
+    let [sp, sv] = sqrt_deltas;
+    let noise_of = |c: RowVector2<f64>| c[0].abs() * sp + c[1].abs() * sv;
+    let md = m - Matrix2::identity();
+    let (wu, wd) = (k1, k1 * md);
+    // Lags 0 and -1 (feedthrough): u_k gets K1 delta_k; u_{k+1} - u_k gets K1 delta_{k+1},
+    // K1 (Gamma K1 - I) delta_k and -K1 v(sigma) s over the current period.
+    let mut u_noise = noise_of(k1);
+    let mut u_leader = 0.0;
+    let mut du_noise = noise_of(k1) + noise_of(k1 * (gk - Matrix2::identity()));
+    let mut du_leader = integral(k1);
+    let tail_gain = 1.0 / lmin.sqrt() / (1.0 - q);
+    let mut pw = Matrix2::identity(); // M^(j-1)
+    let mut horizon = 0;
+    let (tu, tdu) = loop {
+        let y = pw * gk;
+        u_noise += noise_of(wu * y);
+        du_noise += noise_of(wd * y);
+        u_leader += integral(wu * pw);
+        du_leader += integral(wd * pw);
+        pw = m * pw;
+        horizon += 1;
+        // Lags beyond: sum_i |w M^(N+i) y| <= ||w|| ||L^T M^N y|| q^i / sqrt(lmin).
+        let x = l.transpose() * pw;
+        let xg = x * gk;
+        let noise_tail = sp * xg.column(0).norm() + sv * xg.column(1).norm();
+        let leader_tail = rho * h * v_sup * x.norm();
+        let tu = tail_gain * wu.norm() * (noise_tail + leader_tail);
+        let tdu = tail_gain * wd.norm() * (noise_tail + leader_tail);
+        if !(tu.is_finite() && tdu.is_finite()) {
+            return Err(unstable("the impulse response does not decay".into()));
+        }
+        let partial = u_noise + rho * u_leader;
+        if tu + tdu <= TAIL_FRACTION * partial || tu + tdu == 0.0 || horizon >= MAX_HORIZON {
+            break (tu, tdu);
+        }
+    };
+    // The tails are charged to the noise share (they scale at most like the whole figure).
+    Ok(InputPeaks {
+        u_noise: u_noise + tu,
+        u_leader: rho * u_leader,
+        delta_u_noise: du_noise + tdu,
+        delta_u_leader: rho * du_leader,
+        horizon,
+    })
+}
+
+/// One limit: the bound on the figure, the limit, limit - value, and whether it holds.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Verdict {
+    /// `u_max`, `a_max`, `omega_max`, `delta_omega`, `tau_max`.
+    pub limit_name: &'static str,
+    /// What is bounded, in words.
+    pub what: &'static str,
+    pub value: f64,
+    /// None: no limit given for this figure (it holds vacuously and is reported for the record).
+    pub limit: Option<f64>,
+    pub margin: Option<f64>,
+    pub holds: bool,
+}
+
+/// What would make a binding limit hold: each computed by the figures, each a minimal change of
+/// one input with the others as given (None where that change cannot help).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Remedy {
+    /// The smallest tau_max per wheel (N m, rounded up to 4 significant digits) with which
+    /// every torque figure holds; None when a limit other than the torque binds.
+    pub tau_max: Option<f64>,
+    /// The accel_limit that tau_max gives, 2 tau_max / (m r_w).
+    pub accel_limit: Option<f64>,
+    /// The largest factor on the noise bounds (pos_bound, vel_bound; Deltas times its square)
+    /// with which every limit holds, to 3 digits (rounded down); None when even no noise fails.
+    pub noise_scale: Option<f64>,
+    /// The lowest operating speed (m/s, rounded up to 4 digits) with which every limit holds;
+    /// None when the speed cannot help (||u|| or |a| binds).
+    pub speed_min: Option<f64>,
+    /// The smallest u_max (the followers' rho, rounded up to 4 digits) that covers ||u||, when
+    /// ||u|| binds.
+    pub u_max: Option<f64>,
+}
+
+/// The actuator check of one follower.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ActuatorCheck {
+    pub control_period: f64,
+    pub rho: f64,
+    /// sqrt(Delta_ep), sqrt(Delta_ev): the noise radii the figures range over.
+    pub noise_radius: [f64; 2],
+    pub peaks: InputPeaks,
+    /// The speed the inversion of (6) divides by at worst (m/s).
+    pub v_lo: f64,
+    /// Peak yaw-rate error of the inner loop's servo (rad/s) and the yaw moment it takes (N m).
+    pub yaw_rate_error: f64,
+    pub yaw_moment: f64,
+    /// Peak longitudinal force of the inner loop (N).
+    pub longitudinal_force: f64,
+    pub verdicts: Vec<Verdict>,
+    /// Every verdict holds.
+    pub holds: bool,
+    /// Present when a limit binds.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub remedy: Option<Remedy>,
+    /// What the figures assume, in words.
+    pub assumptions: Vec<String>,
+}
+
+impl ActuatorCheck {
+    /// The first verdict that fails.
+    pub fn binding(&self) -> Option<&Verdict> {
+        self.verdicts.iter().find(|v| !v.holds)
+    }
+
+    /// The refusal text: the binding limit with its numbers and the remedies.
+    pub fn refusal(&self) -> Option<String> {
+        self.binding()?;
+        let binding: Vec<String> = self
+            .verdicts
+            .iter()
+            .filter(|v| !v.holds)
+            .map(|v| {
+                format!(
+                    "{} ({} reaches {:.6e}, above the limit {:.6e})",
+                    v.limit_name,
+                    v.what,
+                    v.value,
+                    v.limit.unwrap_or(f64::NAN)
+                )
+            })
+            .collect();
+        let mut s = match binding.len() {
+            1 => format!("the actuator limit {} binds", binding[0]),
+            _ => format!("the actuator limits {} bind", binding.join(" and ")),
+        };
+        if let Some(r) = &self.remedy {
+            let mut fixes = Vec::new();
+            if let Some(u) = r.u_max {
+                fixes.push(format!("u_max = {u} (the followers' rho)"));
+            }
+            if let (Some(t), Some(a)) = (r.tau_max, r.accel_limit) {
+                fixes.push(format!("body.tau_max = {t} (accel_limit = {a:.6e})"));
+            }
+            if let Some(n) = r.noise_scale {
+                fixes.push(format!(
+                    "the noise bounds times {n} (Deltas times {:.4})",
+                    n * n
+                ));
+            }
+            if let Some(sp) = r.speed_min {
+                fixes.push(format!("body.speed_min = {sp} m/s"));
+            }
+            if fixes.is_empty() {
+                s.push_str("; no change of tau_max, u_max, noise or speed alone makes it hold");
+            } else {
+                s.push_str(&format!(
+                    "; the smallest change that makes it feasible (any one): {}",
+                    fixes.join(", or ")
+                ));
+            }
+        }
+        Some(s)
+    }
+}
+
+/// The figures of the body for given input peaks; `u_limit` is the ||u|| bound the follower's
+/// own followers assume (their rho), when it leads any.
+fn figures(
+    peaks: &InputPeaks,
+    body: &Body,
+    h: f64,
+    u_limit: Option<f64>,
+) -> (Vec<Verdict>, [f64; 3]) {
+    let (u, du) = (peaks.u(), peaks.delta_u());
+    let v_lo = body.v_lo();
+    let omega = u / v_lo;
+    let d_omega = (du + 2.0 * u * u * h / v_lo) / v_lo;
+    let decay = 1.0 - (-body.k_omega * h).exp();
+    let yaw_err = d_omega / decay;
+    let inertia = body.inertia();
+    let moment = inertia * body.k_omega * yaw_err;
+    let servo = body
+        .speed_max
+        .map_or(0.0, |vm| vm * omega * omega * h / 2.0);
+    let force = body.mass * (u + servo);
+    let torque = body.wheel_radius * (force / 2.0 + moment / body.track);
+    let accel = body.accel_limit();
+    // The delta_omega the yaw servo can follow with the torque left after the longitudinal
+    // demand: M_free = (tau_max / r_w - F / 2) track.
+    let d_omega_limit = body.tau_max.map(|t| {
+        ((t / body.wheel_radius - force / 2.0) * body.track / (inertia * body.k_omega) * decay)
+            .max(0.0)
+    });
+    let verdict = |limit_name, what, value: f64, limit: Option<f64>| Verdict {
+        limit_name,
+        what,
+        value,
+        limit,
+        margin: limit.map(|l| l - value),
+        holds: limit.is_none_or(|l| value <= l),
+    };
+    let verdicts = vec![
+        verdict(
+            "u_max",
+            "||u|| (the follower's Cartesian acceleration, its followers' rho)",
+            u,
+            u_limit,
+        ),
+        verdict("a_max", "|a| (the FMU's a_max is accel_limit)", u, accel),
+        verdict(
+            "omega_max",
+            "|omega| at the lowest operating speed",
+            omega,
+            Some(body.omega_max),
+        ),
+        verdict(
+            "delta_omega",
+            "|omega_(k+1) - omega_k| (the yaw servo's step)",
+            d_omega,
+            d_omega_limit,
+        ),
+        verdict("tau_max", "the larger wheel torque", torque, body.tau_max),
+    ];
+    (verdicts, [yaw_err, moment, force])
+}
+
+fn round_up(x: f64, digits: i32) -> f64 {
+    if x <= 0.0 {
+        return x;
+    }
+    let e = 10f64.powi(digits - 1 - x.log10().floor() as i32);
+    (x * e).ceil() / e
+}
+
+/// Checks the actuators of a follower with gains K under the spec's rho, noise Deltas and control
+/// period, for `body`; `u_limit` is the ||u|| bound its followers assume (None: it leads none).
+pub fn check(
+    spec: &crate::Spec,
+    k: &DMatrix<f64>,
+    body: &Body,
+    u_limit: Option<f64>,
+) -> Result<ActuatorCheck, DesignError> {
+    let h = spec
+        .control_period
+        .ok_or_else(|| DesignError::InvalidValue {
+            origin: spec.origin.clone(),
+            key: "control_period".into(),
+            value: "(absent)".into(),
+            reason: "the actuator check ([body]) is of the sampled loop: give control_period"
+                .into(),
+        })?;
+    let radius = spec
+        .noise
+        .map_or([0.0; 2], |n| [n.delta_ep.sqrt(), n.delta_ev.sqrt()]);
+    let peaks = input_peaks(&spec.a, &spec.b, k, h, radius, spec.rho)?;
+    Ok(check_peaks(peaks, spec.rho, radius, h, body, u_limit))
+}
+
+/// The check from precomputed peaks (the noise share scales linearly: a remedy search needs one
+/// L1 sum only).
+pub fn check_peaks(
+    peaks: InputPeaks,
+    rho: f64,
+    noise_radius: [f64; 2],
+    h: f64,
+    body: &Body,
+    u_limit: Option<f64>,
+) -> ActuatorCheck {
+    let (verdicts, [yaw_rate_error, yaw_moment, longitudinal_force]) =
+        figures(&peaks, body, h, u_limit);
+    let holds = verdicts.iter().all(|v| v.holds);
+    let remedy = (!holds).then(|| remedy(&peaks, body, h, u_limit, &verdicts));
+    let mut assumptions = vec![format!(
+        "figures of the sampled loop at h = {h} s in its steady state while nothing saturates: \
+         noise anywhere within the Deltas each period, ||s^l|| <= rho = {rho} at every instant, \
+         speed >= v_lo = {} m/s",
+        body.v_lo()
+    )];
+    if body.speed_max.is_none() {
+        assumptions.push(
+            "the speed servo's share of the torque (speed_max omega^2 h / 2) is left out: give \
+             body.speed_max"
+                .into(),
+        );
+    }
+    ActuatorCheck {
+        control_period: h,
+        rho,
+        noise_radius,
+        peaks,
+        v_lo: body.v_lo(),
+        yaw_rate_error,
+        yaw_moment,
+        longitudinal_force,
+        verdicts,
+        holds,
+        remedy,
+        assumptions,
+    }
+}
+
+fn remedy(
+    peaks: &InputPeaks,
+    body: &Body,
+    h: f64,
+    u_limit: Option<f64>,
+    verdicts: &[Verdict],
+) -> Remedy {
+    let passes = |p: &InputPeaks, b: &Body| figures(p, b, h, u_limit).0.iter().all(|v| v.holds);
+    // tau_max: only the torque-bound verdicts (a_max, delta_omega, tau_max) may fail.
+    let torque_only = verdicts
+        .iter()
+        .filter(|v| !v.holds)
+        .all(|v| matches!(v.limit_name, "a_max" | "delta_omega" | "tau_max"));
+    let tau_max = torque_only.then(|| {
+        let free = Body {
+            tau_max: None,
+            ..*body
+        };
+        let need = figures(peaks, &free, h, u_limit).0[4].value;
+        // The torque figure covers |a| <= u too: r_w F / 2 >= m r_w u / 2.
+        let mut t = round_up(need, 4);
+        while !passes(
+            peaks,
+            &Body {
+                tau_max: Some(t),
+                ..*body
+            },
+        ) {
+            t = round_up(t * (1.0 + 1e-4), 4);
+        }
+        t
+    });
+    // The noise scale: bisection on s in [0, 1] (every figure is increasing in s).
+    let noise_scale = passes(&peaks.scaled_noise(0.0), body).then(|| {
+        let (mut lo, mut hi) = (0.0, 1.0);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if passes(&peaks.scaled_noise(mid), body) {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        (lo * 1000.0).floor() / 1000.0
+    });
+    // The speed: the omega figures fall as 1/v_lo; bisection up to 1e4 v_lo.
+    let at = |s: f64| Body {
+        speed_min: s,
+        speed_max: body.speed_max.map(|m| m.max(s)),
+        ..*body
+    };
+    let top = body.v_lo() * 1e4;
+    let speed_min = passes(peaks, &at(top)).then(|| {
+        let (mut lo, mut hi) = (body.v_lo(), top);
+        for _ in 0..80 {
+            let mid = 0.5 * (lo + hi);
+            if passes(peaks, &at(mid)) {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        let mut s = round_up(hi, 4);
+        while !passes(peaks, &at(s)) {
+            s = round_up(s * (1.0 + 1e-4), 4);
+        }
+        s
+    });
+    let u_binds = verdicts.iter().any(|v| v.limit_name == "u_max" && !v.holds);
+    let u_max = u_binds
+        .then(|| {
+            let u = round_up(peaks.u(), 4);
+            let others = figures(peaks, body, h, Some(u)).0;
+            others.iter().all(|v| v.holds).then_some(u)
+        })
+        .flatten();
+    Remedy {
+        u_max,
+        tau_max,
+        accel_limit: tau_max.map(|t| 2.0 * t / (body.mass * body.wheel_radius)),
+        noise_scale,
+        speed_min,
+    }
+}
