@@ -110,10 +110,16 @@ fn with_sampled(spec: &Spec, mut res: DesignResult) -> Result<DesignResult, Desi
 
 /// Adds the actuator check of the spec's `[body]`; a limit that binds is a refusal
 /// ([`DesignError::ActuatorLimit`]) naming the limit and the smallest change that makes it hold.
-fn with_actuators(spec: &Spec, mut res: DesignResult) -> Result<DesignResult, DesignError> {
+pub(crate) fn with_actuators(
+    spec: &Spec,
+    mut res: DesignResult,
+) -> Result<DesignResult, DesignError> {
     let Some(body) = &spec.body else {
         return Ok(res);
     };
+    if res.actuators.is_some() {
+        return Ok(res); // checked already (a point of a b sweep)
+    }
     let k = linalg::from_rows(&res.k);
     let check = actuators::check(spec, &k, body, spec.u_limit)?;
     if let Some(message) = check.refusal() {

@@ -29,9 +29,13 @@ fn at_b(
     b: f64,
     k: Option<&DMatrix<f64>>,
 ) -> Result<Result<DesignResult, DesignError>, DesignError> {
-    let outcome = theorem2_point(spec, b, k).and_then(|(pt, bounds, reduced)| {
-        theorem2_result(spec, b, k, &pt, &bounds, reduced, &[&pt.solved])
-    });
+    let outcome = theorem2_point(spec, b, k)
+        .and_then(|(pt, bounds, reduced)| {
+            theorem2_result(spec, b, k, &pt, &bounds, reduced, &[&pt.solved])
+        })
+        // With a [body], a point whose commands the wheels cannot follow is no candidate: the
+        // design returns the best b whose actuator check holds, or the refusal (issue 10).
+        .and_then(|res| crate::with_actuators(spec, res));
     match outcome {
         Err(e) if e.is_input_error() => Err(e),
         other => Ok(other),
@@ -125,7 +129,12 @@ fn best(
                     k: None,
                     note: Some(note),
                 });
-                first_error.get_or_insert(e);
+                // A refusal by the actuators says more than a b without an optimum.
+                let replaces = matches!(e, DesignError::ActuatorLimit { .. })
+                    && !matches!(first_error, Some(DesignError::ActuatorLimit { .. }));
+                if replaces || first_error.is_none() {
+                    first_error = Some(e);
+                }
             }
         }
     }

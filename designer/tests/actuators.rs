@@ -304,3 +304,65 @@ fn a_simulation_with_adversarial_noise_stays_below_every_actuator_bound() {
         cases[0][0] / u_b
     );
 }
+
+/// Example 2 over b in [2, 40] (20 points) with the body of `body`.
+fn example2_range(body: &str) -> String {
+    example2_with_body("", body).replace("b = 20.0", "b_from = 2.0\nb_to = 40.0\nb_points = 20")
+}
+
+#[test]
+fn a_b_range_design_returns_the_best_b_whose_actuators_hold() {
+    // Without the body: the best b, and every point's torque figure (the check alone).
+    let plain = Spec::from_toml_str(
+        &example2_range("tau_max = 100.0\nspeed_min = 0.1"),
+        "t.toml",
+    )
+    .unwrap();
+    let body = plain.body.unwrap();
+    let sweep = designer::sweep_b(&plain, 2.0, 40.0, 20).unwrap();
+    let torque = |k: &Vec<Vec<f64>>| {
+        let c = check(&plain, &from_rows(k), &body, None).unwrap();
+        c.verdicts
+            .iter()
+            .find(|v| v.limit_name == "tau_max")
+            .unwrap()
+            .value
+    };
+    let figures: Vec<(f64, f64, f64)> = sweep
+        .points
+        .iter()
+        .filter_map(|p| Some((p.b, p.e_p_bar?, torque(p.k.as_ref()?))))
+        .collect();
+    for f in &figures {
+        println!("b {:.2} e_p_bar {:.4e} torque {:.4e}", f.0, f.1, f.2);
+    }
+    let best =
+        figures.iter().copied().fold(
+            (0.0, f64::INFINITY, 0.0),
+            |a, f| if f.1 < a.1 { f } else { a },
+        );
+    // A limit between the smallest torque figure and the best b's: the design must move to the
+    // best b below it, and that b's bound is the smallest among the points that pass.
+    let t_min = figures.iter().map(|f| f.2).fold(f64::INFINITY, f64::min);
+    assert!(
+        t_min < best.2,
+        "the best b already has the smallest torque: no test"
+    );
+    let limit = 0.5 * (t_min + best.2);
+    let expect = figures
+        .iter()
+        .filter(|f| f.2 <= limit)
+        .fold(
+            (0.0, f64::INFINITY, 0.0),
+            |a, f| if f.1 < a.1 { *f } else { a },
+        );
+    let text = example2_range(&format!("tau_max = {limit}\nspeed_min = 0.1"));
+    let res = design(&Spec::from_toml_str(&text, "t.toml").unwrap()).unwrap();
+    assert_eq!(res.bounds.b, Some(expect.0));
+    assert!((res.bounds.e_p_bar.unwrap() - expect.1).abs() <= 1e-12 * expect.1);
+    assert!(res.actuators.unwrap().holds);
+    // Below every point's figure: the refusal.
+    let text = example2_range(&format!("tau_max = {}\nspeed_min = 0.1", 0.9 * t_min));
+    let (msg, _) = refusal(&text);
+    assert!(msg.contains("tau_max (the larger wheel torque"), "{msg}");
+}
