@@ -10,6 +10,7 @@
 
 pub mod actuators;
 pub mod certificate;
+pub mod chain;
 pub mod error;
 pub mod gains;
 pub mod linalg;
@@ -26,6 +27,7 @@ pub mod worst_case;
 mod assemble;
 mod sweep;
 
+pub use chain::{ChainResult, design_chain};
 pub use error::DesignError;
 pub use gains::read_gains;
 pub use lmi::{SolverSettings, Status};

@@ -1,4 +1,5 @@
-//! The `designer` command line (clap): design, certify, sweep-b, worst-case, export-fmu.
+//! The `designer` command line (clap): design, certify, design-chain, sweep-b, worst-case,
+//! export-fmu.
 //! `designer --help` and `designer COMMAND --help` print the usage; the manual is docs/designer.md.
 
 use clap::{Args, Parser, Subcommand};
@@ -60,6 +61,19 @@ enum Command {
         /// The gains: a designer result or any JSON with "K" as rows.
         #[arg(long, value_name = "FILE")]
         gains: PathBuf,
+        #[command(flatten)]
+        out: Output,
+        #[command(flatten)]
+        solver: SolverArgs,
+    },
+    /// Design a platoon of N robots as a whole (Remark 3): per link the gains, the rho it
+    /// assumes, the u_max and wheel torque it needs for its follower, the certified bounds.
+    DesignChain {
+        /// The design spec (TOML) with a `[body]` and `control_period`; its rho is the head's.
+        spec: PathBuf,
+        /// Number of robots in the chain (the head and N - 1 followers).
+        #[arg(long, value_name = "N")]
+        robots: usize,
         #[command(flatten)]
         out: Output,
         #[command(flatten)]
@@ -183,6 +197,15 @@ fn run(command: Command) -> Result<(), Failed> {
             let spec = read_spec(&spec, &solver)?;
             let k = read_gains(&gains)?;
             write_output(&designer::certify(&spec, &k)?, &out)
+        }
+        Command::DesignChain {
+            spec,
+            robots,
+            out,
+            solver,
+        } => {
+            let spec = read_spec(&spec, &solver)?;
+            write_output(&designer::design_chain(&spec, robots)?, &out)
         }
         Command::SweepB {
             spec,

@@ -1,0 +1,214 @@
+//! A platoon designed as a whole (Remark 3): robot i follows robot i - 1, robot 0 tracks the
+//! reference. Each robot that leads another is a follower too, so its acceleration bound for its
+//! followers must cover its own leader's acceleration plus its own correction and noise response:
+//!
+//!   rho_1 = the spec's rho (the head's acceleration, the user's assumption);
+//!   link i (robot i following i - 1): gains K_i designed at rho_i; the wheels it needs,
+//!   tau_i = the torque figure of [`crate::actuators`] (||u||, the yaw servo's steps, the speed
+//!   servo); then rho_(i+1) = 2 tau_i / (m r_w), the longitudinal acceleration those wheels give.
+//!
+//! So the wheels of robot i (tau_max = tau_i) enforce its followers' rho by construction, and
+//! they deliver every command of the certified set: ||u_i|| <= rho_(i+1) (the FMU's u_max) because
+//! the torque figure covers m r_w ||u|| / 2. A hard torque limit of the spec's `[body] tau_max`
+//! or a cap `u_max` on every rho turns a link that needs more into a refusal naming the link.
+
+use crate::actuators::{self, ActuatorCheck, Body};
+use crate::error::DesignError;
+use crate::linalg::from_rows;
+use crate::result::DesignResult;
+use crate::spec::Spec;
+use serde::Serialize;
+use std::time::Instant;
+
+/// One link of the chain: the follower `robot` of leader `robot - 1`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ChainLink {
+    /// Index of the follower (1..N-1); its leader is robot - 1.
+    pub robot: usize,
+    /// The rho its certificate assumes for its leader (m/s^2): the leader's u_max.
+    pub rho: f64,
+    /// The ||u|| bound it must respect for its follower (= that follower's rho); None for the
+    /// tail, which leads nobody.
+    pub u_max: Option<f64>,
+    /// The wheel torque limit it needs (N m per wheel) and the accel_limit that gives; for a
+    /// robot that leads, accel_limit = u_max (its wheels enforce its follower's rho).
+    pub tau_max: f64,
+    pub accel_limit: f64,
+    /// The certified bound of the continuous-time loop (Theorem 2's e_p_bar, or r of Theorem 1).
+    pub bound: Option<f64>,
+    /// The sampled-loop bound (zero-order hold at the control period).
+    pub e_p_sampled: Option<f64>,
+    /// The design (gains, certificate, sampled figure, actuator check at tau_max).
+    pub result: DesignResult,
+}
+
+/// A designed chain.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ChainResult {
+    pub robots: usize,
+    /// The head's acceleration bound (the spec's rho) and the torque that enforces it.
+    pub head_rho: f64,
+    pub head_tau_max: f64,
+    pub links: Vec<ChainLink>,
+    /// rho_(N-1) / rho_1: how much the acceleration bound grows along the chain.
+    pub rho_growth: f64,
+    pub milliseconds: f64,
+}
+
+fn round_up(x: f64) -> f64 {
+    let e = 10f64.powi(3 - x.log10().floor() as i32);
+    (x * e).ceil() / e
+}
+
+fn refusal(spec: &Spec, robot: usize, rho: f64, why: String) -> DesignError {
+    DesignError::Infeasible {
+        reason: format!(
+            "{}: chain link {robot} (robot {robot} following robot {}, rho = {rho:.6e} m/s^2): {why}",
+            spec.origin,
+            robot - 1
+        ),
+    }
+}
+
+/// The design of one link: the spec's design at its b, or over its b range the point whose
+/// ||u|| bound (its follower's rho) is smallest, so that the bound grows least along the chain.
+fn link_design(spec: &Spec, body: &Body) -> Result<(DesignResult, ActuatorCheck), DesignError> {
+    let at = |res: DesignResult| -> Result<(DesignResult, ActuatorCheck), DesignError> {
+        let c = actuators::check(spec, &from_rows(&res.k), body, None)?;
+        Ok((res, c))
+    };
+    match spec.b_choice {
+        Some(crate::spec::BChoice::Range { from, to, points }) => {
+            let sweep = crate::sweep_b(spec, from, to, points)?;
+            let mut best: Option<(f64, f64)> = None; // (u bound, b)
+            for p in &sweep.points {
+                let Some(k) = &p.k else { continue };
+                let radius = spec
+                    .noise
+                    .map_or([0.0; 2], |n| [n.delta_ep.sqrt(), n.delta_ev.sqrt()]);
+                let h = spec.control_period.unwrap_or(f64::NAN);
+                let Ok(peaks) =
+                    actuators::input_peaks(&spec.a, &spec.b, &from_rows(k), h, radius, spec.rho)
+                else {
+                    continue;
+                };
+                if best.is_none_or(|(u, _)| peaks.u() < u) {
+                    best = Some((peaks.u(), p.b));
+                }
+            }
+            let (_, b) = best.ok_or_else(|| DesignError::Infeasible {
+                reason: "no b of the range has a sampled-loop figure".into(),
+            })?;
+            let mut one = spec.clone();
+            one.b_choice = Some(crate::spec::BChoice::One(b));
+            at(crate::design(&one)?)
+        }
+        _ => at(crate::design(spec)?),
+    }
+}
+
+/// Designs the chain of `robots` robots (>= 2) from one spec with a `[body]` and a control period.
+pub fn design_chain(spec: &Spec, robots: usize) -> Result<ChainResult, DesignError> {
+    let start = Instant::now();
+    let invalid = |key: &str, value: String, reason: &str| DesignError::InvalidValue {
+        origin: spec.origin.clone(),
+        key: key.to_string(),
+        value,
+        reason: reason.to_string(),
+    };
+    if robots < 2 {
+        return Err(invalid(
+            "robots",
+            robots.to_string(),
+            "a chain needs at least 2 robots",
+        ));
+    }
+    let body = spec.body.ok_or_else(|| {
+        invalid(
+            "body",
+            "(absent)".into(),
+            "design-chain needs the robot's [body]",
+        )
+    })?;
+    let accel_of = |tau: f64| 2.0 * tau / (body.mass * body.wheel_radius);
+    let tau_of = |accel: f64| accel * body.mass * body.wheel_radius / 2.0;
+    let mut links = Vec::with_capacity(robots - 1);
+    let mut rho = spec.rho;
+    for robot in 1..robots {
+        let mut link_spec = spec.clone();
+        link_spec.rho = rho;
+        link_spec.body = None;
+        link_spec.u_limit = None;
+        let free = Body {
+            tau_max: None,
+            ..body
+        };
+        let (mut res, need) = link_design(&link_spec, &free)
+            .map_err(|e| refusal(spec, robot, rho, format!("no design: {e}")))?;
+        let k = from_rows(&res.k);
+        let torque = need
+            .verdicts
+            .iter()
+            .find(|v| v.limit_name == "tau_max")
+            .map(|v| v.value)
+            .expect("the check has a torque verdict");
+        let leads = robot + 1 < robots;
+        // The follower's rho is this robot's ||u|| bound, enforced by the law's u_max (never
+        // active on the certified set); the wheels get the torque that delivers every command.
+        let tau_max = round_up(torque);
+        let u_max = leads.then(|| round_up(need.peaks.u()));
+        if let Some(hard) = body.tau_max.filter(|t| tau_max > *t) {
+            let at_hard = actuators::check(&link_spec, &k, &body, None)?;
+            return Err(refusal(
+                spec,
+                robot,
+                rho,
+                format!(
+                    "its wheels need tau_max = {tau_max} N m, above the body's tau_max = {hard}: {}",
+                    at_hard.refusal().unwrap_or_default()
+                ),
+            ));
+        }
+        if let (Some(cap), Some(u)) = (spec.u_limit, u_max.filter(|u| Some(*u) > spec.u_limit)) {
+            return Err(refusal(
+                spec,
+                robot,
+                rho,
+                format!(
+                    "its follower would need rho = {u:.6e} m/s^2 (the acceleration its wheels \
+                     must give to deliver its commands), above the cap u_max = {cap}"
+                ),
+            ));
+        }
+        let at = Body {
+            tau_max: Some(tau_max),
+            ..body
+        };
+        let check: ActuatorCheck = actuators::check(&link_spec, &k, &at, u_max)?;
+        if let Some(why) = check.refusal() {
+            return Err(refusal(spec, robot, rho, why));
+        }
+        res.actuators = Some(check);
+        links.push(ChainLink {
+            robot,
+            rho,
+            u_max,
+            tau_max,
+            accel_limit: accel_of(tau_max),
+            bound: res.bounds.e_p_bar.or(res.bounds.r),
+            e_p_sampled: res.sampled.as_ref().map(|s| s.e_p_sampled),
+            result: res,
+        });
+        if let Some(u) = u_max {
+            rho = u;
+        }
+    }
+    Ok(ChainResult {
+        robots,
+        head_rho: spec.rho,
+        head_tau_max: tau_of(spec.rho),
+        rho_growth: links.last().map_or(1.0, |l| l.rho / spec.rho),
+        links,
+        milliseconds: start.elapsed().as_secs_f64() * 1e3,
+    })
+}
