@@ -459,3 +459,25 @@ fn the_readme_designer_block_runs_as_written() {
     assert!(dir.path().join("gains.json").exists());
     assert!(dir.path().join("MyFollower.fmu").exists());
 }
+
+#[test]
+fn design_chain_writes_one_link_per_follower_and_refuses_a_short_chain() {
+    let spec = model("platoon_designed.design.toml");
+    let out = designer(&["design-chain", &spec, "--robots", "3"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v = json(&out);
+    let links = v["links"].as_array().unwrap();
+    assert_eq!(links.len(), 2);
+    // Link 2 assumes what link 1 must respect; the tail leads nobody.
+    assert_eq!(links[1]["rho"], links[0]["u_max"]);
+    assert!(links[1]["u_max"].is_null());
+    assert_eq!(links[0]["result"]["actuators"]["holds"], true);
+    let out = designer(&["design-chain", &spec, "--robots", "1"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("`robots` = 1"), "{err}");
+}
