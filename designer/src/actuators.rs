@@ -228,6 +228,27 @@ const SIGMA_NODES: usize = 16;
 const TAIL_FRACTION: f64 = 1e-9;
 const MAX_HORIZON: usize = 2_000_000;
 
+/// The Lyapunov factor of the sampled loop: P with M^T P M - P = -I, its Cholesky factor L,
+/// lambda_min(P) and q = ||M||_P < 1 (so ||M^i y||_P <= q^i ||y||_P).
+fn contraction(m: &Matrix2<f64>) -> Result<(Matrix2<f64>, f64, f64), String> {
+    let p = crate::sampled::lyapunov(m).ok_or("no Lyapunov matrix")?;
+    let l = p
+        .cholesky()
+        .ok_or("the sampled closed loop is not stable")?
+        .l();
+    let lmin = p.symmetric_eigenvalues().min();
+    let l_inv = l.try_inverse().ok_or("singular Lyapunov factor")?;
+    let q = (l_inv * m.transpose() * p * m * l_inv.transpose())
+        .symmetric_eigenvalues()
+        .max()
+        .sqrt();
+    if !(q < 1.0 && lmin > 0.0) {
+        return Err(format!("||M||_P = {q:.9} is not below 1"));
+    }
+    Ok((l, lmin, q))
+}
+
+/// (84 lines: the two L1 sums share one pass over the lags; split, each would redo it.)
 /// The L1 figures of u_k and u_{k+1} - u_k for gains K (A = A1 (x) I2, ...), control period h,
 /// noise radii `sqrt_deltas` = (sqrt(Delta_ep), sqrt(Delta_ev)) and leader bound rho.
 pub fn input_peaks(
@@ -255,22 +276,7 @@ pub fn input_peaks(
     let gam = Vector2::new(gam[(0, 0)], gam[(1, 0)]);
     let m = phi + gam * k1;
     let gk = gam * k1;
-    let p = crate::sampled::lyapunov(&m).ok_or_else(|| unstable("no Lyapunov matrix".into()))?;
-    let l = p
-        .cholesky()
-        .ok_or_else(|| unstable("the sampled closed loop is not stable".into()))?
-        .l();
-    let lmin = p.symmetric_eigenvalues().min();
-    let l_inv = l
-        .try_inverse()
-        .ok_or_else(|| unstable("singular Lyapunov factor".into()))?;
-    let q = (l_inv * m.transpose() * p * m * l_inv.transpose())
-        .symmetric_eigenvalues()
-        .max()
-        .sqrt();
-    if !(q < 1.0 && lmin > 0.0) {
-        return Err(unstable(format!("||M||_P = {q:.9} is not below 1")));
-    }
+    let (l, lmin, q) = contraction(&m).map_err(unstable)?;
     // Midpoint rule over [0, h] for int |w v(sigma)|: per cell the error is at most
     // ell^2 / 4 sup |f'|, |f'| <= ||w|| sup ||A1 e^(A1 s) B1|| <= ||w|| d_v.
     let ell = h / SIGMA_NODES as f64;
@@ -582,6 +588,58 @@ pub fn check_peaks(
     }
 }
 
+/// The largest factor s in [0, 1] on the noise bounds with which `passes`, by bisection (every
+/// figure grows with s), rounded down to 3 digits; None when even s = 0 fails.
+fn largest_noise_scale(
+    passes: &dyn Fn(&InputPeaks, &Body) -> bool,
+    peaks: &InputPeaks,
+    body: &Body,
+) -> Option<f64> {
+    passes(&peaks.scaled_noise(0.0), body).then(|| {
+        let (mut lo, mut hi) = (0.0, 1.0);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if passes(&peaks.scaled_noise(mid), body) {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        (lo * 1000.0).floor() / 1000.0
+    })
+}
+
+/// The lowest speed_min with which `passes` (the omega figures fall as 1/v_lo), by bisection up
+/// to 1e4 v_lo, rounded up to 4 digits; None when no speed helps.
+fn lowest_speed(
+    passes: &dyn Fn(&InputPeaks, &Body) -> bool,
+    peaks: &InputPeaks,
+    body: &Body,
+) -> Option<f64> {
+    let at = |s: f64| Body {
+        speed_min: s,
+        speed_max: body.speed_max.map(|m| m.max(s)),
+        ..*body
+    };
+    let top = body.v_lo() * 1e4;
+    passes(peaks, &at(top)).then(|| {
+        let (mut lo, mut hi) = (body.v_lo(), top);
+        for _ in 0..80 {
+            let mid = 0.5 * (lo + hi);
+            if passes(peaks, &at(mid)) {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        let mut s = round_up(hi, 4);
+        while !passes(peaks, &at(s)) {
+            s = round_up(s * (1.0 + 1e-4), 4);
+        }
+        s
+    })
+}
+
 fn remedy(
     peaks: &InputPeaks,
     body: &Body,
@@ -614,42 +672,8 @@ fn remedy(
         }
         t
     });
-    // The noise scale: bisection on s in [0, 1] (every figure is increasing in s).
-    let noise_scale = passes(&peaks.scaled_noise(0.0), body).then(|| {
-        let (mut lo, mut hi) = (0.0, 1.0);
-        for _ in 0..60 {
-            let mid = 0.5 * (lo + hi);
-            if passes(&peaks.scaled_noise(mid), body) {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        (lo * 1000.0).floor() / 1000.0
-    });
-    // The speed: the omega figures fall as 1/v_lo; bisection up to 1e4 v_lo.
-    let at = |s: f64| Body {
-        speed_min: s,
-        speed_max: body.speed_max.map(|m| m.max(s)),
-        ..*body
-    };
-    let top = body.v_lo() * 1e4;
-    let speed_min = passes(peaks, &at(top)).then(|| {
-        let (mut lo, mut hi) = (body.v_lo(), top);
-        for _ in 0..80 {
-            let mid = 0.5 * (lo + hi);
-            if passes(peaks, &at(mid)) {
-                hi = mid;
-            } else {
-                lo = mid;
-            }
-        }
-        let mut s = round_up(hi, 4);
-        while !passes(peaks, &at(s)) {
-            s = round_up(s * (1.0 + 1e-4), 4);
-        }
-        s
-    });
+    let noise_scale = largest_noise_scale(&passes, peaks, body);
+    let speed_min = lowest_speed(&passes, peaks, body);
     let u_binds = verdicts.iter().any(|v| v.limit_name == "u_max" && !v.holds);
     let u_max = u_binds
         .then(|| {

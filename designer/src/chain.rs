@@ -107,6 +107,80 @@ fn link_design(spec: &Spec, body: &Body) -> Result<(DesignResult, ActuatorCheck)
     }
 }
 
+/// One link: robot `robot` following robot - 1 at `rho`; `leads` when it has a follower.
+fn design_link(
+    spec: &Spec,
+    body: &Body,
+    robot: usize,
+    rho: f64,
+    leads: bool,
+) -> Result<ChainLink, DesignError> {
+    let accel_of = |tau: f64| 2.0 * tau / (body.mass * body.wheel_radius);
+    let mut link_spec = spec.clone();
+    link_spec.rho = rho;
+    link_spec.body = None;
+    link_spec.u_limit = None;
+    let free = Body {
+        tau_max: None,
+        ..*body
+    };
+    let (mut res, need) = link_design(&link_spec, &free)
+        .map_err(|e| refusal(spec, robot, rho, format!("no design: {e}")))?;
+    let k = from_rows(&res.k);
+    let torque = need
+        .verdicts
+        .iter()
+        .find(|v| v.limit_name == "tau_max")
+        .map(|v| v.value)
+        .expect("the check has a torque verdict");
+    // The follower's rho is this robot's ||u|| bound, enforced by the law's u_max (never
+    // active on the certified set); the wheels get the torque that delivers every command.
+    let tau_max = round_up(torque);
+    let u_max = leads.then(|| round_up(need.peaks.u()));
+    if let Some(hard) = body.tau_max.filter(|t| tau_max > *t) {
+        let at_hard = actuators::check(&link_spec, &k, body, None)?;
+        return Err(refusal(
+            spec,
+            robot,
+            rho,
+            format!(
+                "its wheels need tau_max = {tau_max} N m, above the body's tau_max = {hard}: {}",
+                at_hard.refusal().unwrap_or_default()
+            ),
+        ));
+    }
+    if let (Some(cap), Some(u)) = (spec.u_limit, u_max.filter(|u| Some(*u) > spec.u_limit)) {
+        return Err(refusal(
+            spec,
+            robot,
+            rho,
+            format!(
+                "its follower would need rho = {u:.6e} m/s^2 (the acceleration its wheels \
+                 must give to deliver its commands), above the cap u_max = {cap}"
+            ),
+        ));
+    }
+    let at = Body {
+        tau_max: Some(tau_max),
+        ..*body
+    };
+    let check: ActuatorCheck = actuators::check(&link_spec, &k, &at, u_max)?;
+    if let Some(why) = check.refusal() {
+        return Err(refusal(spec, robot, rho, why));
+    }
+    res.actuators = Some(check);
+    Ok(ChainLink {
+        robot,
+        rho,
+        u_max,
+        tau_max,
+        accel_limit: accel_of(tau_max),
+        bound: res.bounds.e_p_bar.or(res.bounds.r),
+        e_p_sampled: res.sampled.as_ref().map(|s| s.e_p_sampled),
+        result: res,
+    })
+}
+
 /// Designs the chain of `robots` robots (>= 2) from one spec with a `[body]` and a control period.
 pub fn design_chain(spec: &Spec, robots: usize) -> Result<ChainResult, DesignError> {
     let start = Instant::now();
@@ -130,78 +204,15 @@ pub fn design_chain(spec: &Spec, robots: usize) -> Result<ChainResult, DesignErr
             "design-chain needs the robot's [body]",
         )
     })?;
-    let accel_of = |tau: f64| 2.0 * tau / (body.mass * body.wheel_radius);
     let tau_of = |accel: f64| accel * body.mass * body.wheel_radius / 2.0;
     let mut links = Vec::with_capacity(robots - 1);
     let mut rho = spec.rho;
     for robot in 1..robots {
-        let mut link_spec = spec.clone();
-        link_spec.rho = rho;
-        link_spec.body = None;
-        link_spec.u_limit = None;
-        let free = Body {
-            tau_max: None,
-            ..body
-        };
-        let (mut res, need) = link_design(&link_spec, &free)
-            .map_err(|e| refusal(spec, robot, rho, format!("no design: {e}")))?;
-        let k = from_rows(&res.k);
-        let torque = need
-            .verdicts
-            .iter()
-            .find(|v| v.limit_name == "tau_max")
-            .map(|v| v.value)
-            .expect("the check has a torque verdict");
-        let leads = robot + 1 < robots;
-        // The follower's rho is this robot's ||u|| bound, enforced by the law's u_max (never
-        // active on the certified set); the wheels get the torque that delivers every command.
-        let tau_max = round_up(torque);
-        let u_max = leads.then(|| round_up(need.peaks.u()));
-        if let Some(hard) = body.tau_max.filter(|t| tau_max > *t) {
-            let at_hard = actuators::check(&link_spec, &k, &body, None)?;
-            return Err(refusal(
-                spec,
-                robot,
-                rho,
-                format!(
-                    "its wheels need tau_max = {tau_max} N m, above the body's tau_max = {hard}: {}",
-                    at_hard.refusal().unwrap_or_default()
-                ),
-            ));
-        }
-        if let (Some(cap), Some(u)) = (spec.u_limit, u_max.filter(|u| Some(*u) > spec.u_limit)) {
-            return Err(refusal(
-                spec,
-                robot,
-                rho,
-                format!(
-                    "its follower would need rho = {u:.6e} m/s^2 (the acceleration its wheels \
-                     must give to deliver its commands), above the cap u_max = {cap}"
-                ),
-            ));
-        }
-        let at = Body {
-            tau_max: Some(tau_max),
-            ..body
-        };
-        let check: ActuatorCheck = actuators::check(&link_spec, &k, &at, u_max)?;
-        if let Some(why) = check.refusal() {
-            return Err(refusal(spec, robot, rho, why));
-        }
-        res.actuators = Some(check);
-        links.push(ChainLink {
-            robot,
-            rho,
-            u_max,
-            tau_max,
-            accel_limit: accel_of(tau_max),
-            bound: res.bounds.e_p_bar.or(res.bounds.r),
-            e_p_sampled: res.sampled.as_ref().map(|s| s.e_p_sampled),
-            result: res,
-        });
-        if let Some(u) = u_max {
+        let link = design_link(spec, &body, robot, rho, robot + 1 < robots)?;
+        if let Some(u) = link.u_max {
             rho = u;
         }
+        links.push(link);
     }
     Ok(ChainResult {
         robots,
