@@ -8,7 +8,9 @@
 //! When A = A1 (x) I_q and B = B1 (x) I_q (the paper's two identical axes), the programs are solved
 //! per axis and lifted ([`symmetry`]); the certificate is always checked on the full problem.
 
+pub mod actuators;
 pub mod certificate;
+pub mod chain;
 pub mod error;
 pub mod gains;
 pub mod linalg;
@@ -25,6 +27,7 @@ pub mod worst_case;
 mod assemble;
 mod sweep;
 
+pub use chain::{ChainResult, design_chain};
 pub use error::DesignError;
 pub use gains::read_gains;
 pub use lmi::{SolverSettings, Status};
@@ -43,6 +46,7 @@ pub fn design(spec: &Spec) -> Result<DesignResult, DesignError> {
         Method::Theorem2 | Method::MinBound => sweep::best_over_b(spec, None),
     }
     .and_then(|res| with_sampled(spec, res))
+    .and_then(|res| with_actuators(spec, res))
     .map_err(|e| e.in_spec(&spec.origin))
 }
 
@@ -57,6 +61,7 @@ pub fn certify(spec: &Spec, k: &DMatrix<f64>) -> Result<DesignResult, DesignErro
         Method::Theorem2 | Method::MinBound => sweep::best_over_b(spec, Some(k)),
     }
     .and_then(|res| with_sampled(spec, res))
+    .and_then(|res| with_actuators(spec, res))
     .map_err(|e| e.in_spec(&spec.origin))
 }
 
@@ -102,6 +107,31 @@ fn with_sampled(spec: &Spec, mut res: DesignResult) -> Result<DesignResult, Desi
         s.e_p_sampled
     ));
     res.sampled = Some(s);
+    Ok(res)
+}
+
+/// Adds the actuator check of the spec's `[body]`; a limit that binds is a refusal
+/// ([`DesignError::ActuatorLimit`]) naming the limit and the smallest change that makes it hold.
+pub(crate) fn with_actuators(
+    spec: &Spec,
+    mut res: DesignResult,
+) -> Result<DesignResult, DesignError> {
+    let Some(body) = &spec.body else {
+        return Ok(res);
+    };
+    if res.actuators.is_some() {
+        return Ok(res); // checked already (a point of a b sweep)
+    }
+    let k = linalg::from_rows(&res.k);
+    let check = actuators::check(spec, &k, body, spec.u_limit)?;
+    if let Some(message) = check.refusal() {
+        return Err(DesignError::ActuatorLimit {
+            origin: spec.origin.clone(),
+            message,
+            check: Box::new(check),
+        });
+    }
+    res.actuators = Some(check);
     Ok(res)
 }
 
