@@ -52,34 +52,9 @@ pub const K_FLAT: [Vr; 8] = [
     K[0][0], K[0][1], K[0][2], K[0][3], K[1][0], K[1][1], K[1][2], K[1][3],
 ];
 
-/// FMI 2.0 causality of a variable (with its fixed variability and initial, see [`Variable`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Causality {
-    /// `causality="parameter" variability="fixed" initial="exact"`: set before initialization.
-    Parameter,
-    /// `causality="input" variability="continuous"` (with a start value).
-    Input,
-    /// `causality="output" initial="calculated"`, `variability="continuous"` for a Real and
-    /// `"discrete"` for an Integer (FMI 2.0 has no continuous Integer).
-    Output,
-}
-
-/// The FMI 2.0 type of a variable (its element in `ModelVariables`, its `fmi2Get*` function).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum VarType {
-    Real,
-    Integer,
-}
-
-impl VarType {
-    /// The type's name in the model description and in `fmi2GetReal` / `fmi2GetInteger`.
-    pub fn name(self) -> &'static str {
-        match self {
-            VarType::Real => "Real",
-            VarType::Integer => "Integer",
-        }
-    }
-}
+/// FMI 2.0 causality and type, shared with the FMI layer (the variability and initial of each
+/// follow from them, see [`Variable::scalar`]).
+pub use fmi2cs::{Causality, VarType};
 
 /// What a value must satisfy to be accepted by `fmi2SetReal` (or the start-value resource).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -108,7 +83,7 @@ impl Rule {
     }
 
     /// The `min` attribute that expresses the rule in the model description, if any.
-    pub fn xml_min(self) -> Option<f64> {
+    pub const fn xml_min(self) -> Option<f64> {
         match self {
             Rule::Finite => None,
             Rule::NonNegative | Rule::Positive => Some(0.0),
@@ -128,6 +103,44 @@ pub struct Variable {
     pub rule: Rule,
     pub description: &'static str,
 }
+
+impl Variable {
+    /// The row as the FMI layer and the packer see it: a parameter is `variability="fixed"`
+    /// (with the rule's `min`), an input a continuous Real, an output continuous if Real and
+    /// discrete if Integer (FMI 2.0 has no continuous Integer).
+    pub const fn scalar(&self) -> fmi2cs::Variable {
+        let variability = match (self.causality, self.ty) {
+            (Causality::Parameter, _) => fmi2cs::Variability::Fixed,
+            (_, VarType::Real) => fmi2cs::Variability::Continuous,
+            (_, VarType::Integer) => fmi2cs::Variability::Discrete,
+        };
+        let min = match self.causality {
+            Causality::Parameter => self.rule.xml_min(),
+            _ => None,
+        };
+        fmi2cs::Variable {
+            vr: self.vr.raw(),
+            name: self.name,
+            causality: self.causality,
+            variability,
+            ty: self.ty,
+            unit: self.unit,
+            min,
+            description: self.description,
+        }
+    }
+}
+
+/// [`VARIABLES`] as the FMI layer's table (same order, same value references).
+pub static SCALARS: [fmi2cs::Variable; N_VARIABLES] = {
+    let mut out = [VARIABLES[0].scalar(); N_VARIABLES];
+    let mut i = 0;
+    while i < N_VARIABLES {
+        out[i] = VARIABLES[i].scalar();
+        i += 1;
+    }
+    out
+};
 
 /// The SI units used, with their base-unit exponents (kg, m, s, rad) for `UnitDefinitions`.
 pub const UNITS: [(&str, [i32; 4]); 7] = [
@@ -568,16 +581,8 @@ mod tests {
     }
 }
 
-/// The debug-logging categories (declared in `LogCategories`, accepted by `fmi2SetDebugLogging`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum LogCategory {
-    /// Mode changes, resource location, the first engagement of the v_min guard.
-    Events = 0,
-    /// fmi2Warning messages.
-    Warning = 1,
-    /// fmi2Error messages: illegal call sequences, bad arguments, rejected values.
-    Error = 2,
-}
+/// The debug-logging categories of the FMI layer.
+pub use fmi2cs::LogCategory;
 
 /// Names and descriptions of [`LogCategory`], in its order.
 pub const LOG_CATEGORIES: [(&str, &str); 3] = [
@@ -594,21 +599,3 @@ pub const LOG_CATEGORIES: [(&str, &str); 3] = [
         "Messages of calls that return fmi2Error: illegal call sequences, bad arguments, rejected values",
     ),
 ];
-
-impl LogCategory {
-    pub const ALL: [LogCategory; 3] = [
-        LogCategory::Events,
-        LogCategory::Warning,
-        LogCategory::Error,
-    ];
-
-    /// The category's name in the model description.
-    pub fn name(self) -> &'static str {
-        LOG_CATEGORIES[self as usize].0
-    }
-
-    /// The category called `name`, if declared.
-    pub fn by_name(name: &str) -> Option<LogCategory> {
-        Self::ALL.into_iter().find(|c| c.name() == name)
-    }
-}

@@ -1,4 +1,5 @@
-//! The exported FMI 2.0 co-simulation functions. Each one looks the instance up in the registry
+//! The FMI 2.0 co-simulation functions, generic over the hosted [`Model`]; [`crate::export_fmi2!`]
+//! exports them under their `fmi2*` names for one model. Each one looks the instance up in the registry
 //! of live instances (a freed, foreign or random pointer is rejected without being read), checks
 //! the allowed-call mask and its pointer arguments, runs inside `catch_unwind` (no panic crosses
 //! the C boundary), and reports every rejection through the logger with a message naming the
@@ -6,7 +7,7 @@
 //!
 //! # Safety of the exported functions
 //!
-//! Every `fmi2*` function is `unsafe` for the one reason FMI 2.0 gives: its array and
+//! Every `fmi2*` function (and the function here it forwards to) is `unsafe` for the one reason FMI 2.0 gives: its array and
 //! out-pointer arguments are read and written as the standard describes them, which the function
 //! cannot check beyond null. So, for each function:
 //! - the component `c` may be any value: it is looked up, never trusted;
@@ -15,14 +16,12 @@
 //!   (`vr`/`value` to `nvr`, `serializedState` to `size` bytes, ...), a non-null out-pointer
 //!   points to writable memory of its type, a non-null C string is NUL-terminated;
 //! - one instance is not called from two threads at once (FMI 2.0, section 2.1.5).
-#![allow(non_snake_case)]
 
-use super::instance::{Instance, Mode, log_to, mask};
-use super::registry;
-use super::types::*;
-use crate::model::{self, Model};
-use crate::snapshot::{self, Snapshot};
-use crate::vars::{Causality, INPUTS, LogCategory, VarType, Vr};
+use crate::instance::{Instance, Mode, mask};
+use crate::log::{Log, LogCategory, log_to};
+use crate::model::{Causality, Model, VarType, Variability, Variable};
+use crate::registry;
+use crate::types::*;
 use std::ffi::{CStr, CString, c_char, c_int};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
@@ -32,13 +31,13 @@ static TYPES_PLATFORM: &CStr = c"default";
 /// Runs `body` on the instance behind `c` if it is live and `function` is allowed in its mode.
 /// A component that is not live (null, freed, foreign, random) gets fmi2Error and no message:
 /// without an instance there is no logger to reach.
-fn with_instance(
+fn with_instance<M: Model>(
     c: Component,
     function: &str,
     allowed: u32,
-    body: impl FnOnce(&mut Instance) -> Status,
+    body: impl FnOnce(&mut Instance<M>) -> Status,
 ) -> Status {
-    let Some(ptr) = registry::lookup(c) else {
+    let Some(ptr) = registry::lookup::<M>(c) else {
         return ERROR;
     };
     let ptr = ptr.as_ptr();
@@ -58,7 +57,7 @@ fn with_instance(
             // SAFETY: as above; the reference of the unwound closure is gone.
             let inst = unsafe { &mut *ptr };
             inst.mode = Mode::Fatal;
-            inst.log(
+            inst.log.log(
                 FATAL,
                 LogCategory::Error,
                 &format!("{function}: internal error (panic caught at the FMI boundary)"),
@@ -99,7 +98,7 @@ unsafe fn slice_mut<'a, T>(ptr: *mut T, n: usize) -> Option<&'a mut [T]> {
     }
 }
 
-fn null(inst: &Instance, function: &str, argument: &str) -> Status {
+fn null<M: Model>(inst: &Instance<M>, function: &str, argument: &str) -> Status {
     inst.error(&format!(
         "{function}: argument {argument} is a null pointer"
     ))
@@ -130,27 +129,24 @@ fn foreign_state(function: &str, argument: &str) -> String {
 // Inquire platform and version, logging
 // ---------------------------------------------------------------------------------------------
 
-#[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+pub fn get_types_platform() -> *const c_char {
     TYPES_PLATFORM.as_ptr()
 }
 
-#[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetVersion() -> *const c_char {
+pub fn get_version() -> *const c_char {
     VERSION.as_ptr()
 }
 
 /// # Safety
 /// See the module's safety contract: `categories` points to `n_categories` C strings.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetDebugLogging(
+pub unsafe fn set_debug_logging<M: Model>(
     c: Component,
     logging_on: Boolean,
     n_categories: usize,
     categories: *const *const c_char,
 ) -> Status {
     const F: &str = "fmi2SetDebugLogging";
-    with_instance(c, F, mask::SET_DEBUG_LOGGING, |inst| {
+    with_instance::<M>(c, F, mask::SET_DEBUG_LOGGING, |inst| {
         // SAFETY: categories points to n_categories pointers (this function's contract).
         let Some(ptrs) = (unsafe { slice(categories, n_categories) }) else {
             return null(inst, F, "categories[]");
@@ -167,7 +163,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
                 }
             }
         }
-        match inst.set_debug_logging(logging_on != FALSE, &names) {
+        match inst.log.set_debug_logging(logging_on != FALSE, &names) {
             Ok(()) => OK,
             Err(e) => inst.error(&format!("{F}: {e}")),
         }
@@ -182,8 +178,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
 /// See the module's safety contract: the three strings are NUL-terminated (or null, which is
 /// rejected), `functions` points to the importer's `fmi2CallbackFunctions` (or is null), and
 /// its logger, if any, is a function of the standard's `fmi2CallbackLogger` type.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2Instantiate(
+pub unsafe fn instantiate<M: Model>(
     instance_name: *const c_char,
     fmu_type: c_int,
     fmu_guid: *const c_char,
@@ -201,7 +196,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
     let result = catch_unwind(AssertUnwindSafe(|| {
         // SAFETY: the string arguments are as this function's contract says.
         unsafe {
-            instantiate(
+            new_instance::<M>(
                 instance_name,
                 fmu_type,
                 fmu_guid,
@@ -233,14 +228,14 @@ pub unsafe extern "C" fn fmi2Instantiate(
 
 /// # Safety
 /// The three strings are null or NUL-terminated.
-unsafe fn instantiate(
+unsafe fn new_instance<M: Model>(
     instance_name: *const c_char,
     fmu_type: c_int,
     fmu_guid: *const c_char,
     fmu_resource_location: *const c_char,
     callbacks: &CallbackFunctions,
     logging_on: bool,
-) -> Result<Instance, (CString, String)> {
+) -> Result<Instance<M>, (CString, String)> {
     let unnamed = || CString::new("?").unwrap_or_default();
     if instance_name.is_null() {
         return Err((unnamed(), "argument instanceName is a null pointer".into()));
@@ -257,7 +252,7 @@ unsafe fn instantiate(
     let Some(guid) = (unsafe { c_str(fmu_guid) }) else {
         return fail("argument fmuGUID is a null pointer".into());
     };
-    let want = crate::description::guid();
+    let want = M::guid();
     if guid != want {
         return fail(format!(
             "fmuGUID `{guid}` does not match this binary's GUID `{want}` \
@@ -267,36 +262,32 @@ unsafe fn instantiate(
     // SAFETY: null or NUL-terminated (this function's contract).
     let Some(location) = (unsafe { c_str(fmu_resource_location) }) else {
         return fail(
-            "argument fmuResourceLocation is a null pointer (the start values are read from \
-             resources/start-values.txt)"
+            "argument fmuResourceLocation is a null pointer (the model reads its resources \
+             folder)"
                 .into(),
         );
     };
     let dir = crate::uri::file_uri_to_path(location).map_err(|m| (name.clone(), m))?;
-    let start = crate::startfile::read(&dir).map_err(|e| (name.clone(), e.to_string()))?;
-    let inst = Instance::new(name.clone(), callbacks, logging_on, start);
-    inst.event(&format!(
-        "fmi2Instantiate: resources at {} (start values read from {})",
-        dir.display(),
-        crate::startfile::FILE_NAME
-    ));
-    Ok(inst)
+    let log = Log::new(
+        name.clone(),
+        callbacks.logger,
+        callbacks.component_environment,
+        logging_on,
+    );
+    let start = M::instantiate(&dir, &log).map_err(|m| (name.clone(), m))?;
+    Ok(Instance::new(log, start))
 }
 
 /// Frees a live instance and all its FMU states; any other value is ignored (the function
 /// returns nothing to report it with).
 ///
-/// # Safety
-/// See the module's safety contract (`c` may be any value).
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2FreeInstance(c: Component) {
-    let _ = catch_unwind(AssertUnwindSafe(|| drop(registry::unregister(c))));
+/// `c` may be any value: it is looked up, never trusted.
+pub fn free_instance<M: Model>(c: Component) {
+    let _ = catch_unwind(AssertUnwindSafe(|| drop(registry::unregister::<M>(c))));
 }
 
-/// # Safety
-/// See the module's safety contract (`c` may be any value).
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetupExperiment(
+/// `c` may be any value: it is looked up, never trusted.
+pub fn setup_experiment<M: Model>(
     c: Component,
     _tolerance_defined: Boolean,
     _tolerance: f64,
@@ -305,7 +296,7 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     stop_time: f64,
 ) -> Status {
     const F: &str = "fmi2SetupExperiment";
-    with_instance(c, F, mask::SETUP_EXPERIMENT, |inst| {
+    with_instance::<M>(c, F, mask::SETUP_EXPERIMENT, |inst| {
         if !start_time.is_finite() {
             return inst.error(&format!("{F}: startTime = {start_time} is not finite"));
         }
@@ -319,18 +310,15 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
         } else {
             None
         };
-        inst.model.time = start_time;
+        inst.model.set_start_time(start_time);
         inst.stop_time = stop;
-        inst.invalidate();
         OK
     })
 }
 
-/// # Safety
-/// See the module's safety contract (`c` may be any value).
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Component) -> Status {
-    with_instance(
+/// `c` may be any value: it is looked up, never trusted.
+pub fn enter_initialization_mode<M: Model>(c: Component) -> Status {
+    with_instance::<M>(
         c,
         "fmi2EnterInitializationMode",
         mask::ENTER_INITIALIZATION_MODE,
@@ -341,40 +329,31 @@ pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Component) -> Status {
     )
 }
 
-/// # Safety
-/// See the module's safety contract (`c` may be any value).
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Component) -> Status {
-    with_instance(
+/// `c` may be any value: it is looked up, never trusted.
+pub fn exit_initialization_mode<M: Model>(c: Component) -> Status {
+    with_instance::<M>(
         c,
         "fmi2ExitInitializationMode",
         mask::EXIT_INITIALIZATION_MODE,
         |inst| {
             inst.mode = Mode::StepComplete;
-            inst.event(&format!(
-                "initialized at t = {} with K = {:?}",
-                inst.model.time, inst.model.params.k
-            ));
+            inst.model.exit_initialization(&inst.log);
             OK
         },
     )
 }
 
-/// # Safety
-/// See the module's safety contract (`c` may be any value).
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2Terminate(c: Component) -> Status {
-    with_instance(c, "fmi2Terminate", mask::TERMINATE, |inst| {
+/// `c` may be any value: it is looked up, never trusted.
+pub fn terminate<M: Model>(c: Component) -> Status {
+    with_instance::<M>(c, "fmi2Terminate", mask::TERMINATE, |inst| {
         inst.mode = Mode::Terminated;
         OK
     })
 }
 
-/// # Safety
-/// See the module's safety contract (`c` may be any value).
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2Reset(c: Component) -> Status {
-    with_instance(c, "fmi2Reset", mask::RESET, |inst| {
+/// `c` may be any value: it is looked up, never trusted.
+pub fn reset<M: Model>(c: Component) -> Status {
+    with_instance::<M>(c, "fmi2Reset", mask::RESET, |inst| {
         inst.reset();
         OK
     })
@@ -384,35 +363,65 @@ pub unsafe extern "C" fn fmi2Reset(c: Component) -> Status {
 // Getting and setting variable values
 // ---------------------------------------------------------------------------------------------
 
-/// `Err` with the reason (to follow "vr[i] = raw") if `v` is not of type `want`.
-fn of_type(v: Vr, want: VarType) -> Result<(), String> {
-    let var = v.variable();
-    if var.ty == want {
-        Ok(())
-    } else {
-        Err(format!(
-            "is the {} variable `{}`, not of type {} (use fmi2Get{}/fmi2Set{})",
+/// The variable `raw` (argument `vr[i]` of `function`) if it is one of this model's and of type
+/// `want`; otherwise the logged error.
+fn resolve<M: Model>(
+    inst: &Instance<M>,
+    function: &str,
+    i: usize,
+    raw: ValueReference,
+    want: VarType,
+) -> Result<&'static Variable, Status> {
+    let Some(var) = M::variable(raw) else {
+        return Err(inst.error(&format!(
+            "{function}: vr[{i}] = {raw} is not a value reference of this FMU"
+        )));
+    };
+    if var.ty != want {
+        return Err(inst.error(&format!(
+            "{function}: vr[{i}] = {raw} is the {} variable `{}`, not of type {} (use \
+             fmi2Get{}/fmi2Set{})",
             var.ty.name(),
             var.name,
             want.name(),
             var.ty.name(),
             var.ty.name()
-        ))
+        )));
     }
+    Ok(var)
+}
+
+/// Whether `var` may be set in the current mode; logs why not. Outputs are never settable; a
+/// fixed parameter only before fmi2ExitInitializationMode.
+fn settable<M: Model>(inst: &Instance<M>, function: &str, var: &Variable) -> Result<(), Status> {
+    let raw = var.vr;
+    if var.causality == Causality::Output {
+        return Err(inst.error(&format!(
+            "{function}: `{}` (vr {raw}) is an output and cannot be set",
+            var.name
+        )));
+    }
+    if var.variability == Variability::Fixed && inst.mode == Mode::StepComplete {
+        return Err(inst.error(&format!(
+            "{function}: `{}` (vr {raw}) is a fixed parameter: set it before \
+             fmi2ExitInitializationMode",
+            var.name
+        )));
+    }
+    Ok(())
 }
 
 /// # Safety
 /// See the module's safety contract: `vr` points to `nvr` value references, `value` to `nvr`
 /// writable reals.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetReal(
+pub unsafe fn get_real<M: Model>(
     c: Component,
     vr: *const ValueReference,
     nvr: usize,
     value: *mut f64,
 ) -> Status {
     const F: &str = "fmi2GetReal";
-    with_instance(c, F, mask::GET, |inst| {
+    with_instance::<M>(c, F, mask::GET, |inst| {
         // SAFETY: vr points to nvr value references (this function's contract).
         let Some(vrs) = (unsafe { slice(vr, nvr) }) else {
             return null(inst, F, "vr[]");
@@ -421,32 +430,13 @@ pub unsafe extern "C" fn fmi2GetReal(
         let Some(values) = (unsafe { slice_mut(value, nvr) }) else {
             return null(inst, F, "value[]");
         };
-        let mut outputs = None;
         for (i, (&raw, slot)) in vrs.iter().zip(values.iter_mut()).enumerate() {
-            let Some(v) = Vr::from_raw(raw) else {
-                return inst.error(&format!(
-                    "{F}: vr[{i}] = {raw} is not a value reference of this FMU"
-                ));
-            };
-            if let Err(e) = of_type(v, VarType::Real) {
-                return inst.error(&format!("{F}: vr[{i}] = {raw} {e}"));
+            if let Err(status) = resolve(inst, F, i, raw, VarType::Real) {
+                return status;
             }
-            *slot = match inst.model.get(v) {
-                Some(x) => x,
-                None => {
-                    let out = *outputs.get_or_insert_with(|| inst.outputs());
-                    model::output(&out, v).unwrap_or(f64::NAN)
-                }
-            };
-            if !slot.is_finite() {
-                // Every stored value is finite, but the law can overflow (e.g. K and e near
-                // 1e300): report it instead of handing the importer a NaN.
-                return inst.error(&format!(
-                    "{F}: vr[{i}] = {raw}: output `{}` = {} is not finite at the current \
-                     parameters and inputs (the law overflowed)",
-                    v.variable().name,
-                    *slot
-                ));
+            match inst.model.get_real(raw, &inst.log) {
+                Ok(x) => *slot = x,
+                Err(e) => return inst.error(&format!("{F}: vr[{i}] = {raw}: {e}")),
             }
         }
         OK
@@ -455,15 +445,14 @@ pub unsafe extern "C" fn fmi2GetReal(
 
 /// # Safety
 /// See the module's safety contract: `vr` and `value` point to `nvr` elements each.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetReal(
+pub unsafe fn set_real<M: Model>(
     c: Component,
     vr: *const ValueReference,
     nvr: usize,
     value: *const f64,
 ) -> Status {
     const F: &str = "fmi2SetReal";
-    with_instance(c, F, mask::SET_REAL, |inst| {
+    with_instance::<M>(c, F, mask::SET_REAL, |inst| {
         // SAFETY: vr points to nvr value references (this function's contract).
         let Some(vrs) = (unsafe { slice(vr, nvr) }) else {
             return null(inst, F, "vr[]");
@@ -473,92 +462,36 @@ pub unsafe extern "C" fn fmi2SetReal(
             return null(inst, F, "value[]");
         };
         // Check everything first: a rejected call stores nothing.
-        let mut checked = Vec::with_capacity(nvr);
         for (i, (&raw, &x)) in vrs.iter().zip(values).enumerate() {
-            let Some(v) = Vr::from_raw(raw) else {
-                return inst.error(&format!(
-                    "{F}: vr[{i}] = {raw} is not a value reference of this FMU"
-                ));
+            let var = match resolve(inst, F, i, raw, VarType::Real) {
+                Ok(var) => var,
+                Err(status) => return status,
             };
-            if let Err(e) = of_type(v, VarType::Real) {
-                return inst.error(&format!("{F}: vr[{i}] = {raw} {e}"));
+            if let Err(status) = settable(inst, F, var) {
+                return status;
             }
-            let var = v.variable();
-            match var.causality {
-                Causality::Output => {
-                    return inst.error(&format!(
-                        "{F}: `{}` (vr {raw}) is an output and cannot be set",
-                        var.name
-                    ));
-                }
-                Causality::Parameter if inst.mode == Mode::StepComplete => {
-                    return inst.error(&format!(
-                        "{F}: `{}` (vr {raw}) is a fixed parameter: set it before \
-                         fmi2ExitInitializationMode",
-                        var.name
-                    ));
-                }
-                _ => {}
-            }
-            if let Err(e) = Model::check(v, x) {
+            if let Err(e) = inst.model.check_real(raw, x) {
                 return inst.error(&format!("{F}: value[{i}]: {e}"));
             }
-            checked.push((v, x));
         }
-        for (v, x) in checked {
-            // Checked above, cannot fail.
-            let _ = inst.model.set(v, x);
-        }
-        if nvr > 0 {
-            inst.invalidate();
+        for (&raw, &x) in vrs.iter().zip(values) {
+            inst.model.set_real(raw, x);
         }
         OK
-    })
-}
-
-/// Get/set of a type this FMU has no variables of: fine for nvr = 0, an error naming the first
-/// value reference otherwise. Only the pointers' nullness is looked at.
-fn no_variables_of_type<T>(
-    c: Component,
-    function: &str,
-    allowed: u32,
-    type_name: &str,
-    vr: *const ValueReference,
-    nvr: usize,
-    value: *const T,
-) -> Status {
-    with_instance(c, function, allowed, |inst| {
-        if nvr == 0 {
-            return OK;
-        }
-        if vr.is_null() {
-            return null(inst, function, "vr[]");
-        }
-        if value.is_null() {
-            return null(inst, function, "value[]");
-        }
-        // SAFETY: vr is non-null and points to nvr >= 1 value references (the exported
-        // function's contract).
-        let raw = unsafe { *vr };
-        inst.error(&format!(
-            "{function}: vr[0] = {raw}: this FMU has no {type_name} variables \
-             (its variables are Real, except the Integer output `limited`)"
-        ))
     })
 }
 
 /// # Safety
 /// See the module's safety contract: `vr` points to `nvr` value references, `value` to `nvr`
 /// writable integers.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetInteger(
+pub unsafe fn get_integer<M: Model>(
     c: Component,
     vr: *const ValueReference,
     nvr: usize,
     value: *mut c_int,
 ) -> Status {
     const F: &str = "fmi2GetInteger";
-    with_instance(c, F, mask::GET, |inst| {
+    with_instance::<M>(c, F, mask::GET, |inst| {
         // SAFETY: vr points to nvr value references (this function's contract).
         let Some(vrs) = (unsafe { slice(vr, nvr) }) else {
             return null(inst, F, "vr[]");
@@ -568,130 +501,155 @@ pub unsafe extern "C" fn fmi2GetInteger(
             return null(inst, F, "value[]");
         };
         // Check every value reference first: a rejected call writes nothing.
-        let mut checked = Vec::with_capacity(nvr);
         for (i, &raw) in vrs.iter().enumerate() {
-            let Some(v) = Vr::from_raw(raw) else {
-                return inst.error(&format!(
-                    "{F}: vr[{i}] = {raw} is not a value reference of this FMU"
-                ));
-            };
-            if let Err(e) = of_type(v, VarType::Integer) {
-                return inst.error(&format!("{F}: vr[{i}] = {raw} {e}"));
+            if let Err(status) = resolve(inst, F, i, raw, VarType::Integer) {
+                return status;
             }
-            checked.push(v);
         }
-        if checked.is_empty() {
-            return OK;
+        let mut got = Vec::with_capacity(nvr);
+        for (i, &raw) in vrs.iter().enumerate() {
+            match inst.model.get_integer(raw, &inst.log) {
+                Ok(x) => got.push(x),
+                Err(e) => return inst.error(&format!("{F}: vr[{i}] = {raw}: {e}")),
+            }
         }
-        let out = inst.outputs();
-        for (slot, v) in values.iter_mut().zip(checked) {
-            // Every Integer variable is an output (checked by the table's tests).
-            *slot = model::output_integer(&out, v).unwrap_or(0);
-        }
+        values.copy_from_slice(&got);
         OK
     })
 }
 
 /// # Safety
 /// See the module's safety contract: `vr` and `value` point to `nvr` elements each.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetBoolean(
-    c: Component,
-    vr: *const ValueReference,
-    nvr: usize,
-    value: *mut Boolean,
-) -> Status {
-    no_variables_of_type(c, "fmi2GetBoolean", mask::GET, "Boolean", vr, nvr, value)
-}
-
-/// # Safety
-/// See the module's safety contract: `vr` and `value` point to `nvr` elements each.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetString(
-    c: Component,
-    vr: *const ValueReference,
-    nvr: usize,
-    value: *mut *const c_char,
-) -> Status {
-    no_variables_of_type(c, "fmi2GetString", mask::GET, "String", vr, nvr, value)
-}
-
-/// # Safety
-/// See the module's safety contract: `vr` and `value` point to `nvr` elements each.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetInteger(
+pub unsafe fn set_integer<M: Model>(
     c: Component,
     vr: *const ValueReference,
     nvr: usize,
     value: *const c_int,
 ) -> Status {
     const F: &str = "fmi2SetInteger";
-    with_instance(c, F, mask::SET_OTHER, |inst| {
+    with_instance::<M>(c, F, mask::SET_OTHER, |inst| {
         // SAFETY: vr points to nvr value references (this function's contract).
         let Some(vrs) = (unsafe { slice(vr, nvr) }) else {
             return null(inst, F, "vr[]");
         };
-        if nvr > 0 && value.is_null() {
-            return null(inst, F, "value[]");
+        // Every value reference is checked before a value is read, so a call naming an output
+        // is rejected for that (and not for its values) whatever they are.
+        for (i, &raw) in vrs.iter().enumerate() {
+            let var = match resolve(inst, F, i, raw, VarType::Integer) {
+                Ok(var) => var,
+                Err(status) => return status,
+            };
+            if let Err(status) = settable(inst, F, var) {
+                return status;
+            }
         }
-        // The only Integer variable is the output `limited`, so any value reference is
-        // rejected; the first one is named.
-        let Some(&raw) = vrs.first() else {
+        // SAFETY: value points to nvr integers (this function's contract).
+        let Some(values) = (unsafe { slice(value, nvr) }) else {
+            return null(inst, F, "value[]");
+        };
+        for (i, (&raw, &x)) in vrs.iter().zip(values).enumerate() {
+            if let Err(e) = inst.model.check_integer(raw, x) {
+                return inst.error(&format!("{F}: value[{i}]: {e}"));
+            }
+        }
+        for (&raw, &x) in vrs.iter().zip(values) {
+            inst.model.set_integer(raw, x);
+        }
+        OK
+    })
+}
+
+/// Get/set of a type the layer hosts no variables of (Boolean, String): fine for nvr = 0, an
+/// error naming the first value reference otherwise. Only the pointers' nullness is looked at.
+///
+/// # Safety
+/// A non-null `vr` points to `nvr` value references.
+unsafe fn no_variables_of_type<M: Model, T>(
+    c: Component,
+    function: &str,
+    allowed: u32,
+    type_name: &str,
+    vr: *const ValueReference,
+    nvr: usize,
+    value: *const T,
+) -> Status {
+    with_instance::<M>(c, function, allowed, |inst| {
+        if nvr == 0 {
             return OK;
-        };
-        let Some(v) = Vr::from_raw(raw) else {
-            return inst.error(&format!(
-                "{F}: vr[0] = {raw} is not a value reference of this FMU"
-            ));
-        };
-        if let Err(e) = of_type(v, VarType::Integer) {
-            return inst.error(&format!("{F}: vr[0] = {raw} {e}"));
+        }
+        if vr.is_null() {
+            return null(inst, function, "vr[]");
+        }
+        if value.is_null() {
+            return null(inst, function, "value[]");
+        }
+        // SAFETY: vr is non-null and points to nvr >= 1 value references (this function's
+        // contract).
+        let raw = unsafe { *vr };
+        let mut types: Vec<&str> = Vec::new();
+        for v in M::variables() {
+            if !types.contains(&v.ty.name()) {
+                types.push(v.ty.name());
+            }
         }
         inst.error(&format!(
-            "{F}: `{}` (vr {raw}) is an output and cannot be set",
-            v.variable().name
+            "{function}: vr[0] = {raw}: this FMU has no {type_name} variables \
+             (its variables are of type {})",
+            types.join(", ")
         ))
     })
 }
 
 /// # Safety
 /// See the module's safety contract: `vr` and `value` point to `nvr` elements each.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetBoolean(
+pub unsafe fn get_boolean<M: Model>(
+    c: Component,
+    vr: *const ValueReference,
+    nvr: usize,
+    value: *mut Boolean,
+) -> Status {
+    // SAFETY: forwarded with this function's contract.
+    unsafe { no_variables_of_type::<M, _>(c, "fmi2GetBoolean", mask::GET, "Boolean", vr, nvr, value) }
+}
+
+/// # Safety
+/// See the module's safety contract: `vr` and `value` point to `nvr` elements each.
+pub unsafe fn get_string<M: Model>(
+    c: Component,
+    vr: *const ValueReference,
+    nvr: usize,
+    value: *mut *const c_char,
+) -> Status {
+    // SAFETY: forwarded with this function's contract.
+    unsafe { no_variables_of_type::<M, _>(c, "fmi2GetString", mask::GET, "String", vr, nvr, value) }
+}
+
+/// # Safety
+/// See the module's safety contract: `vr` and `value` point to `nvr` elements each.
+pub unsafe fn set_boolean<M: Model>(
     c: Component,
     vr: *const ValueReference,
     nvr: usize,
     value: *const Boolean,
 ) -> Status {
-    no_variables_of_type(
-        c,
-        "fmi2SetBoolean",
-        mask::SET_OTHER,
-        "Boolean",
-        vr,
-        nvr,
-        value,
-    )
+    // SAFETY: forwarded with this function's contract.
+    unsafe {
+        no_variables_of_type::<M, _>(c, "fmi2SetBoolean", mask::SET_OTHER, "Boolean", vr, nvr, value)
+    }
 }
 
 /// # Safety
 /// See the module's safety contract: `vr` and `value` point to `nvr` elements each.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetString(
+pub unsafe fn set_string<M: Model>(
     c: Component,
     vr: *const ValueReference,
     nvr: usize,
     value: *const *const c_char,
 ) -> Status {
-    no_variables_of_type(
-        c,
-        "fmi2SetString",
-        mask::SET_OTHER,
-        "String",
-        vr,
-        nvr,
-        value,
-    )
+    // SAFETY: forwarded with this function's contract.
+    unsafe {
+        no_variables_of_type::<M, _>(c, "fmi2SetString", mask::SET_OTHER, "String", vr, nvr, value)
+    }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -701,14 +659,13 @@ pub unsafe extern "C" fn fmi2SetString(
 /// # Safety
 /// See the module's safety contract: `state` points to a readable and writable `fmi2FMUstate`
 /// (null, or a state this instance returned, which is then overwritten in place).
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetFMUstate(c: Component, state: *mut FmuState) -> Status {
+pub unsafe fn get_fmu_state<M: Model>(c: Component, state: *mut FmuState) -> Status {
     const F: &str = "fmi2GetFMUstate";
-    with_instance(c, F, mask::FMU_STATE, |inst| {
+    with_instance::<M>(c, F, mask::FMU_STATE, |inst| {
         if state.is_null() {
             return null(inst, F, "FMUstate");
         }
-        let snap = inst.snapshot();
+        let snap = inst.model.state();
         // SAFETY: state is non-null and points to the importer's fmi2FMUstate variable (this
         // function's contract); its value is only compared with this instance's handles.
         unsafe { *state = inst.put_state(*state, snap) };
@@ -716,18 +673,16 @@ pub unsafe extern "C" fn fmi2GetFMUstate(c: Component, state: *mut FmuState) -> 
     })
 }
 
-/// # Safety
-/// See the module's safety contract (`state` may be any value).
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetFMUstate(c: Component, state: FmuState) -> Status {
+/// `c` and `state` may be any values: they are looked up, never trusted.
+pub fn set_fmu_state<M: Model>(c: Component, state: FmuState) -> Status {
     const F: &str = "fmi2SetFMUstate";
-    with_instance(c, F, mask::FMU_STATE, |inst| {
+    with_instance::<M>(c, F, mask::FMU_STATE, |inst| {
         if state.is_null() {
             return null(inst, F, "FMUstate");
         }
-        match inst.state(state).copied() {
+        match inst.state(state).cloned() {
             Some(snap) => {
-                inst.restore(&snap);
+                inst.model.restore(&snap);
                 OK
             }
             None => inst.error(&foreign_state(F, "FMUstate")),
@@ -738,10 +693,9 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: Component, state: FmuState) -> Statu
 /// # Safety
 /// See the module's safety contract: `state` points to a readable and writable `fmi2FMUstate`
 /// (whose value may be anything; null is a no-op).
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2FreeFMUstate(c: Component, state: *mut FmuState) -> Status {
+pub unsafe fn free_fmu_state<M: Model>(c: Component, state: *mut FmuState) -> Status {
     const F: &str = "fmi2FreeFMUstate";
-    with_instance(c, F, mask::FMU_STATE, |inst| {
+    with_instance::<M>(c, F, mask::FMU_STATE, |inst| {
         if state.is_null() {
             return null(inst, F, "FMUstate");
         }
@@ -762,41 +716,40 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(c: Component, state: *mut FmuState) ->
 
 /// # Safety
 /// See the module's safety contract: `size` points to a writable `size_t`.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+pub unsafe fn serialized_fmu_state_size<M: Model>(
     c: Component,
     state: FmuState,
     size: *mut usize,
 ) -> Status {
     const F: &str = "fmi2SerializedFMUstateSize";
-    with_instance(c, F, mask::FMU_STATE, |inst| {
+    with_instance::<M>(c, F, mask::FMU_STATE, |inst| {
         if size.is_null() {
             return null(inst, F, "size");
         }
-        if inst.state(state).is_none() {
+        let Some(snap) = inst.state(state) else {
             return inst.error(&foreign_state(F, "FMUstate"));
-        }
+        };
+        let n = M::encode(snap).len();
         // SAFETY: non-null and writable (this function's contract).
-        unsafe { *size = snapshot::serialized_size() };
+        unsafe { *size = n };
         OK
     })
 }
 
 /// # Safety
 /// See the module's safety contract: `serialized` points to `size` writable bytes.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SerializeFMUstate(
+pub unsafe fn serialize_fmu_state<M: Model>(
     c: Component,
     state: FmuState,
     serialized: *mut u8,
     size: usize,
 ) -> Status {
     const F: &str = "fmi2SerializeFMUstate";
-    with_instance(c, F, mask::FMU_STATE, |inst| {
+    with_instance::<M>(c, F, mask::FMU_STATE, |inst| {
         let Some(snap) = inst.state(state) else {
             return inst.error(&foreign_state(F, "FMUstate"));
         };
-        let bytes = snap.encode();
+        let bytes = M::encode(snap);
         let need = bytes.len();
         if size < need {
             return inst.error(&format!(
@@ -815,15 +768,14 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
 /// # Safety
 /// See the module's safety contract: `serialized` points to `size` bytes and `state` to a
 /// readable and writable `fmi2FMUstate`.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+pub unsafe fn deserialize_fmu_state<M: Model>(
     c: Component,
     serialized: *const u8,
     size: usize,
     state: *mut FmuState,
 ) -> Status {
     const F: &str = "fmi2DeSerializeFMUstate";
-    with_instance(c, F, mask::FMU_STATE, |inst| {
+    with_instance::<M>(c, F, mask::FMU_STATE, |inst| {
         if state.is_null() {
             return null(inst, F, "FMUstate");
         }
@@ -831,7 +783,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
         let Some(bytes) = (unsafe { slice(serialized, size) }) else {
             return null(inst, F, "serializedState[]");
         };
-        match Snapshot::decode(bytes) {
+        match M::decode(bytes) {
             Ok(snap) => {
                 // SAFETY: state is non-null and points to the importer's fmi2FMUstate variable
                 // (this function's contract); its value is only compared with our handles.
@@ -850,8 +802,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
 /// # Safety
 /// See the module's safety contract: `v_unknown_ref` and `dv_unknown` point to `n_unknown`
 /// elements, `v_known_ref` and `dv_known` to `n_known`.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
+pub unsafe fn get_directional_derivative<M: Model>(
     c: Component,
     v_unknown_ref: *const ValueReference,
     n_unknown: usize,
@@ -861,7 +812,7 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     dv_unknown: *mut f64,
 ) -> Status {
     const F: &str = "fmi2GetDirectionalDerivative";
-    with_instance(c, F, mask::DIRECTIONAL_DERIVATIVE, |inst| {
+    with_instance::<M>(c, F, mask::DIRECTIONAL_DERIVATIVE, |inst| {
         // SAFETY: the four arrays have the lengths this function's contract says.
         let Some(unknown) = (unsafe { slice(v_unknown_ref, n_unknown) }) else {
             return null(inst, F, "vUnknown_ref[]");
@@ -878,48 +829,43 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
         let Some(result) = (unsafe { slice_mut(dv_unknown, n_unknown) }) else {
             return null(inst, F, "dvUnknown[]");
         };
-        let mut columns = Vec::with_capacity(n_known);
+        if !M::PROVIDES_DIRECTIONAL_DERIVATIVE {
+            return inst.error(&format!(
+                "{F}: not supported: this FMU declares providesDirectionalDerivative=\"false\""
+            ));
+        }
         for (j, (&raw, &dv)) in known.iter().zip(seed).enumerate() {
-            let col = Vr::from_raw(raw).and_then(|v| INPUTS.iter().position(|&i| i == v));
-            let Some(col) = col else {
+            if !M::variable(raw).is_some_and(|v| v.causality == Causality::Input) {
                 return inst.error(&format!(
                     "{F}: vKnown_ref[{j}] = {raw} is not an input of this FMU"
                 ));
-            };
+            }
             if !dv.is_finite() {
                 return inst.error(&format!("{F}: dvKnown[{j}] = {dv} is not finite"));
             }
-            columns.push((col, dv));
         }
-        let jac = inst.model.jacobian();
-        let mut rows = Vec::with_capacity(n_unknown);
         for (i, &raw) in unknown.iter().enumerate() {
-            let v = Vr::from_raw(raw);
-            if let Some(v) = v.filter(|v| v.variable().ty != VarType::Real) {
+            let var = M::variable(raw);
+            if let Some(v) = var.filter(|v| v.ty != VarType::Real) {
                 return inst.error(&format!(
-                    "{F}: vUnknown_ref[{i}] = {raw} is the {} output `{}`, which has no \
+                    "{F}: vUnknown_ref[{i}] = {raw} is the {} {} `{}`, which has no \
                      derivative",
-                    v.variable().ty.name(),
-                    v.variable().name
+                    v.ty.name(),
+                    v.causality.name(),
+                    v.name
                 ));
             }
-            let row = v.and_then(|v| model::jacobian_row(&jac, v));
-            let Some(row) = row else {
+            if !var.is_some_and(|v| v.causality == Causality::Output) {
                 return inst.error(&format!(
                     "{F}: vUnknown_ref[{i}] = {raw} is not an output of this FMU"
                 ));
-            };
-            rows.push(row);
-        }
-        for (i, (out, row)) in result.iter_mut().zip(rows).enumerate() {
-            *out = columns.iter().map(|&(col, dv)| row[col] * dv).sum();
-            if !out.is_finite() {
-                return inst.error(&format!(
-                    "{F}: dvUnknown[{i}] = {} is not finite at the current parameters and \
-                     inputs (the law's Jacobian overflowed)",
-                    *out
-                ));
             }
+        }
+        if let Err(e) = inst
+            .model
+            .directional_derivative(unknown, known, seed, result)
+        {
+            return inst.error(&format!("{F}: {e}"));
         }
         OK
     })
@@ -929,10 +875,8 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
 // Co-simulation
 // ---------------------------------------------------------------------------------------------
 
-/// # Safety
-/// See the module's safety contract (no array is read: the call is always rejected).
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+/// No array is read: the call is always rejected.
+pub fn set_real_input_derivatives<M: Model>(
     c: Component,
     _vr: *const ValueReference,
     _nvr: usize,
@@ -940,17 +884,15 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     _value: *const f64,
 ) -> Status {
     const F: &str = "fmi2SetRealInputDerivatives";
-    with_instance(c, F, mask::SET_REAL_INPUT_DERIVATIVES, |inst| {
+    with_instance::<M>(c, F, mask::SET_REAL_INPUT_DERIVATIVES, |inst| {
         inst.error(&format!(
             "{F}: not supported: this FMU declares canInterpolateInputs=\"false\""
         ))
     })
 }
 
-/// # Safety
-/// See the module's safety contract (no array is written: the call is always rejected).
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+/// No array is written: the call is always rejected.
+pub fn get_real_output_derivatives<M: Model>(
     c: Component,
     _vr: *const ValueReference,
     _nvr: usize,
@@ -958,7 +900,7 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     _value: *mut f64,
 ) -> Status {
     const F: &str = "fmi2GetRealOutputDerivatives";
-    with_instance(c, F, mask::GET_REAL_OUTPUT_DERIVATIVES, |inst| {
+    with_instance::<M>(c, F, mask::GET_REAL_OUTPUT_DERIVATIVES, |inst| {
         inst.error(&format!(
             "{F}: not supported: this FMU declares maxOutputDerivativeOrder=\"0\""
         ))
@@ -972,10 +914,8 @@ fn time_tolerance(t: f64) -> f64 {
     1e-9 * t.abs().max(1.0)
 }
 
-/// # Safety
-/// See the module's safety contract (`c` may be any value).
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2DoStep(
+/// `c` may be any value: it is looked up, never trusted.
+pub fn do_step<M: Model>(
     c: Component,
     current_communication_point: f64,
     communication_step_size: f64,
@@ -983,8 +923,8 @@ pub unsafe extern "C" fn fmi2DoStep(
 ) -> Status {
     const F: &str = "fmi2DoStep";
     let (t, h) = (current_communication_point, communication_step_size);
-    with_instance(c, F, mask::DO_STEP, |inst| {
-        let now = inst.model.time;
+    with_instance::<M>(c, F, mask::DO_STEP, |inst| {
+        let now = inst.model.time();
         if !t.is_finite() || !h.is_finite() {
             return inst.fail(&format!(
                 "{F}: currentCommunicationPoint = {t} and communicationStepSize = {h} \
@@ -1009,37 +949,43 @@ pub unsafe extern "C" fn fmi2DoStep(
         }
         let next = now + h;
         if !next.is_finite() {
-            // The FMU's time must stay a number: d(t) and every later check are evaluated on it.
+            // The FMU's time must stay a number: the model and every later check use it.
             return inst.fail(&format!(
                 "{F}: a step of {h} from {now} overflows the FMU's time to {next}"
             ));
         }
-        inst.model.time = next;
-        inst.invalidate();
-        OK
+        if let Err(e) = inst.model.validate_step(h) {
+            // Refused before anything changed: the instance stays in mode StepComplete and
+            // the importer may retry with a step the model accepts.
+            return inst.error(&format!("{F}: communicationStepSize = {h} refused: {e}"));
+        }
+        // The model steps from its own time (equal to t within the tolerance), so the time
+        // stays the start time plus the sum of the steps.
+        match inst.model.do_step(now, h, &inst.log) {
+            Ok(()) => OK,
+            Err(e) => inst.fail(&format!("{F}: {e}")),
+        }
     })
 }
 
-/// # Safety
-/// See the module's safety contract (`c` may be any value).
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2CancelStep(c: Component) -> Status {
+/// `c` may be any value: it is looked up, never trusted.
+pub fn cancel_step<M: Model>(c: Component) -> Status {
     // Steps are never asynchronous, so mode StepInProgress is never reached and the mask
     // rejects every call with "illegal call sequence".
-    with_instance(c, "fmi2CancelStep", mask::CANCEL_STEP, |_| OK)
+    with_instance::<M>(c, "fmi2CancelStep", mask::CANCEL_STEP, |_| OK)
 }
 
 /// Runs `body` with the status out-pointer `value` (null is rejected).
 ///
 /// # Safety
 /// A non-null `value` points to a writable `T`.
-unsafe fn status_query<T>(
+unsafe fn status_query<M: Model, T>(
     c: Component,
     function: &str,
     value: *mut T,
-    body: impl FnOnce(&mut Instance, &mut T) -> Status,
+    body: impl FnOnce(&mut Instance<M>, &mut T) -> Status,
 ) -> Status {
-    with_instance(c, function, mask::GET_STATUS, |inst| {
+    with_instance::<M>(c, function, mask::GET_STATUS, |inst| {
         // SAFETY: non-null checked by as_mut; writable by this function's contract.
         match unsafe { value.as_mut() } {
             Some(v) => body(inst, v),
@@ -1048,8 +994,8 @@ unsafe fn status_query<T>(
     })
 }
 
-fn not_available(inst: &Instance, function: &str, kind: c_int) -> Status {
-    inst.log(
+fn not_available<M: Model>(inst: &Instance<M>, function: &str, kind: c_int) -> Status {
+    inst.log.log(
         DISCARD,
         LogCategory::Warning,
         &format!("{function}: status kind {kind} is not available (steps complete synchronously)"),
@@ -1059,23 +1005,21 @@ fn not_available(inst: &Instance, function: &str, kind: c_int) -> Status {
 
 /// # Safety
 /// See the module's safety contract: `value` points to a writable `fmi2Status`.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetStatus(c: Component, kind: c_int, value: *mut Status) -> Status {
+pub unsafe fn get_status<M: Model>(c: Component, kind: c_int, value: *mut Status) -> Status {
     const F: &str = "fmi2GetStatus";
     // SAFETY: value is as this function's contract says.
-    unsafe { status_query(c, F, value, |inst, _| not_available(inst, F, kind)) }
+    unsafe { status_query::<M, _>(c, F, value, |inst, _| not_available(inst, F, kind)) }
 }
 
 /// # Safety
 /// See the module's safety contract: `value` points to a writable `fmi2Real`.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetRealStatus(c: Component, kind: c_int, value: *mut f64) -> Status {
+pub unsafe fn get_real_status<M: Model>(c: Component, kind: c_int, value: *mut f64) -> Status {
     const F: &str = "fmi2GetRealStatus";
     // SAFETY: value is as this function's contract says.
     unsafe {
-        status_query(c, F, value, |inst, v| {
+        status_query::<M, _>(c, F, value, |inst, v| {
             if kind == LAST_SUCCESSFUL_TIME {
-                *v = inst.model.time;
+                *v = inst.model.time();
                 OK
             } else {
                 not_available(inst, F, kind)
@@ -1086,21 +1030,19 @@ pub unsafe extern "C" fn fmi2GetRealStatus(c: Component, kind: c_int, value: *mu
 
 /// # Safety
 /// See the module's safety contract: `value` points to a writable `fmi2Integer`.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetIntegerStatus(
+pub unsafe fn get_integer_status<M: Model>(
     c: Component,
     kind: c_int,
     value: *mut c_int,
 ) -> Status {
     const F: &str = "fmi2GetIntegerStatus";
     // SAFETY: value is as this function's contract says.
-    unsafe { status_query(c, F, value, |inst, _| not_available(inst, F, kind)) }
+    unsafe { status_query::<M, _>(c, F, value, |inst, _| not_available(inst, F, kind)) }
 }
 
 /// # Safety
 /// See the module's safety contract: `value` points to a writable `fmi2Boolean`.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetBooleanStatus(
+pub unsafe fn get_boolean_status<M: Model>(
     c: Component,
     kind: c_int,
     value: *mut Boolean,
@@ -1108,10 +1050,9 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
     const F: &str = "fmi2GetBooleanStatus";
     // SAFETY: value is as this function's contract says.
     unsafe {
-        status_query(c, F, value, |inst, v| {
+        status_query::<M, _>(c, F, value, |inst, v| {
             if kind == TERMINATED {
-                // The controller never asks to end the simulation.
-                *v = FALSE;
+                *v = if inst.model.terminated() { TRUE } else { FALSE };
                 OK
             } else {
                 not_available(inst, F, kind)
@@ -1122,13 +1063,12 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
 
 /// # Safety
 /// See the module's safety contract: `value` points to a writable `fmi2String`.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetStringStatus(
+pub unsafe fn get_string_status<M: Model>(
     c: Component,
     kind: c_int,
     value: *mut *const c_char,
 ) -> Status {
     const F: &str = "fmi2GetStringStatus";
     // SAFETY: value is as this function's contract says.
-    unsafe { status_query(c, F, value, |inst, _| not_available(inst, F, kind)) }
+    unsafe { status_query::<M, _>(c, F, value, |inst, _| not_available(inst, F, kind)) }
 }

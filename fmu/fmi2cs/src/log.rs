@@ -1,0 +1,140 @@
+//! Logging by category: the three categories the layer reports in, and the logger of one
+//! instance (the importer's callback, its environment, which categories are on).
+
+use crate::types::{ERROR, Logger, OK, Status, WARNING};
+use std::ffi::{CString, c_void};
+
+/// The debug-logging categories (declared in `LogCategories`, accepted by `fmi2SetDebugLogging`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LogCategory {
+    /// Mode changes, the resource location, and the model's own events.
+    Events = 0,
+    /// fmi2Warning messages.
+    Warning = 1,
+    /// fmi2Error messages: illegal call sequences, bad arguments, rejected values.
+    Error = 2,
+}
+
+impl LogCategory {
+    pub const ALL: [LogCategory; 3] = [
+        LogCategory::Events,
+        LogCategory::Warning,
+        LogCategory::Error,
+    ];
+
+    /// The category's name in the model description.
+    pub const fn name(self) -> &'static str {
+        match self {
+            LogCategory::Events => "logEvents",
+            LogCategory::Warning => "logStatusWarning",
+            LogCategory::Error => "logStatusError",
+        }
+    }
+
+    /// The category called `name`, if declared.
+    pub fn by_name(name: &str) -> Option<LogCategory> {
+        Self::ALL.into_iter().find(|c| c.name() == name)
+    }
+}
+
+/// The logger of one instance: the importer's callback and environment, copied at
+/// `fmi2Instantiate`, and which categories reach it.
+pub struct Log {
+    name: CString,
+    logger: Logger,
+    env: *mut c_void,
+    /// Per [`LogCategory`]: whether its messages reach the logger.
+    enabled: [bool; 3],
+}
+
+impl Log {
+    /// The logger of instance `name` (categories all on if `logging_on`; warnings and errors
+    /// are always on until `fmi2SetDebugLogging` turns them off).
+    pub fn new(name: CString, logger: Logger, env: *mut c_void, logging_on: bool) -> Log {
+        Log {
+            name,
+            logger,
+            env,
+            enabled: [logging_on, true, true],
+        }
+    }
+
+    /// Sends `message` to the logger if `category` is enabled, through the `"%s"` format.
+    pub fn log(&self, status: Status, category: LogCategory, message: &str) {
+        if self.enabled[category as usize] {
+            // SAFETY: logger and env are the importer's, copied together at fmi2Instantiate.
+            unsafe { log_to(self.logger, self.env, &self.name, status, category, message) };
+        }
+    }
+
+    /// Logs `message` as an error and returns fmi2Error.
+    pub fn error(&self, message: &str) -> Status {
+        self.log(ERROR, LogCategory::Error, message);
+        ERROR
+    }
+
+    /// Logs `message` as a warning and returns fmi2Warning.
+    pub fn warn(&self, message: &str) -> Status {
+        self.log(WARNING, LogCategory::Warning, message);
+        WARNING
+    }
+
+    /// Logs `message` in category logEvents.
+    pub fn event(&self, message: &str) {
+        self.log(OK, LogCategory::Events, message);
+    }
+
+    /// Enables or disables categories (all when `names` is empty). Unknown names are rejected
+    /// before anything changes.
+    pub fn set_debug_logging(&mut self, on: bool, names: &[&str]) -> Result<(), String> {
+        let mut picked = Vec::with_capacity(names.len());
+        for name in names {
+            match LogCategory::by_name(name) {
+                Some(c) => picked.push(c),
+                None => {
+                    let declared: Vec<&str> = LogCategory::ALL.iter().map(|c| c.name()).collect();
+                    return Err(format!(
+                        "unknown log category `{name}`; declared: {}",
+                        declared.join(", ")
+                    ));
+                }
+            }
+        }
+        if picked.is_empty() {
+            self.enabled = [on; 3];
+        } else {
+            for c in picked {
+                self.enabled[c as usize] = on;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Calls `logger` (if any) as `logger(env, name, status, category, "%s", message)`.
+///
+/// # Safety
+/// `logger` and `env` must be the pair the importer passed in its `fmi2CallbackFunctions`.
+pub unsafe fn log_to(
+    logger: Logger,
+    env: *mut c_void,
+    name: &CString,
+    status: Status,
+    category: LogCategory,
+    message: &str,
+) {
+    let Some(logger) = logger else { return };
+    let text = CString::new(message.replace('\0', "\\0")).unwrap_or_default();
+    let cat = CString::new(category.name()).unwrap_or_default();
+    // SAFETY: the importer's logger takes the format and one C string for "%s".
+    unsafe {
+        logger(
+            env,
+            name.as_ptr(),
+            status,
+            cat.as_ptr(),
+            c"%s".as_ptr(),
+            text.as_ptr(),
+        )
+    };
+}

@@ -1,0 +1,187 @@
+//! What a hosted model has: its variable table and the behaviour the layer calls into. The layer
+//! resolves value references, checks types, causalities and the call sequence, and hands the
+//! model only calls that FMI 2.0 allows, with value references of its own table.
+
+use crate::log::Log;
+use std::path::Path;
+
+/// FMI 2.0 causality of a variable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Causality {
+    /// `causality="parameter"` (`initial="exact"`): set before initialization when fixed.
+    Parameter,
+    /// `causality="input"` (with a start value).
+    Input,
+    /// `causality="output"` (`initial="calculated"`).
+    Output,
+}
+
+impl Causality {
+    /// The attribute value in the model description.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Causality::Parameter => "parameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+        }
+    }
+}
+
+/// FMI 2.0 variability of a variable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Variability {
+    /// Set before `fmi2ExitInitializationMode`, constant after.
+    Fixed,
+    /// Changes only at communication points (the only choice for a non-Real).
+    Discrete,
+    /// A Real that may change at any time.
+    Continuous,
+}
+
+impl Variability {
+    /// The attribute value in the model description.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Variability::Fixed => "fixed",
+            Variability::Discrete => "discrete",
+            Variability::Continuous => "continuous",
+        }
+    }
+}
+
+/// The FMI 2.0 type of a variable (its element in `ModelVariables`, its `fmi2Get*` function).
+/// The layer hosts Real and Integer variables; `fmi2Get/SetBoolean` and `fmi2Get/SetString`
+/// reject every value reference.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum VarType {
+    Real,
+    Integer,
+}
+
+impl VarType {
+    /// The type's name in the model description and in `fmi2GetReal` / `fmi2GetInteger`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            VarType::Real => "Real",
+            VarType::Integer => "Integer",
+        }
+    }
+}
+
+/// One scalar variable as the layer and the packer see it. Start values are not here: they are
+/// the model's ([`Model::start_value`]), so the same table serves an FMU re-exported with other
+/// start values.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Variable {
+    pub vr: u32,
+    pub name: &'static str,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub ty: VarType,
+    /// The unit of a Real (a `UnitDefinitions` name); empty for other types.
+    pub unit: &'static str,
+    /// The `min` attribute of a Real, if any.
+    pub min: Option<f64>,
+    pub description: &'static str,
+}
+
+/// A model hosted by the layer (the Reference FMUs' `model.c`). The layer guarantees:
+/// every value reference passed in is one of [`Model::variables`] of the right type; `set_*` is
+/// never called for an output, nor for a fixed parameter after initialization; `do_step` only
+/// after the step passed the layer's checks and [`Model::validate_step`]. Every `Err(String)` is
+/// logged by the layer in category `logStatusError`, prefixed with the function and argument.
+pub trait Model: Clone + Sized + 'static {
+    /// The FMU state of `fmi2GetFMUstate` (a copy of what a restore needs).
+    type State: Clone + 'static;
+
+    /// The GUID of the model description this binary was built for.
+    fn guid() -> &'static str;
+
+    /// The variable table, in model-description order.
+    fn variables() -> &'static [Variable];
+
+    /// The variable with value reference `vr` (default: a search of [`Model::variables`]).
+    fn variable(vr: u32) -> Option<&'static Variable> {
+        Self::variables().iter().find(|v| v.vr == vr)
+    }
+
+    /// A new instance from the unpacked `resources/` folder (`fmi2Instantiate`); the layer keeps
+    /// a copy to restore at `fmi2Reset`. `log` is the new instance's logger.
+    fn instantiate(resources: &Path, log: &Log) -> Result<Self, String>;
+
+    /// The FMU's own time (the start time plus the h of every completed step).
+    fn time(&self) -> f64;
+
+    /// Sets the start time (`fmi2SetupExperiment`; finite, checked by the layer).
+    fn set_start_time(&mut self, t: f64);
+
+    /// Called at `fmi2ExitInitializationMode`, e.g. to log the parameters in force.
+    fn exit_initialization(&mut self, _log: &Log) {}
+
+    /// The value of Real variable `vr` (any causality). An `Err` says why it is not available.
+    fn get_real(&mut self, vr: u32, log: &Log) -> Result<f64, String>;
+
+    /// Checks a value for the Real parameter or input `vr` without storing it.
+    fn check_real(&self, vr: u32, value: f64) -> Result<(), String>;
+
+    /// Stores a value [`Model::check_real`] accepted.
+    fn set_real(&mut self, vr: u32, value: f64);
+
+    /// The value of Integer variable `vr`.
+    fn get_integer(&mut self, vr: u32, _log: &Log) -> Result<i32, String> {
+        Err(format!("Integer variable {vr} has no value"))
+    }
+
+    /// Checks a value for the Integer parameter or input `vr` without storing it.
+    fn check_integer(&self, _vr: u32, _value: i32) -> Result<(), String> {
+        Ok(())
+    }
+
+    /// Stores a value [`Model::check_integer`] accepted.
+    fn set_integer(&mut self, _vr: u32, _value: i32) {}
+
+    /// Whether a communication step of `h` (finite, > 0) is one this model can take; e.g. a
+    /// model with an inner fixed step refuses an `h` that is not a whole multiple of it. A
+    /// refused step changes nothing and the instance stays in step mode.
+    fn validate_step(&self, _h: f64) -> Result<(), String> {
+        Ok(())
+    }
+
+    /// Advances from the FMU's time `t` by `h` (both checked by the layer, `t + h` finite); the
+    /// model's time is `t + h` afterwards. An `Err` puts the instance in mode Error.
+    fn do_step(&mut self, t: f64, h: f64, log: &Log) -> Result<(), String>;
+
+    /// Whether `fmi2GetBooleanStatus(fmi2Terminated)` reports that the simulation must end.
+    fn terminated(&self) -> bool {
+        false
+    }
+
+    /// The FMU state now.
+    fn state(&self) -> Self::State;
+
+    /// Restores a state of [`Model::state`].
+    fn restore(&mut self, state: &Self::State);
+
+    /// The position-independent serialized form of a state.
+    fn encode(state: &Self::State) -> Vec<u8>;
+
+    /// Reads a serialized state; the `Err` says why the bytes are not a state of this model.
+    fn decode(bytes: &[u8]) -> Result<Self::State, String>;
+
+    /// Whether the model provides [`Model::directional_derivative`]
+    /// (`providesDirectionalDerivative`).
+    const PROVIDES_DIRECTIONAL_DERIVATIVE: bool = false;
+
+    /// `out[i] = sum_j d unknown[i] / d known[j] * seed[j]` at the current point. The layer has
+    /// checked that every known is an input, every seed finite and every unknown a Real
+    /// output. An `Err` names the offending index (e.g. `dvUnknown[2] = inf is not finite`).
+    fn directional_derivative(
+        &mut self,
+        _unknown: &[u32],
+        _known: &[u32],
+        _seed: &[f64],
+        _out: &mut [f64],
+    ) -> Result<(), String> {
+        Err("not supported: this FMU declares providesDirectionalDerivative=\"false\"".into())
+    }
+}
