@@ -208,7 +208,10 @@ mod tests {
         assert_eq!(SCALARS.len(), VARIABLES.len());
         for (s, v) in SCALARS.iter().zip(VARIABLES) {
             assert_eq!(s.vr, v.vr.raw());
-            assert_eq!((s.name, s.causality, s.ty, s.unit), (v.name, v.causality, v.ty, v.unit));
+            assert_eq!(
+                (s.name, s.causality, s.ty, s.unit),
+                (v.name, v.causality, v.ty, v.unit)
+            );
             assert_eq!(<FollowerModel as fmi2cs::Model>::variable(s.vr), Some(s));
         }
     }

@@ -505,6 +505,25 @@ pub fn by_name(name: &str) -> Option<&'static Variable> {
     VARIABLES.iter().find(|v| v.name == name)
 }
 
+/// The debug-logging categories of the FMI layer.
+pub use fmi2cs::LogCategory;
+
+/// Names and descriptions of [`LogCategory`], in its order.
+pub const LOG_CATEGORIES: [(&str, &str); 3] = [
+    (
+        "logEvents",
+        "Mode changes, the resource location, the first engagement of the v_min guard (Remark 2)",
+    ),
+    (
+        "logStatusWarning",
+        "Messages of calls that return fmi2Warning",
+    ),
+    (
+        "logStatusError",
+        "Messages of calls that return fmi2Error: illegal call sequences, bad arguments, rejected values",
+    ),
+];
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -570,6 +589,13 @@ mod tests {
     }
 
     #[test]
+    fn log_categories_are_the_layers() {
+        let names: Vec<&str> = LOG_CATEGORIES.iter().map(|(n, _)| *n).collect();
+        let layer: Vec<&str> = LogCategory::ALL.iter().map(|c| c.name()).collect();
+        assert_eq!(names, layer);
+    }
+
+    #[test]
     fn rules_reject_what_they_say() {
         assert!(Rule::Finite.check(f64::NAN).is_err());
         assert!(Rule::Finite.check(f64::INFINITY).is_err());
@@ -580,22 +606,3 @@ mod tests {
         assert!(Rule::Positive.check(1e-300).is_ok());
     }
 }
-
-/// The debug-logging categories of the FMI layer.
-pub use fmi2cs::LogCategory;
-
-/// Names and descriptions of [`LogCategory`], in its order.
-pub const LOG_CATEGORIES: [(&str, &str); 3] = [
-    (
-        "logEvents",
-        "Mode changes, the resource location, the first engagement of the v_min guard (Remark 2)",
-    ),
-    (
-        "logStatusWarning",
-        "Messages of calls that return fmi2Warning",
-    ),
-    (
-        "logStatusError",
-        "Messages of calls that return fmi2Error: illegal call sequences, bad arguments, rejected values",
-    ),
-];

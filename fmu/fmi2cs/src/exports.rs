@@ -609,7 +609,9 @@ pub unsafe fn get_boolean<M: Model>(
     value: *mut Boolean,
 ) -> Status {
     // SAFETY: forwarded with this function's contract.
-    unsafe { no_variables_of_type::<M, _>(c, "fmi2GetBoolean", mask::GET, "Boolean", vr, nvr, value) }
+    unsafe {
+        no_variables_of_type::<M, _>(c, "fmi2GetBoolean", mask::GET, "Boolean", vr, nvr, value)
+    }
 }
 
 /// # Safety
@@ -634,7 +636,15 @@ pub unsafe fn set_boolean<M: Model>(
 ) -> Status {
     // SAFETY: forwarded with this function's contract.
     unsafe {
-        no_variables_of_type::<M, _>(c, "fmi2SetBoolean", mask::SET_OTHER, "Boolean", vr, nvr, value)
+        no_variables_of_type::<M, _>(
+            c,
+            "fmi2SetBoolean",
+            mask::SET_OTHER,
+            "Boolean",
+            vr,
+            nvr,
+            value,
+        )
     }
 }
 
@@ -648,7 +658,15 @@ pub unsafe fn set_string<M: Model>(
 ) -> Status {
     // SAFETY: forwarded with this function's contract.
     unsafe {
-        no_variables_of_type::<M, _>(c, "fmi2SetString", mask::SET_OTHER, "String", vr, nvr, value)
+        no_variables_of_type::<M, _>(
+            c,
+            "fmi2SetString",
+            mask::SET_OTHER,
+            "String",
+            vr,
+            nvr,
+            value,
+        )
     }
 }
 
@@ -1030,11 +1048,7 @@ pub unsafe fn get_real_status<M: Model>(c: Component, kind: c_int, value: *mut f
 
 /// # Safety
 /// See the module's safety contract: `value` points to a writable `fmi2Integer`.
-pub unsafe fn get_integer_status<M: Model>(
-    c: Component,
-    kind: c_int,
-    value: *mut c_int,
-) -> Status {
+pub unsafe fn get_integer_status<M: Model>(c: Component, kind: c_int, value: *mut c_int) -> Status {
     const F: &str = "fmi2GetIntegerStatus";
     // SAFETY: value is as this function's contract says.
     unsafe { status_query::<M, _>(c, F, value, |inst, _| not_available(inst, F, kind)) }

@@ -121,10 +121,7 @@ impl<M: Model> Instance<M> {
             existing.state = state;
             return reuse;
         }
-        let mut boxed = Box::new(Slot {
-            state,
-            _nonzero: 0,
-        });
+        let mut boxed = Box::new(Slot { state, _nonzero: 0 });
         // The box's address is the handle; moving the box into the map does not move its content.
         let handle: FmuState = (&raw mut *boxed).cast();
         self.states.insert(handle.addr(), boxed);

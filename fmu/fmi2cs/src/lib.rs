@@ -39,12 +39,12 @@ pub use model::{Causality, Model, VarType, Variability, Variable};
 #[macro_export]
 macro_rules! export_fmi2 {
     ($model:ty) => {
+        use ::std::ffi::{c_char as __c_char, c_int as __c_int};
         use $crate::types::{
             Boolean as __Boolean, CallbackFunctions as __CallbackFunctions,
             Component as __Component, FmuState as __FmuState, Status as __Status,
             ValueReference as __Vr,
         };
-        use ::std::ffi::{c_char as __c_char, c_int as __c_int};
 
         #[unsafe(no_mangle)]
         pub extern "C" fn fmi2GetTypesPlatform() -> *const __c_char {
@@ -67,7 +67,12 @@ macro_rules! export_fmi2 {
         ) -> __Status {
             // SAFETY: forwarded with this function's contract.
             unsafe {
-                $crate::exports::set_debug_logging::<$model>(c, logging_on, n_categories, categories)
+                $crate::exports::set_debug_logging::<$model>(
+                    c,
+                    logging_on,
+                    n_categories,
+                    categories,
+                )
             }
         }
 
@@ -260,7 +265,10 @@ macro_rules! export_fmi2 {
         /// # Safety
         /// See the safety contract of `fmi2cs::exports`.
         #[unsafe(no_mangle)]
-        pub unsafe extern "C" fn fmi2GetFMUstate(c: __Component, state: *mut __FmuState) -> __Status {
+        pub unsafe extern "C" fn fmi2GetFMUstate(
+            c: __Component,
+            state: *mut __FmuState,
+        ) -> __Status {
             // SAFETY: forwarded with this function's contract.
             unsafe { $crate::exports::get_fmu_state::<$model>(c, state) }
         }
@@ -275,7 +283,10 @@ macro_rules! export_fmi2 {
         /// # Safety
         /// See the safety contract of `fmi2cs::exports`.
         #[unsafe(no_mangle)]
-        pub unsafe extern "C" fn fmi2FreeFMUstate(c: __Component, state: *mut __FmuState) -> __Status {
+        pub unsafe extern "C" fn fmi2FreeFMUstate(
+            c: __Component,
+            state: *mut __FmuState,
+        ) -> __Status {
             // SAFETY: forwarded with this function's contract.
             unsafe { $crate::exports::free_fmu_state::<$model>(c, state) }
         }
