@@ -1,22 +1,14 @@
-//! `documentation/index.html`: what the FMU does, the equations it implements and the variable
-//! table with units and start values, plus an optional note (the certified bounds of a design).
+//! `documentation/index.html`: what the FMU does and the equations it implements ([`INTRO`]),
+//! then, written by the packer `fmi2pack`, an optional note (the certified bounds of a design)
+//! and the variable table with units and start values.
 
-use crate::description::{DEFAULT_STEP_SIZE, DEFAULT_STOP_TIME, MODEL_IDENTIFIER, escape, number};
+use crate::description::{DEFAULT_STEP_SIZE, DEFAULT_STOP_TIME, MODEL_IDENTIFIER, number};
 use crate::model::Model;
-use crate::vars::{Causality, VARIABLES};
-use std::fmt::Write;
+use crate::vars::SCALARS;
 
-/// The page for the start values `start`; `note_html` (trusted HTML, may be empty) goes into a
-/// "Design" section.
-pub fn index_html(start: &Model, note_html: &str) -> String {
-    let mut h = String::new();
-    let _ = write!(
-        h,
-        r#"<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8"><title>{id}</title>
-<style>body{{font-family:sans-serif;max-width:60em;margin:auto}}table{{border-collapse:collapse}}
-td,th{{border:1px solid #999;padding:2px 6px}}code{{white-space:nowrap}}</style></head><body>
-<h1>{id}: leader-follower formation controller (FMI 2.0 co-simulation)</h1>
+/// The page's introduction (trusted HTML); `{id}`, `{stop}` and `{step}` are filled in by
+/// [`index_html`].
+const INTRO: &str = r#"<h1>{id}: leader-follower formation controller (FMI 2.0 co-simulation)</h1>
 <p>One instance controls one follower robot (unicycle model (1)) from its measured position and
 velocity relative to its leader. At every communication point it evaluates, on the FMU's own time
 t (the start time plus the h of every completed <code>fmi2DoStep</code>):</p>
@@ -41,35 +33,16 @@ inputs. Exact partial derivatives are available through <code>fmi2GetDirectional
 The FMU state can be saved, restored and serialized. Default experiment: 0 to {stop} s, step {step} s.</p>
 <p>The start values are read from <code>resources/start-values.txt</code> at instantiation (the same
 numbers as in modelDescription.xml).</p>
-"#,
-        id = MODEL_IDENTIFIER,
-        stop = number(DEFAULT_STOP_TIME),
-        step = number(DEFAULT_STEP_SIZE),
-    );
-    if !note_html.is_empty() {
-        let _ = write!(h, "<h2>Design</h2>\n{note_html}\n");
-    }
-    h.push_str(
-        "<h2>Variables</h2>\n<table><tr><th>name</th><th>value reference</th><th>causality</th>\
-         <th>type</th><th>unit</th><th>start</th><th>description</th></tr>\n",
-    );
-    for v in VARIABLES {
-        let causality = match v.causality {
-            Causality::Parameter => "parameter",
-            Causality::Input => "input",
-            Causality::Output => "output",
-        };
-        let start = start.get(v.vr).map(number).unwrap_or_default();
-        let _ = writeln!(
-            h,
-            "<tr><td><code>{}</code></td><td>{}</td><td>{causality}</td><td>{}</td><td>{}</td><td>{start}</td><td>{}</td></tr>",
-            escape(v.name),
-            v.vr.raw(),
-            v.ty.name(),
-            escape(v.unit),
-            escape(v.description)
-        );
-    }
-    h.push_str("</table>\n</body></html>\n");
-    h
+"#;
+
+/// The page for the start values `start`; `note_html` (trusted HTML, may be empty) goes into a
+/// "Design" section.
+pub fn index_html(start: &Model, note_html: &str) -> String {
+    let intro = INTRO
+        .replace("{id}", MODEL_IDENTIFIER)
+        .replace("{stop}", &number(DEFAULT_STOP_TIME))
+        .replace("{step}", &number(DEFAULT_STEP_SIZE));
+    fmi2pack::documentation_html(MODEL_IDENTIFIER, &intro, note_html, &SCALARS, |vr| {
+        crate::description::start_value(start, vr)
+    })
 }

@@ -1,0 +1,97 @@
+//! Writing and reading the `.fmu` zip archive.
+
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
+
+/// Why writing or reading an archive failed; names the file and entry.
+#[derive(Debug, thiserror::Error)]
+pub enum ArchiveError {
+    /// Reading or writing a file failed.
+    #[error("{}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    /// The archive could not be read or written.
+    #[error("{}: {source}", path.display())]
+    Zip {
+        path: PathBuf,
+        source: zip::result::ZipError,
+    },
+    /// The archive lacks an entry that was asked for.
+    #[error("{}: the FMU has no entry `{entry}`", path.display())]
+    MissingEntry { path: PathBuf, entry: String },
+}
+
+fn io(path: &Path) -> impl Fn(std::io::Error) -> ArchiveError + '_ {
+    move |source| ArchiveError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+fn zip_err(path: &Path) -> impl Fn(zip::result::ZipError) -> ArchiveError + '_ {
+    move |source| ArchiveError::Zip {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// Writes the archive `out` with `entries` (name inside the archive, bytes), deflated, in this
+/// order. The archive is written beside `out` and renamed, so a failed write never leaves a
+/// half-written FMU; missing parent folders are created.
+pub fn write_archive(out: &Path, entries: &[(String, Vec<u8>)]) -> Result<(), ArchiveError> {
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(io(dir))?;
+    }
+    let tmp = out.with_extension("fmu.partial");
+    let file = std::fs::File::create(&tmp).map_err(io(&tmp))?;
+    let mut zip = zip::ZipWriter::new(file);
+    let options = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated)
+        .unix_permissions(0o644);
+    for (name, bytes) in entries {
+        zip.start_file(name.as_str(), options)
+            .map_err(zip_err(&tmp))?;
+        zip.write_all(bytes).map_err(io(&tmp))?;
+    }
+    zip.finish().map_err(zip_err(&tmp))?;
+    std::fs::rename(&tmp, out).map_err(io(out))
+}
+
+/// Reads one entry of an FMU archive.
+pub fn read_entry(fmu: &Path, entry: &str) -> Result<Vec<u8>, ArchiveError> {
+    let file = std::fs::File::open(fmu).map_err(io(fmu))?;
+    let mut zip = zip::ZipArchive::new(file).map_err(zip_err(fmu))?;
+    let mut f = zip.by_name(entry).map_err(|_| ArchiveError::MissingEntry {
+        path: fmu.to_path_buf(),
+        entry: entry.to_string(),
+    })?;
+    let mut bytes = Vec::new();
+    f.read_to_end(&mut bytes).map_err(io(fmu))?;
+    Ok(bytes)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn entries_round_trip_and_a_missing_one_is_named() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("sub/x.fmu");
+        let entries = vec![
+            ("modelDescription.xml".to_string(), b"<a/>".to_vec()),
+            ("resources/r.txt".to_string(), vec![0, 1, 2, 255]),
+        ];
+        write_archive(&out, &entries).unwrap();
+        assert!(!out.with_extension("fmu.partial").exists());
+        for (name, bytes) in &entries {
+            assert_eq!(&read_entry(&out, name).unwrap(), bytes);
+        }
+        let e = read_entry(&out, "nope").unwrap_err().to_string();
+        assert!(e.contains("x.fmu") && e.contains("`nope`"), "{e}");
+        let e = read_entry(&dir.path().join("none.fmu"), "a").unwrap_err();
+        assert!(e.to_string().contains("none.fmu"), "{e}");
+    }
+}
