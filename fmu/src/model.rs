@@ -32,37 +32,15 @@ impl fmt::Display for InvalidValue {
 impl std::error::Error for InvalidValue {}
 
 impl Model {
-    /// The value of a parameter or input; `None` for an output (see [`Model::output`]).
+    /// The value of a parameter or input; `None` for an output (see [`output`]). Read through
+    /// [`Model::slot_mut`] of a copy, so each variable's storage is named in one place.
     pub fn get(&self, vr: Vr) -> Option<f64> {
-        let (p, x) = (&self.params, &self.inputs);
-        Some(match vr {
-            Vr::K11 => p.k[0][0],
-            Vr::K12 => p.k[0][1],
-            Vr::K13 => p.k[0][2],
-            Vr::K14 => p.k[0][3],
-            Vr::K21 => p.k[1][0],
-            Vr::K22 => p.k[1][1],
-            Vr::K23 => p.k[1][2],
-            Vr::K24 => p.k[1][3],
-            Vr::DX0 => p.d0[0],
-            Vr::DXF => p.df[0],
-            Vr::DY0 => p.d0[1],
-            Vr::DYF => p.df[1],
-            Vr::LambdaD => p.lambda_d,
-            Vr::VMin => p.v_min,
-            Vr::UMax => p.u_max,
-            Vr::AMax => p.a_max,
-            Vr::OmegaMax => p.omega_max,
-            Vr::RelX => x.rel_x,
-            Vr::RelY => x.rel_y,
-            Vr::RelVx => x.rel_vx,
-            Vr::RelVy => x.rel_vy,
-            Vr::Theta => x.theta,
-            Vr::V => x.v,
-            _ => return None,
-        })
+        let mut copy = *self;
+        copy.slot_mut(vr).map(|slot| *slot)
     }
 
+    /// Where parameter or input `vr` is stored; `None` for an output. The one place that maps a
+    /// value reference to its field (adding a parameter or input adds one arm here).
     fn slot_mut(&mut self, vr: Vr) -> Option<&mut f64> {
         let (p, x) = (&mut self.params, &mut self.inputs);
         Some(match vr {

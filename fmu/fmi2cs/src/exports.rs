@@ -1,15 +1,16 @@
-//! The FMI 2.0 co-simulation functions, generic over the hosted [`Model`]; [`crate::export_fmi2!`]
-//! exports them under their `fmi2*` names for one model. Each one looks the instance up in the registry
-//! of live instances (a freed, foreign or random pointer is rejected without being read), checks
-//! the allowed-call mask and its pointer arguments, runs inside `catch_unwind` (no panic crosses
+//! The FMI 2.0 co-simulation functions, generic over the hosted [`Model`];
+//! [`crate::export_fmi2!`] exports them under their `fmi2*` names for one model. Each one looks
+//! the instance up in the registry of live instances (a freed, foreign or random pointer, or an
+//! instance of another model, is rejected without being read), checks the allowed-call mask, the
+//! value references against the model's table and its pointer arguments, runs inside `catch_unwind` (no panic crosses
 //! the C boundary), and reports every rejection through the logger with a message naming the
 //! function and the offending argument.
 //!
 //! # Safety of the exported functions
 //!
-//! Every `fmi2*` function (and the function here it forwards to) is `unsafe` for the one reason FMI 2.0 gives: its array and
-//! out-pointer arguments are read and written as the standard describes them, which the function
-//! cannot check beyond null. So, for each function:
+//! Every `fmi2*` function with pointer arguments (and the function here it forwards to) is
+//! `unsafe` for the one reason FMI 2.0 gives: its array and out-pointer arguments are read and
+//! written as the standard describes them, which the function cannot check beyond null. So, for each function:
 //! - the component `c` may be any value: it is looked up, never trusted;
 //! - FMU states (`fmi2FMUstate`) may be any value: they are looked up among the instance's own;
 //! - a non-null array argument points to as many valid elements as its length argument says

@@ -1,6 +1,7 @@
 //! One FMU instance: the FMI 2.0 co-simulation state machine with the Reference FMUs'
-//! allowed-call masks, the logger ([`Log`]), the hosted model and the instance's FMU states. The only global is the registry of live instances ([`super::registry`]): everything
-//! else an instance needs lives here, so instances are independent and may live in different
+//! allowed-call masks, the logger ([`Log`]), the hosted model and the instance's FMU states. The
+//! only global is the registry of live instances ([`crate::registry`]): everything else an
+//! instance needs lives here, so instances are independent and may live in different
 //! threads.
 
 use crate::log::Log;
