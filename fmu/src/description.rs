@@ -85,7 +85,6 @@ pub fn initial_dependencies(vr: Vr) -> Vec<Vr> {
 /// The model's metadata for the packer: identifier, GUID, capabilities, units, log categories,
 /// the default experiment, the variable table and the model structure.
 pub fn info() -> fmi2pack::ModelInfo<'static> {
-    static GUID: std::sync::OnceLock<String> = std::sync::OnceLock::new();
     static TOOL: &str = concat!("fmu crate ", env!("CARGO_PKG_VERSION"));
     let unknowns = |deps: fn(Vr) -> Vec<Vr>| {
         OUTPUTS
@@ -98,7 +97,7 @@ pub fn info() -> fmi2pack::ModelInfo<'static> {
     };
     fmi2pack::ModelInfo {
         model_identifier: MODEL_IDENTIFIER,
-        guid: GUID.get_or_init(guid),
+        guid: guid(),
         description: "Leader-follower formation controller: u = K e (9) bounded by u_max, \
                       inverted through (6) with the v_min guard of Remark 2, then saturated by \
                       a_max / omega_max",

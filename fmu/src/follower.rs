@@ -8,7 +8,6 @@ use crate::snapshot::Snapshot;
 use crate::vars::{INPUTS, SCALARS, Vr};
 use fmi2cs::Log;
 use std::path::Path;
-use std::sync::OnceLock;
 
 /// One FormationFollower instance as the FMI layer hosts it.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -63,9 +62,8 @@ impl fmi2cs::Model for FollowerModel {
 
     const PROVIDES_DIRECTIONAL_DERIVATIVE: bool = true;
 
-    fn guid() -> &'static str {
-        static GUID: OnceLock<String> = OnceLock::new();
-        GUID.get_or_init(crate::description::guid)
+    fn guid() -> String {
+        crate::description::guid()
     }
 
     fn variables() -> &'static [fmi2cs::Variable] {

@@ -94,8 +94,10 @@ pub trait Model: Clone + Sized + 'static {
     /// The FMU state of `fmi2GetFMUstate` (a copy of what a restore needs).
     type State: Clone + 'static;
 
-    /// The GUID of the model description this binary was built for.
-    fn guid() -> &'static str;
+    /// The GUID of the model description this binary was built for (asked at each
+    /// `fmi2Instantiate`; an owned string, so a cdylib needs no heap-allocated static that
+    /// would outlive a `dlclose`).
+    fn guid() -> String;
 
     /// The variable table, in model-description order.
     fn variables() -> &'static [Variable];

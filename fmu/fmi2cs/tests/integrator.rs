@@ -82,8 +82,8 @@ impl Integrator {
 impl Model for Integrator {
     type State = Integrator;
 
-    fn guid() -> &'static str {
-        "{8c4e810f-3df3-4a00-8276-176fa3c9f000}"
+    fn guid() -> String {
+        "{8c4e810f-3df3-4a00-8276-176fa3c9f000}".into()
     }
 
     fn variables() -> &'static [Variable] {
@@ -195,8 +195,8 @@ struct Other;
 
 impl Model for Other {
     type State = ();
-    fn guid() -> &'static str {
-        "{other}"
+    fn guid() -> String {
+        "{other}".into()
     }
     fn variables() -> &'static [Variable] {
         &[]
@@ -264,7 +264,7 @@ fn instantiate(guid: &str) -> Option<Component> {
 }
 
 fn initialized() -> Component {
-    let c = instantiate(Integrator::guid()).expect("instantiated");
+    let c = instantiate(&Integrator::guid()).expect("instantiated");
     // SAFETY: c is live; no pointer arguments.
     unsafe {
         assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), OK);
@@ -323,7 +323,7 @@ fn integrates_and_refuses_a_step_that_is_not_a_multiple_of_dt() {
 #[test]
 fn the_layer_applies_causality_variability_and_types() {
     let _s = serial();
-    let c = instantiate(Integrator::guid()).expect("instantiated");
+    let c = instantiate(&Integrator::guid()).expect("instantiated");
     // A fixed parameter may be set before initialization, with the model's own check.
     assert_eq!(set_real(c, DT, 0.05), OK);
     assert_eq!(set_real(c, DT, -1.0), ERROR);

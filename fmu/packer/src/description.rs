@@ -36,7 +36,7 @@ pub struct Unknown {
 pub struct ModelInfo<'a> {
     /// `modelName` and `modelIdentifier` (the binary's name inside `binaries/`).
     pub model_identifier: &'a str,
-    pub guid: &'a str,
+    pub guid: String,
     pub description: &'a str,
     pub generation_tool: &'a str,
     pub co_simulation: CoSimulation,
@@ -97,7 +97,7 @@ pub fn model_description(info: &ModelInfo, start: impl Fn(u32) -> Option<f64>) -
             " numberOfEventIndicators=\"0\">"
         ),
         id = escape(info.model_identifier),
-        guid = escape(info.guid),
+        guid = escape(&info.guid),
         desc = escape(info.description),
         tool = escape(info.generation_tool),
     );
@@ -251,7 +251,7 @@ mod tests {
         let vars = table();
         let info = ModelInfo {
             model_identifier: "Integrator",
-            guid: "{g}",
+            guid: "{g}".into(),
             description: "y' = u",
             generation_tool: "test",
             co_simulation: CoSimulation {
