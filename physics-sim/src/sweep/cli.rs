@@ -6,8 +6,9 @@
 
 use super::error::SweepError;
 use super::plan::{Plan, Shard};
-use super::runner::{SweepOptions, controller_name, default_jobs, run_plan};
-use super::{figures, gains, merge, output, platoon, worst};
+use super::record::RunRecord;
+use super::runner::{SweepOptions, controller_name, default_jobs, run_indices_map};
+use super::{figures, gains, journal, merge, output, platoon, worst};
 use crate::noise::NoiseModel;
 use crate::run::ControllerKind;
 use crate::scenario::{PlantKind, Scenario};
@@ -120,6 +121,10 @@ pub struct SweepArgs {
     /// Output folder [default: sweep/NAME, or sweep/NAME/shard-K-of-M]
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// Go on with a killed sweep: skip the runs its journal (.NAME.journal beside the output
+    /// folder) records [default: start afresh]
+    #[arg(long)]
+    pub resume: bool,
     #[command(flatten)]
     pub sim: SimFlags,
 }
@@ -303,7 +308,6 @@ pub fn sweep(a: SweepArgs) -> Result<(), SweepError> {
             None => base,
         }
     });
-    let runs = run_plan(&sc, &plan, &opt)?;
     let meta = output::SweepMeta {
         scenario: sc.name.clone(),
         file: sc.file.clone(),
@@ -311,20 +315,87 @@ pub fn sweep(a: SweepArgs) -> Result<(), SweepError> {
         controller: controller_name(&opt.controller).to_string(),
         plan,
     };
+    let (runs, journal) = run_journaled(&sc, &meta, &out, a.resume, &opt)?;
     let stage = Staged::new(&out, SWEEP_FILES)?;
     let json = output::write(stage.dir(), &meta, &runs.records)?;
     eprintln!(
         "{} runs in {:.2} s on {} threads: {:.2} runs/s",
-        runs.records.len(),
+        runs.made,
         runs.wall_seconds,
         opt.jobs,
-        runs.runs_per_second()
+        runs.made as f64 / runs.wall_seconds
     );
     let shown = write_figures(&stage, &sc, &plan, &runs.records, &opt)?;
     let out = stage.commit()?;
+    journal.remove()?;
     print_stats(&out, &json);
     print!("{shown}");
     Ok(())
+}
+
+/// Every run of a journaled sweep, in index order; `made` of them run now, in `wall_seconds`.
+struct Journaled {
+    records: Vec<RunRecord>,
+    made: usize,
+    wall_seconds: f64,
+}
+
+/// The plan's runs with a [`journal`] beside `out`: each finished run appended as it
+/// finishes; with `resume` the runs an earlier (killed) sweep recorded are taken from it and
+/// only the others run. Returns every run in index order (the wall time and rate are of the
+/// runs made now) and the open journal, to remove once the folder is committed.
+fn run_journaled(
+    sc: &Scenario,
+    meta: &output::SweepMeta,
+    out: &Path,
+    resume: bool,
+    opt: &SweepOptions,
+) -> Result<(Journaled, journal::Journal), SweepError> {
+    let path = journal::path_for(out);
+    let indices = meta.plan.indices();
+    let (journal, mut done) = if resume {
+        let r = journal::Journal::resume(&path, meta, &indices)?;
+        if r.torn_bytes > 0 {
+            eprintln!(
+                "{}: a torn last record ({} bytes) cut off: its run is redone",
+                path.display(),
+                r.torn_bytes
+            );
+        }
+        eprintln!(
+            "resuming: {} of {} runs recorded in {}",
+            r.done.len(),
+            indices.len(),
+            path.display()
+        );
+        (r.journal, r.done)
+    } else {
+        (journal::Journal::create(&path, meta)?, Default::default())
+    };
+    let todo: Vec<usize> = indices
+        .iter()
+        .copied()
+        .filter(|i| !done.contains_key(i))
+        .collect();
+    let (fresh, wall_seconds) = run_indices_map(
+        sc,
+        &meta.plan,
+        &todo,
+        opt,
+        0,
+        |i, _, o| RunRecord::from_summary(i, &o.summary),
+        |r| journal.append(r),
+    )?;
+    let made_count = fresh.len();
+    done.extend(fresh.into_iter().map(|r| (r.index, r)));
+    Ok((
+        Journaled {
+            records: done.into_values().collect(),
+            made: made_count,
+            wall_seconds,
+        },
+        journal,
+    ))
 }
 
 /// The histogram and the worst seed's figures ([`figures`]) into the staged folder; returns

@@ -5,6 +5,7 @@
 //! - [`runner`]: the runs in parallel (rayon), no per-run files, one progress bar;
 //! - [`record`]: one run reduced to `sweep.csv`'s rows, and their exact text form;
 //! - [`stats`]: `sweep.json`'s figures (held, max e_p_ss / bound and its seed, quantiles);
+//! - [`journal`]: each finished run appended as it finishes, what `--resume` goes on from;
 //! - [`output`]: writing and reading a sweep directory; [`merge`]: shards into one sweep;
 //! - [`worst`]: the attaining noise of the designer's exact worst case
 //!   (`designer::worst_case`), written as a replay file and simulated;
@@ -19,6 +20,7 @@ pub mod error;
 pub mod figures;
 pub mod fit;
 pub mod gains;
+pub mod journal;
 pub mod merge;
 pub mod output;
 pub mod plan;

@@ -94,6 +94,23 @@ pub fn run_plan_map<T: Send>(
     series_points: usize,
     keep: impl Fn(usize, &Scenario, &RunOutput) -> T + Sync,
 ) -> Result<(Vec<T>, f64), SweepError> {
+    run_indices_map(sc, plan, &plan.indices(), opt, series_points, keep, |_| {
+        Ok(())
+    })
+}
+
+/// Runs `indices` (a subset of the plan's, ascending) as [`run_plan_map`] does, handing each
+/// kept value to `done` as soon as its run finishes (in completion order, from the worker
+/// thread: the sweep's journal appends it there). An error of `done` stops the sweep.
+pub fn run_indices_map<T: Send>(
+    sc: &Scenario,
+    plan: &Plan,
+    indices: &[usize],
+    opt: &SweepOptions,
+    series_points: usize,
+    keep: impl Fn(usize, &Scenario, &RunOutput) -> T + Sync,
+    done: impl Fn(&T) -> Result<(), SweepError> + Sync,
+) -> Result<(Vec<T>, f64), SweepError> {
     if opt.jobs == 0 {
         return Err(SweepError::Usage("--jobs must be at least 1".into()));
     }
@@ -101,7 +118,6 @@ pub fn run_plan_map<T: Send>(
         .num_threads(opt.jobs)
         .build()
         .map_err(|e| SweepError::Usage(format!("cannot start {} threads: {e}", opt.jobs)))?;
-    let indices = plan.indices();
     let bar = progress_bar(indices.len(), opt.progress, &sc.name);
     let mut run_opt = run_options(opt);
     run_opt.series_points = series_points;
@@ -115,8 +131,10 @@ pub fn run_plan_map<T: Send>(
                     seed: s.seed,
                     source,
                 })?;
+                let kept = keep(i, &s, &out);
+                done(&kept)?;
                 bar.inc(1);
-                Ok(keep(i, &s, &out))
+                Ok(kept)
             })
             .collect::<Result<Vec<_>, SweepError>>()
     })?;
