@@ -142,6 +142,9 @@ pub struct Scenario {
     pub reference: Reference,
     pub robots: Vec<Robot>,
     pub paper: Option<PaperFigures>,
+    /// SHA-256 (hex) of what the scenario was read from: its TOML text and every gains file it
+    /// names (path as written, then bytes), so a sweep's shards can prove they ran one input.
+    pub content_sha256: String,
 }
 
 impl Scenario {
@@ -376,6 +379,7 @@ impl Scenario {
         let proximity = c.positive("proximity", raw.proximity.unwrap_or(1.0))?;
         let reference = reference(&c, &raw.reference)?;
         let robots = robots(&c, &raw, control_period, dir)?;
+        let content_sha256 = content_hash(&c, text, &raw, dir)?;
         Ok(Scenario {
             file: file.to_string(),
             dir: dir.to_path_buf(),
@@ -396,8 +400,48 @@ impl Scenario {
             reference,
             robots,
             paper: raw.paper,
+            content_sha256,
         })
     }
+}
+
+/// SHA-256 (hex) of `bytes`.
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    use sha2::Digest;
+    sha2::Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+/// [`Scenario::content_sha256`]: the text, then per robot with a gains file its path as written
+/// and the file's bytes (each length-prefixed, so no two inputs hash alike by concatenation).
+fn content_hash(
+    c: &Checker,
+    text: &str,
+    raw: &RawScenario,
+    dir: &Path,
+) -> Result<String, SimError> {
+    let mut all = Vec::new();
+    let mut part = |bytes: &[u8]| {
+        all.extend_from_slice(&(bytes.len() as u64).to_le_bytes());
+        all.extend_from_slice(bytes);
+    };
+    part(text.as_bytes());
+    for (i, r) in raw.robots.iter().enumerate() {
+        if let Some(g) = &r.gains {
+            let bytes = std::fs::read(dir.join(g)).map_err(|e| {
+                c.err(
+                    &format!("robots[{i}].gains"),
+                    format!("\"{g}\""),
+                    &format!("cannot read: {e}"),
+                )
+            })?;
+            part(g.as_bytes());
+            part(&bytes);
+        }
+    }
+    Ok(sha256_hex(&all))
 }
 
 /// The reference with its values checked (finite, positive where a length or speed).
@@ -1069,6 +1113,20 @@ body = { accel_limit = 0.5 }
         );
         let s = Scenario::from_toml_str(&text, "test.toml", &dir).unwrap();
         assert_eq!(s.robots[1].params.k[1][3], -4.0);
+        // The content hash covers the gains file: the same gains written with one more space
+        // is another input (a sweep's shards must have read the same bytes), the same bytes
+        // read again the same one.
+        let again = Scenario::from_toml_str(&text, "test.toml", &dir).unwrap();
+        assert_eq!(again.content_sha256, s.content_sha256);
+        assert_eq!(s.content_sha256.len(), 64, "{}", s.content_sha256);
+        std::fs::write(
+            dir.join("g.json"),
+            r#"{"method": "theorem1", "K": [[-3.0, 0.0, -4.0, 0.0], [0.0, -3.0, 0.0, -4.0]] }"#,
+        )
+        .unwrap();
+        let spaced = Scenario::from_toml_str(&text, "test.toml", &dir).unwrap();
+        assert_eq!(spaced.robots[1].params.k, s.robots[1].params.k);
+        assert_ne!(spaced.content_sha256, s.content_sha256);
         std::fs::write(dir.join("g.json"), r#"{"K": [[1.0]]}"#).unwrap();
         let e = Scenario::from_toml_str(&text, "test.toml", &dir)
             .unwrap_err()

@@ -308,13 +308,7 @@ pub fn sweep(a: SweepArgs) -> Result<(), SweepError> {
             None => base,
         }
     });
-    let meta = output::SweepMeta {
-        scenario: sc.name.clone(),
-        file: sc.file.clone(),
-        plant: opt.plant.unwrap_or(sc.plant).as_str().to_string(),
-        controller: controller_name(&opt.controller).to_string(),
-        plan,
-    };
+    let meta = output::SweepMeta::new(&sc, opt.plant.unwrap_or(sc.plant), &opt.controller, plan)?;
     let (runs, journal) = run_journaled(&sc, &meta, &out, a.resume, &opt)?;
     let stage = Staged::new(&out, SWEEP_FILES)?;
     let json = output::write(stage.dir(), &meta, &runs.records)?;
@@ -454,6 +448,23 @@ pub fn merge_cmd(a: MergeArgs) -> Result<(), SweepError> {
             "name",
             format!("\"{}\"", sc.name),
             format!("the shards swept \"{}\"", meta.scenario),
+        ));
+    }
+    // The same name but other content (an edited file or gains file) would re-run another
+    // worst seed than the one swept.
+    if let Some(sc) = scenario
+        .as_ref()
+        .filter(|sc| !meta.scenario_sha256.is_empty() && sc.content_sha256 != meta.scenario_sha256)
+    {
+        return Err(super::error::invalid(
+            &sc.file,
+            "(content sha256)",
+            &sc.content_sha256,
+            format!(
+                "the shards swept a scenario with sha256 {}: the file or a gains file it names \
+                 changed since",
+                meta.scenario_sha256
+            ),
         ));
     }
     let controller = match meta.controller.as_str() {

@@ -1,7 +1,7 @@
 //! `testbench merge DIR...`: shard outputs back into the files one unsharded sweep writes.
 //!
-//! Every directory must come from the same sweep (scenario, plant, controller, base seed and
-//! number of runs); together they must hold each run index exactly once, with the seed the plan
+//! Every directory must come from the same sweep (scenario name and content hash, plant,
+//! controller and FMU hash, base seed and number of runs); together they must hold each run index exactly once, with the seed the plan
 //! gives it. The runs are put back in index order and the statistics recomputed from them, so
 //! the result is byte for byte what the unsharded sweep wrote.
 
@@ -21,7 +21,7 @@ pub fn merge(dirs: &[PathBuf]) -> Result<(SweepMeta, Vec<RunRecord>), SweepError
     for dir in dirs {
         let (meta, records) = output::read(dir)?;
         let json = dir.join(JSON).display().to_string();
-        let same = |key: &str, a: &str, b: &str| -> Result<(), SweepError> {
+        let same = |key: &str, a: &str, b: &str, what: &str| -> Result<(), SweepError> {
             if a == b {
                 Ok(())
             } else {
@@ -30,24 +30,39 @@ pub fn merge(dirs: &[PathBuf]) -> Result<(SweepMeta, Vec<RunRecord>), SweepError
                     key,
                     format!("\"{b}\""),
                     format!(
-                        "another shard ({}) has \"{a}\": not the same sweep",
+                        "another shard ({}) has \"{a}\": not the same sweep{what}",
                         first_dir.display()
                     ),
                 ))
             }
         };
-        same("scenario", &first.scenario, &meta.scenario)?;
-        same("plant", &first.plant, &meta.plant)?;
-        same("controller", &first.controller, &meta.controller)?;
+        same("scenario", &first.scenario, &meta.scenario, "")?;
+        same(
+            "scenario_sha256",
+            &first.scenario_sha256,
+            &meta.scenario_sha256,
+            " (the scenario's text or a gains file it names differs)",
+        )?;
+        same("plant", &first.plant, &meta.plant, "")?;
+        same("controller", &first.controller, &meta.controller, "")?;
+        let none = || "none".to_string();
+        same(
+            "fmu_sha256",
+            &first.fmu_sha256.clone().unwrap_or_else(none),
+            &meta.fmu_sha256.clone().unwrap_or_else(none),
+            " (another .fmu file: another build of the controller)",
+        )?;
         same(
             "plan.base_seed",
             &first.plan.base_seed.to_string(),
             &meta.plan.base_seed.to_string(),
+            "",
         )?;
         same(
             "plan.total_runs",
             &total.to_string(),
             &meta.plan.total_runs.to_string(),
+            "",
         )?;
         let csv = dir.join(CSV).display().to_string();
         for r in records {

@@ -21,8 +21,47 @@ pub struct SweepMeta {
     pub file: String,
     pub plant: String,
     pub controller: String,
+    /// [`crate::scenario::Scenario::content_sha256`]: the scenario's text and the gains files
+    /// it names (empty in a shard written before the hash existed).
+    #[serde(default)]
+    pub scenario_sha256: String,
+    /// SHA-256 (hex) of the `.fmu` file's bytes with `--controller fmi` (the archive as
+    /// packed: its binary, its modelDescription.xml); None with `--controller law`.
+    #[serde(default)]
+    pub fmu_sha256: Option<String>,
     /// Seed of run i = plan.base_seed + i.
     pub plan: Plan,
+}
+
+impl SweepMeta {
+    /// The meta of sweeping `sc` with `plan` on `plant` by `controller` (which reads the FMU
+    /// to hash it).
+    pub fn new(
+        sc: &crate::scenario::Scenario,
+        plant: crate::scenario::PlantKind,
+        controller: &crate::run::ControllerKind,
+        plan: Plan,
+    ) -> Result<SweepMeta, SweepError> {
+        let fmu_sha256 = match controller {
+            crate::run::ControllerKind::Fmi(path) => {
+                let bytes = std::fs::read(path).map_err(|e| SimError::Fmu {
+                    fmu: path.display().to_string(),
+                    message: format!("cannot read it to hash it: {e}"),
+                })?;
+                Some(crate::scenario::sha256_hex(&bytes))
+            }
+            crate::run::ControllerKind::Law => None,
+        };
+        Ok(SweepMeta {
+            scenario: sc.name.clone(),
+            file: sc.file.clone(),
+            plant: plant.as_str().to_string(),
+            controller: controller.name().to_string(),
+            scenario_sha256: sc.content_sha256.clone(),
+            fmu_sha256,
+            plan,
+        })
+    }
 }
 
 /// `sweep.json`.
