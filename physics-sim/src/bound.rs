@@ -27,6 +27,70 @@ pub struct CertifiedBound {
     pub error: Option<String>,
 }
 
+/// The certified bound of every follower of a scenario, computed once when the scenario is
+/// prepared (one LMI solve per follower, not one per run: a 10,000-seed sweep solves it twice,
+/// not 20,000 times) and handed to its runs through [`crate::RunOptions::certificates`].
+/// Each entry keeps the (spec, K) it certified: a run looks its follower up by both, so a
+/// certificate is never applied to other gains or another spec.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Certificates {
+    per_robot: Vec<Option<Certified>>,
+}
+
+/// One follower's certificate with what it was made for.
+#[derive(Debug, Clone, PartialEq)]
+struct Certified {
+    spec: designer::Spec,
+    k: [[f64; 4]; 2],
+    bound: CertifiedBound,
+}
+
+impl Certificates {
+    /// Certifies every follower of `sc` that has a certify spec.
+    pub fn of(sc: &crate::scenario::Scenario) -> Certificates {
+        Certificates {
+            per_robot: sc
+                .robots
+                .iter()
+                .map(|r| {
+                    let spec = r.certify.as_ref().filter(|_| r.leader.is_some())?;
+                    Some(Certified {
+                        spec: spec.clone(),
+                        k: r.params.k,
+                        bound: certify(spec, &r.params.k),
+                    })
+                })
+                .collect(),
+        }
+    }
+
+    /// Robot `i`'s certificate if it was made for this `spec` and `k`.
+    pub fn get(
+        &self,
+        i: usize,
+        spec: &designer::Spec,
+        k: &[[f64; 4]; 2],
+    ) -> Option<&CertifiedBound> {
+        match self.per_robot.get(i)? {
+            Some(c) if c.spec == *spec && c.k == *k => Some(&c.bound),
+            _ => None,
+        }
+    }
+
+    /// Robot `i`'s certificate: the prepared one, else certified now (a run without a
+    /// prepared scenario, or with one prepared for other gains).
+    pub fn get_or_certify(
+        &self,
+        i: usize,
+        spec: &designer::Spec,
+        k: &[[f64; 4]; 2],
+    ) -> CertifiedBound {
+        self.get(i, spec, k)
+            .cloned()
+            .unwrap_or_else(|| certify(spec, k))
+    }
+}
+
 /// Runs the designer's certify mode for gain `k` under `spec`.
 pub fn certify(spec: &designer::Spec, k: &[[f64; 4]; 2]) -> CertifiedBound {
     let kind = match spec.method {
@@ -76,5 +140,37 @@ pub fn certify(spec: &designer::Spec, k: &[[f64; 4]; 2]) -> CertifiedBound {
                 },
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_prepared_certificate_is_used_only_for_its_own_spec_and_gains() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/example2.toml");
+        let sc = crate::scenario::Scenario::from_file(&path).unwrap();
+        let certs = Certificates::of(&sc);
+        let (i, r) = (1, &sc.robots[1]);
+        let spec = r
+            .certify
+            .as_ref()
+            .expect("example2's followers have a spec");
+        let b = certs.get(i, spec, &r.params.k).expect("prepared");
+        // Exactly what a run that certifies itself gets (the same solve, deterministic).
+        assert_eq!(*b, certify(spec, &r.params.k));
+        assert!(b.bound.is_some_and(|x| x > 0.0), "{b:?}");
+        let mut k = r.params.k;
+        k[0][0] *= 1.5;
+        assert!(
+            certs.get(i, spec, &k).is_none(),
+            "other gains are certified anew"
+        );
+        assert!(
+            certs.get(0, spec, &r.params.k).is_none(),
+            "the leader has none"
+        );
+        assert_ne!(certs.get_or_certify(i, spec, &k), *b);
     }
 }

@@ -73,6 +73,9 @@ pub struct RunOptions {
     /// Import the FMU once per thread and reuse it (`FmuLibrary::load_shared`): for sweeps,
     /// whose worker threads end with the sweep. Off: each run imports (and cleans up) its own.
     pub share_fmu: bool,
+    /// The scenario's certificates, computed once when it was prepared (a sweep certifies
+    /// once for all its runs); None: the run certifies its followers itself.
+    pub certificates: Option<std::sync::Arc<bound::Certificates>>,
 }
 
 impl RunOptions {
@@ -86,6 +89,7 @@ impl RunOptions {
             progress: false,
             series_points: 0,
             share_fmu: false,
+            certificates: None,
         }
     }
 }
@@ -427,7 +431,10 @@ fn summarize(
             let j = r.leader?;
             let spec = r.certify.as_ref()?;
             let st = &stats[i];
-            let certify = bound::certify(spec, &r.params.k);
+            let certify = match &opt.certificates {
+                Some(c) => c.get_or_certify(i, spec, &r.params.k),
+                None => bound::certify(spec, &r.params.k),
+            };
             let w = st.window.result();
             let (e_p_ss, e_v_ss) = match w {
                 Some((_, _, ep, ev)) => (Some(ep), Some(ev)),

@@ -854,6 +854,9 @@ fn certify_spec(
     if !table.contains_key("control_period") {
         table.insert("control_period".into(), toml::Value::Float(control_period));
     }
+    // The designer parses specs from text only (`Spec::from_toml_str`): the merged table goes
+    // back to text once per follower at load. A typed path needs the designer to add
+    // `Spec::from_table(&toml::Table, origin)` (its raw spec is already `Deserialize`).
     let text = toml::to_string(&table).map_err(|e| c.err("certify", "(table)", &e.to_string()))?;
     let origin = format!("{} [certify] of robots[{i}] (\"{}\")", c.file, r.name);
     designer::Spec::from_toml_str(&text, &origin).map_err(|e| SimError::Invalid {

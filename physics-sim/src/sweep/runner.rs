@@ -121,6 +121,8 @@ pub fn run_indices_map<T: Send>(
     let bar = progress_bar(indices.len(), opt.progress, &sc.name);
     let mut run_opt = run_options(opt);
     run_opt.series_points = series_points;
+    // Certify once for all the runs: the bound depends on the spec and K, not on the seed.
+    run_opt.certificates = Some(std::sync::Arc::new(crate::bound::Certificates::of(sc)));
     let started = Instant::now();
     let kept = pool.install(|| {
         indices
