@@ -97,7 +97,8 @@ fn cmd_run(a: RunArgs) -> Result<(), String> {
         Err(_) => p,
     });
     opt.trajectory = Some(dir.join("trajectory.csv"));
-    let result = run(&sc, &opt).map_err(|e| e.to_string())?;
+    // A run's own errors (an FMU call refused mid-run) name the scenario that made them.
+    let result = run(&sc, &opt).map_err(|e| format!("{}: {e}", sc.file))?;
     result
         .summary
         .write(&dir.join("summary.json"))

@@ -174,17 +174,19 @@ struct RawScenario {
     plant: Option<String>,
     steady_from: Option<f64>,
     proximity: Option<f64>,
-    reference: RawReference,
+    reference: toml::Table,
     certify: Option<toml::Table>,
     body: Option<RawBody>,
     paper: Option<PaperFigures>,
     robots: Vec<RawRobot>,
 }
 
-/// `[reference]`: its `kind` selects the variant; serde refuses an unknown kind, a missing key
-/// and a key the kind does not use, naming it. The values are checked in [`reference`].
+/// `[reference]`: its `kind` selects the variant ([`raw_reference`]); serde refuses an unknown
+/// kind, a missing key and a key the kind does not use, naming it. The values are checked in
+/// [`reference`]. Deserialized externally tagged (`{kind: {keys}}`): an internally tagged enum
+/// buffers its fields and its errors lose the key (`invalid type ...` at `[reference]`).
 #[derive(Deserialize)]
-#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+#[serde(rename_all = "kebab-case", deny_unknown_fields)]
 enum RawReference {
     Circle {
         center: [f64; 2],
@@ -356,7 +358,7 @@ impl Scenario {
             return Err(c.err(
                 "duration",
                 duration,
-                &format!("must be at least one control period ({control_period})"),
+                &format!("must be at least one control period (control_period = {control_period})"),
             ));
         }
         let plant_name = raw.plant.as_deref().unwrap_or("rapier");
@@ -377,7 +379,7 @@ impl Scenario {
             ));
         }
         let proximity = c.positive("proximity", raw.proximity.unwrap_or(1.0))?;
-        let reference = reference(&c, &raw.reference)?;
+        let reference = reference(&c, &raw_reference(&c, &raw.reference)?)?;
         let robots = robots(&c, &raw, control_period, dir)?;
         let content_sha256 = content_hash(&c, text, &raw, dir)?;
         Ok(Scenario {
@@ -442,6 +444,26 @@ fn content_hash(
         }
     }
     Ok(sha256_hex(&all))
+}
+
+/// `[reference]` as the variant its `kind` names; errors name `reference`, the key and value.
+fn raw_reference(c: &Checker, t: &toml::Table) -> Result<RawReference, SimError> {
+    let mut keys = t.clone();
+    let kind = match keys.remove("kind") {
+        Some(toml::Value::String(k)) => k,
+        Some(other) => return Err(c.err("reference.kind", other, "must be a string")),
+        None => return Err(c.err("reference.kind", "(absent)", "names the reference")),
+    };
+    let tagged = toml::Table::from_iter([(kind.clone(), toml::Value::Table(keys))]);
+    toml::Value::Table(tagged)
+        .try_into()
+        .map_err(|e| SimError::Parse {
+            file: c.file.to_string(),
+            message: format!(
+                "[reference] (kind = \"{kind}\"): {}",
+                e.to_string().trim_end().replace('\n', " ")
+            ),
+        })
 }
 
 /// The reference with its values checked (finite, positive where a length or speed).
