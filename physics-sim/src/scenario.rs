@@ -142,6 +142,9 @@ pub struct Scenario {
     pub reference: Reference,
     pub robots: Vec<Robot>,
     pub paper: Option<PaperFigures>,
+    /// SHA-256 (hex) of what the scenario was read from: its TOML text and every gains file it
+    /// names (path as written, then bytes), so a sweep's shards can prove they ran one input.
+    pub content_sha256: String,
 }
 
 impl Scenario {
@@ -171,17 +174,19 @@ struct RawScenario {
     plant: Option<String>,
     steady_from: Option<f64>,
     proximity: Option<f64>,
-    reference: RawReference,
+    reference: toml::Table,
     certify: Option<toml::Table>,
     body: Option<RawBody>,
     paper: Option<PaperFigures>,
     robots: Vec<RawRobot>,
 }
 
-/// `[reference]`: its `kind` selects the variant; serde refuses an unknown kind, a missing key
-/// and a key the kind does not use, naming it. The values are checked in [`reference`].
+/// `[reference]`: its `kind` selects the variant ([`raw_reference`]); serde refuses an unknown
+/// kind, a missing key and a key the kind does not use, naming it. The values are checked in
+/// [`reference`]. Deserialized externally tagged (`{kind: {keys}}`): an internally tagged enum
+/// buffers its fields and its errors lose the key (`invalid type ...` at `[reference]`).
 #[derive(Deserialize)]
-#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+#[serde(rename_all = "kebab-case", deny_unknown_fields)]
 enum RawReference {
     Circle {
         center: [f64; 2],
@@ -353,7 +358,7 @@ impl Scenario {
             return Err(c.err(
                 "duration",
                 duration,
-                &format!("must be at least one control period ({control_period})"),
+                &format!("must be at least one control period (control_period = {control_period})"),
             ));
         }
         let plant_name = raw.plant.as_deref().unwrap_or("rapier");
@@ -374,8 +379,9 @@ impl Scenario {
             ));
         }
         let proximity = c.positive("proximity", raw.proximity.unwrap_or(1.0))?;
-        let reference = reference(&c, &raw.reference)?;
+        let reference = reference(&c, &raw_reference(&c, &raw.reference)?)?;
         let robots = robots(&c, &raw, control_period, dir)?;
+        let content_sha256 = content_hash(&c, text, &raw, dir)?;
         Ok(Scenario {
             file: file.to_string(),
             dir: dir.to_path_buf(),
@@ -396,8 +402,68 @@ impl Scenario {
             reference,
             robots,
             paper: raw.paper,
+            content_sha256,
         })
     }
+}
+
+/// SHA-256 (hex) of `bytes`.
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    use sha2::Digest;
+    sha2::Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+/// [`Scenario::content_sha256`]: the text, then per robot with a gains file its path as written
+/// and the file's bytes (each length-prefixed, so no two inputs hash alike by concatenation).
+fn content_hash(
+    c: &Checker,
+    text: &str,
+    raw: &RawScenario,
+    dir: &Path,
+) -> Result<String, SimError> {
+    let mut all = Vec::new();
+    let mut part = |bytes: &[u8]| {
+        all.extend_from_slice(&(bytes.len() as u64).to_le_bytes());
+        all.extend_from_slice(bytes);
+    };
+    part(text.as_bytes());
+    for (i, r) in raw.robots.iter().enumerate() {
+        if let Some(g) = &r.gains {
+            let bytes = std::fs::read(dir.join(g)).map_err(|e| {
+                c.err(
+                    &format!("robots[{i}].gains"),
+                    format!("\"{g}\""),
+                    &format!("cannot read: {e}"),
+                )
+            })?;
+            part(g.as_bytes());
+            part(&bytes);
+        }
+    }
+    Ok(sha256_hex(&all))
+}
+
+/// `[reference]` as the variant its `kind` names; errors name `reference`, the key and value.
+fn raw_reference(c: &Checker, t: &toml::Table) -> Result<RawReference, SimError> {
+    let mut keys = t.clone();
+    let kind = match keys.remove("kind") {
+        Some(toml::Value::String(k)) => k,
+        Some(other) => return Err(c.err("reference.kind", other, "must be a string")),
+        None => return Err(c.err("reference.kind", "(absent)", "names the reference")),
+    };
+    let tagged = toml::Table::from_iter([(kind.clone(), toml::Value::Table(keys))]);
+    toml::Value::Table(tagged)
+        .try_into()
+        .map_err(|e| SimError::Parse {
+            file: c.file.to_string(),
+            message: format!(
+                "[reference] (kind = \"{kind}\"): {}",
+                e.to_string().trim_end().replace('\n', " ")
+            ),
+        })
 }
 
 /// The reference with its values checked (finite, positive where a length or speed).
@@ -810,6 +876,9 @@ fn certify_spec(
     if !table.contains_key("control_period") {
         table.insert("control_period".into(), toml::Value::Float(control_period));
     }
+    // The designer parses specs from text only (`Spec::from_toml_str`): the merged table goes
+    // back to text once per follower at load. A typed path needs the designer to add
+    // `Spec::from_table(&toml::Table, origin)` (its raw spec is already `Deserialize`).
     let text = toml::to_string(&table).map_err(|e| c.err("certify", "(table)", &e.to_string()))?;
     let origin = format!("{} [certify] of robots[{i}] (\"{}\")", c.file, r.name);
     designer::Spec::from_toml_str(&text, &origin).map_err(|e| SimError::Invalid {
@@ -1069,6 +1138,20 @@ body = { accel_limit = 0.5 }
         );
         let s = Scenario::from_toml_str(&text, "test.toml", &dir).unwrap();
         assert_eq!(s.robots[1].params.k[1][3], -4.0);
+        // The content hash covers the gains file: the same gains written with one more space
+        // is another input (a sweep's shards must have read the same bytes), the same bytes
+        // read again the same one.
+        let again = Scenario::from_toml_str(&text, "test.toml", &dir).unwrap();
+        assert_eq!(again.content_sha256, s.content_sha256);
+        assert_eq!(s.content_sha256.len(), 64, "{}", s.content_sha256);
+        std::fs::write(
+            dir.join("g.json"),
+            r#"{"method": "theorem1", "K": [[-3.0, 0.0, -4.0, 0.0], [0.0, -3.0, 0.0, -4.0]] }"#,
+        )
+        .unwrap();
+        let spaced = Scenario::from_toml_str(&text, "test.toml", &dir).unwrap();
+        assert_eq!(spaced.robots[1].params.k, s.robots[1].params.k);
+        assert_ne!(spaced.content_sha256, s.content_sha256);
         std::fs::write(dir.join("g.json"), r#"{"K": [[1.0]]}"#).unwrap();
         let e = Scenario::from_toml_str(&text, "test.toml", &dir)
             .unwrap_err()
