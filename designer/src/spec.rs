@@ -309,11 +309,30 @@ impl Spec {
     }
 
     /// Parses and validates a spec given as TOML text; `origin` names it in errors.
+    ///
+    /// The keys are read straight from the text (not through [`Spec::from_table`]) so that a
+    /// wrong key or type is reported with its line and column; the validation that follows is
+    /// the one [`Spec::from_table`] runs, so both give the same spec and the same
+    /// `file: key = value: reason` errors.
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Spec, DesignError> {
         let raw: RawSpec = toml::from_str(text).map_err(|source| DesignError::Toml {
             origin: origin.to_string(),
             source,
         })?;
+        Spec::from_raw(raw, origin)
+    }
+
+    /// Validates a spec given as an already parsed TOML table (a scenario's `[certify]` table,
+    /// a sweep's grid point), without turning it back into text; `origin` names it in errors.
+    /// Same keys, same checks and same error texts as [`Spec::from_toml_str`] (a table has no
+    /// lines, so a wrong key or type is reported without a position).
+    pub fn from_table(table: &toml::Table, origin: &str) -> Result<Spec, DesignError> {
+        let raw: RawSpec = toml::Value::Table(table.clone())
+            .try_into()
+            .map_err(|source| DesignError::Toml {
+                origin: origin.to_string(),
+                source,
+            })?;
         Spec::from_raw(raw, origin)
     }
 
