@@ -19,8 +19,13 @@
 //!   ||M^i y||_P <= q^i ||y||_P with q = ||M||_P < 1, a geometric sum;
 //! - the quadrature of the integrals over sigma (midpoint rule plus |f''| ell^3 / 24 per cell
 //!   where the integrand keeps its sign, |f'| ell^2 / 4 where it may not);
-//! - the inter-sample peak: the figure at a grid of tau plus its Lipschitz constant in tau times
-//!   half the grid step (each figure is a sum of Lipschitz functions of the row C M(tau)).
+//! - the inter-sample peak: the figure at a grid of tau plus, per cell, the smaller of two
+//!   remainders: its Lipschitz constant in tau times half the cell (each figure is a sum of
+//!   Lipschitz functions of the rows C M(tau), C Gamma(tau) K1), or the curvature remainder:
+//!   the figure is convex and positively homogeneous in those rows, and the rows stay within
+//!   ell^2 / 8 sup|r''| of their chord on a cell of length ell, so the figure there is at most
+//!   the larger end value plus that distance times the figure's gain per unit row. The second
+//!   is quadratic in ell: two or three cells per period where the first needed about fifty.
 //!
 //! Norms of 2 x 2 matrices that only need to be upper bounds are Frobenius norms.
 
@@ -311,6 +316,18 @@ pub fn sampled_bound(
             + lip_r0 * mag[axis][0].hypot(mag[axis][1])
     };
     let lip = lip_axis(0).hypot(lip_axis(1)) + rho * lip_r * h * v_sup * sum_m;
+    // The curvature bound: the figure is a convex, positively homogeneous function of the rows
+    // (r, r0) = (C M(tau), C Gamma(tau) K1) (sums of |linear| and of max(linear)); on a cell the
+    // arc of rows lies within ell^2 / 8 sup|r''| of its chord, so the figure there is at most
+    // the larger end value plus ell^2 / 8 (sup|r''| k_r + sup|r0''| k_r0), k_* its gain per unit
+    // row. r'' = C e^(A tau) A A_cl, r0'' = C e^(A tau) A B K1.
+    let gain_axis = |axis: usize| mag[axis][0] * sum_y[0] + mag[axis][1] * sum_y[1];
+    let k_r = gain_axis(0).hypot(gain_axis(1)) + rho * h * v_sup * sum_m;
+    let k_r0 = mag[0][0].hypot(mag[0][1]).hypot(mag[1][0].hypot(mag[1][1]));
+    let (a_acl, abk) = (a1 * acl, ab * k1);
+    let curv_r = sup((c * a_acl).norm(), ca.norm(), a_acl.norm());
+    let curv_r0 = sup((c * abk).norm(), ca.norm(), abk.norm());
+    let curv = curv_r * k_r + curv_r0 * k_r0;
     let figure0 = noise0 + leader0;
     let tol = GRID_FRACTION * figure0;
 
@@ -348,7 +365,11 @@ pub fn sampled_bound(
     // A uniform tau grid fine enough that the Lipschitz remainder of a cell, lip ell_tau / 2, is
     // within tol; on a cell [t0, t1], F <= max(F(t0), F(t1)) + lip (t1 - t0) / 2.
     let cells = if tol > 0.0 {
-        let wanted = (lip * h / (2.0 * tol)).ceil();
+        // The cells the Lipschitz remainder lip ell / 2 needs, or the curvature remainder
+        // curv ell^2 / 8, whichever is fewer.
+        let wanted = (lip * h / (2.0 * tol))
+            .min(h * (curv / (8.0 * tol)).sqrt())
+            .ceil();
         let affordable = (MAX_WORK / horizon).clamp(1, MAX_TAU_POINTS);
         if wanted.is_finite() {
             (wanted as usize).clamp(1, affordable)
@@ -361,7 +382,10 @@ pub fn sampled_bound(
     let taus: Vec<f64> = (1..=cells).map(|g| g as f64 * h / cells as f64).collect();
     let mut points: Vec<(f64, f64)> = vec![(0.0, figure0 + rho * in_period)];
     points.extend(taus.iter().copied().zip(eval(&taus)));
-    let cell_bound = |a: (f64, f64), b: (f64, f64)| a.1.max(b.1) + lip * (b.0 - a.0) / 2.0;
+    let cell_bound = |a: (f64, f64), b: (f64, f64)| {
+        let ell = b.0 - a.0;
+        a.1.max(b.1) + (lip * ell / 2.0).min(curv * ell * ell / 8.0)
+    };
     let (tau_worst, best) =
         points.iter().copied().fold(
             (0.0, f64::NEG_INFINITY),
