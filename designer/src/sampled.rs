@@ -144,6 +144,395 @@ fn add_noise(acc: &mut Acc, c: RowVector2<f64>, bx: &NoiseBox) {
     }
 }
 
+/// The per-axis loop of (30) at control period h: A1, B1, K1, C = (1, 0), the closed loop over
+/// one period `M = e^(A1 h) + Gamma(h) K1` and the noise input over one period `Gamma K1`.
+struct Loop {
+    h: f64,
+    a1: Matrix2<f64>,
+    b1: Vector2<f64>,
+    k1: RowVector2<f64>,
+    c: RowVector2<f64>,
+    m: Matrix2<f64>,
+    gk: Matrix2<f64>,
+}
+
+fn invalid(key: &str, value: String, reason: &str) -> DesignError {
+    DesignError::InvalidValue {
+        origin: "sampled loop".to_string(),
+        key: key.to_string(),
+        value,
+        reason: reason.to_string(),
+    }
+}
+
+fn unstable(h: f64, why: String) -> DesignError {
+    DesignError::CertificateFailed {
+        reason: format!("sampled loop at control_period = {h} s: {why}"),
+    }
+}
+
+impl Loop {
+    /// Checks the inputs (finite, h > 0, rho >= 0) and reduces A, B, K to one axis.
+    fn new(
+        a: &DMatrix<f64>,
+        b: &DMatrix<f64>,
+        k: &DMatrix<f64>,
+        h: f64,
+        noise: &NoiseBox,
+        rho: f64,
+    ) -> Result<Loop, DesignError> {
+        if !(h.is_finite() && h > 0.0) {
+            return Err(invalid("control_period", h.to_string(), "must be > 0"));
+        }
+        if !(rho.is_finite() && rho >= 0.0) {
+            return Err(invalid("rho", rho.to_string(), "must be finite and >= 0"));
+        }
+        if noise.lo.iter().chain(&noise.hi).any(|x| !x.is_finite()) {
+            let value = format!("{:?}, {:?}", noise.lo, noise.hi);
+            return Err(invalid("noise box", value, "must be finite"));
+        }
+        let (a1, b1, k1) = per_axis(a, b, k)?;
+        if a1
+            .iter()
+            .chain(b1.iter())
+            .chain(k1.iter())
+            .any(|x| !x.is_finite())
+        {
+            return Err(invalid(
+                "A, B, K",
+                "a non-finite entry".into(),
+                "must be finite",
+            ));
+        }
+        let a1 = m2(&a1);
+        let b1 = Vector2::new(b1[(0, 0)], b1[(1, 0)]);
+        let k1 = RowVector2::new(k1[(0, 0)], k1[(0, 1)]);
+        let gk = gamma_of(&a1, &b1, h) * k1;
+        Ok(Loop {
+            h,
+            a1,
+            b1,
+            k1,
+            c: RowVector2::new(1.0, 0.0),
+            m: expm(&a1, h) + gk,
+            gk,
+        })
+    }
+
+    /// The row `C M(tau)` that maps the state at kh to e_p(kh + tau).
+    fn row(&self, tau: f64) -> RowVector2<f64> {
+        self.c * (expm(&self.a1, tau) + gamma_of(&self.a1, &self.b1, tau) * self.k1)
+    }
+
+    /// The row `C Gamma(tau) K1` of lag 0 (the noise delta_k held since kh).
+    fn row0(&self, tau: f64) -> RowVector2<f64> {
+        self.c * gamma_of(&self.a1, &self.b1, tau) * self.k1
+    }
+}
+
+/// The Lyapunov norm of M: P with M^T P M - P = -I, its Cholesky factor L (||y||_P = ||L^T y||),
+/// q = ||M||_P < 1 and P's extreme eigenvalues.
+struct LyapunovNorm {
+    l: Matrix2<f64>,
+    q: f64,
+    lmin: f64,
+    lmax: f64,
+}
+
+impl LyapunovNorm {
+    fn of(m: &Matrix2<f64>, h: f64) -> Result<LyapunovNorm, DesignError> {
+        let fail = |why: &str| unstable(h, why.to_string());
+        let p = lyapunov(m).ok_or_else(|| fail("no Lyapunov matrix (M^T P M - P = -I)"))?;
+        if p.iter().any(|x| !x.is_finite()) || m.iter().any(|x| !x.is_finite()) {
+            return Err(fail("the sampled loop's matrices are not finite"));
+        }
+        let eig = p.symmetric_eigenvalues();
+        let (lmin, lmax) = (eig.min(), eig.max());
+        if !(lmin > 0.0 && lmax.is_finite()) {
+            return Err(unstable(
+                h,
+                format!(
+                    "the Lyapunov matrix is not positive definite (eigenvalues {lmin:.3e}, \
+                     {lmax:.3e}): the sampled closed loop is not stable"
+                ),
+            ));
+        }
+        let l = p
+            .cholesky()
+            .ok_or_else(|| fail("the Lyapunov matrix has no Cholesky factor"))?
+            .l();
+        let l_inv = l
+            .try_inverse()
+            .ok_or_else(|| fail("singular Cholesky factor"))?;
+        // q^2 = lambda_max(L^-1 M^T P M L^-T): ||M y||_P <= q ||y||_P.
+        let q2 = (l_inv * m.transpose() * p * m * l_inv.transpose())
+            .symmetric_eigenvalues()
+            .max();
+        let q = q2.sqrt();
+        if q.is_nan() || q >= 1.0 {
+            return Err(unstable(h, format!("||M||_P = {q:.9} is not below 1")));
+        }
+        Ok(LyapunovNorm { l, q, lmin, lmax })
+    }
+}
+
+/// Sup-norm bounds over [0, h] of the kernels and their derivatives, each from
+/// ||X e^(A s) Y|| <= ||X Y|| + h ||X A|| e^(||A|| h) ||Y||.
+struct Sups {
+    /// |d/dtau C M(tau)| and |d/dtau C Gamma(tau) K1| (the Lipschitz remainder).
+    lip_r: f64,
+    lip_r0: f64,
+    /// |C M(tau)|.
+    r_sup: f64,
+    /// |v(sigma)| = |e^(A (h - sigma)) B|, and its first and second derivatives in sigma.
+    v_sup: f64,
+    d_v: f64,
+    d2_v: f64,
+    /// |d/dsigma C e^(A sigma) B| (the leader inside the current period).
+    d_in: f64,
+    /// |r''| = |C e^(A tau) A A_cl| and |r0''| = |C e^(A tau) A B K1| (the curvature remainder).
+    curv_r: f64,
+    curv_r0: f64,
+}
+
+impl Sups {
+    fn of(lp: &Loop) -> Sups {
+        let (a1, b1, k1, c, h) = (lp.a1, lp.b1, lp.k1, lp.c, lp.h);
+        let ea = (a1.norm() * h).exp();
+        let sup = |xy: f64, xa: f64, y: f64| xy + h * xa * ea * y;
+        let acl = a1 + b1 * k1;
+        let (ca, ab) = (c * a1, a1 * b1);
+        let lip_r = sup((c * acl).norm(), ca.norm(), acl.norm());
+        let aab = a1 * ab;
+        let (a_acl, abk) = (a1 * acl, ab * k1);
+        Sups {
+            lip_r,
+            lip_r0: sup((c * b1 * k1).norm(), ca.norm(), (b1 * k1).norm()),
+            r_sup: c.norm() + h * lip_r,
+            v_sup: sup(b1.norm(), a1.norm(), b1.norm()),
+            d_v: sup(ab.norm(), a1.norm(), ab.norm()),
+            d2_v: sup(aab.norm(), a1.norm(), aab.norm()),
+            d_in: sup((c * ab)[0].abs(), ca.norm(), ab.norm()),
+            curv_r: sup((c * a_acl).norm(), ca.norm(), a_acl.norm()),
+            curv_r0: sup((c * abk).norm(), ca.norm(), abk.norm()),
+        }
+    }
+}
+
+/// The midpoint rule over one period for the leader's integrals, with its proven remainder.
+struct Quadrature {
+    ell: f64,
+    /// v(sigma) = e^(A1 (h - sigma)) B1 at the midpoints.
+    v: [Vector2<f64>; SIGMA_NODES],
+    d_v: f64,
+    d2_v: f64,
+}
+
+impl Quadrature {
+    fn new(lp: &Loop, sups: &Sups) -> Quadrature {
+        let ell = lp.h / SIGMA_NODES as f64;
+        let v = std::array::from_fn(|i| expm(&lp.a1, lp.h - (i as f64 + 0.5) * ell) * lp.b1);
+        Quadrature {
+            ell,
+            v,
+            d_v: sups.d_v,
+            d2_v: sups.d2_v,
+        }
+    }
+
+    /// One lag of the leader: int_0^h |f|, f(sigma) = w v(sigma) with w = r M^(j-1): on a cell
+    /// where f keeps its sign (|f(mid)| > ell/2 sup|f'|) the midpoint rule errs by at most
+    /// ell^3 / 24 sup|f''|; elsewhere by ell^2 / 4 sup|f'| (|f'| <= |w| d_v, |f''| <= |w| d2_v).
+    fn lag_integral(&self, w: RowVector2<f64>) -> f64 {
+        let ell = self.ell;
+        let wn = w.norm();
+        let (d1, d2) = (wn * self.d_v, wn * self.d2_v);
+        self.v
+            .iter()
+            .map(|vi| {
+                let f = (w * vi)[0].abs();
+                ell * f
+                    + if f > ell / 2.0 * d1 {
+                        ell.powi(3) / 24.0 * d2
+                    } else {
+                        ell * ell / 4.0 * d1
+                    }
+            })
+            .sum()
+    }
+
+    /// The leader inside the current period: int_0^tau |C e^(A s) B| ds <= the same over [0, h].
+    fn in_period(&self, lp: &Loop, d_in: f64) -> f64 {
+        let ell = self.ell;
+        let f = |i: usize| (lp.c * expm(&lp.a1, (i as f64 + 0.5) * ell) * lp.b1)[0].abs();
+        ell * (0..SIGMA_NODES).map(f).sum::<f64>() + lp.h * ell / 4.0 * d_in
+    }
+}
+
+/// The figure at the sample instants (tau = 0) over lags 1..=horizon, the horizon where the
+/// proven tail falls below TAIL_FRACTION of it, and the sums the remainders in tau need.
+struct AtSamples {
+    acc: Acc,
+    /// sum_j |M^(j-1) Gamma K1 e_ch| per channel (delta_p, delta_v), and sum_j |M^(j-1)|.
+    sum_y: [f64; 2],
+    sum_m: f64,
+    horizon: usize,
+    tail: f64,
+}
+
+/// The per-channel magnitude max(|lo|, |hi|) of the noise box, [axis][p or v].
+fn magnitudes(noise: &NoiseBox) -> [[f64; 2]; 2] {
+    std::array::from_fn(|axis| {
+        [axis, axis + 2].map(|ch| noise.lo[ch].abs().max(noise.hi[ch].abs()))
+    })
+}
+
+impl AtSamples {
+    fn sum(
+        lp: &Loop,
+        lyap: &LyapunovNorm,
+        sups: &Sups,
+        quad: &Quadrature,
+        noise: &NoiseBox,
+        rho: f64,
+    ) -> Result<AtSamples, DesignError> {
+        let mag = magnitudes(noise);
+        let tail_gain = sups.r_sup / lyap.lmin.sqrt() / (1.0 - lyap.q);
+        // Every lag beyond N at every tau: ||C M(tau) M^i y|| <= r_sup ||M^N y||_P q^i / sqrt(lmin).
+        let tail_at = |pw: &Matrix2<f64>| {
+            let x = lyap.l.transpose() * pw; // ||M^N y||_P = ||L^T M^N y||
+            let xg = x * lp.gk;
+            let axis_tail = |a: usize| {
+                tail_gain * (mag[a][0] * xg.column(0).norm() + mag[a][1] * xg.column(1).norm())
+            };
+            axis_tail(0).hypot(axis_tail(1)) + rho * tail_gain * lp.h * x.norm() * sups.v_sup
+        };
+        let mut s = AtSamples {
+            acc: Acc::default(),
+            sum_y: [0.0; 2],
+            sum_m: 0.0,
+            horizon: 0,
+            tail: 0.0,
+        };
+        let mut pw = Matrix2::identity();
+        loop {
+            let y = pw * lp.gk;
+            add_noise(&mut s.acc, lp.c * y, noise);
+            s.acc.leader += quad.lag_integral(lp.c * pw);
+            s.sum_y[0] += y.column(0).norm();
+            s.sum_y[1] += y.column(1).norm();
+            s.sum_m += pw.norm();
+            pw = lp.m * pw;
+            s.horizon += 1;
+            s.tail = tail_at(&pw);
+            let partial = s.acc.noise() + rho * s.acc.leader;
+            if s.tail <= TAIL_FRACTION * partial || s.tail == 0.0 || s.horizon >= MAX_HORIZON {
+                return Ok(s);
+            }
+            if !s.tail.is_finite() {
+                return Err(unstable(lp.h, "the impulse response does not decay".into()));
+            }
+        }
+    }
+}
+
+/// The figure at a set of tau in (0, h] over lags 0..=horizon: one sweep over the lags for all,
+/// plus the leader inside the current period.
+fn figure_at(
+    lp: &Loop,
+    quad: &Quadrature,
+    taus: &[f64],
+    horizon: usize,
+    noise: &NoiseBox,
+    rho: f64,
+    in_period: f64,
+) -> Vec<f64> {
+    let rows: Vec<RowVector2<f64>> = taus.iter().map(|&t| lp.row(t)).collect();
+    let mut accs: Vec<Acc> = taus
+        .iter()
+        .map(|&t| {
+            let mut acc = Acc::default();
+            add_noise(&mut acc, lp.row0(t), noise); // lag 0: delta_k
+            acc
+        })
+        .collect();
+    let mut pw = Matrix2::identity();
+    for _ in 0..horizon {
+        let y = pw * lp.gk;
+        for (acc, r) in accs.iter_mut().zip(&rows) {
+            add_noise(acc, r * y, noise);
+            acc.leader += quad.lag_integral(r * pw);
+        }
+        pw = lp.m * pw;
+    }
+    accs.iter()
+        .map(|acc| acc.noise() + rho * (acc.leader + in_period))
+        .collect()
+}
+
+/// The remainders of a tau cell of length ell: the Lipschitz one, lip ell / 2, and the curvature
+/// one, curv ell^2 / 8 (the figure is convex and positively homogeneous in the rows
+/// (C M(tau), C Gamma(tau) K1), and on a cell the rows stay within ell^2 / 8 sup|r''| of their
+/// chord); a cell's peak is at most its larger end value plus the smaller of the two.
+#[derive(Clone, Copy)]
+struct CellRemainder {
+    lip: f64,
+    curv: f64,
+}
+
+impl CellRemainder {
+    fn new(at0: &AtSamples, sups: &Sups, noise: &NoiseBox, rho: f64, h: f64) -> CellRemainder {
+        let (mag, sum_y) = (magnitudes(noise), at0.sum_y);
+        // The figure's gain per unit row r (lags >= 1) and per unit row r0 (lag 0).
+        let gain_axis = |a: usize| mag[a][0] * sum_y[0] + mag[a][1] * sum_y[1];
+        let k_noise = gain_axis(0).hypot(gain_axis(1));
+        let k_leader = rho * h * sups.v_sup * at0.sum_m;
+        let k_r0 = mag[0][0].hypot(mag[0][1]).hypot(mag[1][0].hypot(mag[1][1]));
+        // The Lipschitz constant in tau: |r'| times the gains.
+        let lip_axis =
+            |a: usize| sups.lip_r * gain_axis(a) + sups.lip_r0 * mag[a][0].hypot(mag[a][1]);
+        CellRemainder {
+            lip: lip_axis(0).hypot(lip_axis(1)) + sups.lip_r * k_leader,
+            curv: sups.curv_r * (k_noise + k_leader) + sups.curv_r0 * k_r0,
+        }
+    }
+
+    fn of(&self, ell: f64) -> f64 {
+        (self.lip * ell / 2.0).min(self.curv * ell * ell / 8.0)
+    }
+
+    /// A uniform number of cells whose remainder is within tol, within the work limits.
+    fn cells(&self, h: f64, tol: f64, horizon: usize) -> usize {
+        if tol <= 0.0 {
+            return 1;
+        }
+        let wanted = (self.lip * h / (2.0 * tol))
+            .min(h * (self.curv / (8.0 * tol)).sqrt())
+            .ceil();
+        let affordable = (MAX_WORK / horizon).clamp(1, MAX_TAU_POINTS);
+        if wanted.is_finite() {
+            (wanted as usize).clamp(1, affordable)
+        } else {
+            affordable
+        }
+    }
+}
+
+/// The largest figure over the grid points (tau, F(tau)) with its tau, and the bound on the
+/// sup over [0, h]: the largest cell bound.
+fn sup_over_cells(points: &[(f64, f64)], rem: &CellRemainder) -> (f64, f64) {
+    let (tau_worst, best) =
+        points.iter().copied().fold(
+            (0.0, f64::NEG_INFINITY),
+            |acc, p| if p.1 > acc.1 { p } else { acc },
+        );
+    let sup = points
+        .windows(2)
+        .map(|w| w[0].1.max(w[1].1) + rem.of(w[1].0 - w[0].0))
+        .fold(best, f64::max);
+    (tau_worst, sup)
+}
+
 /// The sampled-loop certificate of K at control period `h` for noise in `noise` and
 /// ||s^l|| <= rho (A = A1 (x) I2, B = B1 (x) I2, K = K1 (x) I2 with A1 2 x 2).
 pub fn sampled_bound(
@@ -154,248 +543,21 @@ pub fn sampled_bound(
     noise: &NoiseBox,
     rho: f64,
 ) -> Result<SampledBound, DesignError> {
-    let invalid = |key: &str, value: String, reason: &str| DesignError::InvalidValue {
-        origin: "sampled loop".to_string(),
-        key: key.to_string(),
-        value,
-        reason: reason.to_string(),
-    };
-    if !(h.is_finite() && h > 0.0) {
-        return Err(invalid("control_period", h.to_string(), "must be > 0"));
-    }
-    if !(rho.is_finite() && rho >= 0.0) {
-        return Err(invalid("rho", rho.to_string(), "must be finite and >= 0"));
-    }
-    if noise.lo.iter().chain(&noise.hi).any(|x| !x.is_finite()) {
-        return Err(invalid(
-            "noise box",
-            format!("{:?}, {:?}", noise.lo, noise.hi),
-            "must be finite",
-        ));
-    }
-    let (a1, b1, k1) = per_axis(a, b, k)?;
-    if a1
-        .iter()
-        .chain(b1.iter())
-        .chain(k1.iter())
-        .any(|x| !x.is_finite())
-    {
-        return Err(invalid(
-            "A, B, K",
-            "a non-finite entry".into(),
-            "must be finite",
-        ));
-    }
-    let a1 = m2(&a1);
-    let b1 = Vector2::new(b1[(0, 0)], b1[(1, 0)]);
-    let k1 = RowVector2::new(k1[(0, 0)], k1[(0, 1)]);
-    let c = RowVector2::new(1.0, 0.0);
-
-    let phi = expm(&a1, h);
-    let gam = gamma_of(&a1, &b1, h);
-    let m = phi + gam * k1;
-    let gk = gam * k1; // noise (delta_p, delta_v) -> state over one period
-    let unstable = |why: String| DesignError::CertificateFailed {
-        reason: format!("sampled loop at control_period = {h} s: {why}"),
-    };
-    let p = lyapunov(&m).ok_or_else(|| unstable("no Lyapunov matrix (M^T P M - P = -I)".into()))?;
-    if p.iter().any(|x| !x.is_finite()) || m.iter().any(|x| !x.is_finite()) {
-        return Err(unstable(
-            "the sampled loop's matrices are not finite".into(),
-        ));
-    }
-    let eig = p.symmetric_eigenvalues();
-    let (lmin, lmax) = (eig.min(), eig.max());
-    if !(lmin > 0.0 && lmax.is_finite()) {
-        return Err(unstable(format!(
-            "the Lyapunov matrix is not positive definite (eigenvalues {lmin:.3e}, {lmax:.3e}): \
-             the sampled closed loop is not stable"
-        )));
-    }
-    let l = p
-        .cholesky()
-        .ok_or_else(|| unstable("the Lyapunov matrix has no Cholesky factor".into()))?
-        .l();
-    let l_inv = l
-        .try_inverse()
-        .ok_or_else(|| unstable("singular Cholesky factor".into()))?;
-    // q^2 = lambda_max(L^-1 M^T P M L^-T): ||M y||_P <= q ||y||_P with ||y||_P = ||L^T y||.
-    let q2 = (l_inv * m.transpose() * p * m * l_inv.transpose())
-        .symmetric_eigenvalues()
-        .max();
-    let q = q2.sqrt();
-    if q.is_nan() || q >= 1.0 {
-        return Err(unstable(format!("||M||_P = {q:.9} is not below 1")));
-    }
-
-    // Sup-norm bounds over [0, h]: ||X e^(A s) Y|| <= ||X Y|| + h ||X A|| e^(||A|| h) ||Y||.
-    let ea = (a1.norm() * h).exp();
-    let sup = |xy: f64, xa: f64, y: f64| xy + h * xa * ea * y;
-    let acl = a1 + b1 * k1;
-    let (ca, ab) = (c * a1, a1 * b1);
-    let lip_r = sup((c * acl).norm(), ca.norm(), acl.norm()); // |d/dtau C M(tau)|
-    let lip_r0 = sup((c * b1 * k1).norm(), ca.norm(), (b1 * k1).norm()); // |d/dtau C Gamma(tau) K1|
-    let r_sup = c.norm() + h * lip_r; // |C M(tau)|
-    let v_sup = sup(b1.norm(), a1.norm(), b1.norm()); // |e^(A s) B|
-    let d_v = sup(ab.norm(), a1.norm(), ab.norm()); // |d/dsigma v(sigma)|
-    let aab = a1 * ab;
-    let d2_v = sup(aab.norm(), a1.norm(), aab.norm()); // |d^2/dsigma^2 v(sigma)|
-    let d_in = sup((c * ab)[0].abs(), ca.norm(), ab.norm()); // |d/dsigma C e^(A sigma) B|
-
-    let ell = h / SIGMA_NODES as f64;
-    let mids: Vec<f64> = (0..SIGMA_NODES).map(|i| (i as f64 + 0.5) * ell).collect();
-    let v: Vec<Vector2<f64>> = mids.iter().map(|&s| expm(&a1, h - s) * b1).collect();
-    // One lag of the leader: int_0^h |f|, f(sigma) = w M^(j-1) v(sigma), from f at the midpoints
-    // (`fm`) and |w M^(j-1)| (`wn`): on a cell where f keeps its sign (|f(m)| > ell/2 sup|f'|),
-    // the midpoint rule errs by at most ell^3 / 24 sup|f''|; elsewhere ell^2 / 4 sup|f'|.
-    let lag_integral = |fm: &mut dyn Iterator<Item = f64>, wn: f64| -> f64 {
-        let (d1, d2) = (wn * d_v, wn * d2_v);
-        fm.map(|f| {
-            let f = f.abs();
-            ell * f
-                + if f > ell / 2.0 * d1 {
-                    ell.powi(3) / 24.0 * d2
-                } else {
-                    ell * ell / 4.0 * d1
-                }
-        })
-        .sum()
-    };
-    // The leader inside the current period: int_0^tau |C e^(A s) B| ds <= the same over [0, h].
-    let in_period = ell
-        * mids
-            .iter()
-            .map(|&s| (c * expm(&a1, s) * b1)[0].abs())
-            .sum::<f64>()
-        + h * ell / 4.0 * d_in;
-    let mag: [[f64; 2]; 2] = std::array::from_fn(|axis| {
-        [axis, axis + 2].map(|ch| noise.lo[ch].abs().max(noise.hi[ch].abs()))
-    });
-    let tail_gain = r_sup / lmin.sqrt() / (1.0 - q);
-    let tail_at = |pw: &Matrix2<f64>| {
-        let x = l.transpose() * pw; // ||M^N y||_P = ||L^T M^N y||
-        let xg = x * gk;
-        let per_axis_tail = |axis: usize| {
-            tail_gain * (mag[axis][0] * xg.column(0).norm() + mag[axis][1] * xg.column(1).norm())
-        };
-        per_axis_tail(0).hypot(per_axis_tail(1)) + rho * tail_gain * h * x.norm() * v_sup
-    };
-
-    // Pass 1, tau = 0 (r = C): the sample instants, the horizon and the Lipschitz sums.
-    let mut at0 = Acc::default();
-    let mut sum_y = [0.0; 2]; // sum_j |M^(j-1) Gamma K1 e_ch|
-    let mut sum_m = 0.0; // sum_j |M^(j-1)|
-    let mut pw = Matrix2::identity();
-    let mut tail;
-    let mut horizon = 0;
-    loop {
-        let y = pw * gk;
-        add_noise(&mut at0, c * y, noise);
-        let w = c * pw;
-        at0.leader += lag_integral(&mut v.iter().map(|vi| (w * vi)[0]), w.norm());
-        sum_y[0] += y.column(0).norm();
-        sum_y[1] += y.column(1).norm();
-        sum_m += pw.norm();
-        pw = m * pw;
-        horizon += 1;
-        tail = tail_at(&pw);
-        let partial = at0.noise() + rho * at0.leader;
-        if tail <= TAIL_FRACTION * partial || tail == 0.0 || horizon >= MAX_HORIZON {
-            break;
-        }
-        if !tail.is_finite() {
-            return Err(unstable("the impulse response does not decay".into()));
-        }
-    }
-    let noise0 = at0.noise();
-    let leader0 = rho * at0.leader;
-
-    // The Lipschitz constant in tau of the figure over lags 1..=horizon and lag 0.
-    let lip_axis = |axis: usize| {
-        lip_r * (mag[axis][0] * sum_y[0] + mag[axis][1] * sum_y[1])
-            + lip_r0 * mag[axis][0].hypot(mag[axis][1])
-    };
-    let lip = lip_axis(0).hypot(lip_axis(1)) + rho * lip_r * h * v_sup * sum_m;
-    // The curvature bound: the figure is a convex, positively homogeneous function of the rows
-    // (r, r0) = (C M(tau), C Gamma(tau) K1) (sums of |linear| and of max(linear)); on a cell the
-    // arc of rows lies within ell^2 / 8 sup|r''| of its chord, so the figure there is at most
-    // the larger end value plus ell^2 / 8 (sup|r''| k_r + sup|r0''| k_r0), k_* its gain per unit
-    // row. r'' = C e^(A tau) A A_cl, r0'' = C e^(A tau) A B K1.
-    let gain_axis = |axis: usize| mag[axis][0] * sum_y[0] + mag[axis][1] * sum_y[1];
-    let k_r = gain_axis(0).hypot(gain_axis(1)) + rho * h * v_sup * sum_m;
-    let k_r0 = mag[0][0].hypot(mag[0][1]).hypot(mag[1][0].hypot(mag[1][1]));
-    let (a_acl, abk) = (a1 * acl, ab * k1);
-    let curv_r = sup((c * a_acl).norm(), ca.norm(), a_acl.norm());
-    let curv_r0 = sup((c * abk).norm(), ca.norm(), abk.norm());
-    let curv = curv_r * k_r + curv_r0 * k_r0;
-    let figure0 = noise0 + leader0;
-    let tol = GRID_FRACTION * figure0;
-
-    // The figure at a set of tau in (0, h] (tau = 0 is at0): one sweep over the lags for all.
-    let eval = |taus: &[f64]| -> Vec<f64> {
-        let rows: Vec<RowVector2<f64>> = taus
-            .iter()
-            .map(|&t| c * (expm(&a1, t) + gamma_of(&a1, &b1, t) * k1))
-            .collect();
-        let mut accs: Vec<Acc> = taus
-            .iter()
-            .map(|&t| {
-                let mut acc = Acc::default();
-                add_noise(&mut acc, c * gamma_of(&a1, &b1, t) * k1, noise); // lag 0: delta_k
-                acc
-            })
-            .collect();
-        let mut pw = Matrix2::identity();
-        let mut u = [Vector2::zeros(); SIGMA_NODES];
-        for _ in 0..horizon {
-            let y = pw * gk;
-            for (ui, vi) in u.iter_mut().zip(&v) {
-                *ui = pw * vi;
-            }
-            for (acc, r) in accs.iter_mut().zip(&rows) {
-                add_noise(acc, r * y, noise);
-                acc.leader += lag_integral(&mut u.iter().map(|ui| (r * ui)[0]), (r * pw).norm());
-            }
-            pw = m * pw;
-        }
-        accs.iter()
-            .map(|acc| acc.noise() + rho * (acc.leader + in_period))
-            .collect()
-    };
-    // A uniform tau grid fine enough that the Lipschitz remainder of a cell, lip ell_tau / 2, is
-    // within tol; on a cell [t0, t1], F <= max(F(t0), F(t1)) + lip (t1 - t0) / 2.
-    let cells = if tol > 0.0 {
-        // The cells the Lipschitz remainder lip ell / 2 needs, or the curvature remainder
-        // curv ell^2 / 8, whichever is fewer.
-        let wanted = (lip * h / (2.0 * tol))
-            .min(h * (curv / (8.0 * tol)).sqrt())
-            .ceil();
-        let affordable = (MAX_WORK / horizon).clamp(1, MAX_TAU_POINTS);
-        if wanted.is_finite() {
-            (wanted as usize).clamp(1, affordable)
-        } else {
-            affordable
-        }
-    } else {
-        1
-    };
+    let lp = Loop::new(a, b, k, h, noise, rho)?;
+    let lyap = LyapunovNorm::of(&lp.m, h)?;
+    let sups = Sups::of(&lp);
+    let quad = Quadrature::new(&lp, &sups);
+    let in_period = quad.in_period(&lp, sups.d_in);
+    let at0 = AtSamples::sum(&lp, &lyap, &sups, &quad, noise, rho)?;
+    let (noise0, leader0) = (at0.acc.noise(), rho * at0.acc.leader);
+    let rem = CellRemainder::new(&at0, &sups, noise, rho, h);
+    let cells = rem.cells(h, GRID_FRACTION * (noise0 + leader0), at0.horizon);
     let taus: Vec<f64> = (1..=cells).map(|g| g as f64 * h / cells as f64).collect();
-    let mut points: Vec<(f64, f64)> = vec![(0.0, figure0 + rho * in_period)];
-    points.extend(taus.iter().copied().zip(eval(&taus)));
-    let cell_bound = |a: (f64, f64), b: (f64, f64)| {
-        let ell = b.0 - a.0;
-        a.1.max(b.1) + (lip * ell / 2.0).min(curv * ell * ell / 8.0)
-    };
-    let (tau_worst, best) =
-        points.iter().copied().fold(
-            (0.0, f64::NEG_INFINITY),
-            |acc, p| if p.1 > acc.1 { p } else { acc },
-        );
-    let sup = points
-        .windows(2)
-        .map(|w| cell_bound(w[0], w[1]))
-        .fold(best, f64::max);
-    let e_p_sampled = sup + tail;
+    let mut points = vec![(0.0, noise0 + leader0 + rho * in_period)];
+    let figures = figure_at(&lp, &quad, &taus, at0.horizon, noise, rho, in_period);
+    points.extend(taus.iter().copied().zip(figures));
+    let (tau_worst, sup) = sup_over_cells(&points, &rem);
+    let e_p_sampled = sup + at0.tail;
     Ok(SampledBound {
         control_period: h,
         noise_lo: noise.lo,
@@ -404,12 +566,12 @@ pub fn sampled_bound(
         e_p_sampled,
         noise: noise0,
         leader: leader0,
-        inter_sample: e_p_sampled - tail - noise0 - leader0,
-        tail,
+        inter_sample: e_p_sampled - at0.tail - noise0 - leader0,
+        tail: at0.tail,
         tau_worst,
-        horizon,
+        horizon: at0.horizon,
         tau_cells: cells,
-        lyapunov_q: q,
-        lyapunov_cond: lmax / lmin,
+        lyapunov_q: lyap.q,
+        lyapunov_cond: lyap.lmax / lyap.lmin,
     })
 }
