@@ -575,3 +575,47 @@ pub fn sampled_bound(
         lyapunov_cond: lyap.lmax / lyap.lmin,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spec::double_integrator;
+
+    /// The curvature remainder lets a grid of a few cells stand for the sup over [0, h]: the
+    /// figure on a dense tau grid (the same lags and quadrature) never exceeds the bound, and
+    /// the bound is within GRID_FRACTION (its tolerance) of the dense grid's largest value.
+    #[test]
+    fn a_coarse_grid_bounds_the_figure_on_a_dense_one() {
+        let (a, b) = double_integrator();
+        let bx = NoiseBox {
+            lo: [0.0; 4],
+            hi: [8e-4, 8e-4, 1e-3, 1e-3],
+        };
+        // Example 2's Theorem 2 gains, K2, and an underdamped gain (poles -1.5 +- 5.3 i).
+        for (kp, kv, h) in [
+            (-19.72, -20.0, 0.01),
+            (-8.6539, -6.1034, 0.01),
+            (-30.0, -3.0, 0.02),
+        ] {
+            let k = DMatrix::from_row_slice(2, 4, &[kp, 0.0, kv, 0.0, 0.0, kp, 0.0, kv]);
+            let s = sampled_bound(&a, &b, &k, h, &bx, 0.04).unwrap();
+            assert!(s.tau_cells <= 8, "K = ({kp}, {kv}): {} cells", s.tau_cells);
+            let lp = Loop::new(&a, &b, &k, h, &bx, 0.04).unwrap();
+            let sups = Sups::of(&lp);
+            let quad = Quadrature::new(&lp, &sups);
+            let in_period = quad.in_period(&lp, sups.d_in);
+            let taus: Vec<f64> = (1..=1000).map(|g| g as f64 * h / 1000.0).collect();
+            let dense = figure_at(&lp, &quad, &taus, s.horizon, &bx, 0.04, in_period);
+            let peak = dense.iter().copied().fold(0.0, f64::max);
+            let sup = s.e_p_sampled - s.tail;
+            assert!(
+                peak <= sup,
+                "K = ({kp}, {kv}): dense {peak:e} > bound {sup:e}"
+            );
+            assert!(
+                sup <= peak * (1.0 + GRID_FRACTION),
+                "K = ({kp}, {kv}): {sup:e} vs {peak:e}"
+            );
+        }
+    }
+}
