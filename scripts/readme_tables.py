@@ -66,6 +66,24 @@ class Tools:
         gains = self.write(f"gains_{kp}_{kv}.json", json.dumps({"K": gains_matrix(kp, kv)}))
         return json.loads(self.run(self.designer, "certify", str(spec), "--gains", str(gains)))
 
+    def sampled(self, scenario, i):
+        """The designer's sampled-loop certificate (`designer worst-case`) of a scenario's first
+        follower: its gains and `[certify]` spec, over the box its noise draws from."""
+        scenario = pathlib.Path(scenario)
+        text = scenario.read_text()
+        robot = _toml(scenario)["robots"][1]
+        gains = robot.get("gains")
+        k = robot["K"] if gains is None else json.loads((scenario.parent / gains).read_text())["K"]
+        # The scenario's [certify] table has the keys of a design spec (docs/testbench.md).
+        certify = re.search(r"^\[certify\]\n(.*?)(?=^\[)", text, flags=re.M | re.S).group(1)
+        spec = self.write(f"sampled{i}.design.toml", certify)
+        kfile = self.write(f"sampled{i}.gains.json", json.dumps({"K": k}))
+        noise = robot["noise"]
+        box = f"{noise['pos']['lo']},{noise['pos']['hi']},{noise['vel']['lo']},{noise['vel']['hi']}"
+        out = json.loads(self.run(self.designer, "worst-case", str(spec), "--gains", str(kfile),
+                                  "--box", box))
+        return out["sampled"]
+
     def write(self, name, text):
         path = self.work / name
         path.write_text(text)
@@ -201,8 +219,8 @@ def min_bound_scenario(t, s_max=63.0):
 def table_worst(t):
     rows = ["| gains | worst, noise in the scenario's box | simulated, unicycle | simulated, rapier | "
             "leader, rho sum\\|g\\| | total | worst over the certificate's Deltas | certified bound | "
-            "tightness total / bound |",
-            "|---|---|---|---|---|---|---|---|---|"]
+            "tightness total / bound | sampled-loop bound | total / sampled |",
+            "|---|---|---|---|---|---|---|---|---|---|---|"]
     mb_scenario, mb_k = min_bound_scenario(t)
     def per_axis(k):
         return f"({k[0][0]:g}, {k[0][2]:g})"
@@ -216,6 +234,7 @@ def table_worst(t):
         (f"min-bound, s_max = 63 ({mb_k[0][0]:.4f}, {mb_k[0][2]:.4f})", mb_scenario),
     ]
     for i, (label, scenario) in enumerate(cases):
+        sampled = t.sampled(scenario, i)
         uni = t.testbench_json("worst", scenario, f"worst{i}_u", "worst.json", "--plant", "unicycle")
         rap = t.testbench_json("worst", scenario, f"worst{i}_r", "worst.json", "--plant", "rapier")
         f, fr = uni["followers"][0], rap["followers"][0]
@@ -224,7 +243,8 @@ def table_worst(t):
             ratio += f" ({f['ratio_certificate_total']:.3f} over the Deltas)"
         rows.append(f"| {label} | {sci(f['noise_only'], 4)} | {sci(f['simulated'], 4)} | "
                     f"{sci(fr['simulated'], 4)} | {sci(f['leader_only'], 4)} | {sci(f['total'], 4)} | "
-                    f"{sci(f['certificate_noise_only'], 4)} | {sci(f['bound'], 4)} | {ratio} |")
+                    f"{sci(f['certificate_noise_only'], 4)} | {sci(f['bound'], 4)} | {ratio} | "
+                    f"{sci(sampled['e_p_sampled'], 4)} | {f['total'] / sampled['e_p_sampled']:.4f} |")
     return rows
 
 
