@@ -1717,7 +1717,15 @@ fn env_or<T: std::str::FromStr>(name: &str, default: T) -> T {
 #[test]
 fn random_call_sequences_follow_the_fmi_state_machine() {
     let cases: u32 = env_or("FMU_FUZZ_CASES", 10_000);
-    let seed: u64 = env_or("FMU_FUZZ_SEED", 0x0f0e_2d3c_4b5a_6978);
+    let seed: u64 = match std::env::var("FMU_FUZZ_SEED") {
+        // Decimal or 0x-prefixed hexadecimal (the Makefile's FUZZ_SEED is written in hex).
+        Ok(s) => match s.strip_prefix("0x").or_else(|| s.strip_prefix("0X")) {
+            Some(hex) => u64::from_str_radix(hex, 16),
+            None => s.parse(),
+        }
+        .unwrap_or_else(|_| panic!("FMU_FUZZ_SEED = `{s}` is not a decimal or 0x-hex u64")),
+        Err(_) => 0x0f0e_2d3c_4b5a_6978,
+    };
     let mut seed_bytes = [0u8; 32];
     seed_bytes[..8].copy_from_slice(&seed.to_le_bytes());
     let config = Config {
