@@ -250,12 +250,38 @@ struct RawRobot {
     certify: Option<toml::Table>,
 }
 
-/// A robot's `noise`: each channel a [`NoiseModel`] (tagged by `kind`, as serde reads it).
+/// A robot's `noise`: each channel a table whose `kind` selects a [`RawNoise`] (read as the
+/// reference is, externally tagged, by [`tagged`]).
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawChannels {
-    pos: Option<NoiseModel>,
-    vel: Option<NoiseModel>,
+    pos: Option<toml::Table>,
+    vel: Option<toml::Table>,
+}
+
+/// One channel's `{ kind = ..., keys }`, deserialized externally tagged (`{kind: {keys}}`) so
+/// that serde's errors keep the key (the internally tagged [`NoiseModel`] buffers its fields and
+/// loses it). `none` is a struct variant: it reads `{ none = {} }`.
+#[derive(Deserialize)]
+#[serde(rename_all = "lowercase", deny_unknown_fields)]
+enum RawNoise {
+    None {},
+    Uniform { lo: f64, hi: f64 },
+    Symmetric { bound: f64 },
+    Gaussian { sigma: f64, clip: f64 },
+    Constant { value: [f64; 2] },
+}
+
+impl From<RawNoise> for NoiseModel {
+    fn from(n: RawNoise) -> NoiseModel {
+        match n {
+            RawNoise::None {} => NoiseModel::None,
+            RawNoise::Uniform { lo, hi } => NoiseModel::Uniform { lo, hi },
+            RawNoise::Symmetric { bound } => NoiseModel::Symmetric { bound },
+            RawNoise::Gaussian { sigma, clip } => NoiseModel::Gaussian { sigma, clip },
+            RawNoise::Constant { value } => NoiseModel::Constant { value },
+        }
+    }
 }
 
 /// Builds errors that name the scenario file.
@@ -293,12 +319,48 @@ impl Checker<'_> {
             Err(self.err(key, v, "must be >= 0"))
         }
     }
-    fn pair(&self, key: &str, v: [f64; 2]) -> Result<[f64; 2], SimError> {
-        self.finite(&format!("{key}[0]"), v[0])?;
-        self.finite(&format!("{key}[1]"), v[1])?;
+    /// A position or length (m): finite and |v| <= [`MAX_POSITION`].
+    fn position(&self, key: &str, v: f64) -> Result<f64, SimError> {
+        if self.finite(key, v)?.abs() <= MAX_POSITION {
+            Ok(v)
+        } else {
+            Err(self.err(
+                key,
+                format!("{v:?}"),
+                &format!("is not a physical position: |value| must be <= {MAX_POSITION:e} m"),
+            ))
+        }
+    }
+    fn position_pair(&self, key: &str, v: [f64; 2]) -> Result<[f64; 2], SimError> {
+        self.position(&format!("{key}[0]"), v[0])?;
+        self.position(&format!("{key}[1]"), v[1])?;
         Ok(v)
     }
+    /// A speed (m/s): finite and |v| <= [`MAX_SPEED`].
+    fn speed(&self, key: &str, v: f64) -> Result<f64, SimError> {
+        if self.finite(key, v)?.abs() <= MAX_SPEED {
+            Ok(v)
+        } else {
+            Err(self.err(
+                key,
+                format!("{v:?}"),
+                &format!("is not a robot's speed: |value| must be <= {MAX_SPEED:e} m/s"),
+            ))
+        }
+    }
 }
+
+/// Largest |position| or length a scenario may give (m). The errors e_p are differences of
+/// positions: at |p| = 1e6 m their rounding is ulp(1e6) = 1.2e-10 m, still 6 orders below the
+/// smallest bound of interest (Example 2's noise, 8e-4 m); 1e308 m would make every e_p noise.
+pub const MAX_POSITION: f64 = 1e6;
+/// Largest |speed| a scenario may give (m/s): 1 km/s is far beyond a wheeled robot, and keeps a
+/// run's travel (speed x duration) within [`MAX_POSITION`] for runs up to 1000 s.
+pub const MAX_SPEED: f64 = 1e3;
+/// Most control periods a run may have (duration / control_period): a run keeps a few f64
+/// per robot and period (metrics, series), so 1e8 periods (11.6 days at h = 0.01 s) is the
+/// most that fits in memory; more is refused at load, not found out by an allocation failure.
+pub const MAX_STEPS: f64 = 1e8;
 
 /// Built-in robot: a 0.2 m x 0.15 m, 1 kg base with 3 cm wheels 0.14 m apart.
 const DEFAULT_BODY: [(&str, f64); 9] = [
@@ -359,6 +421,15 @@ impl Scenario {
                 "duration",
                 duration,
                 &format!("must be at least one control period (control_period = {control_period})"),
+            ));
+        }
+        if duration / control_period > MAX_STEPS {
+            return Err(c.err(
+                "duration",
+                duration,
+                &format!(
+                    "is more than {MAX_STEPS:e} control periods (control_period = {control_period})"
+                ),
             ));
         }
         let plant_name = raw.plant.as_deref().unwrap_or("rapier");
@@ -448,11 +519,23 @@ fn content_hash(
 
 /// `[reference]` as the variant its `kind` names; errors name `reference`, the key and value.
 fn raw_reference(c: &Checker, t: &toml::Table) -> Result<RawReference, SimError> {
+    tagged(c, "reference", t)
+}
+
+/// The table `t` at `key` (`reference`, `robots[1].noise.pos`) read as the enum variant its
+/// `kind` names: `{kind = k, keys}` becomes `{k: {keys}}`, externally tagged, so that serde's
+/// error names the key and value (`invalid type: string "zz", expected f64 for key `lo``);
+/// the message is prefixed with `[key] (kind = "k")`.
+fn tagged<T: serde::de::DeserializeOwned>(
+    c: &Checker,
+    key: &str,
+    t: &toml::Table,
+) -> Result<T, SimError> {
     let mut keys = t.clone();
     let kind = match keys.remove("kind") {
         Some(toml::Value::String(k)) => k,
-        Some(other) => return Err(c.err("reference.kind", other, "must be a string")),
-        None => return Err(c.err("reference.kind", "(absent)", "names the reference")),
+        Some(other) => return Err(c.err(&format!("{key}.kind"), other, "must be a string")),
+        None => return Err(c.err(&format!("{key}.kind"), "(absent)", "names the variant")),
     };
     let tagged = toml::Table::from_iter([(kind.clone(), toml::Value::Table(keys))]);
     toml::Value::Table(tagged)
@@ -460,7 +543,7 @@ fn raw_reference(c: &Checker, t: &toml::Table) -> Result<RawReference, SimError>
         .map_err(|e| SimError::Parse {
             file: c.file.to_string(),
             message: format!(
-                "[reference] (kind = \"{kind}\"): {}",
+                "[{key}] (kind = \"{kind}\"): {}",
                 e.to_string().trim_end().replace('\n', " ")
             ),
         })
@@ -469,7 +552,7 @@ fn raw_reference(c: &Checker, t: &toml::Table) -> Result<RawReference, SimError>
 /// The reference with its values checked (finite, positive where a length or speed).
 fn reference(c: &Checker, r: &RawReference) -> Result<Reference, SimError> {
     let num = |key: &str, v: f64| c.finite(&format!("reference.{key}"), v);
-    let pair = |key: &str, v: [f64; 2]| c.pair(&format!("reference.{key}"), v);
+    let pair = |key: &str, v: [f64; 2]| c.position_pair(&format!("reference.{key}"), v);
     Ok(match r {
         RawReference::Circle {
             center,
@@ -478,18 +561,21 @@ fn reference(c: &Checker, r: &RawReference) -> Result<Reference, SimError> {
             phase,
         } => Reference::Circle {
             center: pair("center", *center)?,
-            radius: c.positive("reference.radius", *radius)?,
+            radius: c.position("reference.radius", c.positive("reference.radius", *radius)?)?,
             rate: num("rate", *rate)?,
             phase: num("phase", *phase)?,
         },
         RawReference::Ramp { start, velocity } => Reference::Ramp {
             start: pair("start", *start)?,
-            velocity: pair("velocity", *velocity)?,
+            velocity: [
+                c.speed("reference.velocity[0]", velocity[0])?,
+                c.speed("reference.velocity[1]", velocity[1])?,
+            ],
         },
         RawReference::FigureEight { center, a, b, rate } => Reference::FigureEight {
             center: pair("center", *center)?,
-            a: c.positive("reference.a", *a)?,
-            b: c.positive("reference.b", *b)?,
+            a: c.position("reference.a", c.positive("reference.a", *a)?)?,
+            b: c.position("reference.b", c.positive("reference.b", *b)?)?,
             rate: num("rate", *rate)?,
         },
         RawReference::Waypoints { points, speed } => {
@@ -501,23 +587,35 @@ fn reference(c: &Checker, r: &RawReference) -> Result<Reference, SimError> {
                 ));
             }
             for (i, p) in points.iter().enumerate() {
-                c.pair(&format!("reference.points[{i}]"), *p)?;
+                c.position_pair(&format!("reference.points[{i}]"), *p)?;
             }
             Reference::Waypoints {
                 points: points.clone(),
-                speed: c.positive("reference.speed", *speed)?,
+                speed: c.speed("reference.speed", c.positive("reference.speed", *speed)?)?,
             }
         }
     })
 }
 
 /// A channel's noise model with its values checked (finite; hi >= lo; bounds >= 0).
-fn noise_model(c: &Checker, key: &str, n: Option<&NoiseModel>) -> Result<NoiseModel, SimError> {
-    let Some(&n) = n else {
+fn noise_model(c: &Checker, key: &str, t: Option<&toml::Table>) -> Result<NoiseModel, SimError> {
+    let Some(t) = t else {
         return Ok(NoiseModel::None);
     };
-    let num = |k: &str, v: f64| c.finite(&format!("{key}.{k}"), v);
-    let non_negative = |k: &str, v: f64| c.non_negative(&format!("{key}.{k}"), v);
+    let n: NoiseModel = tagged::<RawNoise>(c, key, t)?.into();
+    // An error of a position (m) or of a velocity (m/s): the same physical limits as they.
+    let num = |k: &str, v: f64| {
+        let k = format!("{key}.{k}");
+        if key.ends_with(".vel") {
+            c.speed(&k, v)
+        } else {
+            c.position(&k, v)
+        }
+    };
+    let non_negative = |k: &str, v: f64| {
+        num(k, v)?;
+        c.non_negative(&format!("{key}.{k}"), v)
+    };
     match n {
         NoiseModel::None => {}
         NoiseModel::Uniform { lo, hi } => {
@@ -534,7 +632,8 @@ fn noise_model(c: &Checker, key: &str, n: Option<&NoiseModel>) -> Result<NoiseMo
             non_negative("clip", clip)?;
         }
         NoiseModel::Constant { value } => {
-            c.pair(&format!("{key}.value"), value)?;
+            num("value[0]", value[0])?;
+            num("value[1]", value[1])?;
         }
     }
     Ok(n)
@@ -631,7 +730,8 @@ fn robots(
                     return Err(c.err(
                         &format!("robots[{i}].certify"),
                         "(given)",
-                        "only followers have a certified bound; this robot tracks the reference",
+                        "only followers have a certified bound; this robot has no `leader`, \
+                         so it tracks the reference",
                     ));
                 }
                 None
@@ -644,10 +744,10 @@ fn robots(
     for (i, r) in raw.robots.iter().enumerate() {
         let key = |k: &str| format!("robots[{i}].{k}");
         let init = InitialState {
-            x: c.finite(&key("x"), r.x)?,
-            y: c.finite(&key("y"), r.y)?,
+            x: c.position(&key("x"), r.x)?,
+            y: c.position(&key("y"), r.y)?,
             theta: c.finite(&key("theta"), r.theta)?,
-            v: c.finite(&key("v"), r.v)?,
+            v: c.speed(&key("v"), r.v)?,
         };
         let k = match (&r.k, &r.gains) {
             (Some(k), None) => gain(c, &key("K"), k)?,
@@ -667,14 +767,15 @@ fn robots(
                 ));
             }
         };
-        let d0 = c.pair(&key("d0"), r.d0.unwrap_or([0.0, 0.0]))?;
-        let df = c.pair(&key("df"), r.df.unwrap_or(d0))?;
+        let d0 = c.position_pair(&key("d0"), r.d0.unwrap_or([0.0, 0.0]))?;
+        let df = c.position_pair(&key("df"), r.df.unwrap_or(d0))?;
         let lambda_d = c.positive(&key("lambda_d"), r.lambda_d.unwrap_or(1.0))?;
         if leaders[i].is_none() && (r.d0.is_some() || r.df.is_some()) {
             return Err(c.err(
                 &key("d0"),
                 "(given)",
-                "a robot that tracks the reference has no offset d(t): it tracks it with d = 0",
+                "this robot has no `leader`, so it tracks the reference, with d = 0: give \
+                 `leader = \"...\"` for a follower, or drop d0 and df",
             ));
         }
         // rho assumed by the followers of robot i: its u_max (docs/fmu.md, u_max).
@@ -796,7 +897,7 @@ fn robots(
             },
         };
         if let Some(spec) = &certify[i] {
-            check_noise_certified(c, i, spec, &noise)?;
+            check_noise_certified(c, i, spec, &noise, &certify_noise_source(i, raw, r))?;
         }
         out.push(Robot {
             name: r.name.clone(),
@@ -893,6 +994,43 @@ fn certify_spec(
     })
 }
 
+/// Where a follower's certify spec took its noise bounds from: `robots[i].certify.noise` when
+/// the robot's own table gives them, else the scenario's `certify.noise` (None: neither).
+struct DeltaSource {
+    key: String,
+    table: Option<toml::Table>,
+}
+
+fn certify_noise_source(i: usize, raw: &RawScenario, r: &RawRobot) -> DeltaSource {
+    let noise = |t: &toml::Table| t.get("noise").and_then(toml::Value::as_table).cloned();
+    match r.certify.as_ref().and_then(noise) {
+        Some(t) => DeltaSource {
+            key: format!("robots[{i}].certify.noise"),
+            table: Some(t),
+        },
+        None => DeltaSource {
+            key: "certify.noise".into(),
+            table: raw.certify.as_ref().and_then(noise),
+        },
+    }
+}
+
+impl DeltaSource {
+    /// ` (from certify.noise.pos_bound = 0)`: the key the channel's Delta was made from.
+    fn of(&self, channel: &str) -> String {
+        let Some(t) = &self.table else {
+            return String::new();
+        };
+        let keys = match channel {
+            "pos" => ["pos_bound", "delta_ep"],
+            _ => ["vel_bound", "delta_ev"],
+        };
+        keys.iter()
+            .find_map(|k| t.get(*k).map(|v| format!(" (from {}.{k} = {v})", self.key)))
+            .unwrap_or_default()
+    }
+}
+
 /// A bound is only a certificate when the spec's noise covers the noise the run draws: the
 /// designer's rule (`Spec::covers_noise_box`, the box's farthest corner inside the Deltas),
 /// checked per channel so that the error names the channel.
@@ -901,6 +1039,7 @@ fn check_noise_certified(
     i: usize,
     spec: &designer::Spec,
     noise: &ChannelNoise,
+    source: &DeltaSource,
 ) -> Result<(), SimError> {
     let bx = noise.noise_box();
     if spec.covers_noise_box(&bx) {
@@ -936,8 +1075,9 @@ fn check_noise_certified(
                 ),
                 &format!(
                     "its farthest corner has ||delta||^2 = {}, over the certify spec's \
-                     Delta = {delta}: the bound would not cover this noise",
-                    far(ch).powi(2) + far(ch + 1).powi(2)
+                     Delta = {delta}{}: the bound would not cover this noise",
+                    far(ch).powi(2) + far(ch + 1).powi(2),
+                    source.of(name)
                 ),
             ));
         }
@@ -1085,6 +1225,28 @@ body = { accel_limit = 0.5 }
                 .replace("duration = 2.0", "duration = 2.0\ncontrol_period = 0.0105"),
             &["`control_period`", "0.0105", "whole multiple"],
         );
+    }
+
+    #[test]
+    fn non_physical_magnitudes_are_refused_naming_the_limit() {
+        expect_err(
+            &MINIMAL.replace("x = -0.4", "x = 1e308"),
+            &["`robots[1].x`", "1e308", "1e6 m"],
+        );
+        expect_err(
+            &MINIMAL.replace("velocity = [0.04, 0.04]", "velocity = [0.04, -2e3]"),
+            &["`reference.velocity[1]`", "-2000", "1e3 m/s"],
+        );
+        expect_err(
+            &MINIMAL.replace("d0 = [-0.4, 0.0]", "d0 = [-0.4, 2e6]"),
+            &["`robots[1].d0[1]`", "2000000"],
+        );
+        expect_err(
+            &MINIMAL.replace("duration = 2.0", "duration = 1e7"),
+            &["`duration`", "1e8 control periods"],
+        );
+        // At the limits, a scenario loads.
+        assert!(load(&MINIMAL.replace("x = -0.4", "x = -1e6")).is_ok());
     }
 
     #[test]

@@ -234,19 +234,27 @@ fn no_panic<T>(f: impl FnOnce() -> T) -> Result<T, String> {
     })
 }
 
-/// Errors known to name the file but not the mutated key or value, left for later (each names
-/// what it refuses, in other words):
-/// - `robots[i].noise.{pos,vel}.*`: the noise kinds are an internally tagged enum, whose serde
-///   errors lose the key (`[reference]` had the same and is read externally tagged now; noise.rs
-///   needs the same change); a huge `lo` is refused as the box it makes, naming the channel;
-/// - `certify.noise.*_bound` = 0: refused as the robot's noise channel the spec no longer
-///   covers (naming that channel and Delta = 0);
-/// - a dropped `robots[i].leader`: refused as the `d0` a leader cannot have.
-fn known_gap(m: &Mutation) -> bool {
-    let w = &m.what;
-    (w.contains("].noise.pos.") || w.contains("].noise.vel."))
-        || (w.starts_with("`certify.noise.") && w.ends_with("= 0.0"))
-        || (w.starts_with("dropped `robots[") && w.ends_with("].leader`"))
+/// Errors known to name the file but not the mutated key or value: none left (the noise kinds
+/// are read externally tagged, a zero `certify.noise.*_bound` is named as the Delta's source, a
+/// dropped `leader` is named in the `d0` / `certify` error it causes). Kept as the place to list
+/// one, with why, should a new key need it.
+fn known_gap(_m: &Mutation) -> bool {
+    false
+}
+
+/// A position, length or speed (or a noise channel's bound, an error of one) set to +-1e308: the
+/// scenario must refuse it at load (`MAX_POSITION`, `MAX_SPEED`), not simulate it. The
+/// `[paper]` figures are only printed beside the measured ones, and the certify tables are the
+/// designer's to check.
+fn non_physical(m: &Mutation) -> bool {
+    const PHYSICAL: &[&str] = &[
+        "x", "y", "v", "radius", "a", "b", "speed", "lo", "hi", "bound", "sigma", "clip",
+    ];
+    !m.what.starts_with("`certify")
+        && !m.what.starts_with("`paper.")
+        && !m.what.contains("].certify.")
+        && (m.what.ends_with("= 1e308") || m.what.ends_with("= -1e308"))
+        && m.key.as_deref().is_some_and(|k| PHYSICAL.contains(&k))
 }
 
 /// What is wrong with an error's message for `m` (None: it names the file, key and value).
@@ -312,6 +320,9 @@ fn mutated_scenarios_load_and_prepare_or_name_file_key_and_value() {
                 }
                 Ok(Ok(sc)) => {
                     loaded += 1;
+                    if non_physical(&m) {
+                        failures.push(fail("a non-physical magnitude was accepted".into()));
+                    }
                     // Prepare as a sweep does: the certificates (an LMI solve per follower)
                     // depend only on the certify tables and the gains, so they are made for
                     // the mutations of those (the others certify what the bundled file does).
