@@ -2,7 +2,7 @@
 //!
 //! Two implementations of one [`Controller`] contract: [`FmiController`], the packed FMU loaded
 //! with the `fmi` crate (what the testbench uses), and [`LawController`], the in-process
-//! `fmu::law` (for comparison; both must agree). The protocol is docs/fmu.md's: set the inputs
+//! `formation_law` (for comparison; both must agree). The protocol is docs/fmu.md's: set the inputs
 //! measured at t, read the outputs, apply them over [t, t + h], then `do_step(t, h)`; the
 //! controller's time is its start time plus the sum of completed steps.
 
@@ -10,7 +10,7 @@ use crate::error::SimError;
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
 use fmi::traits::FmiImport;
-use fmu::law::{Active, Inputs, Outputs, Params};
+use formation_law::{Active, Inputs, Outputs, Params};
 use std::path::{Path, PathBuf};
 use std::rc::Rc;
 
@@ -41,7 +41,7 @@ pub trait Controller {
 }
 
 /// The testbench's reading of the law's [`Active`] flags (the flags themselves and their bit
-/// layout are `fmu::law`'s one definition).
+/// layout are `formation_law`'s one definition).
 pub trait Limits {
     /// A controller limit engaged: u bounded to u_max, a clipped to a_max or omega clipped to
     /// omega_max (the `limited` column; the v guard of Remark 2 is reported apart).
@@ -72,7 +72,7 @@ impl LawController {
 impl Controller for LawController {
     fn evaluate(&mut self, inputs: &Inputs) -> Result<Outputs, SimError> {
         // The law's own flags (`Outputs::active`), as the FMU reports them in `limited`.
-        Ok(fmu::law::evaluate(&self.params, self.time, inputs))
+        Ok(formation_law::evaluate(&self.params, self.time, inputs))
     }
     fn do_step(&mut self, _t: f64, h: f64) -> Result<(), SimError> {
         self.time += h;

@@ -18,7 +18,7 @@ use crate::plant::{Command, Plant, RobotState};
 use crate::scenario::{LimitSource, PlantKind, Scenario};
 use crate::summary::*;
 use crate::trajectory::{Row, TrajectoryWriter};
-use fmu::law::Inputs;
+use formation_law::Inputs;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -27,7 +27,7 @@ use std::time::Instant;
 pub enum ControllerKind {
     /// The packed FMU at this path, through the `fmi` crate (the default).
     Fmi(PathBuf),
-    /// `fmu::law` in process (for comparison).
+    /// `formation_law` in process (for comparison).
     Law,
 }
 
@@ -265,7 +265,7 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunOutput, SimError> {
             let rel = [s.x - p[0], s.y - p[1]];
             let rel_v = [s.vx - v[0], s.vy - v[1]];
             let d = match r.leader {
-                Some(_) => fmu::law::offset(&r.params, t),
+                Some(_) => formation_law::offset(&r.params, t),
                 None => [0.0, 0.0],
             };
             rel_now[i] = rel;
@@ -406,7 +406,7 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunOutput, SimError> {
 
 impl RobotStats {
     /// The follower is unsaturated in this period: no wheel clipped, no controller limit.
-    fn saturated_periods_ok(&self, wheel_sat: usize, y: &fmu::law::Outputs) -> bool {
+    fn saturated_periods_ok(&self, wheel_sat: usize, y: &formation_law::Outputs) -> bool {
         wheel_sat == 0 && !y.active.any_limit()
     }
 }

@@ -97,7 +97,7 @@ pub struct Robot {
     pub init: InitialState,
     pub body: Body,
     /// The FMU parameters: K, d(t), v_min, u_max, a_max, omega_max.
-    pub params: fmu::law::Params,
+    pub params: formation_law::Params,
     pub noise: ChannelNoise,
     /// The design spec whose certify mode gives this follower's bound (followers only).
     pub certify: Option<designer::Spec>,
@@ -808,7 +808,7 @@ fn robots(
             }
             (Some(u), None) => c.positive(&key("u_max"), u)?,
             (None, Some((_, rho))) => rho,
-            (None, None) => fmu::law::Params::default().u_max,
+            (None, None) => formation_law::Params::default().u_max,
         };
 
         let b = merged(&r.body, &raw.body);
@@ -874,7 +874,8 @@ fn robots(
         };
         let omega_max = c.positive(
             &bkey("omega_max"),
-            b.omega_max.unwrap_or(fmu::law::Params::default().omega_max),
+            b.omega_max
+                .unwrap_or(formation_law::Params::default().omega_max),
         )?;
         let body = Body {
             length,
@@ -904,7 +905,7 @@ fn robots(
             leader: leaders[i],
             init,
             body,
-            params: fmu::law::Params {
+            params: formation_law::Params {
                 k,
                 d0,
                 df,

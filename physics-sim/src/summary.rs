@@ -73,8 +73,8 @@ pub struct FmuParams {
     pub omega_max: f64,
 }
 
-impl From<&fmu::law::Params> for FmuParams {
-    fn from(p: &fmu::law::Params) -> Self {
+impl From<&formation_law::Params> for FmuParams {
+    fn from(p: &formation_law::Params) -> Self {
         FmuParams {
             k: p.k,
             d_x0: p.d0[0],

@@ -8,7 +8,7 @@ use physics_sim::scenario::PlantKind;
 
 #[test]
 fn fmi_and_in_process_law_give_the_same_bytes() {
-    // The FMU wraps fmu::law and keeps time as start + sum of h, as LawController does: the two
+    // The FMU wraps formation_law and keeps time as start + sum of h, as LawController does: the two
     // must produce the same numbers, so the same CSV bytes (Example 2: noise, three robots).
     let sc = common::scenario("example2");
     let dir = common::scratch("fmi-vs-law");

@@ -1,11 +1,11 @@
-//! The limit flags come from the FMU's Integer output `limited` (bits of `fmu::law::Active`),
+//! The limit flags come from the FMU's Integer output `limited` (bits of `formation_law::Active`),
 //! not guessed from the outputs: an FMI controller's flags equal the in-process law's, step for
 //! step, on the inputs of a run that engages u_max and of one that engages the v guard; and the
 //! trajectory's `limited` / `v_guard` columns are those flags.
 
 mod common;
 
-use fmu::law::{Active, Inputs};
+use formation_law::{Active, Inputs};
 use physics_sim::ControllerKind;
 use physics_sim::Scenario;
 use physics_sim::controller::{Controller, FmiController, FmuLibrary, LawController, Limits};
@@ -38,7 +38,7 @@ fn flags_agree(sc: &Scenario, tag: &str) -> Counts {
         for (k, row) in rows[&r.name].iter().enumerate() {
             let t = row["t"];
             let d = if d_applies {
-                fmu::law::offset(&r.params, t)
+                formation_law::offset(&r.params, t)
             } else {
                 [0.0, 0.0]
             };

@@ -40,7 +40,7 @@ impl From<PlantArg> for PlantKind {
 pub enum ControllerArg {
     /// the packed FMU through the fmi crate
     Fmi,
-    /// the same law (fmu::law) in process
+    /// the same law (formation_law) in process
     Law,
 }
 
