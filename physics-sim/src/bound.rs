@@ -43,6 +43,84 @@ struct Certified {
     spec: designer::Spec,
     k: [[f64; 4]; 2],
     bound: CertifiedBound,
+    preflight: Preflight,
+}
+
+/// The pre-flight actuator verdict of one follower (issue 10 part 2): the designer's actuator
+/// check (`designer::actuators::check`) of its gains K under its certify spec at the scenario's
+/// control period h, for its body and the ||u|| bound its own followers assume. Whether the
+/// commands stay inside what the wheels deliver everywhere on the certified set with the worst
+/// admissible noise; when not, the bound is not expected to hold on the robot.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Preflight {
+    /// Every actuator limit holds (false also when the check could not be made).
+    pub certified: bool,
+    /// `certified`, or the binding limits with value and limit and the smallest remedies.
+    pub verdict: String,
+    /// The binding limit's name (`u_max`, `a_max`, `omega_max`, `delta_omega`, `tau_max`).
+    pub binding: Option<&'static str>,
+    /// The ||u|| limit checked (its followers' rho); null when it leads none.
+    pub u_limit: Option<f64>,
+    /// The designer's figures; null when the check failed (see `verdict`).
+    pub check: Option<designer::actuators::ActuatorCheck>,
+}
+
+/// The [`Preflight`] of robot `i` of `sc` (None: it is no follower with a certify spec).
+pub fn preflight(sc: &crate::scenario::Scenario, i: usize) -> Option<Preflight> {
+    let r = &sc.robots[i];
+    r.leader?;
+    let mut spec = r.certify.clone()?;
+    // The loop the FMU closes is sampled at the scenario's h, whatever the spec names.
+    spec.control_period = Some(sc.control_period);
+    // The rho its followers are certified for: the smallest, as its FMU's u_max defaults to.
+    let u_limit = sc
+        .followers_of(i)
+        .filter_map(|j| sc.robots[j].rho())
+        .reduce(f64::min);
+    let b = &r.body;
+    let body = designer::actuators::Body {
+        length: b.length,
+        width: b.width,
+        mass: b.mass,
+        wheel_radius: b.wheel_radius,
+        track: b.track,
+        lateral_friction: b.lateral_friction,
+        tau_max: Some(b.tau_max),
+        omega_max: r.params.omega_max,
+        k_v: b.k_v,
+        k_omega: b.k_omega,
+        v_min: r.params.v_min,
+        speed_min: b.speed_min.unwrap_or(r.params.v_min),
+        speed_max: b.speed_max,
+    };
+    let km = DMatrix::from_fn(2, 4, |a, c| r.params.k[a][c]);
+    let outcome =
+        std::panic::catch_unwind(|| designer::actuators::check(&spec, &km, &body, u_limit));
+    Some(match outcome {
+        Ok(Ok(check)) => Preflight {
+            certified: check.holds,
+            verdict: check
+                .refusal()
+                .map_or_else(|| "certified".into(), |r| format!("not certified: {r}")),
+            binding: check.binding().map(|v| v.limit_name),
+            u_limit,
+            check: Some(check),
+        },
+        Ok(Err(e)) => Preflight {
+            certified: false,
+            verdict: format!("not checked: designer::actuators::check: {e}"),
+            binding: None,
+            u_limit,
+            check: None,
+        },
+        Err(_) => Preflight {
+            certified: false,
+            verdict: "not checked: designer::actuators::check panicked".into(),
+            binding: None,
+            u_limit,
+            check: None,
+        },
+    })
 }
 
 impl Certificates {
@@ -52,12 +130,14 @@ impl Certificates {
             per_robot: sc
                 .robots
                 .iter()
-                .map(|r| {
+                .enumerate()
+                .map(|(i, r)| {
                     let spec = r.certify.as_ref().filter(|_| r.leader.is_some())?;
                     Some(Certified {
                         spec: spec.clone(),
                         k: r.params.k,
                         bound: certify(spec, &r.params.k),
+                        preflight: preflight(sc, i)?,
                     })
                 })
                 .collect(),
@@ -73,6 +153,19 @@ impl Certificates {
     ) -> Option<&CertifiedBound> {
         match self.per_robot.get(i)? {
             Some(c) if c.spec == *spec && c.k == *k => Some(&c.bound),
+            _ => None,
+        }
+    }
+
+    /// Robot `i`'s pre-flight verdict if it was made for this `spec` and `k`.
+    pub fn preflight(
+        &self,
+        i: usize,
+        spec: &designer::Spec,
+        k: &[[f64; 4]; 2],
+    ) -> Option<&Preflight> {
+        match self.per_robot.get(i)? {
+            Some(c) if c.spec == *spec && c.k == *k => Some(&c.preflight),
             _ => None,
         }
     }

@@ -97,6 +97,18 @@ fn cmd_run(a: RunArgs) -> Result<(), String> {
         Err(_) => p,
     });
     opt.trajectory = Some(dir.join("trajectory.csv"));
+    // Certify and check the actuators once, before the run, and say what to expect.
+    let certs = physics_sim::bound::Certificates::of(&sc);
+    for (i, r) in sc.robots.iter().enumerate() {
+        if let Some(p) = r
+            .certify
+            .as_ref()
+            .and_then(|spec| certs.preflight(i, spec, &r.params.k))
+        {
+            println!("pre-flight {}: {}", r.name, p.verdict);
+        }
+    }
+    opt.certificates = Some(std::sync::Arc::new(certs));
     // A run's own errors (an FMU call refused mid-run) name the scenario that made them.
     let result = run(&sc, &opt).map_err(|e| format!("{}: {e}", sc.file))?;
     result

@@ -465,6 +465,11 @@ fn summarize(
                 certify,
                 rho: spec.rho,
                 e_p_max_run: st.e_p_max_run,
+                actuators: opt
+                    .certificates
+                    .as_ref()
+                    .and_then(|c| c.preflight(i, spec, &r.params.k).cloned())
+                    .or_else(|| bound::preflight(sc, i)),
             })
         })
         .collect();

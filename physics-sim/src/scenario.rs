@@ -75,6 +75,10 @@ pub struct Body {
     /// Inner loop: speed-error gain k_v and yaw-rate bandwidth k_omega (1/s).
     pub k_v: f64,
     pub k_omega: f64,
+    /// The operating speed range the pre-flight actuator check assumes (m/s; the designer's
+    /// `body.speed_min`, default v_min, and `body.speed_max`); the plant does not use them.
+    pub speed_min: Option<f64>,
+    pub speed_max: Option<f64>,
 }
 
 impl Body {
@@ -226,6 +230,8 @@ struct RawBody {
     k_v: Option<f64>,
     k_omega: Option<f64>,
     v_min: Option<f64>,
+    speed_min: Option<f64>,
+    speed_max: Option<f64>,
 }
 
 #[derive(Deserialize)]
@@ -656,6 +662,8 @@ fn merged(robot: &Option<RawBody>, defaults: &Option<RawBody>) -> RawBody {
         k_v: r.k_v.or(d.k_v),
         k_omega: r.k_omega.or(d.k_omega),
         v_min: r.v_min.or(d.v_min),
+        speed_min: r.speed_min.or(d.speed_min),
+        speed_max: r.speed_max.or(d.speed_max),
     }
 }
 
@@ -889,6 +897,14 @@ fn robots(
             limit_source,
             k_v,
             k_omega,
+            speed_min: b
+                .speed_min
+                .map(|v| c.speed(&bkey("speed_min"), c.positive(&bkey("speed_min"), v)?))
+                .transpose()?,
+            speed_max: b
+                .speed_max
+                .map(|v| c.speed(&bkey("speed_max"), c.positive(&bkey("speed_max"), v)?))
+                .transpose()?,
         };
         let noise = match &r.noise {
             None => ChannelNoise::default(),

@@ -1,6 +1,7 @@
 //! `summary.json` (the contract for scripts: rename nothing, add freely).
 //!
-//! `followers[]`: `name`, `e_p_ss`, `e_v_ss`, `bound`, `holds`, `saturated_fraction`;
+//! `followers[]`: `name`, `e_p_ss`, `e_v_ss`, `bound`, `holds`, `saturated_fraction`,
+//! `actuators` (the pre-flight verdict: `certified`, `verdict`, `binding`, the figures);
 //! `leader`: `name`, `max_accel`, `rho` (the first robot tracking the reference); `leaders[]`:
 //! the same for every robot tracking the reference; `collisions[]`: `time`, `pair`, `impulse`;
 //! `min_distance`; `real_time_factor`.
@@ -40,6 +41,9 @@ pub struct FollowerSummary {
     pub rho: f64,
     /// Largest ||e_p|| over the whole run (m), transient included.
     pub e_p_max_run: f64,
+    /// The pre-flight actuator verdict ([`crate::bound::Preflight`]): whether the wheels are
+    /// expected to deliver the commands, or which limit binds.
+    pub actuators: Option<crate::bound::Preflight>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]

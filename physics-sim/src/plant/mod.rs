@@ -97,5 +97,7 @@ pub(crate) fn test_body(accel_limit: f64, k_omega: f64) -> crate::scenario::Body
         limit_source: crate::scenario::LimitSource::FromAccel,
         k_v: 100.0,
         k_omega,
+        speed_min: None,
+        speed_max: None,
     }
 }
