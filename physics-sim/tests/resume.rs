@@ -108,7 +108,9 @@ fn same_files(a: &Path, b: &Path) {
 #[test]
 fn killed_and_resumed_sweeps_equal_an_uninterrupted_one_byte_for_byte() {
     let dir = common::scratch("resume");
-    let whole = dir.join("whole");
+    // Into folders that do not exist yet, as the docs' Slurm script's `--out sweep/NAME/shard-K`
+    // does: the journal beside the output folder needs its parents too.
+    let whole = dir.join("not/yet/whole");
     let started = Instant::now();
     sweep_ok(&[], &whole);
     let full = started.elapsed();

@@ -183,6 +183,10 @@ impl Journal {
             meta: meta.clone(),
         };
         let text = serde_json::to_string(&header).map_err(|e| output_error(path, e))? + "\n";
+        // The output folder's parents, which staging would create at the end anyway.
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(|e| output_error(dir, e))?;
+        }
         std::fs::write(path, text).map_err(|e| output_error(path, e))?;
         Self::open_append(path)
     }
