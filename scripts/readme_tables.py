@@ -10,12 +10,14 @@ usage: scripts/readme_tables.py [--check | --write] [--bin DIR] [--fmu FILE] [TA
   --check   compare README.md with the fresh tables; exit 1 and print a diff where they differ
   --write   put the fresh tables into README.md
   (neither) print the fresh tables
-TABLE: measured, crossing, sweep, designer-paper, worst, gains-sweep, platoon (default: all of them).
+TABLE: measured, crossing, sweep, designer-paper, worst, gains-sweep, platoon, platoon-designed
+(default: all of them).
 
 The benchmark tables (bench-sim, designer-bench, fmu-bench, sweep-throughput) are timings of a
 shared machine, not deterministic figures: `make bench` measures them and they are quoted as run.
 """
 import argparse
+import csv
 import difflib
 import json
 import pathlib
@@ -297,6 +299,31 @@ def table_platoon(t):
     return rows
 
 
+# --- platoon-designed: the chain designed link by link (design-chain), 20 seeds on rapier ---------
+
+def table_platoon_designed(t):
+    chain = json.loads(t.run(t.designer, "design-chain", str(MODELS / "platoon_designed.design.toml"),
+                             "--robots", "10"))
+    links = {f"r{l['robot']}": l for l in chain["links"]}
+    t.testbench_json("sweep", MODELS / "platoon_designed.toml", "pd", "sweep.json",
+                     "--seeds", "20", "--plant", "rapier")
+    with open(t.work / "pd" / "sweep.csv", newline="") as f:
+        records = list(csv.DictReader(f))
+    rows = ["| link | rho [m/s^2] | tau_max [N m] | certified (continuous) | sampled-loop bound | "
+            "max e_p_ss, 20 seeds | max / sampled | held | saturated, max over seeds |",
+            "|---|---:|---:|---:|---:|---:|---:|---|---:|"]
+    for name, link in links.items():
+        mine = [r for r in records if r["follower"] == name]
+        worst = max(float(r["e_p_ss"]) for r in mine)
+        held = sum(r["holds"] == "true" for r in mine)
+        clipped = max(float(r["saturated_fraction"]) for r in mine)
+        rows.append(f"| {name} | {link['rho']:.4g} | {link['tau_max']:.4g} | "
+                    f"{sci(float(mine[0]['bound']), 3)} | {sci(link['e_p_sampled'], 3)} | "
+                    f"{sci(worst, 3)} | {worst / link['e_p_sampled']:.3f} | {held}/{len(mine)} | "
+                    f"{100 * clipped:.1f} % |")
+    return rows
+
+
 TABLES = {
     "measured": table_measured,
     "crossing": table_crossing,
@@ -305,6 +332,7 @@ TABLES = {
     "worst": table_worst,
     "gains-sweep": table_gains_sweep,
     "platoon": table_platoon,
+    "platoon-designed": table_platoon_designed,
 }
 
 

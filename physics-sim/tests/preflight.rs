@@ -134,3 +134,50 @@ fn the_example_scenarios_get_a_verdict_per_follower() {
         }
     }
 }
+
+/// models/platoon_designed.toml (issue 10 part 3): ten robots at Example 2's full noise, each
+/// link as `designer design-chain models/platoon_designed.design.toml --robots 10` designs it.
+/// The scenario's gains are the chain's, every link passes the pre-flight check, and a full
+/// 60 s rapier run through the FMU keeps every link inside its sampled-loop bound with no
+/// period saturated (the check says the limits are never reached on the certified set).
+#[test]
+fn the_designed_platoon_is_certified_and_holds_its_sampled_bounds_on_rapier() {
+    let spec =
+        designer::Spec::from_file(&common::root().join("models/platoon_designed.design.toml"))
+            .unwrap_or_else(|e| panic!("{e}"));
+    let chain = designer::design_chain(&spec, 10).unwrap_or_else(|e| panic!("{e}"));
+    let sc = common::scenario("platoon_designed");
+    assert_eq!(sc.robots.len(), 10);
+    for link in &chain.links {
+        let r = &sc.robots[link.robot];
+        // The file carries the chain's gains to the printed digits (repr of f64: exact).
+        let k: Vec<Vec<f64>> = r.params.k.iter().map(|row| row.to_vec()).collect();
+        assert_eq!(k, link.result.k, "{}: K is design-chain's", r.name);
+    }
+    let v = verdicts(&sc);
+    assert_eq!(v.len(), 9);
+    for (i, p) in &v {
+        assert!(p.certified, "{}: {}", sc.robots[*i].name, p.verdict);
+    }
+    let out = common::run(&sc, Some(PlantKind::Rapier), None);
+    for link in &chain.links {
+        let name = &sc.robots[link.robot].name;
+        let f = out
+            .summary
+            .followers
+            .iter()
+            .find(|f| &f.name == name)
+            .unwrap();
+        let sampled = link.e_p_sampled.expect("the spec has a control period");
+        let e = f
+            .e_p_ss
+            .unwrap_or_else(|| panic!("{name}: no steady window"));
+        assert!(
+            e <= sampled,
+            "{name}: e_p_ss {e:e} above the sampled-loop bound {sampled:e}"
+        );
+        assert_eq!(f.saturated_fraction, 0.0, "{name}: saturated periods");
+        let r = out.summary.robots.iter().find(|r| &r.name == name).unwrap();
+        assert_eq!(r.wheel_saturated_fraction, 0.0, "{name}: a wheel clipped");
+    }
+}
