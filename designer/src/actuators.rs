@@ -74,9 +74,6 @@ pub const DEFAULT_BODY: [(&str, f64); 9] = [
     ("v_min", 0.01),
 ];
 
-/// The FMU's default omega_max (rad/s): no clipping in practice.
-pub const DEFAULT_OMEGA_MAX: f64 = 1.0e6;
-
 /// A validated body.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Body {
@@ -155,7 +152,12 @@ impl Body {
             track: val("track", raw.track)?,
             lateral_friction: val("lateral_friction", raw.lateral_friction)?,
             tau_max,
-            omega_max: positive("omega_max", raw.omega_max.unwrap_or(DEFAULT_OMEGA_MAX))?,
+            omega_max: positive(
+                "omega_max",
+                raw.omega_max
+                    // The FMU's default (the law's own), no clipping in practice.
+                    .unwrap_or(fmu::law::Params::default().omega_max),
+            )?,
             k_v: val("k_v", raw.k_v)?,
             k_omega: val("k_omega", raw.k_omega)?,
             v_min,

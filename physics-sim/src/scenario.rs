@@ -368,18 +368,8 @@ pub const MAX_SPEED: f64 = 1e3;
 /// most that fits in memory; more is refused at load, not found out by an allocation failure.
 pub const MAX_STEPS: f64 = 1e8;
 
-/// Built-in robot: a 0.2 m x 0.15 m, 1 kg base with 3 cm wheels 0.14 m apart.
-const DEFAULT_BODY: [(&str, f64); 9] = [
-    ("length", 0.2),
-    ("width", 0.15),
-    ("mass", 1.0),
-    ("wheel_radius", 0.03),
-    ("track", 0.14),
-    ("lateral_friction", 0.8),
-    ("k_v", 100.0),
-    ("k_omega", 100.0),
-    ("v_min", 0.01),
-];
+/// Built-in robot: the designer's (one home, so the actuator check and the plant agree).
+use designer::actuators::DEFAULT_BODY;
 
 fn default_of(key: &str) -> f64 {
     DEFAULT_BODY
