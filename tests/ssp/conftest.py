@@ -12,10 +12,6 @@ sys.path.insert(0, str(HERE))
 
 from fmu_support import require_fmu  # noqa: E402
 
-# The world FMU of Example 2 (`testbench export-world models/example2.toml -o ...`); the tests that
-# need it are skipped while it does not exist.
-WORLD_FMU = pathlib.Path(os.environ.get("FORMATION_WORLD_FMU", ROOT / "target" / "fmu" / "example2.world.fmu"))
-
 
 @pytest.fixture(scope="session")
 def fmu_path():
