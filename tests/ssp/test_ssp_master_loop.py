@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 import cosim
-from fmu_support import DEFAULTS, K1, law, params_dict
+from fmu_support import K1, law, params_dict
 from standin import StandInWorld
 
 H = 0.01
@@ -71,21 +71,17 @@ def test_master_loop_is_exactly_its_scheme(fmu_path, scheme):
     assert world.calls == dict(get=N + 1, set=N + (scheme == "jacobi"), step=N)
 
 
-def errors(out, robot, p):
-    """e = [rel - d(t), rel_v] of (2)-(4) at each t_k, from the world's outputs."""
-    t = out["time"]
-    decay = np.exp(-p["lambda_d"] * t)
-    dx = p["d_xf"] + (p["d_x0"] - p["d_xf"]) * decay
-    dy = p["d_yf"] + (p["d_y0"] - p["d_yf"]) * decay
-    return np.stack([out[f"{robot}.rel_x"] - dx, out[f"{robot}.rel_y"] - dy,
-                     out[f"{robot}.rel_vx"], out[f"{robot}.rel_vy"]], axis=1)
+def measured(out, robot):
+    """The measured relative state [rel_x, rel_y, rel_vx, rel_vy] of (3)-(4) at each t_k."""
+    return np.stack([out[f"{robot}.{n}"] for n in IN[:4]], axis=1)
 
 
 def test_jacobi_stays_within_the_one_step_delay_tolerance(fmu_path):
     gs, _ = run(fmu_path, "gauss-seidel")
     ja, _ = run(fmu_path, "jacobi")
-    # docs/ssp.md: the delayed command law(t_k, y(t_{k-1})) differs from law(t_k, y(t_k)) by at
-    # most |K| max_k |e_k - e_{k-1}| (+ 2 |K| delta_bar with noise; none here). Each axis of the
+    # docs/ssp.md: the delayed command law(t_k, y(t_{k-1})) differs from law(t_k, y(t_k)) by
+    # K (y_k - y_{k-1}) (d(t_k) cancels), at most |K| max_k |y_k - y_{k-1}| (+ 2 |K| delta_bar
+    # with noise; none here), y the measured relative state. Each axis of the
     # error obeys e'' = kp e + kv e' + w with K1's overdamped kp, kv (real poles), whose impulse
     # response is positive with integral 1/|kp|, so a command error bounded by |dU| moves e_p by
     # at most |dU| / |kp| per axis, sqrt(2) |dU| / |kp| in norm.
@@ -93,9 +89,8 @@ def test_jacobi_stays_within_the_one_step_delay_tolerance(fmu_path):
     assert K1[0, 2] ** 2 > 4 * kp  # overdamped: the 1/|kp| gain above holds
     norm_k = np.linalg.norm(K1, 2)
     for r in INIT:
-        p = dict(DEFAULTS, **PARAMS[r])
-        de = max(float(np.max(np.linalg.norm(np.diff(errors(o, r, p), axis=0), axis=1))) for o in (gs, ja))
-        tol = math.sqrt(2) * norm_k * de / kp
+        dy = max(float(np.max(np.linalg.norm(np.diff(measured(o, r), axis=0), axis=1))) for o in (gs, ja))
+        tol = math.sqrt(2) * norm_k * dy / kp
         dev = float(np.max(np.hypot(ja[f"{r}.x"] - gs[f"{r}.x"], ja[f"{r}.y"] - gs[f"{r}.y"])))
         print(f"{r}: max |p_jacobi - p_gs| = {dev:.3e} m, tolerance {tol:.3e} m")
         assert dev <= tol, (r, dev, tol)
