@@ -1,6 +1,4 @@
-import os
 import pathlib
-import subprocess
 import sys
 
 import pytest
@@ -11,6 +9,7 @@ sys.path.insert(0, str(ROOT / "tests" / "fmu"))  # fmu_support: the NumPy law, t
 sys.path.insert(0, str(HERE))
 
 from fmu_support import require_fmu  # noqa: E402
+from ssp_support import run_example  # noqa: E402
 
 
 @pytest.fixture(scope="session")
@@ -22,7 +21,5 @@ def fmu_path():
 def pair(fmu_path, tmp_path_factory):
     """The two-controller package the ssp-pack crate's example writes: {ssp, folder, json, dir}."""
     out = tmp_path_factory.mktemp("pair")
-    cargo = os.environ.get("CARGO", "cargo")
-    subprocess.run([cargo, "run", "--release", "--quiet", "-p", "ssp-pack", "--example", "two_controllers",
-                    "--", fmu_path, str(out)], cwd=ROOT, check=True)
+    run_example("two_controllers", fmu_path, out)
     return dict(ssp=out / "pair.ssp", folder=out / "pair", json=out / "pair.container.json", dir=out)

@@ -2,7 +2,8 @@
 //! the importers would get wrong ([`System::validate`]), writers of `SystemStructure.ssd` and the
 //! SSV parameter sets ([`ssd_text`], [`ssv_text`]), of the `.ssp` zip and of the unpacked folder
 //! libcosim takes ([`write_ssp`], [`write_folder`]), and of fmu-manipulation-toolbox's
-//! `fmucontainer` JSON description of the same system ([`container_json`]).
+//! `fmucontainer` JSON description of the same system ([`container_json`]); the standard layout
+//! of a formation (world + one controller per robot) is [`formation_system`].
 //!
 //! The text follows what libcosim and fmpy were checked to accept (docs/cosim-research.md,
 //! section 2): the literal prefixes `ssd:`, `ssc:`, `ssv:`, `osp:` (libcosim matches prefixed tag
@@ -12,12 +13,17 @@
 
 mod archive;
 mod container;
+mod formation;
 mod model;
 mod validate;
 mod xml;
 
 pub use archive::{write_folder, write_ssp};
 pub use container::{ContainerOutput, container_json};
+pub use formation::{
+    COMMANDS, CONTROLLER_INPUTS, FormationSpec, WORLD, WORLD_OBSERVED, controller_name,
+    formation_system,
+};
 pub use model::{
     Component, Connection, Connector, DefaultExperiment, Endpoint, Kind, Parameter, ParameterSet,
     System, Value, VarType,

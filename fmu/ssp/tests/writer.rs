@@ -374,3 +374,55 @@ fn container_json_links_starts_and_dotless_outputs() {
     let bad = container_json(&small(), "loop.fmu", &twice, true);
     assert!(bad.unwrap_err().to_string().contains("used twice"));
 }
+
+#[test]
+fn formation_layout_wires_each_robot_both_ways() {
+    use ssp_pack::{FormationSpec, formation_system};
+    let spec = FormationSpec {
+        name: "example2".into(),
+        world_source: "resources/example2.world.fmu".into(),
+        controller_source: "resources/FormationFollower.fmu".into(),
+        world_parameters: vec![
+            Parameter::integer("seed", 3),
+            Parameter::integer("plant", 0),
+        ],
+        // r1 and r10: the `_ctrl` suffix keeps the controller names from being prefixes.
+        robots: vec![
+            ("r1".into(), vec![Parameter::real("a_max", 0.5)]),
+            ("r10".into(), vec![]),
+        ],
+        observe_per_robot: true,
+        world_extra: vec![Connector::new("collisions", Kind::Output, VarType::Integer)],
+        experiment: DefaultExperiment {
+            start: 0.0,
+            stop: 60.0,
+            base_step: 0.05,
+        },
+    };
+    let sys = formation_system(&spec).unwrap();
+    let names: Vec<&str> = sys.components.iter().map(|c| c.name.as_str()).collect();
+    assert_eq!(names, ["world", "r1_ctrl", "r10_ctrl"]);
+    assert_eq!(sys.connections.len(), 2 * 8);
+    let world = &sys.components[0];
+    // 6 measurements + 2 commands + 8 observed per robot, and the extra scalar.
+    assert_eq!(world.connectors.len(), 2 * 16 + 1);
+    assert!(sys.connections.contains(&Connection::new(
+        Endpoint::new("world", "r10.theta"),
+        Endpoint::new("r10_ctrl", "theta")
+    )));
+    assert!(sys.connections.contains(&Connection::new(
+        Endpoint::new("r1_ctrl", "omega"),
+        Endpoint::new("world", "r1.omega")
+    )));
+    assert!(sys.components[2].parameters.is_none());
+    assert!(
+        ssd_text(&sys)
+            .unwrap()
+            .contains(r#"<ssd:ParameterBinding source="resources/r1_ctrl.ssv"/>"#)
+    );
+    // A robot listed twice is refused (its world connectors come first).
+    let mut bad = spec.clone();
+    bad.robots.push(("r1".into(), vec![]));
+    let e = formation_system(&bad).unwrap_err().to_string();
+    assert!(e.contains("connector `r1.rel_x` is declared twice"), "{e}");
+}
