@@ -9,6 +9,7 @@ their start value 0), the v guard is on and a = u1 = K[1,1] (rel_x - d_x(t)) - K
 clipped to a_max. 1e-12 relative is the agreement of that law with the FMU's
 (tests/fmu/test_open_loop.py); any wrong value, time or exchange order is off by far more."""
 
+import json
 import shutil
 
 import numpy as np
@@ -96,14 +97,24 @@ def test_fmpy_simulate_ssp_applies_the_bindings_and_starts_from_zero(pair):
         assert not close(run[n][:2], lc[n][:2]).all(), n  # the transient is real
 
 
-def test_container_fmu_from_the_crate_json_runs_in_fmpy_with_the_start_values(pair, tmp_path):
-    fmu = cosim.build_container(pair["json"], tmp_path / "container")
+@pytest.mark.parametrize("sequential", [True, False])
+def test_container_fmu_from_the_crate_json_runs_in_fmpy_with_the_start_values(pair, tmp_path, sequential):
+    desc = json.loads(pair["json"].read_text())
+    assert desc["sequential"] is True  # as the crate wrote it; the Jacobi case flips it here
+    desc["sequential"] = sequential
+    src = tmp_path / "pair.container.json"
+    src.write_text(json.dumps(desc))
+    shutil.copy(pair["dir"] / "FormationFollower.fmu", tmp_path)
+    fmu = cosim.build_container(src, tmp_path / "container")
     run = cosim.run_container(fmu, H, N, ["r1_a", "r2_a"])
     t = run["time"]
     # Sequential (fmu order r1, r2): r2 steps on the a r1 has just computed, r1 on r2's from the
-    # step before. The start values (the SSV values) are applied: a_max bounds r1.
-    r2_want = [a_of(P2, t[k], run["r1_a"][k]) for k in range(N)]
+    # step before. Not sequential: both on the other's from the step before (Jacobi, as libcosim).
+    # The start values (the SSV values) are applied: a_max bounds r1.
+    r2_seen = run["r1_a"] if sequential else np.concatenate([[np.nan], run["r1_a"][:-1]])
+    first = 0 if sequential else 1
+    r2_want = [a_of(P2, t[k], r2_seen[k]) for k in range(first, N)]
     r1_want = [a_of(P1, t[k], run["r2_a"][k - 1]) for k in range(1, N)]
-    assert close(run["r2_a"], r2_want).all()
+    assert close(run["r2_a"][first:], r2_want).all()
     assert close(run["r1_a"][1:], r1_want).all()
     assert np.max(np.abs(run["r1_a"])) == 0.5
