@@ -5,7 +5,7 @@
 //!
 //! Module map: [`scenario`] (the TOML, validated), [`reference`] (the leader's virtual
 //! reference), [`noise`] (delta_e of (25), seeded), [`controller`] (FMU or in-process law),
-//! [`plant`] (unicycle, rapier and the inner wheel loop), [`run`] (the loop), [`metrics`]
+//! [`plant`] (unicycle, rapier and the inner wheel loop), [`world`] (one step: measure, hold), [`run`] (the loop), [`observers`] (the outputs of a step), [`metrics`]
 //! (acceleration tolerance, steady window), [`bound`] (the designer's certified bound),
 //! [`trajectory`], [`csvio`] (every CSV), [`summary`], [`plots`], [`report`] (outputs), [`staging`] (output folders written all or nothing), [`bench`]
 //! (platoon timing).
@@ -17,6 +17,7 @@ pub mod csvio;
 pub mod error;
 pub mod metrics;
 pub mod noise;
+pub mod observers;
 pub mod plant;
 pub mod plots;
 pub mod reference;
@@ -27,6 +28,7 @@ pub mod staging;
 pub mod summary;
 pub mod sweep;
 pub mod trajectory;
+pub mod world;
 
 pub use error::SimError;
 pub use run::{ControllerKind, RunOptions, RunOutput, run};
