@@ -6,7 +6,9 @@ PY    := $(VENV)/bin/python
 FMU   := target/fmu/FormationFollower.fmu
 RUN   := run
 
-.PHONY: setup build fmu design demo readme-tables test test-rust test-python lint bench bench-designer bench-fmu bench-sim clean
+WORLD := target/fmu/Example2.world.fmu
+
+.PHONY: setup build fmu world design demo readme-tables test test-rust test-python lint bench bench-designer bench-fmu bench-sim clean
 
 setup:
 	@./scripts/setup.sh
@@ -18,6 +20,11 @@ build: setup
 fmu: build
 	$(CARGO) build --release -p fmu --lib
 	$(CARGO) run --release --quiet -p fmu --bin pack-fmu -- --lib target/release/libfmu.so -o $(FMU)
+
+# --- the world FMU (docs/world-fmu.md): Example 2's plant, reference and noise ------------------
+world: build
+	$(CARGO) build --release -p formation-world --lib
+	target/release/testbench export-world models/example2.toml -o $(WORLD) --lib target/release/libformation_world.so
 
 # --- the designer -------------------------------------------------------------------------------
 design: fmu

@@ -62,15 +62,17 @@ impl fmi2cs::Model for FollowerModel {
 
     const PROVIDES_DIRECTIONAL_DERIVATIVE: bool = true;
 
-    fn guid() -> String {
+    type Name = &'static str;
+
+    fn guid(&self) -> String {
         crate::description::guid()
     }
 
-    fn variables() -> &'static [fmi2cs::Variable] {
+    fn variables(&self) -> &[fmi2cs::Variable] {
         &SCALARS
     }
 
-    fn variable(vr: u32) -> Option<&'static fmi2cs::Variable> {
+    fn variable(&self, vr: u32) -> Option<&fmi2cs::Variable> {
         // The value reference is the index (checked by the table's tests).
         SCALARS.get(vr as usize)
     }
@@ -162,7 +164,7 @@ impl fmi2cs::Model for FollowerModel {
         s.encode()
     }
 
-    fn decode(bytes: &[u8]) -> Result<Snapshot, String> {
+    fn decode(&self, bytes: &[u8]) -> Result<Snapshot, String> {
         Snapshot::decode(bytes).map_err(|e| e.to_string())
     }
 
@@ -210,7 +212,10 @@ mod tests {
                 (s.name, s.causality, s.ty, s.unit),
                 (v.name, v.causality, v.ty, v.unit)
             );
-            assert_eq!(<FollowerModel as fmi2cs::Model>::variable(s.vr), Some(s));
+            assert_eq!(
+                fmi2cs::Model::variable(&FollowerModel::default(), s.vr),
+                Some(s)
+            );
         }
     }
 }

@@ -5,7 +5,7 @@
 //!
 //! Module map: [`scenario`] (the TOML, validated), [`reference`] (the leader's virtual
 //! reference), [`noise`] (delta_e of (25), seeded), [`controller`] (FMU or in-process law),
-//! [`plant`] (unicycle, rapier and the inner wheel loop), [`world`] (one step: measure, hold), [`run`] (the loop), [`observers`] (the outputs of a step), [`metrics`]
+//! [`plant`] (unicycle, rapier and the inner wheel loop), [`world`] (one step: measure, hold), [`world_fmu`] (the world FMU's variables and export), [`run`] (the loop), [`observers`] (the outputs of a step), [`metrics`]
 //! (acceleration tolerance, steady window), [`bound`] (the designer's certified bound),
 //! [`trajectory`], [`csvio`] (every CSV), [`summary`], [`plots`], [`report`] (outputs), [`staging`] (output folders written all or nothing), [`bench`]
 //! (platoon timing).
@@ -29,6 +29,7 @@ pub mod summary;
 pub mod sweep;
 pub mod trajectory;
 pub mod world;
+pub mod world_fmu;
 
 pub use error::SimError;
 pub use run::{ControllerKind, RunOptions, RunOutput, run};

@@ -38,6 +38,30 @@ enum Cmd {
     SweepGains(sweep::SweepGainsArgs),
     /// The error along a chain of followers (Remark 3), with and without noise
     Platoon(sweep::PlatoonArgs),
+    /// Write the scenario's world (plant, reference, noise) as an FMI 2.0 co-simulation FMU
+    ExportWorld(ExportWorldArgs),
+}
+
+/// `testbench export-world`.
+#[derive(Debug, Args)]
+struct ExportWorldArgs {
+    /// The scenario TOML (embedded in the FMU with the gains files it names)
+    scenario: PathBuf,
+    /// The FMU to write
+    #[arg(short, long, value_name = "FILE")]
+    out: PathBuf,
+    /// The formation-world cdylib [default: libformation_world.so beside this executable]
+    #[arg(long, value_name = "PATH")]
+    lib: Option<PathBuf>,
+}
+
+fn cmd_export_world(a: ExportWorldArgs) -> Result<(), String> {
+    let lib = a
+        .lib
+        .unwrap_or_else(physics_sim::world_fmu::default_library);
+    physics_sim::world_fmu::export(&a.scenario, &lib, &a.out).map_err(|e| e.to_string())?;
+    println!("wrote {}", a.out.display());
+    Ok(())
 }
 
 /// `testbench run`.
@@ -142,5 +166,6 @@ fn main() -> ExitCode {
         Cmd::Worst(a) => finish("worst", sweep::worst_cmd(a)),
         Cmd::SweepGains(a) => finish("sweep-gains", sweep::sweep_gains(a)),
         Cmd::Platoon(a) => finish("platoon", sweep::platoon_cmd(a)),
+        Cmd::ExportWorld(a) => exit_code("export-world", cmd_export_world(a), false),
     }
 }

@@ -253,13 +253,6 @@ unsafe fn new_instance<M: Model>(
     let Some(guid) = (unsafe { c_str(fmu_guid) }) else {
         return fail("argument fmuGUID is a null pointer".into());
     };
-    let want = M::guid();
-    if guid != want {
-        return fail(format!(
-            "fmuGUID `{guid}` does not match this binary's GUID `{want}` \
-             (modelDescription.xml and binary come from different builds)"
-        ));
-    }
     // SAFETY: null or NUL-terminated (this function's contract).
     let Some(location) = (unsafe { c_str(fmu_resource_location) }) else {
         return fail(
@@ -276,6 +269,13 @@ unsafe fn new_instance<M: Model>(
         logging_on,
     );
     let start = M::instantiate(&dir, &log).map_err(|m| (name.clone(), m))?;
+    let want = start.guid();
+    if guid != want {
+        return fail(format!(
+            "fmuGUID `{guid}` does not match this binary's GUID `{want}` \
+             (modelDescription.xml and binary come from different builds)"
+        ));
+    }
     Ok(Instance::new(log, start))
 }
 
@@ -366,14 +366,14 @@ pub fn reset<M: Model>(c: Component) -> Status {
 
 /// The variable `raw` (argument `vr[i]` of `function`) if it is one of this model's and of type
 /// `want`; otherwise the logged error.
-fn resolve<M: Model>(
-    inst: &Instance<M>,
+fn resolve<'a, M: Model>(
+    inst: &'a Instance<M>,
     function: &str,
     i: usize,
     raw: ValueReference,
     want: VarType,
-) -> Result<&'static Variable, Status> {
-    let Some(var) = M::variable(raw) else {
+) -> Result<&'a Variable<M::Name>, Status> {
+    let Some(var) = inst.model.variable(raw) else {
         return Err(inst.error(&format!(
             "{function}: vr[{i}] = {raw} is not a value reference of this FMU"
         )));
@@ -383,7 +383,7 @@ fn resolve<M: Model>(
             "{function}: vr[{i}] = {raw} is the {} variable `{}`, not of type {} (use \
              fmi2Get{}/fmi2Set{})",
             var.ty.name(),
-            var.name,
+            var.name.as_ref(),
             want.name(),
             var.ty.name(),
             var.ty.name()
@@ -394,19 +394,23 @@ fn resolve<M: Model>(
 
 /// Whether `var` may be set in the current mode; logs why not. Outputs are never settable; a
 /// fixed parameter only before fmi2ExitInitializationMode.
-fn settable<M: Model>(inst: &Instance<M>, function: &str, var: &Variable) -> Result<(), Status> {
+fn settable<M: Model>(
+    inst: &Instance<M>,
+    function: &str,
+    var: &Variable<M::Name>,
+) -> Result<(), Status> {
     let raw = var.vr;
     if var.causality == Causality::Output {
         return Err(inst.error(&format!(
             "{function}: `{}` (vr {raw}) is an output and cannot be set",
-            var.name
+            var.name.as_ref()
         )));
     }
     if var.variability == Variability::Fixed && inst.mode == Mode::StepComplete {
         return Err(inst.error(&format!(
             "{function}: `{}` (vr {raw}) is a fixed parameter: set it before \
              fmi2ExitInitializationMode",
-            var.name
+            var.name.as_ref()
         )));
     }
     Ok(())
@@ -588,7 +592,7 @@ unsafe fn no_variables_of_type<M: Model, T>(
         // contract).
         let raw = unsafe { *vr };
         let mut types: Vec<&str> = Vec::new();
-        for v in M::variables() {
+        for v in inst.model.variables() {
             if !types.contains(&v.ty.name()) {
                 types.push(v.ty.name());
             }
@@ -802,7 +806,7 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
         let Some(bytes) = (unsafe { slice(serialized, size) }) else {
             return null(inst, F, "serializedState[]");
         };
-        match M::decode(bytes) {
+        match inst.model.decode(bytes) {
             Ok(snap) => {
                 // SAFETY: state is non-null and points to the importer's fmi2FMUstate variable
                 // (this function's contract); its value is only compared with our handles.
@@ -854,7 +858,11 @@ pub unsafe fn get_directional_derivative<M: Model>(
             ));
         }
         for (j, (&raw, &dv)) in known.iter().zip(seed).enumerate() {
-            if !M::variable(raw).is_some_and(|v| v.causality == Causality::Input) {
+            if !inst
+                .model
+                .variable(raw)
+                .is_some_and(|v| v.causality == Causality::Input)
+            {
                 return inst.error(&format!(
                     "{F}: vKnown_ref[{j}] = {raw} is not an input of this FMU"
                 ));
@@ -864,14 +872,14 @@ pub unsafe fn get_directional_derivative<M: Model>(
             }
         }
         for (i, &raw) in unknown.iter().enumerate() {
-            let var = M::variable(raw);
+            let var = inst.model.variable(raw);
             if let Some(v) = var.filter(|v| v.ty != VarType::Real) {
                 return inst.error(&format!(
                     "{F}: vUnknown_ref[{i}] = {raw} is the {} {} `{}`, which has no \
                      derivative",
                     v.ty.name(),
                     v.causality.name(),
-                    v.name
+                    v.name.as_ref()
                 ));
             }
             if !var.is_some_and(|v| v.causality == Causality::Output) {

@@ -69,12 +69,13 @@ impl VarType {
 }
 
 /// One scalar variable as the layer and the packer see it. Start values are not here: they are
-/// the model's ([`Model::start_value`]), so the same table serves an FMU re-exported with other
-/// start values.
+/// the model's, so the same table serves an FMU re-exported with other start values. `N` is the
+/// name's type: `&'static str` for a table fixed at build time, `String` for one built from the
+/// resources at `fmi2Instantiate` (e.g. one variable per robot of a scenario).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Variable {
+pub struct Variable<N = &'static str> {
     pub vr: u32,
-    pub name: &'static str,
+    pub name: N,
     pub causality: Causality,
     pub variability: Variability,
     pub ty: VarType,
@@ -94,17 +95,23 @@ pub trait Model: Clone + Sized + 'static {
     /// The FMU state of `fmi2GetFMUstate` (a copy of what a restore needs).
     type State: Clone + 'static;
 
-    /// The GUID of the model description this binary was built for (asked at each
-    /// `fmi2Instantiate`; an owned string, so a cdylib needs no heap-allocated static that
-    /// would outlive a `dlclose`).
-    fn guid() -> String;
+    /// The type of a variable's name (`&'static str` for a static table, `String` for one
+    /// built at instantiate).
+    type Name: AsRef<str> + 'static;
 
-    /// The variable table, in model-description order.
-    fn variables() -> &'static [Variable];
+    /// The GUID of the model description this instance was built for, checked against
+    /// `fmi2Instantiate`'s fmuGUID right after [`Model::instantiate`] (a model whose description
+    /// is generated from its resources derives it from them; an owned string, so a cdylib needs
+    /// no heap-allocated static that would outlive a `dlclose`).
+    fn guid(&self) -> String;
+
+    /// This instance's variable table, in model-description order (a static table, or one
+    /// built from the resources at instantiate).
+    fn variables(&self) -> &[Variable<Self::Name>];
 
     /// The variable with value reference `vr` (default: a search of [`Model::variables`]).
-    fn variable(vr: u32) -> Option<&'static Variable> {
-        Self::variables().iter().find(|v| v.vr == vr)
+    fn variable(&self, vr: u32) -> Option<&Variable<Self::Name>> {
+        self.variables().iter().find(|v| v.vr == vr)
     }
 
     /// A new instance from the unpacked `resources/` folder (`fmi2Instantiate`); the layer keeps
@@ -167,8 +174,9 @@ pub trait Model: Clone + Sized + 'static {
     /// The position-independent serialized form of a state.
     fn encode(state: &Self::State) -> Vec<u8>;
 
-    /// Reads a serialized state; the `Err` says why the bytes are not a state of this model.
-    fn decode(bytes: &[u8]) -> Result<Self::State, String>;
+    /// Reads a serialized state for this instance; the `Err` says why the bytes are not a state
+    /// of this model (or, for a model built from its resources, not of these resources).
+    fn decode(&self, bytes: &[u8]) -> Result<Self::State, String>;
 
     /// Whether the model provides [`Model::directional_derivative`]
     /// (`providesDirectionalDerivative`).

@@ -79,14 +79,19 @@ impl Integrator {
     }
 }
 
+/// The integrator's GUID.
+const GUID: &str = "{8c4e810f-3df3-4a00-8276-176fa3c9f000}";
+
 impl Model for Integrator {
     type State = Integrator;
 
-    fn guid() -> String {
-        "{8c4e810f-3df3-4a00-8276-176fa3c9f000}".into()
+    type Name = &'static str;
+
+    fn guid(&self) -> String {
+        GUID.into()
     }
 
-    fn variables() -> &'static [Variable] {
+    fn variables(&self) -> &[Variable] {
         &VARIABLES
     }
 
@@ -173,7 +178,7 @@ impl Model for Integrator {
             .collect()
     }
 
-    fn decode(bytes: &[u8]) -> Result<Integrator, String> {
+    fn decode(&self, bytes: &[u8]) -> Result<Integrator, String> {
         if bytes.len() != 40 {
             return Err(format!("{} bytes, a state has 40", bytes.len()));
         }
@@ -195,10 +200,11 @@ struct Other;
 
 impl Model for Other {
     type State = ();
-    fn guid() -> String {
+    type Name = &'static str;
+    fn guid(&self) -> String {
         "{other}".into()
     }
-    fn variables() -> &'static [Variable] {
+    fn variables(&self) -> &[Variable] {
         &[]
     }
     fn instantiate(_: &Path, _: &Log) -> Result<Self, String> {
@@ -223,7 +229,7 @@ impl Model for Other {
     fn encode(_: &()) -> Vec<u8> {
         Vec::new()
     }
-    fn decode(_: &[u8]) -> Result<(), String> {
+    fn decode(&self, _: &[u8]) -> Result<(), String> {
         Ok(())
     }
 }
@@ -264,7 +270,7 @@ fn instantiate(guid: &str) -> Option<Component> {
 }
 
 fn initialized() -> Component {
-    let c = instantiate(&Integrator::guid()).expect("instantiated");
+    let c = instantiate(GUID).expect("instantiated");
     // SAFETY: c is live; no pointer arguments.
     unsafe {
         assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), OK);
@@ -323,7 +329,7 @@ fn integrates_and_refuses_a_step_that_is_not_a_multiple_of_dt() {
 #[test]
 fn the_layer_applies_causality_variability_and_types() {
     let _s = serial();
-    let c = instantiate(&Integrator::guid()).expect("instantiated");
+    let c = instantiate(GUID).expect("instantiated");
     // A fixed parameter may be set before initialization, with the model's own check.
     assert_eq!(set_real(c, DT, 0.05), OK);
     assert_eq!(set_real(c, DT, -1.0), ERROR);
