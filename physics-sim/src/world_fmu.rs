@@ -423,3 +423,193 @@ pub fn export(scenario: &Path, lib: &Path, out: &Path) -> Result<(), SimError> {
         message: e.to_string(),
     })
 }
+
+/// The SSP glue (issue 11): the closed loop of a scenario as plain data for an SSP writer: the
+/// world FMU plus one FormationFollower per robot, the connectors every connection needs, the
+/// connections and each component's parameter set. Writing the XML is the SSP writer's job.
+pub mod ssp {
+    use super::*;
+
+    /// A connector's kind and type.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub enum Kind {
+        Input,
+        Output,
+    }
+
+    /// One parameter value of a component's parameter set.
+    #[derive(Debug, Clone, PartialEq)]
+    pub enum Value {
+        Real(f64),
+        Integer(i64),
+    }
+
+    /// One component: its name, FMU (a path inside the package), connectors and parameters.
+    #[derive(Debug, Clone, PartialEq)]
+    pub struct Component {
+        pub name: String,
+        pub source: String,
+        /// (variable name, kind): every connected variable, all Real.
+        pub connectors: Vec<(String, Kind)>,
+        pub parameters: Vec<(String, Value)>,
+    }
+
+    /// `start_element.start_connector` (an output) -> `end_element.end_connector` (an input).
+    #[derive(Debug, Clone, PartialEq)]
+    pub struct Connection {
+        pub start_element: String,
+        pub start_connector: String,
+        pub end_element: String,
+        pub end_connector: String,
+    }
+
+    /// The system of a scenario.
+    #[derive(Debug, Clone, PartialEq)]
+    pub struct System {
+        pub name: String,
+        pub components: Vec<Component>,
+        pub connections: Vec<Connection>,
+        /// The default experiment: stop time = duration, step = the control period.
+        pub stop_time: f64,
+        pub step_size: f64,
+    }
+
+    /// The controller inputs fed from the world (`R.<name>` -> `ctrl.<name>`).
+    pub const MEASURED: [&str; 6] = ["rel_x", "rel_y", "rel_vx", "rel_vy", "theta", "v"];
+
+    /// Robot i's controller component: `ctrl_` and i + 1 zero-padded to the width of n, so
+    /// no component name is a prefix of another (fmpy matches parameters with `startswith`).
+    pub fn controller_name(i: usize, n: usize) -> String {
+        let width = n.to_string().len();
+        format!("ctrl_{:0width$}", i + 1)
+    }
+
+    /// The controller's parameters as physics-sim's `FmiController` sets them.
+    fn controller_parameters(p: &formation_law::Params) -> Vec<(String, Value)> {
+        let mut out = Vec::new();
+        for (i, row) in p.k.iter().enumerate() {
+            for (j, v) in row.iter().enumerate() {
+                out.push((format!("K[{},{}]", i + 1, j + 1), Value::Real(*v)));
+            }
+        }
+        for (n, v) in [
+            ("d_x0", p.d0[0]),
+            ("d_xf", p.df[0]),
+            ("d_y0", p.d0[1]),
+            ("d_yf", p.df[1]),
+            ("lambda_d", p.lambda_d),
+            ("v_min", p.v_min),
+            ("u_max", p.u_max),
+            ("a_max", p.a_max),
+            ("omega_max", p.omega_max),
+        ] {
+            out.push((n.to_string(), Value::Real(v)));
+        }
+        out
+    }
+
+    /// The closed loop of `sc`: component `world` (source `world_fmu`) and one controller per
+    /// robot (source `controller_fmu`), leaders too (the robot that tracks the reference gets
+    /// its measurement relative to the reference from the world).
+    pub fn system(sc: &Scenario, world_fmu: &str, controller_fmu: &str) -> System {
+        let n = sc.robots.len();
+        let mut world = Component {
+            name: "world".into(),
+            source: world_fmu.into(),
+            connectors: Vec::new(),
+            parameters: vec![
+                ("seed".into(), Value::Integer(sc.seed as i64)),
+                ("plant".into(), Value::Integer(plant_code(sc.plant) as i64)),
+            ],
+        };
+        let mut components = Vec::with_capacity(n + 1);
+        let mut connections = Vec::new();
+        let link = |from: &str, out: &str, to: &str, inp: &str| Connection {
+            start_element: from.into(),
+            start_connector: out.into(),
+            end_element: to.into(),
+            end_connector: inp.into(),
+        };
+        for (i, r) in sc.robots.iter().enumerate() {
+            let c = controller_name(i, n);
+            let mut connectors = Vec::new();
+            for m in MEASURED {
+                let w = format!("{}.{m}", r.name);
+                world.connectors.push((w.clone(), Kind::Output));
+                connectors.push((m.to_string(), Kind::Input));
+                connections.push(link("world", &w, &c, m));
+            }
+            for cmd in ["a", "omega"] {
+                let w = format!("{}.{cmd}", r.name);
+                world.connectors.push((w.clone(), Kind::Input));
+                connectors.push((cmd.to_string(), Kind::Output));
+                connections.push(link(&c, cmd, "world", &w));
+            }
+            components.push(Component {
+                name: c,
+                source: controller_fmu.into(),
+                connectors,
+                parameters: controller_parameters(&r.params),
+            });
+        }
+        components.insert(0, world);
+        System {
+            name: sc.name.clone(),
+            components,
+            connections,
+            stop_time: sc.duration,
+            step_size: sc.control_period,
+        }
+    }
+
+    #[cfg(test)]
+    mod tests {
+        use super::*;
+
+        #[test]
+        fn example2_closes_every_loop_with_names_no_prefix_of_another() {
+            let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/example2.toml");
+            let sc = Scenario::from_file(&path).unwrap();
+            let s = system(
+                &sc,
+                "resources/Example2.world.fmu",
+                "resources/FormationFollower.fmu",
+            );
+            let names: Vec<&str> = s.components.iter().map(|c| c.name.as_str()).collect();
+            assert_eq!(names, ["world", "ctrl_1", "ctrl_2", "ctrl_3"]);
+            // 8 connections per robot: 6 measurements in, a and omega out.
+            assert_eq!(s.connections.len(), 8 * sc.robots.len());
+            // Every connection's ends are declared connectors of the right kind (libcosim
+            // refuses the SSD otherwise), and every world variable named exists in its table.
+            let table = variables(&sc);
+            for c in &s.connections {
+                let has = |el: &str, con: &str, kind: Kind| {
+                    s.components
+                        .iter()
+                        .any(|x| x.name == el && x.connectors.contains(&(con.to_string(), kind)))
+                };
+                assert!(
+                    has(&c.start_element, &c.start_connector, Kind::Output),
+                    "{c:?}"
+                );
+                assert!(has(&c.end_element, &c.end_connector, Kind::Input), "{c:?}");
+                for (el, con) in [
+                    (&c.start_element, &c.start_connector),
+                    (&c.end_element, &c.end_connector),
+                ] {
+                    if el == "world" {
+                        assert!(table.iter().any(|v| &v.name == con), "{con}");
+                    }
+                }
+            }
+            // Ten robots: ctrl_01 ... ctrl_10, none a prefix of another.
+            let ten: Vec<String> = (0..10).map(|i| controller_name(i, 10)).collect();
+            for a in &ten {
+                for b in &ten {
+                    assert!(a == b || !b.starts_with(a.as_str()), "{a} prefixes {b}");
+                }
+            }
+            assert_eq!(s.components[1].parameters.len(), 17);
+        }
+    }
+}

@@ -2,8 +2,9 @@
 //! (the Reference FMUs' `fmi2Functions.c`), hosting a model through the [`Model`] trait (their
 //! `model.c`).
 //!
-//! - [`Model`]: what a model has: its variable table ([`Variable`]), get/set by value reference,
-//!   `do_step(t, h)`, its serializable FMU state, optional directional derivatives, and the
+//! - [`Model`]: what a model has: its variable table ([`Variable`]; static, or built from the
+//!   resources at instantiate, with the GUID, for a model such as a scenario's world), get/set by
+//!   value reference, `do_step(t, h)`, its serializable FMU state, optional directional derivatives, and the
 //!   validation of a communication step size;
 //! - [`instance`]: one instance: the FMI 2.0 co-simulation state machine with its allowed-call
 //!   masks, logging by category ([`log`]), the instance's FMU states;
