@@ -274,7 +274,6 @@ fn summarize(
 ) -> Summary {
     let steps = sc.steps();
     let names: Vec<&str> = sc.robots.iter().map(|r| r.name.as_str()).collect();
-    let frac = |x: usize, of: usize| if of == 0 { 0.0 } else { x as f64 / of as f64 };
     let followers = follower_summaries(sc, opt, stats);
     // Every robot that tracks the reference (no leader), in scenario order; `leader` is the
     // first (the summary's contract), `leaders` all of them.
@@ -292,35 +291,7 @@ fn summarize(
         .filter(|&i| sc.robots[i].leader.is_none())
         .map(leader_of)
         .collect();
-    let robots = sc
-        .robots
-        .iter()
-        .enumerate()
-        .map(|(i, r)| RobotSummary {
-            name: r.name.clone(),
-            leader: r.leader.map(|j| names[j].to_string()),
-            init: Initial {
-                x: r.init.x,
-                y: r.init.y,
-                theta: r.init.theta,
-                v: r.init.v,
-            },
-            params: FmuParams::from(&r.params),
-            tau_max: r.body.tau_max,
-            accel_limit: r.body.accel_limit,
-            limit_source: match r.body.limit_source {
-                LimitSource::FromAccel => "from-accel",
-                LimitSource::FromTorque => "from-torque",
-            },
-            u_max: r.params.u_max,
-            max_accel: stats[i].max_accel,
-            saturated_fraction: frac(stats[i].saturated_periods, steps),
-            wheel_saturated_fraction: frac(stats[i].wheel_sat_steps, steps * sc.substeps()),
-            limited_fraction: frac(stats[i].limited_periods, steps),
-            v_guard_fraction: frac(stats[i].guard_periods, steps),
-            slip_fraction: frac(stats[i].slip_steps, steps * sc.substeps()),
-        })
-        .collect();
+    let robots = robot_summaries(sc, stats);
     let pair = |p: (usize, usize)| [names[p.0].to_string(), names[p.1].to_string()];
     let md = plant.min_distance();
     Summary {
@@ -419,6 +390,41 @@ fn follower_summaries(
                     .and_then(|c| c.preflight(i, spec, &r.params.k).cloned())
                     .or_else(|| bound::preflight(sc, i)),
             })
+        })
+        .collect()
+}
+
+/// Every robot's initial state, parameters, limits and saturation fractions.
+fn robot_summaries(sc: &Scenario, stats: &[RobotStats]) -> Vec<RobotSummary> {
+    let steps = sc.steps();
+    let names: Vec<&str> = sc.robots.iter().map(|r| r.name.as_str()).collect();
+    let frac = |x: usize, of: usize| if of == 0 { 0.0 } else { x as f64 / of as f64 };
+    sc.robots
+        .iter()
+        .enumerate()
+        .map(|(i, r)| RobotSummary {
+            name: r.name.clone(),
+            leader: r.leader.map(|j| names[j].to_string()),
+            init: Initial {
+                x: r.init.x,
+                y: r.init.y,
+                theta: r.init.theta,
+                v: r.init.v,
+            },
+            params: FmuParams::from(&r.params),
+            tau_max: r.body.tau_max,
+            accel_limit: r.body.accel_limit,
+            limit_source: match r.body.limit_source {
+                LimitSource::FromAccel => "from-accel",
+                LimitSource::FromTorque => "from-torque",
+            },
+            u_max: r.params.u_max,
+            max_accel: stats[i].max_accel,
+            saturated_fraction: frac(stats[i].saturated_periods, steps),
+            wheel_saturated_fraction: frac(stats[i].wheel_sat_steps, steps * sc.substeps()),
+            limited_fraction: frac(stats[i].limited_periods, steps),
+            v_guard_fraction: frac(stats[i].guard_periods, steps),
+            slip_fraction: frac(stats[i].slip_steps, steps * sc.substeps()),
         })
         .collect()
 }
