@@ -182,6 +182,32 @@ impl FmuLibrary {
     }
 }
 
+/// The controller FMU's parameters for `params`, by their names in docs/fmu.md's table (K[i,j],
+/// the offset d(t), lambda_d and the limits): what [`FmiController`] sets before initialization
+/// and what an SSP package binds to each controller component.
+pub fn parameter_values(params: &Params) -> Vec<(String, f64)> {
+    let mut out = Vec::with_capacity(17);
+    for (i, row) in params.k.iter().enumerate() {
+        for (j, v) in row.iter().enumerate() {
+            out.push((format!("K[{},{}]", i + 1, j + 1), *v));
+        }
+    }
+    for (n, v) in [
+        ("d_x0", params.d0[0]),
+        ("d_xf", params.df[0]),
+        ("d_y0", params.d0[1]),
+        ("d_yf", params.df[1]),
+        ("lambda_d", params.lambda_d),
+        ("v_min", params.v_min),
+        ("u_max", params.u_max),
+        ("a_max", params.a_max),
+        ("omega_max", params.omega_max),
+    ] {
+        out.push((n.to_string(), v));
+    }
+    out
+}
+
 /// One FMU instance (a robot's controller) driven through the `fmi` crate.
 pub struct FmiController {
     lib: Rc<FmuLibrary>,
@@ -208,28 +234,8 @@ impl FmiController {
         instance
             .setup_experiment(None, start_time, None)
             .map_err(|e| fail("fmi2SetupExperiment", e.to_string()))?;
-        let mut names: Vec<String> = Vec::new();
-        let mut values: Vec<f64> = Vec::new();
-        for (i, row) in params.k.iter().enumerate() {
-            for (j, v) in row.iter().enumerate() {
-                names.push(format!("K[{},{}]", i + 1, j + 1));
-                values.push(*v);
-            }
-        }
-        for (n, v) in [
-            ("d_x0", params.d0[0]),
-            ("d_xf", params.df[0]),
-            ("d_y0", params.d0[1]),
-            ("d_yf", params.df[1]),
-            ("lambda_d", params.lambda_d),
-            ("v_min", params.v_min),
-            ("u_max", params.u_max),
-            ("a_max", params.a_max),
-            ("omega_max", params.omega_max),
-        ] {
-            names.push(n.to_string());
-            values.push(v);
-        }
+        let (names, values): (Vec<String>, Vec<f64>) =
+            parameter_values(&params).into_iter().unzip();
         let vrs = names
             .iter()
             .map(|n| lib.vr(n))

@@ -40,6 +40,8 @@ enum Cmd {
     Platoon(sweep::PlatoonArgs),
     /// Write the scenario's world (plant, reference, noise) as an FMI 2.0 co-simulation FMU
     ExportWorld(ExportWorldArgs),
+    /// Write the whole formation (world FMU + one controller FMU per robot) as an SSP 1.0 package
+    ExportSsp(ExportSspArgs),
 }
 
 /// `testbench export-world`.
@@ -61,6 +63,46 @@ fn cmd_export_world(a: ExportWorldArgs) -> Result<(), String> {
         .unwrap_or_else(physics_sim::world_fmu::default_library);
     physics_sim::world_fmu::export(&a.scenario, &lib, &a.out).map_err(|e| e.to_string())?;
     println!("wrote {}", a.out.display());
+    Ok(())
+}
+
+/// `testbench export-ssp`.
+#[derive(Debug, Args)]
+struct ExportSspArgs {
+    /// The scenario TOML
+    scenario: PathBuf,
+    /// The .ssp archive to write
+    #[arg(short, long, value_name = "FILE")]
+    out: PathBuf,
+    /// The controller FMU [default: target/fmu/FormationFollower.fmu]
+    #[arg(long, value_name = "FILE")]
+    fmu: Option<PathBuf>,
+    /// The formation-world cdylib [default: libformation_world.so beside this executable]
+    #[arg(long, value_name = "PATH")]
+    lib: Option<PathBuf>,
+    /// Also write the unpacked package into this folder (libcosim reads folders too)
+    #[arg(long, value_name = "DIR")]
+    folder: Option<PathBuf>,
+    /// Also write fmucontainer's JSON description of the same system (the FMUs beside it)
+    #[arg(long, value_name = "FILE")]
+    container_json: Option<PathBuf>,
+}
+
+fn cmd_export_ssp(a: ExportSspArgs) -> Result<(), String> {
+    let lib = a
+        .lib
+        .unwrap_or_else(physics_sim::world_fmu::default_library);
+    let fmu = a.fmu.unwrap_or_else(physics_sim::controller::default_fmu);
+    let extras = physics_sim::world_fmu::ssp::Extras {
+        folder: a.folder.clone(),
+        container: a.container_json.clone(),
+    };
+    physics_sim::world_fmu::ssp::export(&a.scenario, &lib, &fmu, &a.out, &extras)
+        .map_err(|e| e.to_string())?;
+    println!("wrote {}", a.out.display());
+    for p in [&a.folder, &a.container_json].into_iter().flatten() {
+        println!("wrote {}", p.display());
+    }
     Ok(())
 }
 
@@ -167,5 +209,6 @@ fn main() -> ExitCode {
         Cmd::SweepGains(a) => finish("sweep-gains", sweep::sweep_gains(a)),
         Cmd::Platoon(a) => finish("platoon", sweep::platoon_cmd(a)),
         Cmd::ExportWorld(a) => exit_code("export-world", cmd_export_world(a), false),
+        Cmd::ExportSsp(a) => exit_code("export-ssp", cmd_export_ssp(a), false),
     }
 }
