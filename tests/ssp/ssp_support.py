@@ -4,9 +4,9 @@ import os
 import pathlib
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-# The world FMU of Example 2 (`testbench export-world models/example2.toml -o ...`); the tests that
-# need it are skipped while it does not exist.
-WORLD_FMU = pathlib.Path(os.environ.get("FORMATION_WORLD_FMU", ROOT / "target" / "fmu" / "example2.world.fmu"))
+# The release testbench (writes the world FMU and the packages) and the world's cdylib.
+TESTBENCH = pathlib.Path(os.environ.get("TESTBENCH", ROOT / "target" / "release" / "testbench"))
+WORLD_LIB = pathlib.Path(os.environ.get("WORLD_LIB", ROOT / "target" / "release" / "libformation_world.so"))
 
 
 def run_example(name, *args):
