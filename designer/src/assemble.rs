@@ -8,7 +8,7 @@ use crate::lmi::{Solved, Status};
 use crate::result::{Bounds, DesignResult, ResultMethod, SolverInfo};
 use crate::spec::{Convention, Method, Spec, Target};
 use crate::symmetry::{self, Reduction};
-use crate::theorem2::{BoundData, PointBounds};
+use crate::theorem2::{BoundData, InputLevel, PointBounds};
 use crate::{theorem1, theorem2};
 use nalgebra::DMatrix;
 
@@ -328,6 +328,28 @@ fn check_certifiable(spec: &Spec, b: f64, k: &DMatrix<f64>) -> Result<(), Design
     }
 }
 
+/// A Theorem 2-family solve at b on (a, b) of the axes, with the input bound of
+/// `theorem2.u_max` when the spec has it; a point of the level search counts only if (29) at
+/// S = K R passes its f64 re-check there (the full certificate follows on the lifted point).
+fn with_input(
+    spec: &Spec,
+    (a, b): (&DMatrix<f64>, &DMatrix<f64>),
+    data: &BoundData,
+    what: &str,
+    solve: impl Fn(Option<InputLevel>) -> Result<theorem2::Point, DesignError>,
+) -> Result<theorem2::Point, DesignError> {
+    let sound = |pt: &theorem2::Point| {
+        gain(&pt.r, &pt.s).is_ok_and(|k| {
+            let m = lmi29(a, b, &k, &pt.r, spec.alpha, pt.delta, data.b);
+            crate::linalg::max_eigenvalue_sym(&m) < -certificate::rounding_floor(&m)
+        })
+    };
+    match spec.theorem2_u_max {
+        None => solve(None),
+        Some(u) => theorem2::with_input_bound(u, data, spec.solver.margin, what, solve, sound),
+    }
+}
+
 /// Theorem 2's design or the minimum-bound design at b, on the axes of the spec.
 fn theorem2_design_point(
     spec: &Spec,
@@ -346,26 +368,36 @@ fn theorem2_design_point(
                          (docs/paper.md): give [min_bound] s_max"
                         .to_string(),
                 })?;
-            theorem2::min_bound(
-                &axes.a,
-                &axes.b,
-                spec.alpha,
-                data,
-                s_max,
-                spec.eps0_cap,
-                &spec.solver,
-            )
+            let what = format!("minimum-bound design at b = {}", data.b);
+            with_input(spec, (&axes.a, &axes.b), data, &what, |il| {
+                theorem2::min_bound(
+                    &axes.a,
+                    &axes.b,
+                    spec.alpha,
+                    data,
+                    s_max,
+                    spec.eps0_cap,
+                    &spec.solver,
+                    il,
+                )
+            })
         }
-        Method::Theorem2 => theorem2::design(
-            &axes.a,
-            &axes.b,
-            spec.alpha,
-            data.b,
-            spec.omega,
-            spec.eps0_cap,
-            spec.target,
-            &spec.solver,
-        ),
+        Method::Theorem2 => {
+            let what = format!("Theorem 2 at b = {}", data.b);
+            with_input(spec, (&axes.a, &axes.b), data, &what, |il| {
+                theorem2::design(
+                    &axes.a,
+                    &axes.b,
+                    spec.alpha,
+                    data.b,
+                    spec.omega,
+                    spec.eps0_cap,
+                    spec.target,
+                    &spec.solver,
+                    il.map(|il| (data, il)),
+                )
+            })
+        }
         Method::Theorem1 => Err(DesignError::InvalidValue {
             origin: spec.origin.clone(),
             key: "method".to_string(),
@@ -387,16 +419,15 @@ pub(crate) fn theorem2_point(
     let (mut pt, reduced) = match k {
         Some(k) => {
             check_certifiable(spec, b, k)?;
-            match axes.reduce_gain(k) {
-                Some(k1) => (
-                    theorem2::certify(&axes.a, &axes.b, &k1, spec.alpha, &data, &spec.solver)?,
-                    axes.reduced(),
-                ),
-                None => (
-                    theorem2::certify(&spec.a, &spec.b, k, spec.alpha, &data, &spec.solver)?,
-                    false,
-                ),
-            }
+            let what = format!("Theorem 2 certification at b = {b}");
+            let (a, bb, k, reduced) = match axes.reduce_gain(k) {
+                Some(k1) => (&axes.a, &axes.b, k1, axes.reduced()),
+                None => (&spec.a, &spec.b, k.clone(), false),
+            };
+            let pt = with_input(spec, (a, bb), &data, &what, |il| {
+                theorem2::certify(a, bb, &k, spec.alpha, &data, &spec.solver, il)
+            })?;
+            (pt, reduced)
         }
         None => (theorem2_design_point(spec, &axes, &data)?, axes.reduced()),
     };
@@ -459,6 +490,16 @@ fn theorem2_checks(
                 level,
             ));
         }
+    }
+    if let Some(u) = spec.theorem2_u_max {
+        // sup ||K e|| <= u_max on {e^T R^-1 e <= c}: c K R K^T < u_max^2 I, with c of this point.
+        let c = bound_data(spec, b).level(pt);
+        let n_u = k.nrows();
+        checks.push(Check::new(
+            "input bound c K R K^T < u_max^2 I (theorem2.u_max)",
+            (k * &pt.r * k.transpose()) * c - DMatrix::identity(n_u, n_u) * (u * u),
+            spec.solver.margin,
+        ));
     }
     for (name, v) in [
         ("beta1 > 0", pt.beta1),
@@ -550,6 +591,11 @@ pub(crate) fn theorem2_result(
         certificate::certify(checks, &spec.a, &spec.b, &k, spec.control_period)?;
     let noise = spec.noise.expect("validated: Theorem 2 specs have [noise]");
     let mut assumptions = theorem2_assumptions(spec, b, method, reduced);
+    if let Some(u) = spec.theorem2_u_max {
+        assumptions.push(format!(
+            "input bound theorem2.u_max = {u}: ||K e|| <= u_max on the certified set              {{e^T R^-1 e <= c}} (sup = sqrt(c lambda_max(K R K^T)), bounds.u_bar), imposed as              c <= c0 and [[R, S^T], [S, (u_max^2 / c0) I]] >= 0 at a searched level c0; the              noise adds ||K delta|| to the command u = K (e + delta)"
+        ));
+    }
     assumptions.extend(inexact_note(solved));
     Ok(DesignResult {
         method,
@@ -569,6 +615,10 @@ pub(crate) fn theorem2_result(
             e_p_bar_a_posteriori: Some(bounds.e_p_a_posteriori),
             e_v_bar_a_posteriori: Some(bounds.e_v_a_posteriori),
             level: Some(bounds.level),
+            u_bar: spec.theorem2_u_max.map(|_| {
+                (bounds.level * crate::linalg::max_eigenvalue_sym(&(&k * &pt.r * k.transpose())))
+                    .sqrt()
+            }),
         },
         certified: noise.certifies(),
         certificate,

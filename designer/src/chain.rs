@@ -118,14 +118,28 @@ fn design_link(
     let accel_of = |tau: f64| 2.0 * tau / (body.mass * body.wheel_radius);
     let mut link_spec = spec.clone();
     link_spec.rho = rho;
+    // A cap on every rho is imposed by each link's design (the input bound of Theorem 2 on its
+    // certified set) instead of only refusing a link whose commands exceed it afterwards.
+    if link_spec.theorem2_u_max.is_none() {
+        link_spec.theorem2_u_max = spec.u_limit;
+    }
     link_spec.body = None;
     link_spec.u_limit = None;
     let free = Body {
         tau_max: None,
         ..*body
     };
-    let (mut res, need) = link_design(&link_spec, &free)
-        .map_err(|e| refusal(spec, robot, rho, format!("no design: {e}")))?;
+    let capped = spec.theorem2_u_max.is_none() && spec.u_limit.is_some();
+    let (mut res, need) = link_design(&link_spec, &free).map_err(|e| {
+        let why = match (&e, spec.u_limit) {
+            (DesignError::InputBound { .. }, Some(cap)) if capped => format!(
+                "no design within the cap u_max = {cap} (imposed on its certified set as \
+                 theorem2.u_max): {e}"
+            ),
+            _ => format!("no design: {e}"),
+        };
+        refusal(spec, robot, rho, why)
+    })?;
     let k = from_rows(&res.k);
     let torque = need
         .verdicts

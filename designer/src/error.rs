@@ -74,6 +74,15 @@ pub enum DesignError {
         message: String,
         check: Box<crate::actuators::ActuatorCheck>,
     },
+    /// No point at this b meets Theorem 2's input bound `theorem2.u_max` on its certified set
+    /// ([`crate::theorem2::with_input_bound`]); `free_peak` is sup ||K e|| of the design without
+    /// the bound (any u_max above it is met).
+    #[error("infeasible: {reason}")]
+    InputBound {
+        u_max: f64,
+        free_peak: f64,
+        reason: String,
+    },
     /// The returned point does not pass its own re-check in f64.
     #[error("certificate failed: {reason}")]
     CertificateFailed { reason: String },
@@ -114,6 +123,15 @@ impl DesignError {
             DesignError::CertificateFailed { reason } => DesignError::CertificateFailed {
                 reason: tag(reason),
             },
+            DesignError::InputBound {
+                u_max,
+                free_peak,
+                reason,
+            } => DesignError::InputBound {
+                u_max,
+                free_peak,
+                reason: tag(reason),
+            },
             e @ (DesignError::Read { .. }
             | DesignError::Toml { .. }
             | DesignError::Json { .. }
@@ -137,6 +155,7 @@ impl DesignError {
             | DesignError::Degenerate { .. }
             | DesignError::Solver { .. }
             | DesignError::ActuatorLimit { .. }
+            | DesignError::InputBound { .. }
             | DesignError::CertificateFailed { .. } => false,
         }
     }

@@ -64,6 +64,10 @@ pub struct Bounds {
     /// c = (b/xi) max(delta_e^T R^-1 delta_e) + rho^2 / (delta xi): the level of V(inf) of (35).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub level: Option<f64>,
+    /// With `theorem2.u_max`: sup ||K e|| over the certified set {e^T R^-1 e <= c},
+    /// sqrt(c lambda_max(K R K^T)) (m/s^2), at most u_max.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub u_bar: Option<f64>,
 }
 
 /// One LMI re-assembled at the returned point in f64.

@@ -138,6 +138,10 @@ pub struct Spec {
     pub noise: Option<Noise>,
     /// Which error Theorem 2's design bounds (position by default; velocity is Remark 5).
     pub target: Target,
+    /// Theorem 2's optional input bound (key `theorem2.u_max`): sup ||K e|| <= u_max on the
+    /// certified set {e^T R^-1 e <= c}, imposed by the designs and certification of Theorem 2
+    /// ([`crate::theorem2::with_input_bound`]).
+    pub theorem2_u_max: Option<f64>,
     /// The minimum-bound design's gain budget ||S||_2 <= s_max.
     pub min_bound_s_max: Option<f64>,
     /// Solve per axis when A = A1 (x) I and B = B1 (x) I (key `reduce_axes`, default true).
@@ -204,6 +208,7 @@ struct RawTheorem2 {
     b_points: Option<i64>,
     omega: Option<Vec<f64>>,
     target: Option<String>,
+    u_max: Option<f64>,
 }
 
 #[derive(Deserialize)]
@@ -361,13 +366,16 @@ impl Spec {
             ),
             None => (None, None),
         };
-        let (b_choice, omega, target) = match &raw.theorem2 {
+        let (b_choice, omega, target, theorem2_u_max) = match &raw.theorem2 {
             Some(t) => (
                 parse_b_choice(&c, t)?,
                 parse_omega(&c, t.omega.as_deref())?,
                 parse_target(&c, t.target.as_deref())?,
+                t.u_max
+                    .map(|u| c.positive("theorem2.u_max", u))
+                    .transpose()?,
             ),
-            None => (None, PAPER_OMEGA, Target::Position),
+            None => (None, PAPER_OMEGA, Target::Position, None),
         };
         let noise = raw.noise.as_ref().map(|n| Spec::noise(&c, n)).transpose()?;
         let min_bound_s_max = match &raw.min_bound {
@@ -395,6 +403,7 @@ impl Spec {
             omega,
             noise,
             target,
+            theorem2_u_max,
             min_bound_s_max,
             reduce_axes: raw.reduce_axes.unwrap_or(true),
             body: raw

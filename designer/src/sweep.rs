@@ -129,9 +129,14 @@ fn best(
                     k: None,
                     note: Some(note),
                 });
-                // A refusal by the actuators says more than a b without an optimum.
-                let replaces = matches!(e, DesignError::ActuatorLimit { .. })
-                    && !matches!(first_error, Some(DesignError::ActuatorLimit { .. }));
+                // A refusal by the actuators, then one by the input bound, says more than a b
+                // without an optimum.
+                let rank = |e: &DesignError| match e {
+                    DesignError::ActuatorLimit { .. } => 2,
+                    DesignError::InputBound { .. } => 1,
+                    _ => 0,
+                };
+                let replaces = first_error.as_ref().is_some_and(|f| rank(&e) > rank(f));
                 if replaces || first_error.is_none() {
                     first_error = Some(e);
                 }

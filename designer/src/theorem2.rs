@@ -49,10 +49,24 @@ pub struct PointBounds {
 }
 
 impl BoundData {
+    /// c = (b/xi)(Delta_ep/beta1 + Delta_ev/beta2) + rho^2/(delta xi) of a point.
+    pub fn level(&self, pt: &Point) -> f64 {
+        self.b / self.xi * (self.delta_ep / pt.beta1 + self.delta_ev / pt.beta2)
+            + self.rho * self.rho / (pt.delta * self.xi)
+    }
+
+    /// The weights of c in (1/beta1, 1/beta2, 1/delta).
+    fn level_weights(&self) -> [f64; 3] {
+        [
+            self.b / self.xi * self.delta_ep,
+            self.b / self.xi * self.delta_ev,
+            self.rho * self.rho / self.xi,
+        ]
+    }
+
     /// The bounds of (35)-(38) for a point (R, beta1, beta2, gamma1, delta); p position states.
     pub fn bounds(&self, pt: &Point, p: usize) -> PointBounds {
-        let level = self.b / self.xi * (self.delta_ep / pt.beta1 + self.delta_ev / pt.beta2)
-            + self.rho * self.rho / (pt.delta * self.xi);
+        let level = self.level(pt);
         let n = pt.r.nrows();
         let r_pp = pt.r.view((0, 0), (p, p)).clone_owned();
         let r_vv = pt.r.view((p, p), (n - p, n - p)).clone_owned();
@@ -133,6 +147,7 @@ pub fn design(
     eps0_cap: f64,
     target: Target,
     settings: &SolverSettings,
+    input: Option<(&BoundData, InputLevel)>,
 ) -> Result<Point, DesignError> {
     let (n, m) = (a.nrows(), b.ncols());
     let p_pos = n - m;
@@ -155,6 +170,10 @@ pub fn design(
     for (x, w) in [beta1, beta2, gamma1, delta].into_iter().zip(omega) {
         prog.at_least(x, level);
         prog.minimize_term(x, w);
+    }
+    if let Some((data, il)) = input {
+        let ys = [beta1, beta2, delta];
+        constrain_input(&mut prog, &r, &s, ys, None, data, il, settings.margin);
     }
     let what = format!("Theorem 2 at b = {b_param}");
     let solved = solve_or_explain(&prog, settings, &what, || {
@@ -193,6 +212,8 @@ struct BoundProgram {
     beta1: Scalar,
     beta2: Scalar,
     delta: Scalar,
+    /// The epigraphs t >= 1/beta1, 1/beta2, 1/delta of the objective (set by `constrain`).
+    ts: Option<[Scalar; 3]>,
 }
 
 impl BoundProgram {
@@ -206,6 +227,7 @@ impl BoundProgram {
             beta1,
             beta2,
             delta,
+            ts: None,
         }
     }
 
@@ -253,11 +275,19 @@ impl BoundProgram {
         // so the objective is scaled to order one (the largest weight becomes 1).
         let scale = weights.iter().map(|(_, c)| *c).fold(0.0, f64::max);
         let scale = if scale > 0.0 { scale } else { 1.0 };
-        for (y, c) in weights {
+        let ts = weights.map(|(y, c)| {
             let t = prog.scalar();
             prog.reciprocal_epigraph(t, y);
             prog.minimize_term(t, c / scale);
-        }
+            t
+        });
+        self.ts = Some(ts);
+    }
+
+    /// The input bound at `il` on this program's R and S.
+    fn input(&mut self, s: &MatExpr, data: &BoundData, il: InputLevel, margin: f64) {
+        let ys = [self.beta1, self.beta2, self.delta];
+        constrain_input(&mut self.prog, &self.r, s, ys, self.ts, data, il, margin);
     }
 
     fn point(&self, s: &MatExpr, solved: Solved) -> Point {
@@ -283,10 +313,14 @@ pub fn certify(
     alpha: f64,
     data: &BoundData,
     settings: &SolverSettings,
+    input: Option<InputLevel>,
 ) -> Result<Point, DesignError> {
     let mut bp = BoundProgram::new(a.nrows());
     let s = bp.r.pre(k);
     bp.constrain(a, b, &s, alpha, data, None, settings.margin);
+    if let Some(il) = input {
+        bp.input(&s, data, il, settings.margin);
+    }
     let what = format!("Theorem 2 certification at b = {}", data.b);
     let solved = solve_or_explain(&bp.prog, settings, &what, || {
         "the objective is bounded below by 0; this should not occur".to_string()
@@ -306,12 +340,16 @@ pub fn min_bound(
     s_max: f64,
     eps0_cap: f64,
     settings: &SolverSettings,
+    input: Option<InputLevel>,
 ) -> Result<Point, DesignError> {
     let (n, m) = (a.nrows(), b.ncols());
     let mut bp = BoundProgram::new(n);
     let s = bp.prog.matrix(m, n);
     bp.prog.spectral_norm_at_most(&s, s_max);
     bp.constrain(a, b, &s, alpha, data, Some(1.0 / eps0_cap), settings.margin);
+    if let Some(il) = input {
+        bp.input(&s, data, il, settings.margin);
+    }
     let what = format!("minimum-bound design at b = {}", data.b);
     let solved = solve_or_explain(&bp.prog, settings, &what, || {
         "the objective is bounded below by 0; this should not occur".to_string()
@@ -357,4 +395,148 @@ pub fn spectral_abscissa(m: &DMatrix<f64>) -> f64 {
         return f64::NAN;
     }
     ev.iter().map(|z| z[0]).fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// The input bound of Theorem 2's certified set at a level c0 (key `theorem2.u_max`).
+///
+/// The certified set is the ellipsoid E = {e : e^T R^-1 e <= c} (V(inf) <= c by (35), (36)), and
+/// on it `max_E ||K e|| = sqrt(c lambda_max(K R K^T)) = sqrt(c lambda_max(S R^-1 S^T))` (the
+/// support function of an ellipsoid; with S = K R). By Schur's complement,
+/// `[[R, S^T], [S, (u_max^2 / c0) I]] >= 0` gives `S R^-1 S^T <= (u_max^2 / c0) I`, so together with
+/// `c <= c0` every command u = K e on E has ||u|| <= u_max: the counterpart of Theorem 1's
+/// `[[R, S^T], [S, u_max^2 I]] >= 0` (where the level is fixed by R >= I). c is convex in
+/// (beta1, beta2, delta) but c * S R^-1 S^T is not jointly convex, so the level c0 is fixed per
+/// solve and searched over ([`with_input_bound`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InputLevel {
+    pub u_max: f64,
+    /// The level c0 >= c at which the input bound is imposed.
+    pub c0: f64,
+}
+
+/// sup ||K e|| over the certified set {e^T R^-1 e <= level} of a point: sqrt(level lambda_max(S R^-1 S^T)).
+pub fn input_peak(pt: &Point, level: f64) -> f64 {
+    match pt.r.clone().cholesky() {
+        Some(chol) => {
+            let y = chol.l().solve_lower_triangular(&pt.s.transpose());
+            match y {
+                Some(y) => (level * max_eigenvalue_sym(&(y.transpose() * y))).sqrt(),
+                None => f64::INFINITY,
+            }
+        }
+        None => f64::INFINITY,
+    }
+}
+
+/// Adds the input bound at `il` to a program: t_i >= 1/y_i for y = (beta1, beta2, delta) (reusing
+/// the epigraphs `ts` when the program has them), `sum_i w_i t_i <= c0` (so c <= c0) and
+/// `[[R, S^T], [S, (1 - margin) (u_max^2 / c0) I]] >= 0` (strict by the relative margin).
+#[allow(clippy::too_many_arguments)]
+fn constrain_input(
+    prog: &mut Program,
+    r: &MatExpr,
+    s: &MatExpr,
+    ys: [Scalar; 3],
+    ts: Option<[Scalar; 3]>,
+    data: &BoundData,
+    il: InputLevel,
+    margin: f64,
+) {
+    let ts = ts.unwrap_or_else(|| {
+        ys.map(|y| {
+            let t = prog.scalar();
+            prog.reciprocal_epigraph(t, y);
+            t
+        })
+    });
+    // 1 - sum_i (w_i / c0) t_i >= 0, scaled by 1 / c0 to order one.
+    let one = MatExpr::constant(DMatrix::from_element(1, 1, 1.0));
+    let sum = ts
+        .iter()
+        .zip(data.level_weights())
+        .fold(MatExpr::zeros(1, 1), |acc, (t, w)| {
+            acc.add(&t.times(&DMatrix::from_element(1, 1, w / il.c0)))
+        });
+    prog.psd(&one.sub(&sum));
+    let m = s.shape().0;
+    let cap = (1.0 - margin) * il.u_max * il.u_max / il.c0;
+    let bound = MatExpr::constant(DMatrix::identity(m, m) * cap);
+    prog.psd(&MatExpr::blocks(&[&[r, &s.transpose()], &[s, &bound]]));
+}
+
+/// Rungs of the level ladder c0 = c1 2^j above the unconstrained level c1, and the bisection
+/// steps between the last infeasible and the first feasible rung (c0 within 2^(1/32) of the
+/// ladder's threshold).
+const LEVEL_RUNGS: i32 = 20;
+const LEVEL_BISECTIONS: usize = 5;
+
+/// A Theorem 2-family solve with the input bound of `theorem2.u_max`: `solve(None)` is the solve
+/// without it; when its point already has sup ||K e|| <= u_max on its certified set it is
+/// returned unchanged (one solve); otherwise the input bound is imposed at the levels
+/// c0 = c1 2^j (c1 the unconstrained level: no point has c below it at this b), the first
+/// feasible rung refined by bisection on log c0, and the feasible point of the smallest c0 is
+/// returned. A rung counts as feasible only when its point passes `sound` (the caller's f64
+/// re-check of (29)) and its own sup ||K e|| <= u_max: far up the ladder R is tiny beside the
+/// margins and the solver may return a point it only nearly solved. None feasible up to 2^20 c1:
+/// a refusal naming `theorem2.u_max`.
+pub fn with_input_bound(
+    u_max: f64,
+    data: &BoundData,
+    margin: f64,
+    what: &str,
+    solve: impl Fn(Option<InputLevel>) -> Result<Point, DesignError>,
+    sound: impl Fn(&Point) -> bool,
+) -> Result<Point, DesignError> {
+    let free = solve(None)?;
+    let c1 = data.level(&free);
+    let peak = input_peak(&free, c1);
+    if peak * peak <= (1.0 - margin) * u_max * u_max {
+        return Ok(free);
+    }
+    // Every solve of the search counts in the returned point's iterations and time.
+    let spent = std::cell::Cell::new((free.solved.iterations, free.solved.milliseconds));
+    let attempt = |c0: f64| match solve(Some(InputLevel { u_max, c0 })).inspect(|pt| {
+        let (i, ms) = spent.get();
+        spent.set((i + pt.solved.iterations, ms + pt.solved.milliseconds));
+    }) {
+        Ok(pt) if sound(&pt) && input_peak(&pt, data.level(&pt)) <= u_max => Ok(Some(pt)),
+        Ok(_) => Ok(None),
+        Err(e) if e.is_input_error() => Err(e),
+        Err(_) => Ok(None),
+    };
+    let mut below = None;
+    let mut found = None;
+    for j in 0..=LEVEL_RUNGS {
+        let c0 = c1 * 2f64.powi(j);
+        if let Some(pt) = attempt(c0)? {
+            found = Some((c0, pt));
+            break;
+        }
+        below = Some(c0);
+    }
+    let Some((mut hi, mut best)) = found else {
+        return Err(DesignError::InputBound {
+            u_max,
+            free_peak: peak,
+            reason: format!(
+                "{what}: the input bound `theorem2.u_max` = {u_max} cannot be met: no level c0 up to \
+                 2^{LEVEL_RUNGS} times the unconstrained c = {c1:.4e} admits a point with c <= c0 and \
+                 sup ||K e|| <= u_max on the certified set; the design without the bound needs \
+                 sup ||K e|| = {peak:.6e} m/s^2 (no gain meets u_max below rho, the leader's \
+                 acceleration, which the steady state must match): raise `theorem2.u_max` to \
+                 {peak:.6e} or lower rho or the noise bounds"
+            ),
+        });
+    };
+    if let Some(mut lo) = below {
+        for _ in 0..LEVEL_BISECTIONS {
+            let mid = (lo * hi).sqrt();
+            match attempt(mid)? {
+                Some(pt) => (hi, best) = (mid, pt),
+                None => lo = mid,
+            }
+        }
+    }
+    (best.solved.iterations, best.solved.milliseconds) = spent.get();
+    Ok(best)
 }
