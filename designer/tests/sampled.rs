@@ -324,3 +324,104 @@ fn at_small_periods_the_sampled_figure_approaches_the_continuous_one() {
         }
     }
 }
+
+/// 20 random specs through the designer's own path (issue 10's test list): a random spec (rho,
+/// noise bounds, control period), a random K in the stable region of its sampled loop, and
+/// `designer::certify` at b = 2 b_K (where Theorem 2 certifies K), whose result carries the
+/// sampled-loop figure of `sampled.rs` for the box the Deltas enclose. That figure is never below
+/// the exact worst case of `worst_case.rs` for the same ZOH loop and box, and at small h both
+/// approach the continuous-time figure. `-- --nocapture` prints the ratio range.
+#[test]
+fn on_20_random_specs_the_designers_sampled_figure_is_never_below_the_exact_worst_case() {
+    let mut rng = Rng(2026);
+    let (mut accepted, mut tried) = (0, 0);
+    let (mut lo_ratio, mut hi_ratio) = (f64::INFINITY, 0.0f64);
+    while accepted < 20 {
+        tried += 1;
+        assert!(tried < 400, "too few stable random loops");
+        let kp = -rng.range(0.5, 60.0);
+        let kv = -rng.range(0.5, 60.0);
+        let h = rng.range(1e-3, 2e-2);
+        let (pos, vel, rho) = (
+            rng.range(0.0, 2e-3),
+            rng.range(0.0, 2e-3),
+            rng.range(0.0, 0.1),
+        );
+        let k = per_axis_gain(kp, kv);
+        let (a, b) = double_integrator();
+        let rad =
+            designer::linalg::spectral_radius(&designer::linalg::zoh_closed_loop(&a, &b, &k, h));
+        // alpha = 0.1: K certifies where A + BK + alpha/2 I is Hurwitz, i.e. kv < -0.1 with kp < 0.
+        let Some(b_k) = designer::theorem2::certify_threshold(&a, &b, &k, 0.1) else {
+            continue;
+        };
+        if rad >= 0.999 {
+            continue;
+        }
+        let text = format!(
+            "method = \"theorem2\"\nalpha = 0.1\nrho = {rho}\neps0 = 1e-3\ncontrol_period = {h}\n\
+             [theorem2]\nb = {}\n[noise]\npos_bound = {pos}\nvel_bound = {vel}\nconvention = \"norm2\"\n",
+            2.0 * b_k
+        );
+        let spec = Spec::from_toml_str(&text, "random spec").unwrap();
+        let res = designer::certify(&spec, &k).unwrap_or_else(|e| panic!("{text}: {e}"));
+        let s = res
+            .sampled
+            .expect("a control period gives the sampled figure");
+        let bx = designer::spec_noise_box(&spec);
+        let wc = worst_case(&spec.a, &spec.b, &k, h, &bx, rho).unwrap();
+        let ratio = s.e_p_sampled / wc.total;
+        // worst_case sums lags until ||M^t|| < 1e-13 of the first term, and its per-lag terms
+        // have either sign (a box need not contain 0), so its truncation may move it by 1e-12
+        // relative at most; the sampled figure adds a positive proven tail and the inter-sample
+        // peak on top of the same lags, so it must be at least wc.total (1 - 1e-12).
+        assert!(
+            s.e_p_sampled >= wc.total * (1.0 - 1e-12),
+            "case {accepted}: K = ({kp}, {kv}), h = {h}, box {bx:?}, rho = {rho}: \
+             {} < {}",
+            s.e_p_sampled,
+            wc.total
+        );
+        lo_ratio = lo_ratio.min(ratio);
+        hi_ratio = hi_ratio.max(ratio);
+        // As h -> 0 (five of the cases): the sampled figure and the worst case approach the
+        // continuous-time figure, within the tolerance of
+        // at_small_periods_the_sampled_figure_approaches_the_continuous_one (h ||A_cl||_F of the
+        // figure, plus the continuous figure's quadrature remainder).
+        if accepted < 5 {
+            let acl = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, kp, kv]);
+            let slowest = designer::linalg::eigenvalues(&acl)
+                .iter()
+                .map(|z| -z[0])
+                .fold(f64::INFINITY, f64::min);
+            let (cont, remainder) = continuous_figure(kp, kv, &bx, rho, 1e-5, 40.0 / slowest);
+            let h_small = 1e-4;
+            let s_small = sampled_bound(&a, &b, &k, h_small, &bx, rho).unwrap();
+            let wc_small = worst_case(&a, &b, &k, h_small, &bx, rho).unwrap();
+            let tol = h_small * acl.norm() * cont + remainder;
+            for (name, v) in [
+                ("sampled", s_small.e_p_sampled),
+                ("worst case", wc_small.total),
+            ] {
+                assert!(
+                    (v - cont).abs() <= tol,
+                    "case {accepted}, h = {h_small}: {name} {v:e} vs continuous {cont:e} (tol {tol:e})"
+                );
+            }
+            println!(
+                "case {accepted}: h -> 1e-4: sampled {:.6e}, worst {:.6e}, continuous {cont:.6e}",
+                s_small.e_p_sampled, wc_small.total
+            );
+        }
+        println!(
+            "case {accepted}: K = ({kp:.3}, {kv:.3}), h = {h:.4}, rho = {rho:.4}: sampled {:.6e}, \
+             worst {:.6e}, ratio {ratio:.5}",
+            s.e_p_sampled, wc.total
+        );
+        accepted += 1;
+    }
+    println!(
+        "20 random specs ({tried} drawn): ratio sampled / worst in [{lo_ratio:.5}, {hi_ratio:.5}]"
+    );
+    assert!(lo_ratio >= 1.0 - 1e-12);
+}
