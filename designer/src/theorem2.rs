@@ -367,12 +367,28 @@ pub fn min_bound(
 /// `Pi(R) = G R G^T` (the mean-square stability test of `dx = F x dt + b^-1/2 G x dw`; Damm and
 /// Hinrichsen). R_l < R (28a) and R_pp < gamma1 I (28b) are met by scaling R and taking beta
 /// small, so b > b_K is exactly where the certification of K can succeed.
+///
+/// With A = A1 (x) I_q, B = B1 (x) I_q and K = K1 (x) I_q, F and G are F1 (x) I_q, G1 (x) I_q and
+/// both operators act on each q x q block of R alike (L_F^-1 Pi = (L_F1^-1 Pi_1) (x) I_(q^2) up to
+/// a permutation), so the per-axis operator has the same spectrum: an (n/q)^2 operator instead of
+/// n^2 (4 x 4 instead of 16 x 16 for the paper's problem; its Schur form was a tenth of the
+/// certify call).
 pub fn certify_threshold(
     a: &DMatrix<f64>,
     b: &DMatrix<f64>,
     k: &DMatrix<f64>,
     alpha: f64,
 ) -> Option<f64> {
+    let per_axis = crate::symmetry::reduce(a, b)
+        .and_then(|red| crate::symmetry::factor(k, red.q).map(|k1| (red.a1, red.b1, k1)));
+    match per_axis {
+        Some((a1, b1, k1)) => threshold_of(&a1, &b1, &k1, alpha),
+        None => threshold_of(a, b, k, alpha),
+    }
+}
+
+/// [`certify_threshold`] on the given (A, B, K) without reduction.
+fn threshold_of(a: &DMatrix<f64>, b: &DMatrix<f64>, k: &DMatrix<f64>, alpha: f64) -> Option<f64> {
     let n = a.nrows();
     let eye = DMatrix::<f64>::identity(n, n);
     let f = a + b * k + &eye * (alpha / 2.0);
@@ -539,4 +555,33 @@ pub fn with_input_bound(
     }
     (best.solved.iterations, best.solved.milliseconds) = spent.get();
     Ok(best)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spec::double_integrator;
+
+    /// The per-axis threshold equals the one of the full 16 x 16 operator (to rounding), for an
+    /// overdamped and an underdamped gain.
+    #[test]
+    fn the_per_axis_threshold_is_the_full_one() {
+        let (a, b) = double_integrator();
+        for (kp, kv) in [(-8.6539, -6.1034), (-30.0, -3.0), (-19.72, -20.0)] {
+            let k = DMatrix::from_row_slice(2, 4, &[kp, 0.0, kv, 0.0, 0.0, kp, 0.0, kv]);
+            let full = threshold_of(&a, &b, &k, 0.8).unwrap();
+            let reduced = certify_threshold(&a, &b, &k, 0.8).unwrap();
+            // Two eigensolvers on matrices of different size: agreement to 1e-10 relative.
+            assert!(
+                (full - reduced).abs() <= 1e-10 * full,
+                "{full} vs {reduced}"
+            );
+        }
+        // A coupled K is not reduced and still gets its threshold.
+        let k = DMatrix::from_row_slice(2, 4, &[-8.0, 0.5, -6.0, 0.0, 0.0, -8.0, 0.0, -6.0]);
+        assert_eq!(
+            certify_threshold(&a, &b, &k, 0.8),
+            threshold_of(&a, &b, &k, 0.8)
+        );
+    }
 }
