@@ -3,7 +3,7 @@
 
 use crate::error::DesignError;
 use crate::linalg::{eigenvalues, max_eigenvalue_sym, spectral_radius, zoh_closed_loop};
-use crate::result::{Certificate, LmiCheck};
+use crate::result::{Certificate, LmiCheck, Passed};
 use nalgebra::DMatrix;
 
 /// The left side of (14)/(21) with S = K R:
@@ -82,8 +82,7 @@ pub fn certify(
     for c in checks {
         let max_eigenvalue = max_eigenvalue_sym(&c.matrix);
         let floor = rounding_floor(&c.matrix);
-        let ok = max_eigenvalue.is_finite() && max_eigenvalue < -floor;
-        if !ok {
+        if !(max_eigenvalue.is_finite() && max_eigenvalue < -floor) {
             return Err(DesignError::CertificateFailed {
                 reason: format!(
                     "{} is not negative definite at the returned point: largest eigenvalue {:.3e} \
@@ -97,7 +96,7 @@ pub fn certify(
             name: c.name,
             max_eigenvalue,
             margin: c.margin,
-            ok,
+            ok: Passed,
         });
     }
     let acl = a + b * k;

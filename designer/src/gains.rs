@@ -9,18 +9,31 @@ use std::path::Path;
 
 /// Reads `K` from a gains file; errors name the file and the key.
 pub fn read_gains(path: &Path) -> Result<DMatrix<f64>, DesignError> {
+    read_gains_file(path).map(|(k, _)| k)
+}
+
+/// Reads a gains file once: its `K` and the whole JSON document (a designer result's bounds,
+/// for the FMU's documentation).
+pub fn read_gains_file(path: &Path) -> Result<(DMatrix<f64>, serde_json::Value), DesignError> {
     let origin = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|source| DesignError::Read {
         origin: origin.clone(),
         what: "gains",
         source,
     })?;
-    gains_from_json(&text, &origin)
+    gains_and_json(&text, &origin)
 }
 
 /// `K` from the text of a gains file; `origin` names it in errors. K must have at least one row,
 /// all rows of the same non-zero length (its shape against a spec is checked by `certify`).
 pub fn gains_from_json(text: &str, origin: &str) -> Result<DMatrix<f64>, DesignError> {
+    gains_and_json(text, origin).map(|(k, _)| k)
+}
+
+fn gains_and_json(
+    text: &str,
+    origin: &str,
+) -> Result<(DMatrix<f64>, serde_json::Value), DesignError> {
     let v: serde_json::Value = serde_json::from_str(text).map_err(|source| DesignError::Json {
         origin: origin.to_string(),
         source,
@@ -58,7 +71,7 @@ pub fn gains_from_json(text: &str, origin: &str) -> Result<DMatrix<f64>, DesignE
             "must have at least one row, all rows of the same non-zero length".to_string(),
         ));
     }
-    Ok(from_rows(&rows))
+    Ok((from_rows(&rows), v))
 }
 
 #[cfg(test)]

@@ -342,7 +342,7 @@ mod tightness {
 }
 
 mod export {
-    use super::{Failed, create_parent, read_gains};
+    use super::{Failed, create_parent};
     use std::path::Path;
 
     fn escape(s: &str) -> String {
@@ -399,7 +399,7 @@ mod export {
     /// Writes a copy of the base FMU whose K start values are the gains of `gains` (a designer
     /// result, or any JSON with `K` as 2 rows of 4) and whose documentation records the bounds.
     pub fn export_fmu(gains: &Path, base: &Path, out: &Path) -> Result<(), Failed> {
-        let k = read_gains(gains)?;
+        let (k, v) = designer::gains::read_gains_file(gains)?;
         let name = gains.display();
         if k.shape() != (2, 4) {
             return Err(Failed(format!(
@@ -408,9 +408,6 @@ mod export {
                 k.ncols()
             )));
         }
-        let text = std::fs::read_to_string(gains).map_err(|e| Failed(format!("{name}: {e}")))?;
-        let v: serde_json::Value =
-            serde_json::from_str(&text).map_err(|e| Failed(format!("{name}: {e}")))?;
         if !base.exists() {
             return Err(Failed(format!(
                 "base FMU {} does not exist: run `make fmu` first or pass --base",

@@ -79,8 +79,19 @@ pub struct LmiCheck {
     pub max_eigenvalue: f64,
     /// The margin that was imposed on it in the solve.
     pub margin: f64,
-    /// Always true in a returned result (a failed check is an error); kept for the JSON contract.
-    pub ok: bool,
+    /// A failed check is an error, never a result, so this can only say that it passed
+    /// (serialised `"ok": true`, the JSON contract).
+    pub ok: Passed,
+}
+
+/// A check that passed: the only value a returned result can hold, serialised as `true`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Passed;
+
+impl Serialize for Passed {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_bool(true)
+    }
 }
 
 /// The certificate of a result.
@@ -93,7 +104,9 @@ pub struct Certificate {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub control_period: Option<f64>,
     /// Every check passed (strict LMIs negative, closed loop Hurwitz, discrete radius < 1). Always
-    /// true in a returned result (a failed check is an error); kept for the JSON contract.
+    /// true in a returned result (a failed check is an error); kept for the JSON contract. A bool
+    /// still, not [`Passed`], because physics-sim reads it as one (its run summary's
+    /// `certificate_ok`); once that reader is gone it becomes [`Passed`] like [`LmiCheck::ok`].
     pub ok: bool,
 }
 

@@ -444,7 +444,7 @@ impl Spec {
                 // Two components per channel (x and y): ||delta_ep||^2 <= 2 pos_bound^2 (norm2).
                 let factor = match convention {
                     Convention::Norm2 => 2.0,
-                    _ => 1.0,
+                    Convention::PerComponent | Convention::Direct => 1.0,
                 };
                 Ok(Noise {
                     delta_ep: factor * p * p,

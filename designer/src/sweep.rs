@@ -93,7 +93,10 @@ fn best(
     // The bound being minimised: ||e_p||'s, or ||e_v||'s for Remark 5's design.
     let key = |r: &DesignResult| match (spec.method, spec.target) {
         (Method::Theorem2, Target::Velocity) => r.bounds.e_v_bar,
-        _ => r.bounds.e_p_bar,
+        (Method::Theorem2, Target::Position)
+        | (Method::MinBound | Method::Theorem1, Target::Position | Target::Velocity) => {
+            r.bounds.e_p_bar
+        }
     };
     let mut best: Option<DesignResult> = None;
     let mut first_error = None;
