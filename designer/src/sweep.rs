@@ -93,7 +93,10 @@ fn best(
     // The bound being minimised: ||e_p||'s, or ||e_v||'s for Remark 5's design.
     let key = |r: &DesignResult| match (spec.method, spec.target) {
         (Method::Theorem2, Target::Velocity) => r.bounds.e_v_bar,
-        _ => r.bounds.e_p_bar,
+        (Method::Theorem2, Target::Position)
+        | (Method::MinBound | Method::Theorem1, Target::Position | Target::Velocity) => {
+            r.bounds.e_p_bar
+        }
     };
     let mut best: Option<DesignResult> = None;
     let mut first_error = None;
@@ -129,9 +132,14 @@ fn best(
                     k: None,
                     note: Some(note),
                 });
-                // A refusal by the actuators says more than a b without an optimum.
-                let replaces = matches!(e, DesignError::ActuatorLimit { .. })
-                    && !matches!(first_error, Some(DesignError::ActuatorLimit { .. }));
+                // A refusal by the actuators, then one by the input bound, says more than a b
+                // without an optimum.
+                let rank = |e: &DesignError| match e {
+                    DesignError::ActuatorLimit { .. } => 2,
+                    DesignError::InputBound { .. } => 1,
+                    _ => 0,
+                };
+                let replaces = first_error.as_ref().is_some_and(|f| rank(&e) > rank(f));
                 if replaces || first_error.is_none() {
                     first_error = Some(e);
                 }
