@@ -7,8 +7,9 @@ FMU   := target/fmu/FormationFollower.fmu
 RUN   := run
 
 WORLD := target/fmu/Example2.world.fmu
+WORLD_LIB := target/fmu/libformation_world.so
 
-.PHONY: setup build fmu world design demo readme-tables test test-rust test-python lint bench bench-designer bench-fmu bench-sim clean
+.PHONY: setup build fmu world design demo readme-tables test test-rust test-python lint bench bench-designer bench-fmu bench-sim bench-cosim clean
 
 setup:
 	@./scripts/setup.sh
@@ -19,12 +20,17 @@ build: setup
 # --- the FMU ------------------------------------------------------------------------------------
 fmu: build
 	$(CARGO) build --release -p fmu --lib
-	$(CARGO) run --release --quiet -p fmu --bin pack-fmu -- --lib target/release/libfmu.so -o $(FMU)
+	@mkdir -p target/fmu
+	objcopy --strip-debug target/release/libfmu.so target/fmu/libfmu.so
+	$(CARGO) run --release --quiet -p fmu --bin pack-fmu -- --lib target/fmu/libfmu.so -o $(FMU)
 
 # --- the world FMU (docs/world-fmu.md): Example 2's plant, reference and noise ------------------
-world: build
+# The cdylibs go into the FMUs without their debug information (the release profile keeps it for
+# profiling): 82 MB -> 4.7 MB for the world.
+world: fmu
 	$(CARGO) build --release -p formation-world --lib
-	target/release/testbench export-world models/example2.toml -o $(WORLD) --lib target/release/libformation_world.so
+	objcopy --strip-debug target/release/libformation_world.so $(WORLD_LIB)
+	target/release/testbench export-world models/example2.toml -o $(WORLD) --lib $(WORLD_LIB)
 
 # --- the designer -------------------------------------------------------------------------------
 design: fmu
@@ -36,7 +42,7 @@ design: fmu
 	@echo "designer: gains, sweep and an FMU with the designed K in $(RUN)/design/"
 
 # --- the main job: designs, FMU, testbench runs ---------------------------------------------------
-demo: fmu design
+demo: fmu design world
 	./scripts/demo.sh
 
 # The README's measured tables, regenerated from fresh runs (tests/readme checks they are current).
@@ -53,11 +59,11 @@ lint: setup
 test-rust: fmu
 	$(CARGO) test --release --workspace
 
-test-python: fmu
-	$(PY) -m pytest -q tests
+test-python: fmu world
+	WORLD_LIB=$(CURDIR)/$(WORLD_LIB) $(PY) -m pytest -q tests
 
 # --- benchmarks (not part of `make test`; the machines are shared and noisy) ----------------------
-bench: bench-designer bench-fmu bench-sim
+bench: bench-designer bench-fmu bench-sim bench-cosim
 
 bench-designer: build
 	$(CARGO) bench -p designer
@@ -70,6 +76,11 @@ bench-fmu: fmu
 bench-sim: fmu
 	target/release/testbench bench --fmu $(FMU) --sizes 3,10,100,1000 --duration 10
 	$(CARGO) bench -p physics-sim
+
+# Example 2's SSP in libcosim, fmpy (master loop, simulate_ssp) and the container FMU, beside
+# testbench run in the same command (tests/ssp/bench_cosim.py).
+bench-cosim: world
+	WORLD_LIB=$(CURDIR)/$(WORLD_LIB) $(PY) tests/ssp/bench_cosim.py --repeat 3
 
 clean:
 	$(CARGO) clean

@@ -19,6 +19,12 @@ for name in $SCENARIOS; do
     "$TESTBENCH" run "models/$name.toml" --fmu "$FMU" --out "$RUN/$name"
 done
 
+# The same closed loop as a standard co-simulation: Example 2's world FMU plus one controller FMU
+# per robot in an SSP package (docs/ssp.md), for fmpy, libcosim or any SSP importer.
+WORLD_LIB=${WORLD_LIB:-target/fmu/libformation_world.so}
+echo "== example2 as an SSP package"
+"$TESTBENCH" export-ssp models/example2.toml -o "$RUN/example2.ssp" --fmu "$FMU" --lib "$WORLD_LIB"
+
 PY=.venv/bin/python
 [[ -x $PY ]] || PY=python3
 "$PY" - "$RUN" $SCENARIOS <<'PYEOF'
@@ -46,5 +52,9 @@ for n in names:
 print()
 print("e_p_ss: max ||e_p|| over each follower's steady-state window (summary.json);")
 print("certified: the designer's certify result for the same gains (Theorem 1 r or Theorem 2 e_p_bar).")
+print()
+print(f"Example 2 as an SSP package: {run / 'example2.ssp'}; run it in fmpy (or --importer libcosim,")
+print("--importer master-loop for the testbench's exchange, bit for bit):")
+print(f"  .venv/bin/python scripts/run_ssp.py {run / 'example2.ssp'} --importer fmpy")
 sys.exit(1 if bad else 0)
 PYEOF

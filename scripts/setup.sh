@@ -6,7 +6,7 @@ cd "$(dirname "$0")/.."
 
 DEB_PACKAGES=(libopenblas-dev libgfortran-12-dev libclang1-14 libclang-common-14-dev
               libfontconfig1-dev libfreetype6-dev
-              valgrind unzip gcc)
+              valgrind unzip gcc binutils)
 
 missing=()
 for pkg in "${DEB_PACKAGES[@]}"; do
