@@ -5,6 +5,7 @@ The package validates, and libcosim's refusal of a world that lacks the contract
 comes back as a readable error; the exported world FMU of Example 2 validates in fmpy and has
 every variable of the contract. Runs of the whole formation are in test_example2_cosim.py."""
 
+import pathlib
 import shutil
 import subprocess
 
@@ -65,3 +66,16 @@ def test_world_fmu_validates_and_has_the_contract_variables(world_fmu):
             assert var[f"{r}.{n}"].unit, f"{r}.{n} has no unit"
     assert var["collisions"].causality == "output" and var["collisions"].type == "Integer"
     assert var["min_distance"].causality == "output" and var["min_distance"].unit == "m"
+
+
+def test_fmutool_check_reports_no_problems_in_the_world_fmu(world_fmu):
+    import sys
+
+    fmutool = pathlib.Path(sys.executable).with_name("fmutool")
+    run = subprocess.run([str(fmutool), "-input", str(world_fmu), "-check"],
+                         capture_output=True, text=True, timeout=120)
+    out = run.stdout + run.stderr
+    assert run.returncode == 0, out
+    assert "This FMU seems to be compliant with FMI-2.0." in out, out
+    assert "No semantic error against the FMI-2 standard." in out, out
+    assert "ERROR" not in out and "WARNING" not in out, out
