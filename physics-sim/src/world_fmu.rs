@@ -313,21 +313,6 @@ pub fn resources(path: &Path) -> Result<Vec<(String, Vec<u8>)>, SimError> {
 /// `modelDescription.xml` of the world FMU of `sc`.
 pub fn model_description(sc: &Scenario) -> String {
     let table = variables(sc);
-    // The packer's table has 'static names; this one-shot export leaks its few names (a few
-    // bytes per robot) rather than copy the packer.
-    let named: Vec<Variable> = table
-        .iter()
-        .map(|v| Variable {
-            vr: v.vr,
-            name: &*Box::leak(v.name.clone().into_boxed_str()),
-            causality: v.causality,
-            variability: v.variability,
-            ty: v.ty,
-            unit: v.unit,
-            min: v.min,
-            description: v.description,
-        })
-        .collect();
     let outputs: Vec<u32> = table
         .iter()
         .filter(|v| v.causality == Causality::Output)
@@ -364,7 +349,7 @@ pub fn model_description(sc: &Scenario) -> String {
             stop_time: sc.duration,
             step_size: sc.control_period,
         },
-        variables: &named,
+        variables: &table,
         // Outputs depend on the state only (no direct feedthrough of a / omega).
         outputs: outputs
             .iter()

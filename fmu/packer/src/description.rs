@@ -33,7 +33,7 @@ pub struct Unknown {
 
 /// What the model description says besides the variables.
 #[derive(Debug, Clone)]
-pub struct ModelInfo<'a> {
+pub struct ModelInfo<'a, N: AsRef<str> = &'static str> {
     /// `modelName` and `modelIdentifier` (the binary's name inside `binaries/`).
     pub model_identifier: &'a str,
     pub guid: String,
@@ -46,7 +46,7 @@ pub struct ModelInfo<'a> {
     pub log_categories: &'a [(&'a str, &'a str)],
     pub default_experiment: DefaultExperiment,
     /// The variables in `ModelVariables` order.
-    pub variables: &'a [Variable],
+    pub variables: &'a [Variable<N>],
     /// `ModelStructure/Outputs`.
     pub outputs: Vec<Unknown>,
     /// `ModelStructure/InitialUnknowns`.
@@ -57,7 +57,7 @@ fn flag(b: bool) -> &'static str {
     if b { "true" } else { "false" }
 }
 
-impl ModelInfo<'_> {
+impl<N: AsRef<str>> ModelInfo<'_, N> {
     /// 1-based index of `vr` in `ModelVariables` (what ModelStructure refers to); 0 if absent.
     fn index(&self, vr: u32) -> usize {
         self.variables
@@ -85,7 +85,10 @@ impl ModelInfo<'_> {
 
 /// The complete `modelDescription.xml`; `start(vr)` is the start value of a variable, if it has
 /// one (Integer starts are written as integers).
-pub fn model_description(info: &ModelInfo, start: impl Fn(u32) -> Option<f64>) -> String {
+pub fn model_description<N: AsRef<str>>(
+    info: &ModelInfo<N>,
+    start: impl Fn(u32) -> Option<f64>,
+) -> String {
     let mut x = String::new();
     let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
     let _ = writeln!(
@@ -160,7 +163,7 @@ pub fn model_description(info: &ModelInfo, start: impl Fn(u32) -> Option<f64>) -
         let _ = write!(
             x,
             "    <ScalarVariable name=\"{}\" valueReference=\"{}\" description=\"{}\" causality=\"{}\" variability=\"{}\"",
-            escape(v.name),
+            escape(v.name.as_ref()),
             v.vr,
             escape(v.description),
             v.causality.name(),
