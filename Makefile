@@ -9,7 +9,7 @@ RUN   := run
 WORLD := target/fmu/Example2.world.fmu
 WORLD_LIB := target/fmu/libformation_world.so
 
-.PHONY: setup build fmu world design demo readme-tables test test-rust test-python lint bench bench-designer bench-fmu bench-sim bench-cosim clean
+.PHONY: setup build fmu world design demo readme-tables test test-rust test-python lint bench bench-designer bench-fmu bench-sim bench-cosim bench-world clean
 
 setup:
 	@./scripts/setup.sh
@@ -63,7 +63,7 @@ test-python: fmu world
 	WORLD_LIB=$(CURDIR)/$(WORLD_LIB) $(PY) -m pytest -q tests
 
 # --- benchmarks (not part of `make test`; the machines are shared and noisy) ----------------------
-bench: bench-designer bench-fmu bench-sim bench-cosim
+bench: bench-designer bench-fmu bench-sim bench-cosim bench-world
 
 bench-designer: build
 	$(CARGO) bench -p designer
@@ -81,6 +81,11 @@ bench-sim: fmu
 # testbench run in the same command (tests/ssp/bench_cosim.py).
 bench-cosim: world
 	WORLD_LIB=$(CURDIR)/$(WORLD_LIB) $(PY) tests/ssp/bench_cosim.py --repeat 3
+
+# The world FMU + controller FMUs through the fmi crate against testbench run, per robot-step
+# (Example 2 and the 100-robot platoon; physics-sim/world/benches/world_fmu.rs).
+bench-world: fmu
+	$(CARGO) bench -p formation-world --bench world_fmu
 
 clean:
 	$(CARGO) clean

@@ -9,6 +9,8 @@
 //! The FMU state is the parameters and the log of held commands: a restore rebuilds the world
 //! and replays the log, which reproduces the same floating-point operations (exact).
 
+pub mod master;
+
 use fmi2cs::{Log, Variable};
 use physics_sim::Scenario;
 use physics_sim::plant::Command;
