@@ -78,7 +78,8 @@ class Harness:
         zipfile.ZipFile(fmu_path).extractall(self.dir)
         self.md = read_model_description(fmu_path)
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
-        self.lib = C.CDLL(str(self.dir / "binaries" / "linux64" / "FormationFollower.so"))
+        binary = f"{self.md.coSimulation.modelIdentifier}.so"
+        self.lib = C.CDLL(str(self.dir / "binaries" / "linux64" / binary))
         for name, (res, args) in SIGNATURES.items():
             f = getattr(self.lib, name)
             f.restype, f.argtypes = res, args
@@ -118,6 +119,9 @@ class Harness:
 
     def set(self, c, name, value):
         return self.lib.fmi2SetReal(c, vrs(self.vr[name]), 1, reals(value))
+
+    def set_integer(self, c, name, value):
+        return self.lib.fmi2SetInteger(c, vrs(self.vr[name]), 1, (C.c_int * 1)(value))
 
     def get(self, c, *names):
         out = (C.c_double * len(names))()
