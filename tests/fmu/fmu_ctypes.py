@@ -137,3 +137,11 @@ class Harness:
             self.lib.fmi2FreeInstance(c)
         self.instances = []
         self.tmp.cleanup()
+
+
+def expect(h, status, got, *needles):
+    """`got` is `status` and the harness' last log message contains every needle."""
+    assert got == status, (got, h.messages[-3:])
+    msg = h.last()[2]
+    for n in needles:
+        assert n in msg, msg

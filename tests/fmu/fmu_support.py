@@ -11,6 +11,7 @@ The NumPy law is written from the paper and docs/fmu.md, not from the Rust sourc
   then |a| <= a_max, |omega| <= omega_max.
 """
 
+import math
 import os
 import pathlib
 
@@ -148,3 +149,34 @@ class FmpySlave:
     def close(self):
         self.fmu.terminate()
         self.fmu.freeInstance()
+
+
+def unicycle(s, a, omega):
+    """Model (1): the rate of (x, y, theta, v) under the held command (a, omega)."""
+    x, y, th, v = s
+    return np.array([v * math.cos(th), v * math.sin(th), omega, a])
+
+
+def rk4(s, a, omega, h):
+    """One RK4 step of model (1) over h with (a, omega) held: the tests' plant."""
+    k1 = unicycle(s, a, omega)
+    k2 = unicycle(s + 0.5 * h * k1, a, omega)
+    k3 = unicycle(s + 0.5 * h * k2, a, omega)
+    k4 = unicycle(s + h * k3, a, omega)
+    return s + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
+
+
+def assert_fmutool_clean(fmu_path):
+    """fmu-manipulation-toolbox's `fmutool -check` finds the FMU compliant, with no error or warning."""
+    import subprocess
+    import sys
+
+    fmutool = pathlib.Path(sys.executable).with_name("fmutool")
+    run = subprocess.run([str(fmutool), "-input", str(fmu_path), "-check"],
+                         capture_output=True, text=True, timeout=120)
+    out = run.stdout + run.stderr
+    assert run.returncode == 0, out
+    assert "This FMU seems to be compliant with FMI-2.0." in out, out
+    assert "No semantic error against the FMI-2 standard." in out, out
+    assert "ERROR" not in out and "WARNING" not in out, out
+

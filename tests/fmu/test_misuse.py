@@ -7,7 +7,7 @@ import math
 
 import pytest
 
-from fmu_ctypes import CS, DISCARD, ERROR, ME, OK, Harness, reals, vrs
+from fmu_ctypes import CS, DISCARD, ERROR, ME, OK, Harness, expect, reals, vrs
 
 OUT = ["a", "omega", "e_px", "u1"]
 
@@ -26,13 +26,6 @@ def live(h):
     for n, v in dict(rel_x=1.1, rel_y=0.2, rel_vx=0.01, rel_vy=0.0, theta=0.4, v=0.3).items():
         assert h.set(c, n, v) == OK
     return h, c, h.get(c, *OUT)
-
-
-def expect(h, status, got, *needles):
-    assert got == status, (got, h.messages[-3:])
-    msg = h.last()[2]
-    for n in needles:
-        assert n in msg, msg
 
 
 # -- calls in the wrong state -------------------------------------------------------------------

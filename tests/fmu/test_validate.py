@@ -2,14 +2,12 @@
 description carries the contract of docs/fmu.md."""
 
 import pathlib
-import subprocess
-import sys
 import zipfile
 
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
-from fmu_support import INPUTS, INTEGER_OUTPUTS, K_NAMES, OUTPUTS
+from fmu_support import INPUTS, INTEGER_OUTPUTS, K_NAMES, OUTPUTS, assert_fmutool_clean
 
 
 def test_fmpy_validate_reports_no_problems(fmu_path):
@@ -17,14 +15,7 @@ def test_fmpy_validate_reports_no_problems(fmu_path):
 
 
 def test_fmutool_check_reports_no_problems(fmu_path):
-    fmutool = pathlib.Path(sys.executable).with_name("fmutool")
-    run = subprocess.run([str(fmutool), "-input", fmu_path, "-check"],
-                         capture_output=True, text=True, timeout=120)
-    out = run.stdout + run.stderr
-    assert run.returncode == 0, out
-    assert "This FMU seems to be compliant with FMI-2.0." in out, out
-    assert "No semantic error against the FMI-2 standard." in out, out
-    assert "ERROR" not in out and "WARNING" not in out, out
+    assert_fmutool_clean(fmu_path)
 
 
 def test_archive_layout(fmu_path):

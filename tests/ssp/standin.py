@@ -10,19 +10,8 @@ import math
 
 import numpy as np
 
+from fmu_support import rk4  # model (1), the tests' RK4 plant
 
-
-def unicycle(s, a, omega):
-    x, y, th, v = s
-    return np.array([v * math.cos(th), v * math.sin(th), omega, a])
-
-
-def rk4(s, a, omega, h):
-    k1 = unicycle(s, a, omega)
-    k2 = unicycle(s + 0.5 * h * k1, a, omega)
-    k3 = unicycle(s + 0.5 * h * k2, a, omega)
-    k4 = unicycle(s + h * k3, a, omega)
-    return s + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
 
 
 def reference(t, radius, w):

@@ -5,7 +5,6 @@ The package validates, and libcosim's refusal of a world that lacks the contract
 comes back as a readable error; the exported world FMU of Example 2 validates in fmpy and has
 every variable of the contract. Runs of the whole formation are in test_example2_cosim.py."""
 
-import pathlib
 import shutil
 import subprocess
 
@@ -13,6 +12,7 @@ import pytest
 from lxml import etree
 
 import cosim
+from fmu_support import assert_fmutool_clean
 from ssp_support import ROOT, TESTBENCH, WORLD_LIB, write_formation
 
 H = 0.01
@@ -69,13 +69,4 @@ def test_world_fmu_validates_and_has_the_contract_variables(world_fmu):
 
 
 def test_fmutool_check_reports_no_problems_in_the_world_fmu(world_fmu):
-    import sys
-
-    fmutool = pathlib.Path(sys.executable).with_name("fmutool")
-    run = subprocess.run([str(fmutool), "-input", str(world_fmu), "-check"],
-                         capture_output=True, text=True, timeout=120)
-    out = run.stdout + run.stderr
-    assert run.returncode == 0, out
-    assert "This FMU seems to be compliant with FMI-2.0." in out, out
-    assert "No semantic error against the FMI-2 standard." in out, out
-    assert "ERROR" not in out and "WARNING" not in out, out
+    assert_fmutool_clean(world_fmu)

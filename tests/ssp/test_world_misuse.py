@@ -12,7 +12,7 @@ import subprocess
 
 import pytest
 
-from fmu_ctypes import DISCARD, ERROR, OK, Harness, reals, vrs
+from fmu_ctypes import DISCARD, ERROR, OK, Harness, expect, vrs
 from ssp_support import ROOT, TESTBENCH, WORLD_LIB
 
 H = 0.01
@@ -41,13 +41,6 @@ def live(h):
         assert h.set(c, n, v) == OK
     assert h.fmi2DoStep(c, 0.0, H, 1) == OK
     return h, c, h.get(c, *OUT)
-
-
-def expect(h, status, got, *needles):
-    assert got == status, (got, h.messages[-3:])
-    msg = h.last()[2]
-    for n in needles:
-        assert n in msg, msg
 
 
 def test_do_step_before_initialization(h):

@@ -44,7 +44,10 @@ pub fn write_archive(out: &Path, entries: &[(String, Vec<u8>)]) -> Result<(), Ar
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(io(dir))?;
     }
-    let tmp = out.with_extension("fmu.partial");
+    let ext = out
+        .extension()
+        .map_or(String::new(), |e| e.to_string_lossy().into_owned());
+    let tmp = out.with_extension(format!("{ext}.partial"));
     let file = std::fs::File::create(&tmp).map_err(io(&tmp))?;
     let mut zip = zip::ZipWriter::new(file);
     let options = zip::write::SimpleFileOptions::default()

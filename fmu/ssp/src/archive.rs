@@ -3,7 +3,6 @@
 //! `resources/NAME.ssv` per component with parameters, and each FMU at its component's source.
 
 use std::collections::BTreeMap;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use crate::model::System;
@@ -54,25 +53,8 @@ pub fn write_ssp(
     out: &Path,
 ) -> Result<(), SspError> {
     let files = entries(sys, fmus)?;
-    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(io(dir))?;
-    }
-    let tmp = out.with_extension("ssp.partial");
-    let zip_err = |source| SspError::Zip {
-        path: tmp.clone(),
-        source,
-    };
-    let file = std::fs::File::create(&tmp).map_err(io(&tmp))?;
-    let mut zip = zip::ZipWriter::new(file);
-    let options = zip::write::SimpleFileOptions::default()
-        .compression_method(zip::CompressionMethod::Deflated)
-        .unix_permissions(0o644);
-    for (name, bytes) in &files {
-        zip.start_file(name.as_str(), options).map_err(zip_err)?;
-        zip.write_all(bytes).map_err(io(&tmp))?;
-    }
-    zip.finish().map_err(zip_err)?;
-    std::fs::rename(&tmp, out).map_err(io(out))
+    fmi2pack::write_archive(out, &files)?;
+    Ok(())
 }
 
 /// Writes the package unpacked into the folder `dir` (created if missing; files of the same

@@ -91,11 +91,8 @@ pub enum SspError {
         path: PathBuf,
         source: std::io::Error,
     },
-    #[error("{}: {source}", path.display())]
-    Zip {
-        path: PathBuf,
-        source: zip::result::ZipError,
-    },
+    #[error(transparent)]
+    Archive(#[from] fmi2pack::ArchiveError),
     #[error("container description: {0}")]
     Container(String),
 }

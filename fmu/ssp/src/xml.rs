@@ -12,21 +12,8 @@ const NS_SSC: &str = "http://ssp-standard.org/SSP1/SystemStructureCommon";
 const NS_SSV: &str = "http://ssp-standard.org/SSP1/SystemStructureParameterValues";
 const NS_OSP: &str = "http://opensimulationplatform.com/SSP/OSPAnnotations";
 
-/// Escapes text for an XML attribute value in double quotes.
-pub(crate) fn esc(s: &str) -> String {
-    let mut o = String::with_capacity(s.len());
-    for ch in s.chars() {
-        match ch {
-            '&' => o.push_str("&amp;"),
-            '<' => o.push_str("&lt;"),
-            '>' => o.push_str("&gt;"),
-            '"' => o.push_str("&quot;"),
-            '\'' => o.push_str("&apos;"),
-            _ => o.push(ch),
-        }
-    }
-    o
-}
+/// Escapes text for an XML attribute value (the packer's one escaper).
+pub(crate) use fmi2pack::escape as esc;
 
 /// An f64 as the shortest text that reads back as the same f64 (Rust's `{:?}`: `0.1`, `-19.7203`,
 /// `1000000.0`, `1e-7`, `1e20`), which is also a valid xs:double. Callers refuse non-finite
