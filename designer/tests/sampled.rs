@@ -287,6 +287,21 @@ fn continuous_figure(kp: f64, kv: f64, bx: &NoiseBox, rho: f64, dt: f64, t_end: 
     (peak(0).hypot(peak(1)) + rho * lead, dt / 4.0 * deriv)
 }
 
+/// The per-axis closed loop A_cl = [[0, 1], [kp, kv]] of (8)-(9).
+fn closed_loop(kp: f64, kv: f64) -> DMatrix<f64> {
+    DMatrix::from_row_slice(2, 2, &[0.0, 1.0, kp, kv])
+}
+
+/// [`continuous_figure`] at a 1e-5 s quadrature over 40 time constants of the slowest pole of
+/// e'' = kv e' + kp e: e^(-40) of the kernel is left beyond T, far below every tolerance here.
+fn continuous_figure_settled(kp: f64, kv: f64, bx: &NoiseBox, rho: f64) -> (f64, f64) {
+    let slowest = designer::linalg::eigenvalues(&closed_loop(kp, kv))
+        .iter()
+        .map(|z| -z[0])
+        .fold(f64::INFINITY, f64::min);
+    continuous_figure(kp, kv, bx, rho, 1e-5, 40.0 / slowest)
+}
+
 #[test]
 fn at_small_periods_the_sampled_figure_approaches_the_continuous_one() {
     let bx = NoiseBox {
@@ -297,13 +312,7 @@ fn at_small_periods_the_sampled_figure_approaches_the_continuous_one() {
     let rho = 0.04;
     // K2 (poles -2.25, -3.85) and an underdamped gain (poles -1.5 +- 5.3 i).
     for (kp, kv) in [(-8.6539, -6.1034), (-30.0, -3.0)] {
-        let acl = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, kp, kv]);
-        let slowest = designer::linalg::eigenvalues(&acl)
-            .iter()
-            .map(|z| -z[0])
-            .fold(f64::INFINITY, f64::min);
-        // e^(-40) of the kernel is left beyond T: far below every tolerance here.
-        let (cont, remainder) = continuous_figure(kp, kv, &bx, rho, 1e-5, 40.0 / slowest);
+        let (cont, remainder) = continuous_figure_settled(kp, kv, &bx, rho);
         let mut last_gap = f64::INFINITY;
         for h in [1e-2, 1e-3, 1e-4] {
             let s = sampled_bound(&a, &b, &per_axis_gain(kp, kv), h, &bx, rho).unwrap();
@@ -312,7 +321,7 @@ fn at_small_periods_the_sampled_figure_approaches_the_continuous_one() {
             // peak moves the figure by the change of the kernels over one period: both change
             // the kernels by at most h ||A_cl|| relative to first order, so the figures differ
             // by at most h ||A_cl||_F times the figure, plus the continuous figure's remainder.
-            let tol = h * acl.norm() * cont + remainder;
+            let tol = h * closed_loop(kp, kv).norm() * cont + remainder;
             println!(
                 "K = ({kp}, {kv}), h = {h:e}: sampled {:.8e}, continuous {cont:.8e}, gap {gap:.3e} \
                  (tolerance {tol:.3e})",
@@ -389,16 +398,11 @@ fn on_20_random_specs_the_designers_sampled_figure_is_never_below_the_exact_wors
         // at_small_periods_the_sampled_figure_approaches_the_continuous_one (h ||A_cl||_F of the
         // figure, plus the continuous figure's quadrature remainder).
         if accepted < 5 {
-            let acl = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, kp, kv]);
-            let slowest = designer::linalg::eigenvalues(&acl)
-                .iter()
-                .map(|z| -z[0])
-                .fold(f64::INFINITY, f64::min);
-            let (cont, remainder) = continuous_figure(kp, kv, &bx, rho, 1e-5, 40.0 / slowest);
+            let (cont, remainder) = continuous_figure_settled(kp, kv, &bx, rho);
             let h_small = 1e-4;
             let s_small = sampled_bound(&a, &b, &k, h_small, &bx, rho).unwrap();
             let wc_small = worst_case(&a, &b, &k, h_small, &bx, rho).unwrap();
-            let tol = h_small * acl.norm() * cont + remainder;
+            let tol = h_small * closed_loop(kp, kv).norm() * cont + remainder;
             for (name, v) in [
                 ("sampled", s_small.e_p_sampled),
                 ("worst case", wc_small.total),
