@@ -3,23 +3,12 @@
 use designer::{DesignError, Spec, certify, design};
 use nalgebra::DMatrix;
 
-const GOOD: &str = r#"
-method = "theorem2"
-alpha = 0.8
-rho = 0.04
-eps0 = 1e-2
-[theorem2]
-b = 15.0
-omega = [-1.0, -1.0, 5.0, -5.0]
-[noise]
-pos_bound = 8e-4
-vel_bound = 1e-3
-convention = "norm2"
-"#;
+mod common;
+
+use common::{THEOREM2, variant};
 
 fn spec_with(from: &str, to: &str) -> Result<Spec, DesignError> {
-    assert!(GOOD.contains(from), "test bug: `{from}` not in the spec");
-    Spec::from_toml_str(&GOOD.replacen(from, to, 1), "bad.toml")
+    Spec::from_toml_str(&variant(THEOREM2, from, to), "bad.toml")
 }
 
 fn message(r: Result<Spec, DesignError>) -> String {

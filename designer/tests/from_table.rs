@@ -3,22 +3,16 @@
 
 use designer::{DesignError, Spec};
 
-const GOOD: &str = r#"
-method = "theorem2"
-alpha = 0.8
-rho = 0.04
-eps0 = 1e-2
-control_period = 0.01
-[theorem2]
-b = 15.0
-omega = [-1.0, -1.0, 5.0, -5.0]
-[noise]
-pos_bound = 8e-4
-vel_bound = 1e-3
-convention = "norm2"
-[body]
-mass = 1.0
-"#;
+mod common;
+
+/// The shared Theorem 2 spec with a control period and a `[body]` (the keys the testbench's
+/// `[certify]` tables carry).
+fn good() -> String {
+    format!(
+        "control_period = 0.01\n{}[body]\nmass = 1.0\n",
+        common::THEOREM2
+    )
+}
 
 /// Both paths on one text; the table is parsed from the same text.
 fn both(text: &str) -> (Result<Spec, DesignError>, Result<Spec, DesignError>) {
@@ -30,8 +24,7 @@ fn both(text: &str) -> (Result<Spec, DesignError>, Result<Spec, DesignError>) {
 }
 
 fn variant(from: &str, to: &str) -> String {
-    assert!(GOOD.contains(from), "test bug: `{from}` not in the spec");
-    GOOD.replacen(from, to, 1)
+    common::variant(&good(), from, to)
 }
 
 #[test]

@@ -33,13 +33,7 @@ fn resources() -> Resources {
 }
 
 fn callbacks() -> CallbackFunctions {
-    CallbackFunctions {
-        logger: None,
-        allocate_memory: None,
-        free_memory: None,
-        step_finished: None,
-        component_environment: std::ptr::null_mut(),
-    }
+    CallbackFunctions::silent()
 }
 
 /// An initialized instance (Step Complete mode).

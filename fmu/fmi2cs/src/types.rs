@@ -50,6 +50,20 @@ pub struct CallbackFunctions {
     pub component_environment: *mut c_void,
 }
 
+impl CallbackFunctions {
+    /// No logger, the default allocator, no environment: what an importer passes that wants no
+    /// messages (the tests use it).
+    pub const fn silent() -> Self {
+        CallbackFunctions {
+            logger: None,
+            allocate_memory: None,
+            free_memory: None,
+            step_finished: None,
+            component_environment: std::ptr::null_mut(),
+        }
+    }
+}
+
 /// A readable status name for messages.
 pub fn status_name(s: Status) -> &'static str {
     match s {

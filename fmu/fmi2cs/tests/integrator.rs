@@ -249,13 +249,7 @@ fn serial() -> std::sync::MutexGuard<'static, ()> {
 }
 
 fn callbacks() -> CallbackFunctions {
-    CallbackFunctions {
-        logger: None,
-        allocate_memory: None,
-        free_memory: None,
-        step_finished: None,
-        component_environment: std::ptr::null_mut(),
-    }
+    CallbackFunctions::silent()
 }
 
 /// An instance in mode Instantiated (None if fmi2Instantiate refused).

@@ -87,13 +87,7 @@ impl Model for Named {
 fn instantiate(dir: &Path, guid: &str) -> Component {
     let uri = CString::new(format!("file://{}", dir.display())).unwrap();
     let (name, guid) = (CString::new("named").unwrap(), CString::new(guid).unwrap());
-    let cb = CallbackFunctions {
-        logger: None,
-        allocate_memory: None,
-        free_memory: None,
-        step_finished: None,
-        component_environment: std::ptr::null_mut(),
-    };
+    let cb = CallbackFunctions::silent();
     // SAFETY: live NUL-terminated strings and a callback struct.
     unsafe {
         generic::instantiate::<Named>(name.as_ptr(), 1, guid.as_ptr(), uri.as_ptr(), &cb, 0, 0)
