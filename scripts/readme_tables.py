@@ -115,15 +115,19 @@ def one_or_all(values):
 
 
 def table_measured(t):
-    rows = ["| scenario | follower | steady \\|\\|e_p\\|\\| [m] | certified bound [m] | leader's largest "
-            "\\|\\|s\\|\\| [m/s^2] (rho) | collisions | paper |",
-            "|---|---|---:|---:|---:|---:|---|"]
+    rows = ["| scenario | follower | steady \\|\\|e_p\\|\\| [m] | certified bound, continuous time [m] | "
+            "sampled-loop bound [m] | leader's largest \\|\\|s\\|\\| [m/s^2] (rho) | collisions | paper |",
+            "|---|---|---:|---:|---:|---:|---:|---|"]
     for name, label, paper in MEASURED:
         s = t.testbench_json("run", MODELS / f"{name}.toml", f"run_{name}", "summary.json", "--no-plots")
         fs = s["followers"]
         bounds = [f"{BOUND_NAME[f['certify']['kind']]} = {sci(f['bound'], 3)}" for f in fs]
+        # The designer's e_p_sampled at the scenario's control period (summary.json's
+        # sampled_bound): the loop the FMU closes, between the samples included.
+        sampled = [f"e_p_sampled = {sci(f['sampled_bound'], 3)}" for f in fs]
         rows.append(f"| {label} | {' / '.join(f['name'] for f in fs)} | "
                     f"{' / '.join(sci(f['e_p_ss'], 3) for f in fs)} | {one_or_all(bounds)} | "
+                    f"{one_or_all(sampled)} | "
                     f"{s['leader']['max_accel']:.4f} ({s['leader']['rho']:g}) | {len(s['collisions'])} | {paper} |")
     return rows
 

@@ -43,7 +43,52 @@ struct Certified {
     spec: designer::Spec,
     k: [[f64; 4]; 2],
     bound: CertifiedBound,
+    sampled: SampledCertificate,
     preflight: Preflight,
+}
+
+/// The sampled-loop certificate of one follower (issue 10 part 1): the designer's
+/// `designer::sampled` figure, a proven bound on sup_t ||e_p(t)|| in the steady state of the loop
+/// the FMU closes (zero-order hold at the scenario's control period h, the noise sampled once a
+/// period anywhere in the box the spec's Deltas enclose, ||s^l|| <= rho at every instant, between
+/// the samples included) while nothing saturates. The continuous-time bound of Theorems 1 and 2
+/// ([`CertifiedBound`]) does not cover the sampling; this one does.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SampledCertificate {
+    /// `e_p_sampled` (m); null when the designer gives none (see `error`).
+    pub bound: Option<f64>,
+    /// The designer's figure and its parts (noise, leader, inter-sample peak, tail).
+    pub figure: Option<designer::sampled::SampledBound>,
+    /// Why there is no figure, if there is none.
+    pub error: Option<String>,
+}
+
+/// The sampled-loop certificate of gain `k` under `spec` at control period `h` (the scenario's,
+/// whatever the spec names), over the noise box the spec's Deltas enclose and its rho.
+pub fn sampled(spec: &designer::Spec, k: &[[f64; 4]; 2], h: f64) -> SampledCertificate {
+    let km = DMatrix::from_fn(2, 4, |i, j| k[i][j]);
+    let bx = designer::spec_noise_box(spec);
+    let outcome = std::panic::catch_unwind(|| {
+        designer::sampled::sampled_bound(&spec.a, &spec.b, &km, h, &bx, spec.rho)
+    });
+    let error = |e: String| SampledCertificate {
+        bound: None,
+        figure: None,
+        error: Some(e),
+    };
+    match outcome {
+        Ok(Ok(s)) => SampledCertificate {
+            bound: Some(s.e_p_sampled),
+            figure: Some(s),
+            error: None,
+        },
+        Ok(Err(e)) => error(format!(
+            "designer::sampled::sampled_bound at h = {h} s: {e}"
+        )),
+        Err(_) => error(format!(
+            "designer::sampled::sampled_bound at h = {h} s panicked"
+        )),
+    }
 }
 
 /// The pre-flight actuator verdict of one follower (issue 10 part 2): the designer's actuator
@@ -137,6 +182,7 @@ impl Certificates {
                         spec: spec.clone(),
                         k: r.params.k,
                         bound: certify(spec, &r.params.k),
+                        sampled: sampled(spec, &r.params.k, sc.control_period),
                         preflight: preflight(sc, i)?,
                     })
                 })
@@ -153,6 +199,19 @@ impl Certificates {
     ) -> Option<&CertifiedBound> {
         match self.per_robot.get(i)? {
             Some(c) if c.spec == *spec && c.k == *k => Some(&c.bound),
+            _ => None,
+        }
+    }
+
+    /// Robot `i`'s sampled-loop certificate if it was made for this `spec` and `k`.
+    pub fn sampled(
+        &self,
+        i: usize,
+        spec: &designer::Spec,
+        k: &[[f64; 4]; 2],
+    ) -> Option<&SampledCertificate> {
+        match self.per_robot.get(i)? {
+            Some(c) if c.spec == *spec && c.k == *k => Some(&c.sampled),
             _ => None,
         }
     }
@@ -182,6 +241,22 @@ impl Certificates {
             .cloned()
             .unwrap_or_else(|| certify(spec, k))
     }
+}
+
+/// Robot `i`'s sampled-loop certificate at control period `h`: the prepared one (made at the
+/// scenario's h), else computed now.
+pub fn sampled_or_compute(
+    certs: Option<&Certificates>,
+    i: usize,
+    spec: &designer::Spec,
+    k: &[[f64; 4]; 2],
+    h: f64,
+) -> SampledCertificate {
+    certs
+        .and_then(|c| c.sampled(i, spec, k))
+        .filter(|s| s.figure.as_ref().is_none_or(|f| f.control_period == h))
+        .cloned()
+        .unwrap_or_else(|| sampled(spec, k, h))
 }
 
 /// Runs the designer's certify mode for gain `k` under `spec`.

@@ -363,6 +363,17 @@ fn follower_summaries(
                 (Some(e), Some(b)) => Some(e < b),
                 _ => None,
             };
+            let sampled = bound::sampled_or_compute(
+                opt.certificates.as_deref(),
+                i,
+                spec,
+                &r.params.k,
+                sc.control_period,
+            );
+            let sampled_holds = match (e_p_ss, sampled.bound) {
+                (Some(e), Some(b)) => Some(e < b),
+                _ => None,
+            };
             Some(FollowerSummary {
                 name: r.name.clone(),
                 leader: names[j].to_string(),
@@ -370,6 +381,8 @@ fn follower_summaries(
                 e_v_ss,
                 bound: certify.bound,
                 holds,
+                sampled_bound: sampled.bound,
+                sampled_holds,
                 saturated_fraction: frac(st.saturated_periods, steps),
                 steady_window: w.map(|(from, to, _, _)| Window {
                     from,
@@ -382,6 +395,7 @@ fn follower_summaries(
                         .to_string()
                 }),
                 certify,
+                sampled,
                 rho: spec.rho,
                 e_p_max_run: st.e_p_max_run,
                 actuators: opt

@@ -1,6 +1,8 @@
 //! `summary.json` (the contract for scripts: rename nothing, add freely).
 //!
-//! `followers[]`: `name`, `e_p_ss`, `e_v_ss`, `bound`, `holds`, `saturated_fraction`,
+//! `followers[]`: `name`, `e_p_ss`, `e_v_ss`, `bound`, `holds` (the continuous-time bound of
+//! Theorem 1 or 2), `sampled_bound`, `sampled_holds`, `sampled` (the sampled-loop bound at the
+//! scenario's control period, its parts), `saturated_fraction`,
 //! `actuators` (the pre-flight verdict: `certified`, `verdict`, `binding`, the figures);
 //! `leader`: `name`, `max_accel`, `rho` (the first robot tracking the reference); `leaders[]`:
 //! the same for every robot tracking the reference; `collisions[]`: `time`, `pair`, `impulse`;
@@ -31,12 +33,19 @@ pub struct FollowerSummary {
     pub bound: Option<f64>,
     /// e_p_ss < bound; null when either is missing.
     pub holds: Option<bool>,
+    /// The sampled-loop bound on the steady-state ||e_p|| (m): the designer's `e_p_sampled` at
+    /// the scenario's control period ([`crate::bound::SampledCertificate`]).
+    pub sampled_bound: Option<f64>,
+    /// e_p_ss < sampled_bound; null when either is missing.
+    pub sampled_holds: Option<bool>,
     /// Fraction of control periods in which any limit engaged (wheel torque or controller).
     pub saturated_fraction: f64,
     pub steady_window: Option<Window>,
     /// Why there is no window, if there is none.
     pub steady_window_note: Option<String>,
     pub certify: CertifiedBound,
+    /// The sampled-loop certificate and its parts.
+    pub sampled: crate::bound::SampledCertificate,
     /// The rho this follower's certificate assumes for its leader (m/s^2).
     pub rho: f64,
     /// Largest ||e_p|| over the whole run (m), transient included.

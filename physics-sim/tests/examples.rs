@@ -26,6 +26,16 @@ fn check(name: &str) {
         let e = f.e_p_ss.expect("e_p_ss");
         assert!(e < bound, "{name}/{}: e_p_ss {e} >= bound {bound}", f.name);
         assert_eq!(f.holds, Some(true));
+        // The sampled-loop bound too (issue 10: the loop the FMU closes at the scenario's h).
+        let sampled = f
+            .sampled_bound
+            .unwrap_or_else(|| panic!("{name}/{}: no sampled bound: {:?}", f.name, f.sampled));
+        assert!(
+            e < sampled,
+            "{name}/{}: e_p_ss {e} >= sampled bound {sampled}",
+            f.name
+        );
+        assert_eq!(f.sampled_holds, Some(true));
         assert_eq!(f.certify.certificate_ok, Some(true), "{name}/{}", f.name);
     }
     assert!(s.collisions.is_empty(), "{name}: {:?}", s.collisions);
@@ -83,6 +93,16 @@ fn example1_bounds_hold_on_rapier() {
 #[test]
 fn example2_bounds_hold_on_rapier() {
     check("example2");
+}
+
+#[test]
+fn example1_designed_bounds_hold_on_rapier() {
+    check("example1_designed");
+}
+
+#[test]
+fn example2_theorem2_bounds_hold_on_rapier() {
+    check("example2_theorem2");
 }
 
 /// The sampled-data forced response of Example 1 at the control instants: the amplitude of

@@ -412,6 +412,13 @@ fn check_unicycle_worst(name: &str) -> Vec<(String, f64, f64, f64)> {
             c.name,
             f.bound
         );
+        assert_eq!(
+            f.sampled_holds,
+            Some(true),
+            "{}: worst case {sim} >= sampled bound {:?}",
+            c.name,
+            f.sampled_bound
+        );
         lines.push((c.name.clone(), sim, l1, tol));
     }
     lines
