@@ -19,11 +19,22 @@ fn sci(v: Option<f64>) -> String {
     v.map_or("&ndash;".into(), |x| format!("{x:.4e}"))
 }
 
-/// Writes the report page.
+/// Writes the report page: its parts in page order, each in its own function.
 pub fn write(sc: &Scenario, s: &Summary, figures: &[Figure], path: &Path) -> Result<(), SimError> {
     let mut h = String::new();
+    header(&mut h, sc, s);
+    followers_table(&mut h, sc, s);
+    leaders_and_contacts(&mut h, s);
+    robots_table(&mut h, s);
+    collisions_table(&mut h, s);
+    figures_and_data(&mut h, figures);
+    std::fs::write(path, h).map_err(|e| output_error(path, e))
+}
+
+/// The page head, title and the run's settings.
+fn header(h: &mut String, sc: &Scenario, s: &Summary) {
     let _ = write!(
-        h,
+        *h,
         "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{name}</title>\n<style>\
          body{{font-family:sans-serif;max-width:1000px;margin:2em auto;color:#222}}\
          table{{border-collapse:collapse;margin:1em 0}}td,th{{border:1px solid #bbb;padding:4px 8px;\
@@ -47,8 +58,12 @@ pub fn write(sc: &Scenario, s: &Summary, figures: &[Figure], path: &Path) -> Res
         seed = s.seed,
         rtf = s.real_time_factor,
     );
+}
+
+/// Measured against certified, per follower, with the paper's figures.
+fn followers_table(h: &mut String, sc: &Scenario, s: &Summary) {
     let paper = sc.paper.as_ref();
-    h += "<h2>Measured against certified</h2>\n<table><tr><th>follower</th>\
+    *h += "<h2>Measured against certified</h2>\n<table><tr><th>follower</th>\
           <th>steady ||e_p|| [m]</th><th>certified bound [m]</th><th>holds</th>\
           <th>paper's ||e_p|| [m]</th><th>paper's bound [m]</th><th>steady ||e_v|| [m/s]</th>\
           <th>window [s]</th><th>saturated</th></tr>\n";
@@ -85,10 +100,14 @@ pub fn write(sc: &Scenario, s: &Summary, figures: &[Figure], path: &Path) -> Res
             );
         }
     }
-    h += "</table>\n";
+    *h += "</table>\n";
     if let Some(note) = paper.and_then(|p| p.note.as_deref()) {
         let _ = writeln!(h, "<p><small>{}</small></p>", esc(note));
     }
+}
+
+/// The leaders' realized acceleration against rho; collisions and the smallest distance.
+fn leaders_and_contacts(h: &mut String, s: &Summary) {
     for l in &s.leaders {
         let _ = writeln!(
             h,
@@ -110,7 +129,11 @@ pub fn write(sc: &Scenario, s: &Summary, figures: &[Figure], path: &Path) -> Res
                 "{d:.4} m"
             ))
     );
-    h += "<h2>Robots</h2>\n<table><tr><th>robot</th><th>tau_max [N m]</th><th>accel limit \
+}
+
+/// Every robot's limits and saturation.
+fn robots_table(h: &mut String, s: &Summary) {
+    *h += "<h2>Robots</h2>\n<table><tr><th>robot</th><th>tau_max [N m]</th><th>accel limit \
           [m/s<sup>2</sup>]</th><th>u_max</th><th>max ||s|| [m/s<sup>2</sup>]</th>\
           <th>saturated</th><th>wheels clipped</th></tr>\n";
     for r in &s.robots {
@@ -128,9 +151,13 @@ pub fn write(sc: &Scenario, s: &Summary, figures: &[Figure], path: &Path) -> Res
             100.0 * r.wheel_saturated_fraction
         );
     }
-    h += "</table>\n";
+    *h += "</table>\n";
+}
+
+/// The contacts, if any.
+fn collisions_table(h: &mut String, s: &Summary) {
     if !s.collisions.is_empty() {
-        h += "<h2>Collisions</h2>\n<table><tr><th>time [s]</th><th>pair</th>\
+        *h += "<h2>Collisions</h2>\n<table><tr><th>time [s]</th><th>pair</th>\
               <th>impulse [N s]</th></tr>\n";
         for c in &s.collisions {
             let _ = writeln!(
@@ -142,9 +169,13 @@ pub fn write(sc: &Scenario, s: &Summary, figures: &[Figure], path: &Path) -> Res
                 c.impulse
             );
         }
-        h += "</table>\n";
+        *h += "</table>\n";
     }
-    h += "<h2>Figures</h2>\n";
+}
+
+/// The figures and the links to the data files.
+fn figures_and_data(h: &mut String, figures: &[Figure]) {
+    *h += "<h2>Figures</h2>\n";
     for f in figures {
         let _ = writeln!(
             h,
@@ -154,9 +185,8 @@ pub fn write(sc: &Scenario, s: &Summary, figures: &[Figure], path: &Path) -> Res
             esc(&f.caption)
         );
     }
-    h += "<p><small>Data: <a href=\"trajectory.csv\">trajectory.csv</a>, \
+    *h += "<p><small>Data: <a href=\"trajectory.csv\">trajectory.csv</a>, \
           <a href=\"summary.json\">summary.json</a>.</small></p>\n</body></html>\n";
-    std::fs::write(path, h).map_err(|e| output_error(path, e))
 }
 
 fn opt(v: Option<f64>) -> String {

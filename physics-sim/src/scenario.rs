@@ -657,12 +657,72 @@ fn merged(robot: &Option<RawBody>, defaults: &Option<RawBody>) -> RawBody {
     }
 }
 
+/// The robots of a scenario: the TOML validated ([`leader_indices`], [`robot_gain`], the
+/// formation offsets, [`robot_noise`]), the certificate policy ([`certify_specs`],
+/// `check_noise_certified`) and the physics policy ([`leader_u_max`]: u_max from the followers'
+/// rho; [`robot_body`]: tau_max from accel_limit, a_max, the servo check).
 fn robots(
     c: &Checker,
     raw: &RawScenario,
     control_period: f64,
     dir: &Path,
 ) -> Result<Vec<Robot>, SimError> {
+    let leaders = leader_indices(c, raw)?;
+    // Certify specs first: a leader's u_max is the rho its followers assume.
+    let certify = certify_specs(c, raw, &leaders, control_period)?;
+    let mut out = Vec::with_capacity(leaders.len());
+    for (i, r) in raw.robots.iter().enumerate() {
+        let key = |k: &str| format!("robots[{i}].{k}");
+        let init = InitialState {
+            x: c.position(&key("x"), r.x)?,
+            y: c.position(&key("y"), r.y)?,
+            theta: c.finite(&key("theta"), r.theta)?,
+            v: c.speed(&key("v"), r.v)?,
+        };
+        let k = robot_gain(c, i, r, dir)?;
+        let d0 = c.position_pair(&key("d0"), r.d0.unwrap_or([0.0, 0.0]))?;
+        let df = c.position_pair(&key("df"), r.df.unwrap_or(d0))?;
+        let lambda_d = c.positive(&key("lambda_d"), r.lambda_d.unwrap_or(1.0))?;
+        if leaders[i].is_none() && (r.d0.is_some() || r.df.is_some()) {
+            return Err(c.err(
+                &key("d0"),
+                "(given)",
+                "this robot has no `leader`, so it tracks the reference, with d = 0: give \
+                 `leader = \"...\"` for a follower, or drop d0 and df",
+            ));
+        }
+        let followers_rho = followers_rho(i, &leaders, &certify);
+        let u_max = leader_u_max(c, raw, i, followers_rho, &certify)?;
+        let body = robot_body(c, raw, i, u_max, followers_rho.is_some())?;
+        let noise = robot_noise(c, i, r)?;
+        if let Some(spec) = &certify[i] {
+            check_noise_certified(c, i, spec, &noise, &certify_noise_source(i, raw, r))?;
+        }
+        out.push(Robot {
+            name: r.name.clone(),
+            leader: leaders[i],
+            init,
+            params: formation_law::Params {
+                k,
+                d0,
+                df,
+                lambda_d,
+                v_min: body.v_min,
+                u_max,
+                a_max: body.body.accel_limit,
+                omega_max: body.omega_max,
+            },
+            body: body.body,
+            noise,
+            certify: certify[i].clone(),
+        });
+    }
+    Ok(out)
+}
+
+/// Each robot's leader by index: names non-empty and unique, every `leader` names another robot,
+/// and every chain ends at a robot that tracks the reference (no cycles).
+fn leader_indices(c: &Checker, raw: &RawScenario) -> Result<Vec<Option<usize>>, SimError> {
     if raw.robots.is_empty() {
         return Err(c.err("robots", "[]", "needs at least one robot"));
     }
@@ -703,7 +763,6 @@ fn robots(
         };
         leaders.push(leader);
     }
-    // Every chain must end at a robot that tracks the reference (no cycles).
     for i in 0..leaders.len() {
         let (mut j, mut hops) = (i, 0);
         while let Some(l) = leaders[j] {
@@ -718,9 +777,18 @@ fn robots(
             }
         }
     }
+    Ok(leaders)
+}
 
-    // Certify specs first: a leader's u_max is the rho its followers assume.
-    let mut certify = Vec::with_capacity(names.len());
+/// The certificate policy: every follower's certify spec (its own table over the scenario's,
+/// [`certify_spec`]); a robot that tracks the reference has none and may not give one.
+fn certify_specs(
+    c: &Checker,
+    raw: &RawScenario,
+    leaders: &[Option<usize>],
+    control_period: f64,
+) -> Result<Vec<Option<designer::Spec>>, SimError> {
+    let mut certify = Vec::with_capacity(leaders.len());
     for (i, r) in raw.robots.iter().enumerate() {
         certify.push(match leaders[i] {
             None => {
@@ -737,195 +805,224 @@ fn robots(
             Some(_) => Some(certify_spec(c, i, raw, r, control_period)?),
         });
     }
+    Ok(certify)
+}
 
-    let mut out = Vec::with_capacity(names.len());
-    for (i, r) in raw.robots.iter().enumerate() {
-        let key = |k: &str| format!("robots[{i}].{k}");
-        let init = InitialState {
-            x: c.position(&key("x"), r.x)?,
-            y: c.position(&key("y"), r.y)?,
-            theta: c.finite(&key("theta"), r.theta)?,
-            v: c.speed(&key("v"), r.v)?,
-        };
-        let k = match (&r.k, &r.gains) {
-            (Some(k), None) => gain(c, &key("K"), k)?,
-            (None, Some(path)) => gains_file(c, &key("gains"), &dir.join(path), path)?,
-            (Some(_), Some(_)) => {
-                return Err(c.err(
-                    &key("gains"),
-                    format!("\"{}\"", r.gains.as_deref().unwrap_or_default()),
-                    "give either K or gains (a designer gains.json), not both",
-                ));
-            }
-            (None, None) => {
-                return Err(c.err(
-                    &key("K"),
-                    "(absent)",
-                    "every robot needs its gains: K = [[...], [...]] or gains = \"gains.json\"",
-                ));
-            }
-        };
-        let d0 = c.position_pair(&key("d0"), r.d0.unwrap_or([0.0, 0.0]))?;
-        let df = c.position_pair(&key("df"), r.df.unwrap_or(d0))?;
-        let lambda_d = c.positive(&key("lambda_d"), r.lambda_d.unwrap_or(1.0))?;
-        if leaders[i].is_none() && (r.d0.is_some() || r.df.is_some()) {
-            return Err(c.err(
-                &key("d0"),
-                "(given)",
-                "this robot has no `leader`, so it tracks the reference, with d = 0: give \
-                 `leader = \"...\"` for a follower, or drop d0 and df",
-            ));
-        }
-        // rho assumed by the followers of robot i: its u_max (docs/fmu.md, u_max).
-        let followers_rho = leaders
-            .iter()
-            .enumerate()
-            .filter(|(_, l)| **l == Some(i))
-            .filter_map(|(j, _)| certify[j].as_ref().map(|s: &designer::Spec| (j, s.rho)))
-            .fold(None, |acc: Option<(usize, f64)>, (j, rho)| match acc {
-                Some((_, best)) if best <= rho => acc,
-                _ => Some((j, rho)),
-            });
-        let u_max = match (r.u_max, followers_rho) {
-            (Some(u), Some((j, rho))) => {
-                let u = c.positive(&key("u_max"), u)?;
-                if !certify[j]
-                    .as_ref()
-                    .is_some_and(|spec| spec.covers_leader_input(u))
-                {
-                    return Err(c.err(
-                        &key("u_max"),
-                        u,
-                        &format!(
-                            "exceeds the rho = {rho} that follower \"{}\" is certified for",
-                            names[j]
-                        ),
-                    ));
-                }
-                u
-            }
-            (Some(u), None) => c.positive(&key("u_max"), u)?,
-            (None, Some((_, rho))) => rho,
-            (None, None) => formation_law::Params::default().u_max,
-        };
+/// Robot `i`'s K: inline `K` or a designer `gains` file, exactly one of them.
+fn robot_gain(c: &Checker, i: usize, r: &RawRobot, dir: &Path) -> Result<[[f64; 4]; 2], SimError> {
+    let key = |k: &str| format!("robots[{i}].{k}");
+    match (&r.k, &r.gains) {
+        (Some(k), None) => gain(c, &key("K"), k),
+        (None, Some(path)) => gains_file(c, &key("gains"), &dir.join(path), path),
+        (Some(_), Some(_)) => Err(c.err(
+            &key("gains"),
+            format!("\"{}\"", r.gains.as_deref().unwrap_or_default()),
+            "give either K or gains (a designer gains.json), not both",
+        )),
+        (None, None) => Err(c.err(
+            &key("K"),
+            "(absent)",
+            "every robot needs its gains: K = [[...], [...]] or gains = \"gains.json\"",
+        )),
+    }
+}
 
-        let b = merged(&r.body, &raw.body);
-        let bkey = |k: &str| format!("robots[{i}].body.{k}");
-        let val = |k: &str, v: Option<f64>| -> Result<f64, SimError> {
-            c.positive(&bkey(k), v.unwrap_or_else(|| default_of(k)))
-        };
-        let length = val("length", b.length)?;
-        let width = val("width", b.width)?;
-        let mass = val("mass", b.mass)?;
-        let wheel_radius = val("wheel_radius", b.wheel_radius)?;
-        let track = val("track", b.track)?;
-        let lateral_friction = val("lateral_friction", b.lateral_friction)?;
-        let k_v = val("k_v", b.k_v)?;
-        let k_omega = val("k_omega", b.k_omega)?;
-        let v_min = val("v_min", b.v_min)?;
-        for (name, gain) in [("k_v", k_v), ("k_omega", k_omega)] {
-            // The inner loop is a discrete first-order servo at the physics step:
-            // e_{n+1} = (1 - k dt) e_n, monotone for k dt <= 1.
-            let dt = raw.physics_step.unwrap_or(1e-3);
-            if gain * dt > 1.0 {
+/// The smallest rho assumed by the followers of robot `i` and which follower assumes it (the
+/// first of equals): its u_max (docs/fmu.md, u_max).
+fn followers_rho(
+    i: usize,
+    leaders: &[Option<usize>],
+    certify: &[Option<designer::Spec>],
+) -> Option<(usize, f64)> {
+    leaders
+        .iter()
+        .enumerate()
+        .filter(|(_, l)| **l == Some(i))
+        .filter_map(|(j, _)| certify[j].as_ref().map(|s| (j, s.rho)))
+        .fold(None, |acc: Option<(usize, f64)>, (j, rho)| match acc {
+            Some((_, best)) if best <= rho => acc,
+            _ => Some((j, rho)),
+        })
+}
+
+/// The physics policy for robot `i`'s u_max: the rho of its followers (the smallest), a given
+/// u_max no larger than it (designer's `covers_leader_input`), or the law's default without
+/// followers.
+fn leader_u_max(
+    c: &Checker,
+    raw: &RawScenario,
+    i: usize,
+    followers_rho: Option<(usize, f64)>,
+    certify: &[Option<designer::Spec>],
+) -> Result<f64, SimError> {
+    let key = format!("robots[{i}].u_max");
+    Ok(match (raw.robots[i].u_max, followers_rho) {
+        (Some(u), Some((j, rho))) => {
+            let u = c.positive(&key, u)?;
+            if !certify[j]
+                .as_ref()
+                .is_some_and(|spec| spec.covers_leader_input(u))
+            {
                 return Err(c.err(
-                    &bkey(name),
-                    gain,
+                    &key,
+                    u,
                     &format!(
-                        "k * physics_step must be <= 1 (1 / physics_step = {})",
-                        1.0 / dt
+                        "exceeds the rho = {rho} that follower \"{}\" is certified for",
+                        raw.robots[j].name
                     ),
                 ));
             }
+            u
         }
-        // 2 wheels: a_long,max = 2 tau_max / (m r_w).
-        let (tau_max, accel_limit, limit_source) = match (b.tau_max, b.accel_limit) {
-            (Some(_), Some(_)) => {
-                return Err(c.err(
-                    &bkey("tau_max"),
-                    "(given with accel_limit)",
-                    "give either tau_max or accel_limit (the other follows)",
-                ));
-            }
-            (Some(t), None) => {
-                let t = c.positive(&bkey("tau_max"), t)?;
-                (t, 2.0 * t / (mass * wheel_radius), LimitSource::FromTorque)
-            }
-            (None, Some(a)) => {
-                let a = c.positive(&bkey("accel_limit"), a)?;
-                (a * mass * wheel_radius / 2.0, a, LimitSource::FromAccel)
-            }
-            (None, None) => match followers_rho {
-                Some(_) => (
-                    u_max * mass * wheel_radius / 2.0,
-                    u_max,
-                    LimitSource::FromAccel,
+        (Some(u), None) => c.positive(&key, u)?,
+        (None, Some((_, rho))) => rho,
+        (None, None) => formation_law::Params::default().u_max,
+    })
+}
+
+/// A robot's body with the law parameters that come from the `body` table.
+struct BodyParams {
+    body: Body,
+    v_min: f64,
+    omega_max: f64,
+}
+
+/// Robot `i`'s body: its `body` table over the scenario's `[body]`, checked, with the physics
+/// policy: the inner-loop servo check ([`servo_check`]) and the wheel torque limit
+/// ([`torque_limit`]).
+fn robot_body(
+    c: &Checker,
+    raw: &RawScenario,
+    i: usize,
+    u_max: f64,
+    leads_followers: bool,
+) -> Result<BodyParams, SimError> {
+    let b = merged(&raw.robots[i].body, &raw.body);
+    let bkey = |k: &str| format!("robots[{i}].body.{k}");
+    let val = |k: &str, v: Option<f64>| -> Result<f64, SimError> {
+        c.positive(&bkey(k), v.unwrap_or_else(|| default_of(k)))
+    };
+    let length = val("length", b.length)?;
+    let width = val("width", b.width)?;
+    let mass = val("mass", b.mass)?;
+    let wheel_radius = val("wheel_radius", b.wheel_radius)?;
+    let track = val("track", b.track)?;
+    let lateral_friction = val("lateral_friction", b.lateral_friction)?;
+    let k_v = val("k_v", b.k_v)?;
+    let k_omega = val("k_omega", b.k_omega)?;
+    let v_min = val("v_min", b.v_min)?;
+    servo_check(c, raw, i, k_v, k_omega)?;
+    let (tau_max, accel_limit, limit_source) =
+        torque_limit(c, i, &b, mass, wheel_radius, u_max, leads_followers)?;
+    let omega_max = c.positive(
+        &bkey("omega_max"),
+        b.omega_max
+            .unwrap_or(formation_law::Params::default().omega_max),
+    )?;
+    let speed = |k: &str, v: Option<f64>| {
+        v.map(|v| c.speed(&bkey(k), c.positive(&bkey(k), v)?))
+            .transpose()
+    };
+    let body = Body {
+        length,
+        width,
+        mass,
+        wheel_radius,
+        track,
+        lateral_friction,
+        tau_max,
+        accel_limit,
+        limit_source,
+        k_v,
+        k_omega,
+        speed_min: speed("speed_min", b.speed_min)?,
+        speed_max: speed("speed_max", b.speed_max)?,
+    };
+    Ok(BodyParams {
+        body,
+        v_min,
+        omega_max,
+    })
+}
+
+/// The inner loops are discrete first-order servos at the physics step dt:
+/// e_{n+1} = (1 - k dt) e_n, monotone for k dt <= 1 (k = k_v, k_omega).
+fn servo_check(
+    c: &Checker,
+    raw: &RawScenario,
+    i: usize,
+    k_v: f64,
+    k_omega: f64,
+) -> Result<(), SimError> {
+    let dt = raw.physics_step.unwrap_or(1e-3);
+    for (name, gain) in [("k_v", k_v), ("k_omega", k_omega)] {
+        if gain * dt > 1.0 {
+            return Err(c.err(
+                &format!("robots[{i}].body.{name}"),
+                gain,
+                &format!(
+                    "k * physics_step must be <= 1 (1 / physics_step = {})",
+                    1.0 / dt
                 ),
-                None => {
-                    return Err(c.err(
-                        &bkey("accel_limit"),
-                        "(absent)",
-                        "give accel_limit or tau_max (only a leader of others defaults to its rho)",
-                    ));
-                }
-            },
-        };
-        let omega_max = c.positive(
-            &bkey("omega_max"),
-            b.omega_max
-                .unwrap_or(formation_law::Params::default().omega_max),
-        )?;
-        let body = Body {
-            length,
-            width,
-            mass,
-            wheel_radius,
-            track,
-            lateral_friction,
-            tau_max,
-            accel_limit,
-            limit_source,
-            k_v,
-            k_omega,
-            speed_min: b
-                .speed_min
-                .map(|v| c.speed(&bkey("speed_min"), c.positive(&bkey("speed_min"), v)?))
-                .transpose()?,
-            speed_max: b
-                .speed_max
-                .map(|v| c.speed(&bkey("speed_max"), c.positive(&bkey("speed_max"), v)?))
-                .transpose()?,
-        };
-        let noise = match &r.noise {
-            None => ChannelNoise::default(),
-            Some(n) => ChannelNoise {
-                pos: noise_model(c, &key("noise.pos"), n.pos.as_ref())?,
-                vel: noise_model(c, &key("noise.vel"), n.vel.as_ref())?,
-            },
-        };
-        if let Some(spec) = &certify[i] {
-            check_noise_certified(c, i, spec, &noise, &certify_noise_source(i, raw, r))?;
+            ));
         }
-        out.push(Robot {
-            name: r.name.clone(),
-            leader: leaders[i],
-            init,
-            body,
-            params: formation_law::Params {
-                k,
-                d0,
-                df,
-                lambda_d,
-                v_min,
-                u_max,
-                a_max: accel_limit,
-                omega_max,
-            },
-            noise,
-            certify: certify[i].clone(),
-        });
     }
-    Ok(out)
+    Ok(())
+}
+
+/// The wheel torque limit and the longitudinal acceleration it allows, 2 wheels:
+/// a_long,max = 2 tau_max / (m r_w). One of `tau_max` / `accel_limit` is given, or, for a robot
+/// that leads others, the accel limit is its u_max (the rho its followers assume).
+fn torque_limit(
+    c: &Checker,
+    i: usize,
+    b: &RawBody,
+    mass: f64,
+    wheel_radius: f64,
+    u_max: f64,
+    leads_followers: bool,
+) -> Result<(f64, f64, LimitSource), SimError> {
+    let bkey = |k: &str| format!("robots[{i}].body.{k}");
+    Ok(match (b.tau_max, b.accel_limit) {
+        (Some(_), Some(_)) => {
+            return Err(c.err(
+                &bkey("tau_max"),
+                "(given with accel_limit)",
+                "give either tau_max or accel_limit (the other follows)",
+            ));
+        }
+        (Some(t), None) => {
+            let t = c.positive(&bkey("tau_max"), t)?;
+            (t, 2.0 * t / (mass * wheel_radius), LimitSource::FromTorque)
+        }
+        (None, Some(a)) => {
+            let a = c.positive(&bkey("accel_limit"), a)?;
+            (a * mass * wheel_radius / 2.0, a, LimitSource::FromAccel)
+        }
+        (None, None) if leads_followers => (
+            u_max * mass * wheel_radius / 2.0,
+            u_max,
+            LimitSource::FromAccel,
+        ),
+        (None, None) => {
+            return Err(c.err(
+                &bkey("accel_limit"),
+                "(absent)",
+                "give accel_limit or tau_max (only a leader of others defaults to its rho)",
+            ));
+        }
+    })
+}
+
+/// Robot `i`'s noise: a model per channel, none where not given.
+fn robot_noise(c: &Checker, i: usize, r: &RawRobot) -> Result<ChannelNoise, SimError> {
+    Ok(match &r.noise {
+        None => ChannelNoise::default(),
+        Some(n) => ChannelNoise {
+            pos: noise_model(c, &format!("robots[{i}].noise.pos"), n.pos.as_ref())?,
+            vel: noise_model(c, &format!("robots[{i}].noise.vel"), n.vel.as_ref())?,
+        },
+    })
 }
 
 /// K from a designer result file: its top-level `K` (rows of u = K e), read by the designer's
@@ -984,12 +1081,9 @@ fn certify_spec(
     if !table.contains_key("control_period") {
         table.insert("control_period".into(), toml::Value::Float(control_period));
     }
-    // The designer parses specs from text only (`Spec::from_toml_str`): the merged table goes
-    // back to text once per follower at load. A typed path needs the designer to add
-    // `Spec::from_table(&toml::Table, origin)` (its raw spec is already `Deserialize`).
-    let text = toml::to_string(&table).map_err(|e| c.err("certify", "(table)", &e.to_string()))?;
+    // The merged table is validated as it is (no round trip through text).
     let origin = format!("{} [certify] of robots[{i}] (\"{}\")", c.file, r.name);
-    designer::Spec::from_toml_str(&text, &origin).map_err(|e| SimError::Invalid {
+    designer::Spec::from_table(&table, &origin).map_err(|e| SimError::Invalid {
         file: c.file.to_string(),
         key: if r.certify.is_some() {
             format!("robots[{i}].certify")

@@ -431,6 +431,41 @@ pub fn merge_main(args: &[String]) -> ExitCode {
 
 pub fn merge_cmd(a: MergeArgs) -> Result<(), SweepError> {
     let (meta, records) = merge::merge(&a.dirs)?;
+    let scenario = merge_scenario(&a, &meta)?;
+    let (controller, plant) = swept_kinds(&a, &meta)?;
+    let stage = Staged::new(&a.out, SWEEP_FILES)?;
+    let json = output::write(stage.dir(), &meta, &records)?;
+    let histogram_only = |why: Option<String>| -> Result<String, SweepError> {
+        let h = figures::histogram(stage.dir(), &meta.scenario, &records)?;
+        Ok(why.unwrap_or_default() + &format!("wrote {}\n", stage.shown(&h).display()))
+    };
+    let shown = match scenario {
+        None => histogram_only(None)?,
+        Some(sc) => {
+            let mut opt = SweepOptions::new(controller_of(controller, a.fmu.as_deref()));
+            opt.plant = Some(plant);
+            match &opt.controller {
+                ControllerKind::Fmi(fmu) if a.fmu.is_none() && !fmu.is_file() => {
+                    eprintln!(
+                        "testbench merge: no FMU at {}: worst-seed figures skipped (give --fmu \
+                         PATH)",
+                        fmu.display()
+                    );
+                    histogram_only(None)?
+                }
+                _ => write_figures(&stage, &sc, &meta.plan, &records, &opt)?,
+            }
+        }
+    };
+    let out = stage.commit()?;
+    print_stats(&out, &json);
+    print!("{shown}");
+    Ok(())
+}
+
+/// The scenario whose worst seed `merge` re-runs: `--scenario` or the one the shards name (none,
+/// with a note, if that file is gone). Refused if it is not the swept one (name or content).
+fn merge_scenario(a: &MergeArgs, meta: &output::SweepMeta) -> Result<Option<Scenario>, SweepError> {
     // The worst seed is re-run from the scenario the shards name (or --scenario), on their
     // plant and controller; without a scenario only the histogram can be drawn. A scenario
     // given but not the swept one is refused before anything is written.
@@ -467,6 +502,14 @@ pub fn merge_cmd(a: MergeArgs) -> Result<(), SweepError> {
             ),
         ));
     }
+    Ok(scenario)
+}
+
+/// The plant and controller the shards ran on, from their meta.
+fn swept_kinds(
+    a: &MergeArgs,
+    meta: &output::SweepMeta,
+) -> Result<(ControllerArg, PlantKind), SweepError> {
     let controller = match meta.controller.as_str() {
         "fmi" => ControllerArg::Fmi,
         "law" => ControllerArg::Law,
@@ -487,34 +530,7 @@ pub fn merge_cmd(a: MergeArgs) -> Result<(), SweepError> {
             "must be rapier or unicycle",
         )
     })?;
-    let stage = Staged::new(&a.out, SWEEP_FILES)?;
-    let json = output::write(stage.dir(), &meta, &records)?;
-    let histogram_only = |why: Option<String>| -> Result<String, SweepError> {
-        let h = figures::histogram(stage.dir(), &meta.scenario, &records)?;
-        Ok(why.unwrap_or_default() + &format!("wrote {}\n", stage.shown(&h).display()))
-    };
-    let shown = match scenario {
-        None => histogram_only(None)?,
-        Some(sc) => {
-            let mut opt = SweepOptions::new(controller_of(controller, a.fmu.as_deref()));
-            opt.plant = Some(plant);
-            match &opt.controller {
-                ControllerKind::Fmi(fmu) if a.fmu.is_none() && !fmu.is_file() => {
-                    eprintln!(
-                        "testbench merge: no FMU at {}: worst-seed figures skipped (give --fmu \
-                         PATH)",
-                        fmu.display()
-                    );
-                    histogram_only(None)?
-                }
-                _ => write_figures(&stage, &sc, &meta.plan, &records, &opt)?,
-            }
-        }
-    };
-    let out = stage.commit()?;
-    print_stats(&out, &json);
-    print!("{shown}");
-    Ok(())
+    Ok((controller, plant))
 }
 
 /// `testbench worst SCENARIO ...` (the arguments after `worst`).

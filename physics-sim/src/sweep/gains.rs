@@ -199,11 +199,7 @@ impl DesignSpec {
             Some(k) => format!("{} with {} = {value}", self.file, k.as_str()),
             None => self.file.clone(),
         };
-        let text = toml::to_string(&t).map_err(|e| SweepError::Spec {
-            point: point.clone(),
-            message: e.to_string(),
-        })?;
-        designer::Spec::from_toml_str(&text, &point).map_err(|e| SweepError::Spec {
+        designer::Spec::from_table(&t, &point).map_err(|e| SweepError::Spec {
             point,
             message: e.to_string(),
         })

@@ -59,21 +59,7 @@ struct Line {
     collisions: usize,
     #[serde(with = "exact_opt")]
     min_distance: Option<f64>,
-    followers: Vec<LineFollower>,
-}
-
-#[derive(Debug, Serialize, Deserialize)]
-struct LineFollower {
-    name: String,
-    #[serde(with = "exact_opt")]
-    e_p_ss: Option<f64>,
-    #[serde(with = "exact_opt")]
-    e_v_ss: Option<f64>,
-    #[serde(with = "exact_opt")]
-    bound: Option<f64>,
-    holds: Option<bool>,
-    #[serde(with = "exact")]
-    saturated_fraction: f64,
+    followers: Vec<FollowerRecord>,
 }
 
 impl From<&RunRecord> for Line {
@@ -83,18 +69,7 @@ impl From<&RunRecord> for Line {
             seed: r.seed,
             collisions: r.collisions,
             min_distance: r.min_distance,
-            followers: r
-                .followers
-                .iter()
-                .map(|f| LineFollower {
-                    name: f.name.clone(),
-                    e_p_ss: f.e_p_ss,
-                    e_v_ss: f.e_v_ss,
-                    bound: f.bound,
-                    holds: f.holds,
-                    saturated_fraction: f.saturated_fraction,
-                })
-                .collect(),
+            followers: r.followers.clone(),
         }
     }
 }
@@ -106,24 +81,13 @@ impl From<Line> for RunRecord {
             seed: l.seed,
             collisions: l.collisions,
             min_distance: l.min_distance,
-            followers: l
-                .followers
-                .into_iter()
-                .map(|f| FollowerRecord {
-                    name: f.name,
-                    e_p_ss: f.e_p_ss,
-                    e_v_ss: f.e_v_ss,
-                    bound: f.bound,
-                    holds: f.holds,
-                    saturated_fraction: f.saturated_fraction,
-                })
-                .collect(),
+            followers: l.followers,
         }
     }
 }
 
 /// f64 as the text `{:?}` prints (shortest round-trip; `NaN`, `inf` included).
-mod exact {
+pub(super) mod exact {
     use serde::{Deserialize, Deserializer, Serializer, de::Error};
 
     pub fn serialize<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
@@ -137,7 +101,7 @@ mod exact {
     }
 }
 
-mod exact_opt {
+pub(super) mod exact_opt {
     use serde::{Deserialize, Deserializer, Serializer, de::Error};
 
     pub fn serialize<S: Serializer>(x: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {

@@ -20,79 +20,8 @@ pub fn merge(dirs: &[PathBuf]) -> Result<(SweepMeta, Vec<RunRecord>), SweepError
     let mut slots: Vec<Option<(RunRecord, &Path)>> = vec![None; total];
     for dir in dirs {
         let (meta, records) = output::read(dir)?;
-        let json = dir.join(JSON).display().to_string();
-        let same = |key: &str, a: &str, b: &str, what: &str| -> Result<(), SweepError> {
-            if a == b {
-                Ok(())
-            } else {
-                Err(invalid(
-                    &json,
-                    key,
-                    format!("\"{b}\""),
-                    format!(
-                        "another shard ({}) has \"{a}\": not the same sweep{what}",
-                        first_dir.display()
-                    ),
-                ))
-            }
-        };
-        same("scenario", &first.scenario, &meta.scenario, "")?;
-        same(
-            "scenario_sha256",
-            &first.scenario_sha256,
-            &meta.scenario_sha256,
-            " (the scenario's text or a gains file it names differs)",
-        )?;
-        same("plant", &first.plant, &meta.plant, "")?;
-        same("controller", &first.controller, &meta.controller, "")?;
-        let none = || "none".to_string();
-        same(
-            "fmu_sha256",
-            &first.fmu_sha256.clone().unwrap_or_else(none),
-            &meta.fmu_sha256.clone().unwrap_or_else(none),
-            " (another .fmu file: another build of the controller)",
-        )?;
-        same(
-            "plan.base_seed",
-            &first.plan.base_seed.to_string(),
-            &meta.plan.base_seed.to_string(),
-            "",
-        )?;
-        same(
-            "plan.total_runs",
-            &total.to_string(),
-            &meta.plan.total_runs.to_string(),
-            "",
-        )?;
-        let csv = dir.join(CSV).display().to_string();
-        for r in records {
-            if r.index >= total {
-                return Err(invalid(
-                    &csv,
-                    "index",
-                    r.index,
-                    format!("outside the sweep's {total} runs"),
-                ));
-            }
-            if r.seed != meta.plan.seed(r.index) {
-                return Err(invalid(
-                    &csv,
-                    format!("seed of run {}", r.index),
-                    r.seed,
-                    format!("the plan gives {}", meta.plan.seed(r.index)),
-                ));
-            }
-            if let Some((_, other)) = &slots[r.index] {
-                return Err(invalid(
-                    &csv,
-                    "index",
-                    r.index,
-                    format!("run {} is also in {}", r.index, other.display()),
-                ));
-            }
-            let index = r.index;
-            slots[index] = Some((r, dir.as_path()));
-        }
+        same_sweep(&first, first_dir, &meta, dir)?;
+        place_runs(records, &meta, dir, &mut slots)?;
     }
     let missing: Vec<usize> = (0..total).filter(|&i| slots[i].is_none()).collect();
     if !missing.is_empty() {
@@ -109,4 +38,99 @@ pub fn merge(dirs: &[PathBuf]) -> Result<(SweepMeta, Vec<RunRecord>), SweepError
         ..first
     };
     Ok((meta, slots.into_iter().flatten().map(|(r, _)| r).collect()))
+}
+
+/// The shard in `dir` (its `meta`) comes from the same sweep as the first one: scenario and its
+/// hash, plant, controller, FMU hash, base seed and number of runs.
+fn same_sweep(
+    first: &SweepMeta,
+    first_dir: &Path,
+    meta: &SweepMeta,
+    dir: &Path,
+) -> Result<(), SweepError> {
+    let json = dir.join(JSON).display().to_string();
+    let same = |key: &str, a: &str, b: &str, what: &str| -> Result<(), SweepError> {
+        if a == b {
+            Ok(())
+        } else {
+            Err(invalid(
+                &json,
+                key,
+                format!("\"{b}\""),
+                format!(
+                    "another shard ({}) has \"{a}\": not the same sweep{what}",
+                    first_dir.display()
+                ),
+            ))
+        }
+    };
+    same("scenario", &first.scenario, &meta.scenario, "")?;
+    same(
+        "scenario_sha256",
+        &first.scenario_sha256,
+        &meta.scenario_sha256,
+        " (the scenario's text or a gains file it names differs)",
+    )?;
+    same("plant", &first.plant, &meta.plant, "")?;
+    same("controller", &first.controller, &meta.controller, "")?;
+    let none = || "none".to_string();
+    same(
+        "fmu_sha256",
+        &first.fmu_sha256.clone().unwrap_or_else(none),
+        &meta.fmu_sha256.clone().unwrap_or_else(none),
+        " (another .fmu file: another build of the controller)",
+    )?;
+    same(
+        "plan.base_seed",
+        &first.plan.base_seed.to_string(),
+        &meta.plan.base_seed.to_string(),
+        "",
+    )?;
+    same(
+        "plan.total_runs",
+        &first.plan.total_runs.to_string(),
+        &meta.plan.total_runs.to_string(),
+        "",
+    )
+}
+
+/// Puts the shard's runs into their slots: each index inside the sweep, with the plan's seed,
+/// and in no other shard.
+fn place_runs<'a>(
+    records: Vec<RunRecord>,
+    meta: &SweepMeta,
+    dir: &'a Path,
+    slots: &mut [Option<(RunRecord, &'a Path)>],
+) -> Result<(), SweepError> {
+    let total = slots.len();
+    let csv = dir.join(CSV).display().to_string();
+    for r in records {
+        if r.index >= total {
+            return Err(invalid(
+                &csv,
+                "index",
+                r.index,
+                format!("outside the sweep's {total} runs"),
+            ));
+        }
+        if r.seed != meta.plan.seed(r.index) {
+            return Err(invalid(
+                &csv,
+                format!("seed of run {}", r.index),
+                r.seed,
+                format!("the plan gives {}", meta.plan.seed(r.index)),
+            ));
+        }
+        if let Some((_, other)) = &slots[r.index] {
+            return Err(invalid(
+                &csv,
+                "index",
+                r.index,
+                format!("run {} is also in {}", r.index, other.display()),
+            ));
+        }
+        let index = r.index;
+        slots[index] = Some((r, dir));
+    }
+    Ok(())
 }

@@ -12,16 +12,21 @@ use crate::error::SimError;
 use crate::summary::Summary;
 use serde::{Deserialize, Serialize};
 
-/// One follower of one run (the fields of `summary.json`'s `followers[]`).
-#[derive(Debug, Clone, PartialEq)]
+/// One follower of one run (the fields of `summary.json`'s `followers[]`). Serialized as the
+/// sweep journal's follower, with its numbers as exact text (`super::journal`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FollowerRecord {
     pub name: String,
     /// Steady-state max ||e_p|| (m); None without a steady window.
+    #[serde(with = "super::journal::exact_opt")]
     pub e_p_ss: Option<f64>,
+    #[serde(with = "super::journal::exact_opt")]
     pub e_v_ss: Option<f64>,
     /// The certified bound on ||e_p|| (m).
+    #[serde(with = "super::journal::exact_opt")]
     pub bound: Option<f64>,
     pub holds: Option<bool>,
+    #[serde(with = "super::journal::exact")]
     pub saturated_fraction: f64,
 }
 
