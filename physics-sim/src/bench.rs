@@ -9,6 +9,8 @@
 use crate::error::SimError;
 use crate::run::{ControllerKind, RunOptions, run};
 use crate::scenario::Scenario;
+use rapier2d_f64::math::Vector;
+use rapier2d_f64::prelude::*;
 use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
@@ -52,12 +54,100 @@ pub struct BenchRow {
     pub real_time_factor: f64,
     /// Wall time per robot and physics step (us).
     pub us_per_robot_step: f64,
+    /// The same per robot and physics step of bare rapier2d ([`bare_rapier`]), timed in the
+    /// same run just before (us).
+    pub bare_us_per_robot_step: f64,
+}
+
+/// Bare rapier2d with the rapier plant's world (`plant::rapier`): the same bodies, footprint
+/// colliders with collision and contact-force events, sensor discs, collision groups, wheel
+/// forces at the wheels' contact points, lateral no-slip impulse within the friction limit,
+/// physics step, and the events drained every step; no controller, no inner loop, no CSV, no
+/// distance queries. The wheels push a constant a = 0 (the robots coast at their initial speed,
+/// as the platoon does on its ramp). Returns the loop's wall time per robot and physics step (us).
+pub fn bare_rapier(sc: &Scenario) -> f64 {
+    const SOLIDS: Group = Group::GROUP_1;
+    const SENSORS: Group = Group::GROUP_2;
+    let mut world = PhysicsWorld::new();
+    world.gravity = Vector::ZERO;
+    world.integration_parameters.dt = sc.physics_step;
+    let mut bodies = Vec::with_capacity(sc.robots.len());
+    for (i, r) in sc.robots.iter().enumerate() {
+        let (s, b) = (r.init, r.body);
+        let (sn, cs) = s.theta.sin_cos();
+        let rb = RigidBodyBuilder::dynamic()
+            .translation(Vector::new(s.x, s.y))
+            .rotation(s.theta)
+            .linvel(Vector::new(s.v * cs, s.v * sn))
+            .can_sleep(false)
+            .build();
+        let solid = ColliderBuilder::cuboid(0.5 * b.length, 0.5 * b.width)
+            .mass(b.mass)
+            .friction(0.3)
+            .restitution(0.0)
+            .active_events(ActiveEvents::COLLISION_EVENTS | ActiveEvents::CONTACT_FORCE_EVENTS)
+            .contact_force_event_threshold(0.0)
+            .collision_groups(InteractionGroups::new(
+                SOLIDS,
+                SOLIDS | SENSORS,
+                InteractionTestMode::And,
+            ))
+            .user_data(i as u128)
+            .build();
+        let sensor = ColliderBuilder::ball(0.5 * b.length.hypot(b.width) + sc.proximity)
+            .sensor(true)
+            .density(0.0)
+            .collision_groups(InteractionGroups::new(
+                SENSORS,
+                SOLIDS,
+                InteractionTestMode::And,
+            ))
+            .user_data(i as u128)
+            .build();
+        let (body, _) = world.insert(rb, solid);
+        world.insert_collider(sensor, Some(body));
+        bodies.push((body, b));
+    }
+    let (ctx, crx) = std::sync::mpsc::channel();
+    let (ftx, frx) = std::sync::mpsc::channel();
+    let (stx, _srx) = std::sync::mpsc::channel();
+    let collector = ChannelEventCollector::new(ctx, ftx, stx);
+    let steps = sc.steps() * sc.substeps();
+    // The commanded acceleration (m/s^2), split over the two wheels.
+    let a = 0.0;
+    let started = Instant::now();
+    for _ in 0..steps {
+        for (h, b) in &bodies {
+            let rb = &mut world.bodies[*h];
+            let (sn, cs) = rb.rotation().angle().sin_cos();
+            let (heading, normal) = (Vector::new(cs, sn), Vector::new(-sn, cs));
+            let vel = rb.linvel();
+            rb.reset_forces(false);
+            rb.reset_torques(false);
+            let p = rb.translation();
+            let force = 0.5 * b.mass * a;
+            rb.add_force_at_point(heading * force, p + normal * (0.5 * b.track), false);
+            rb.add_force_at_point(heading * force, p - normal * (0.5 * b.track), false);
+            let j_max = b.lateral_friction * b.mass * 9.81 * sc.physics_step;
+            rb.apply_impulse(
+                normal * (-b.mass * vel.dot(normal)).clamp(-j_max, j_max),
+                false,
+            );
+        }
+        world.step_with_events(&(), &collector);
+        while crx.try_recv().is_ok() {}
+        while frx.try_recv().is_ok() {}
+    }
+    1e6 * started.elapsed().as_secs_f64() / (sc.robots.len() * steps) as f64
 }
 
 /// Runs `sc` through the FMU with the CSV written to a scratch file and times the loop.
 pub fn measure(fmu: &Path, sc: &Scenario, label: &str) -> Result<BenchRow, SimError> {
     let dir = std::env::temp_dir().join(format!("testbench-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).map_err(|e| crate::error::output_error(&dir, e))?;
+    // Bare rapier before and after the testbench's run (the better of the two: the first call
+    // also warms the allocator and caches), so both are timed in the same conditions.
+    let bare_before = bare_rapier(sc);
     let mut opt = RunOptions::new(ControllerKind::Fmi(fmu.to_path_buf()));
     opt.trajectory = Some(dir.join("trajectory.csv"));
     let started = Instant::now();
@@ -65,6 +155,7 @@ pub fn measure(fmu: &Path, sc: &Scenario, label: &str) -> Result<BenchRow, SimEr
     let total = started.elapsed().as_secs_f64();
     let wall = out.summary.wall_seconds;
     let _ = std::fs::remove_dir_all(&dir);
+    let bare = bare_before.min(bare_rapier(sc));
     let robot_steps = sc.robots.len() as f64 * (sc.steps() * sc.substeps()) as f64;
     Ok(BenchRow {
         label: label.to_string(),
@@ -74,6 +165,7 @@ pub fn measure(fmu: &Path, sc: &Scenario, label: &str) -> Result<BenchRow, SimEr
         setup: (total - wall).max(0.0),
         real_time_factor: out.summary.duration / wall,
         us_per_robot_step: 1e6 * wall / robot_steps,
+        bare_us_per_robot_step: bare,
     })
 }
 
@@ -119,13 +211,13 @@ pub fn markdown(rows: &[BenchRow]) -> String {
         .find(|r| r.robots == 10)
         .map(|r| r.us_per_robot_step);
     let mut s = String::from(
-        "| scenario | robots | simulated [s] | loop wall [s] | set-up [s] | real-time factor | us per robot-step | vs N = 10 |\n\
-         |---|---:|---:|---:|---:|---:|---:|---:|\n",
+        "| scenario | robots | simulated [s] | loop wall [s] | set-up [s] | real-time factor | us per robot-step | vs N = 10 | bare rapier [us] | vs bare rapier |\n\
+         |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     for r in rows {
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {:.3} | {:.3} | {:.1} | {:.3} | {} |",
+            "| {} | {} | {} | {:.3} | {:.3} | {:.1} | {:.3} | {} | {:.3} | {:.2}x |",
             r.label,
             r.robots,
             r.simulated,
@@ -133,7 +225,9 @@ pub fn markdown(rows: &[BenchRow]) -> String {
             r.setup,
             r.real_time_factor,
             r.us_per_robot_step,
-            base.map_or("-".into(), |b| format!("{:.2}x", r.us_per_robot_step / b))
+            base.map_or("-".into(), |b| format!("{:.2}x", r.us_per_robot_step / b)),
+            r.bare_us_per_robot_step,
+            r.us_per_robot_step / r.bare_us_per_robot_step
         );
     }
     s

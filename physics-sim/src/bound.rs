@@ -170,24 +170,36 @@ pub fn preflight(sc: &crate::scenario::Scenario, i: usize) -> Option<Preflight> 
 
 impl Certificates {
     /// Certifies every follower of `sc` that has a certify spec.
+    /// Followers with the same spec and K share one solve (a platoon of 1000 solves once); the
+    /// pre-flight check is per robot (it depends on the body and the robot's own followers).
     pub fn of(sc: &crate::scenario::Scenario) -> Certificates {
-        Certificates {
-            per_robot: sc
-                .robots
-                .iter()
-                .enumerate()
-                .map(|(i, r)| {
-                    let spec = r.certify.as_ref().filter(|_| r.leader.is_some())?;
+        let mut per_robot: Vec<Option<Certified>> = Vec::with_capacity(sc.robots.len());
+        for (i, r) in sc.robots.iter().enumerate() {
+            let entry = r
+                .certify
+                .as_ref()
+                .filter(|_| r.leader.is_some())
+                .and_then(|spec| {
+                    let k = r.params.k;
+                    let same = per_robot
+                        .iter()
+                        .flatten()
+                        .find(|c| c.spec == *spec && c.k == k);
+                    let (bound, sampled) = match same {
+                        Some(c) => (c.bound.clone(), c.sampled.clone()),
+                        None => (certify(spec, &k), sampled(spec, &k, sc.control_period)),
+                    };
                     Some(Certified {
                         spec: spec.clone(),
-                        k: r.params.k,
-                        bound: certify(spec, &r.params.k),
-                        sampled: sampled(spec, &r.params.k, sc.control_period),
+                        k,
+                        bound,
+                        sampled,
                         preflight: preflight(sc, i)?,
                     })
-                })
-                .collect(),
+                });
+            per_robot.push(entry);
         }
+        Certificates { per_robot }
     }
 
     /// Robot `i`'s certificate if it was made for this `spec` and `k`.

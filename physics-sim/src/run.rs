@@ -343,6 +343,16 @@ fn follower_summaries(
     let steps = sc.steps();
     let names: Vec<&str> = sc.robots.iter().map(|r| r.name.as_str()).collect();
     let frac = |x: usize, of: usize| if of == 0 { 0.0 } else { x as f64 / of as f64 };
+    // Certified once per scenario: the prepared certificates, else made here (one solve per
+    // distinct spec and K, not one per follower).
+    let local;
+    let certs: &bound::Certificates = match &opt.certificates {
+        Some(c) => c,
+        None => {
+            local = bound::Certificates::of(sc);
+            &local
+        }
+    };
     sc.robots
         .iter()
         .enumerate()
@@ -350,10 +360,7 @@ fn follower_summaries(
             let j = r.leader?;
             let spec = r.certify.as_ref()?;
             let st = &stats[i];
-            let certify = match &opt.certificates {
-                Some(c) => c.get_or_certify(i, spec, &r.params.k),
-                None => bound::certify(spec, &r.params.k),
-            };
+            let certify = certs.get_or_certify(i, spec, &r.params.k);
             let w = st.window.result();
             let (e_p_ss, e_v_ss) = match w {
                 Some((_, _, ep, ev)) => (Some(ep), Some(ev)),
@@ -363,13 +370,8 @@ fn follower_summaries(
                 (Some(e), Some(b)) => Some(e < b),
                 _ => None,
             };
-            let sampled = bound::sampled_or_compute(
-                opt.certificates.as_deref(),
-                i,
-                spec,
-                &r.params.k,
-                sc.control_period,
-            );
+            let sampled =
+                bound::sampled_or_compute(Some(certs), i, spec, &r.params.k, sc.control_period);
             let sampled_holds = match (e_p_ss, sampled.bound) {
                 (Some(e), Some(b)) => Some(e < b),
                 _ => None,
@@ -398,10 +400,9 @@ fn follower_summaries(
                 sampled,
                 rho: spec.rho,
                 e_p_max_run: st.e_p_max_run,
-                actuators: opt
-                    .certificates
-                    .as_ref()
-                    .and_then(|c| c.preflight(i, spec, &r.params.k).cloned())
+                actuators: certs
+                    .preflight(i, spec, &r.params.k)
+                    .cloned()
                     .or_else(|| bound::preflight(sc, i)),
             })
         })

@@ -159,14 +159,13 @@ fn the_sampled_bound_covers_the_worst_case_on_every_bundled_scenario() {
     assert!(checked >= 6, "only {checked} bundled scenarios found");
 }
 
-/// Example 2 with gain K = (kp, kv) per axis, control period h, noise uniform on
-/// (lo, hi) per component of position and velocity, and a certify spec whose Deltas enclose it.
-fn random_scenario(i: usize, rng: &mut ChaCha8Rng) -> Scenario {
+/// A random (kp, kv) per axis and control period h (s).
+fn random_gain(rng: &mut ChaCha8Rng) -> (f64, f64, f64) {
     // Gains from the continuous poles: kp = -w^2, kv = -2 zeta w, w in [1.5, 6] rad/s, zeta in
     // [0.4, 1.5] (every such K is Hurwitz; slowest decay >= 0.39 1/s, so the 30 s before the
     // steady window settle the transient); h a multiple of the 1 ms physics step in [2, 30] ms,
     // redrawn until the sampled loop's spectral radius is below 0.98.
-    let (kp, kv, h) = loop {
+    loop {
         let w: f64 = rng.random_range(1.5..6.0);
         let zeta: f64 = rng.random_range(0.4..1.5);
         let h = 1e-3 * rng.random_range(2..=30) as f64;
@@ -185,7 +184,13 @@ fn random_scenario(i: usize, rng: &mut ChaCha8Rng) -> Scenario {
         if radius < 0.98 {
             break (kp, kv, h);
         }
-    };
+    }
+}
+
+/// Example 2 with gain K = (kp, kv) per axis, control period h, noise uniform on
+/// (lo, hi) per component of position and velocity, and a certify spec whose Deltas enclose it.
+fn random_scenario(i: usize, rng: &mut ChaCha8Rng) -> Scenario {
+    let (kp, kv, h) = random_gain(rng);
     // Noise boxes inside the spec's per-component bounds a_p, a_v (norm2: Delta = 2 a^2), up to
     // about Example 2's size (8e-4 m, 1e-3 m/s), not necessarily centred or containing 0.
     let mut channel = |a_max: f64| {
