@@ -132,7 +132,7 @@ pub fn certify(
             lmis,
             discrete_spectral_radius,
             control_period,
-            ok: true,
+            ok: Passed,
         },
         eigs,
     ))

@@ -103,11 +103,9 @@ pub struct Certificate {
     pub discrete_spectral_radius: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub control_period: Option<f64>,
-    /// Every check passed (strict LMIs negative, closed loop Hurwitz, discrete radius < 1). Always
-    /// true in a returned result (a failed check is an error); kept for the JSON contract. A bool
-    /// still, not [`Passed`], because physics-sim reads it as one (its run summary's
-    /// `certificate_ok`); once that reader is gone it becomes [`Passed`] like [`LmiCheck::ok`].
-    pub ok: bool,
+    /// Every check passed (strict LMIs negative, closed loop Hurwitz, discrete radius < 1): a
+    /// failed check is an error, never a returned certificate; `true` in the JSON contract.
+    pub ok: Passed,
 }
 
 /// What the conic solver did.

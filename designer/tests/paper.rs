@@ -59,7 +59,7 @@ fn theorem2_example2_gain_is_independent_of_eps0() {
             (r.k[0][1], r.k[0][3], r.k[1][0], r.k[1][2]),
             (0.0, 0.0, 0.0, 0.0)
         );
-        assert!(r.certificate.ok && r.certified);
+        assert!(r.certified);
         assert!(r.certificate.lmis.iter().all(|l| l.max_eigenvalue < 0.0));
     }
     let ((e1, a), (e2, b)) = (&res[0], &res[1]);
@@ -376,7 +376,6 @@ fn remark5_velocity_design_is_a_separate_solve() {
         "b = 20.0\ntarget = \"velocity\"",
     )))
     .unwrap();
-    assert!(vel.certificate.ok);
     // Remark 5's R_r = diag(1/eps0, 1/eps0, gamma1, gamma1): gamma1 caps R_vv, so sqrt(gamma1 c)
     // is the velocity bound, and it is at least the a-posteriori sqrt(lambda_max(R_vv) c).
     let c = vel.bounds.level.unwrap();

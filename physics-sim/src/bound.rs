@@ -309,7 +309,9 @@ pub fn certify(spec: &designer::Spec, k: &[[f64; 4]; 2]) -> CertifiedBound {
                 bound,
                 kind,
                 e_v_bound: r.bounds.e_v_bar,
-                certificate_ok: Some(r.certificate.ok),
+                // A returned certificate passed every check (designer::Passed); the key stays
+                // for the summary's contract: true when certified, null when not.
+                certificate_ok: Some(true),
                 certified: Some(r.certified),
                 control_period: r.certificate.control_period,
                 discrete_spectral_radius: r.certificate.discrete_spectral_radius,
