@@ -110,6 +110,7 @@ fn the_readme_case_is_reported_as_not_certifying_with_its_b_range() {
     assert_eq!(above.method, ResultMethod::CertifyTheorem2);
     assert!(above.bounds.e_p_bar.unwrap().is_finite());
     let at_48 = certify(&example2_at(48.2), &k).unwrap();
+    assert!(at_48.certified && at_48.bounds.e_p_bar.unwrap().is_finite());
 }
 
 #[test]
