@@ -5,7 +5,7 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::PathBuf;
 
-use crate::model::{Kind, System, Value, VarType};
+use crate::model::{Component, Connection, Kind, System, Value, VarType};
 
 /// Why a system was refused or a package could not be written; names the element.
 #[derive(Debug, thiserror::Error)]
@@ -108,6 +108,29 @@ impl System {
                 what: "the system".into(),
             });
         }
+        self.check_experiment()?;
+        let mut names = BTreeSet::new();
+        for c in &self.components {
+            self.check_component(c)?;
+            if !names.insert(c.name.as_str()) {
+                return Err(SspError::DuplicateComponent {
+                    name: c.name.clone(),
+                });
+            }
+        }
+        check_prefixes(&names)?;
+        let mut ends: BTreeMap<(String, String), usize> = BTreeMap::new();
+        for conn in &self.connections {
+            self.check_connection(conn)?;
+            *ends
+                .entry((conn.end.element.clone(), conn.end.connector.clone()))
+                .or_default() += 1;
+        }
+        self.check_inputs_connected(&ends)
+    }
+
+    /// Finite start < stop and 0 < step <= stop - start.
+    fn check_experiment(&self) -> Result<(), SspError> {
         let e = self.experiment;
         if !(e.start.is_finite()
             && e.stop.is_finite()
@@ -123,143 +146,136 @@ impl System {
                 step: e.base_step,
             });
         }
-        let mut names = BTreeSet::new();
-        for c in &self.components {
-            if c.name.is_empty() {
+        Ok(())
+    }
+
+    /// One component: its name, source, connectors and parameter values.
+    fn check_component(&self, c: &Component) -> Result<(), SspError> {
+        if c.name.is_empty() {
+            return Err(SspError::EmptyName {
+                system: self.name.clone(),
+                what: "a component".into(),
+            });
+        }
+        if c.name.contains(['/', '\\', '.']) {
+            return Err(SspError::BadComponentName {
+                name: c.name.clone(),
+            });
+        }
+        let src = std::path::Path::new(&c.source);
+        if c.source.is_empty()
+            || src.is_absolute()
+            || c.source.starts_with('/')
+            || c.source.ends_with(".ssv")
+            || src
+                .components()
+                .any(|p| matches!(p, std::path::Component::ParentDir))
+        {
+            return Err(SspError::BadSource {
+                element: c.name.clone(),
+                fmu_source: c.source.clone(),
+            });
+        }
+        let mut conns = BTreeSet::new();
+        for k in &c.connectors {
+            if k.name.is_empty() {
                 return Err(SspError::EmptyName {
                     system: self.name.clone(),
-                    what: "a component".into(),
+                    what: format!("a connector of component `{}`", c.name),
                 });
             }
-            if c.name.contains(['/', '\\', '.']) {
-                return Err(SspError::BadComponentName {
-                    name: c.name.clone(),
-                });
-            }
-            if !names.insert(c.name.as_str()) {
-                return Err(SspError::DuplicateComponent {
-                    name: c.name.clone(),
-                });
-            }
-            let src = std::path::Path::new(&c.source);
-            if c.source.is_empty()
-                || src.is_absolute()
-                || c.source.starts_with('/')
-                || c.source.ends_with(".ssv")
-                || src
-                    .components()
-                    .any(|p| matches!(p, std::path::Component::ParentDir))
-            {
-                return Err(SspError::BadSource {
+            if !conns.insert(k.name.as_str()) {
+                return Err(SspError::DuplicateConnector {
                     element: c.name.clone(),
-                    fmu_source: c.source.clone(),
+                    connector: k.name.clone(),
                 });
             }
-            let mut conns = BTreeSet::new();
-            for k in &c.connectors {
-                if k.name.is_empty() {
+        }
+        if let Some(ps) = &c.parameters {
+            let mut seen = BTreeSet::new();
+            for p in &ps.parameters {
+                if p.name.is_empty() {
                     return Err(SspError::EmptyName {
                         system: self.name.clone(),
-                        what: format!("a connector of component `{}`", c.name),
+                        what: format!("a parameter of component `{}`", c.name),
                     });
                 }
-                if !conns.insert(k.name.as_str()) {
-                    return Err(SspError::DuplicateConnector {
+                if !seen.insert(p.name.as_str()) {
+                    return Err(SspError::DuplicateParameter {
                         element: c.name.clone(),
-                        connector: k.name.clone(),
+                        name: p.name.clone(),
+                    });
+                }
+                if let Value::Real(v) = p.value
+                    && !v.is_finite()
+                {
+                    return Err(SspError::NonFiniteParameter {
+                        element: c.name.clone(),
+                        name: p.name.clone(),
+                        value: v,
                     });
                 }
             }
-            if let Some(ps) = &c.parameters {
-                let mut seen = BTreeSet::new();
-                for p in &ps.parameters {
-                    if p.name.is_empty() {
-                        return Err(SspError::EmptyName {
-                            system: self.name.clone(),
-                            what: format!("a parameter of component `{}`", c.name),
-                        });
-                    }
-                    if !seen.insert(p.name.as_str()) {
-                        return Err(SspError::DuplicateParameter {
-                            element: c.name.clone(),
-                            name: p.name.clone(),
-                        });
-                    }
-                    if let Value::Real(v) = p.value
-                        && !v.is_finite()
-                    {
-                        return Err(SspError::NonFiniteParameter {
-                            element: c.name.clone(),
-                            name: p.name.clone(),
-                            value: v,
-                        });
-                    }
-                }
-            }
         }
-        // Sorted, a name's extensions follow it directly, so checking neighbours finds every
-        // prefix pair ("a" < "a0" < "ab" < "b").
-        let sorted: Vec<&str> = names.iter().copied().collect();
-        for w in sorted.windows(2) {
-            if w[1].starts_with(w[0]) {
-                return Err(SspError::PrefixName {
-                    short: w[0].to_string(),
-                    long: w[1].to_string(),
+        Ok(())
+    }
+
+    /// One connection: both ends declared connectors, from an output to an input of one type.
+    fn check_connection(&self, conn: &Connection) -> Result<(), SspError> {
+        let (s, t) = (conn.start.to_string(), conn.end.to_string());
+        let mut types = [VarType::Real; 2];
+        for (i, (ep, side, want)) in [
+            (&conn.start, "start", Kind::Output),
+            (&conn.end, "end", Kind::Input),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let comp = self
+                .component(&ep.element)
+                .ok_or_else(|| SspError::UnknownElement {
+                    start: s.clone(),
+                    end: t.clone(),
+                    element: ep.element.clone(),
+                })?;
+            let k = comp
+                .connectors
+                .iter()
+                .find(|k| k.name == ep.connector)
+                .ok_or_else(|| SspError::UnknownConnector {
+                    start: s.clone(),
+                    end: t.clone(),
+                    element: ep.element.clone(),
+                    connector: ep.connector.clone(),
+                })?;
+            if k.kind != want {
+                return Err(SspError::WrongKind {
+                    start: s.clone(),
+                    end: t.clone(),
+                    endpoint: ep.to_string(),
+                    side,
+                    expected: want.as_str(),
+                    found: k.kind.as_str(),
                 });
             }
+            types[i] = k.ty;
         }
-        let mut ends: BTreeMap<(String, String), usize> = BTreeMap::new();
-        for conn in &self.connections {
-            let (s, t) = (conn.start.to_string(), conn.end.to_string());
-            let mut types = [VarType::Real; 2];
-            for (i, (ep, side, want)) in [
-                (&conn.start, "start", Kind::Output),
-                (&conn.end, "end", Kind::Input),
-            ]
-            .into_iter()
-            .enumerate()
-            {
-                let comp = self
-                    .component(&ep.element)
-                    .ok_or_else(|| SspError::UnknownElement {
-                        start: s.clone(),
-                        end: t.clone(),
-                        element: ep.element.clone(),
-                    })?;
-                let k = comp
-                    .connectors
-                    .iter()
-                    .find(|k| k.name == ep.connector)
-                    .ok_or_else(|| SspError::UnknownConnector {
-                        start: s.clone(),
-                        end: t.clone(),
-                        element: ep.element.clone(),
-                        connector: ep.connector.clone(),
-                    })?;
-                if k.kind != want {
-                    return Err(SspError::WrongKind {
-                        start: s.clone(),
-                        end: t.clone(),
-                        endpoint: ep.to_string(),
-                        side,
-                        expected: want.as_str(),
-                        found: k.kind.as_str(),
-                    });
-                }
-                types[i] = k.ty;
-            }
-            if types[0] != types[1] {
-                return Err(SspError::TypeMismatch {
-                    start: s,
-                    end: t,
-                    start_type: types[0].tag(),
-                    end_type: types[1].tag(),
-                });
-            }
-            *ends
-                .entry((conn.end.element.clone(), conn.end.connector.clone()))
-                .or_default() += 1;
+        if types[0] != types[1] {
+            return Err(SspError::TypeMismatch {
+                start: s,
+                end: t,
+                start_type: types[0].tag(),
+                end_type: types[1].tag(),
+            });
         }
+        Ok(())
+    }
+
+    /// Every input connector is the end of exactly one connection (`ends` counts them).
+    fn check_inputs_connected(
+        &self,
+        ends: &BTreeMap<(String, String), usize>,
+    ) -> Result<(), SspError> {
         for c in &self.components {
             for k in c.connectors.iter().filter(|k| k.kind == Kind::Input) {
                 let endpoint = format!("{}.{}", c.name, k.name);
@@ -274,4 +290,20 @@ impl System {
         }
         Ok(())
     }
+}
+
+/// No component name is a prefix of another (fmpy matches parameters with `startswith`).
+fn check_prefixes(names: &BTreeSet<&str>) -> Result<(), SspError> {
+    // Sorted, a name's extensions follow it directly, so checking neighbours finds every
+    // prefix pair ("a" < "a0" < "ab" < "b").
+    let sorted: Vec<&str> = names.iter().copied().collect();
+    for w in sorted.windows(2) {
+        if w[1].starts_with(w[0]) {
+            return Err(SspError::PrefixName {
+                short: w[0].to_string(),
+                long: w[1].to_string(),
+            });
+        }
+    }
+    Ok(())
 }
