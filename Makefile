@@ -56,8 +56,13 @@ lint: setup
 	$(CARGO) fmt --all --check
 	$(CARGO) clippy --release --workspace --all-targets --quiet -- -D warnings
 
+# formation-world (a cdylib) is tested on its own: in one `cargo test --workspace` build, fmu's
+# rlib (without a hash in its file name: fmu is a cdylib package too) is built with the
+# workspace's unified features, and linking it into the world's cdylib duplicates the fmi2*
+# exports (rust-lld: duplicate symbol fmi2DoStep). Built for formation-world alone, it links.
 test-rust: fmu
-	$(CARGO) test --release --workspace
+	$(CARGO) test --release --workspace --exclude formation-world
+	$(CARGO) test --release -p formation-world
 
 test-python: fmu world
 	WORLD_LIB=$(CURDIR)/$(WORLD_LIB) $(PY) -m pytest -q tests
