@@ -7,10 +7,11 @@
 //! the ramp x = 0.05 t, everyone starting on station at 0.05 m/s, K1 for all.
 
 use crate::error::SimError;
+use crate::plant::rapier;
 use crate::run::{ControllerKind, RunOptions, run};
 use crate::scenario::Scenario;
 use rapier2d_f64::math::Vector;
-use rapier2d_f64::prelude::*;
+use rapier2d_f64::prelude::ChannelEventCollector;
 use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
@@ -66,48 +67,16 @@ pub struct BenchRow {
 /// distance queries. The wheels push a constant a = 0 (the robots coast at their initial speed,
 /// as the platoon does on its ramp). Returns the loop's wall time per robot and physics step (us).
 pub fn bare_rapier(sc: &Scenario) -> f64 {
-    const SOLIDS: Group = Group::GROUP_1;
-    const SENSORS: Group = Group::GROUP_2;
-    let mut world = PhysicsWorld::new();
-    world.gravity = Vector::ZERO;
-    world.integration_parameters.dt = sc.physics_step;
-    let mut bodies = Vec::with_capacity(sc.robots.len());
-    for (i, r) in sc.robots.iter().enumerate() {
-        let (s, b) = (r.init, r.body);
-        let (sn, cs) = s.theta.sin_cos();
-        let rb = RigidBodyBuilder::dynamic()
-            .translation(Vector::new(s.x, s.y))
-            .rotation(s.theta)
-            .linvel(Vector::new(s.v * cs, s.v * sn))
-            .can_sleep(false)
-            .build();
-        let solid = ColliderBuilder::cuboid(0.5 * b.length, 0.5 * b.width)
-            .mass(b.mass)
-            .friction(0.3)
-            .restitution(0.0)
-            .active_events(ActiveEvents::COLLISION_EVENTS | ActiveEvents::CONTACT_FORCE_EVENTS)
-            .contact_force_event_threshold(0.0)
-            .collision_groups(InteractionGroups::new(
-                SOLIDS,
-                SOLIDS | SENSORS,
-                InteractionTestMode::And,
-            ))
-            .user_data(i as u128)
-            .build();
-        let sensor = ColliderBuilder::ball(0.5 * b.length.hypot(b.width) + sc.proximity)
-            .sensor(true)
-            .density(0.0)
-            .collision_groups(InteractionGroups::new(
-                SENSORS,
-                SOLIDS,
-                InteractionTestMode::And,
-            ))
-            .user_data(i as u128)
-            .build();
-        let (body, _) = world.insert(rb, solid);
-        world.insert_collider(sensor, Some(body));
-        bodies.push((body, b));
-    }
+    let mut world = rapier::new_world(sc.physics_step);
+    let bodies: Vec<_> = sc
+        .robots
+        .iter()
+        .enumerate()
+        .map(|(i, r)| {
+            let (body, _) = rapier::insert_robot(&mut world, i, &r.init, &r.body, sc.proximity);
+            (body, r.body)
+        })
+        .collect();
     let (ctx, crx) = std::sync::mpsc::channel();
     let (ftx, frx) = std::sync::mpsc::channel();
     let (stx, _srx) = std::sync::mpsc::channel();
@@ -120,19 +89,9 @@ pub fn bare_rapier(sc: &Scenario) -> f64 {
         for (h, b) in &bodies {
             let rb = &mut world.bodies[*h];
             let (sn, cs) = rb.rotation().angle().sin_cos();
-            let (heading, normal) = (Vector::new(cs, sn), Vector::new(-sn, cs));
-            let vel = rb.linvel();
-            rb.reset_forces(false);
-            rb.reset_torques(false);
-            let p = rb.translation();
+            let frame = (Vector::new(cs, sn), Vector::new(-sn, cs), rb.linvel());
             let force = 0.5 * b.mass * a;
-            rb.add_force_at_point(heading * force, p + normal * (0.5 * b.track), false);
-            rb.add_force_at_point(heading * force, p - normal * (0.5 * b.track), false);
-            let j_max = b.lateral_friction * b.mass * 9.81 * sc.physics_step;
-            rb.apply_impulse(
-                normal * (-b.mass * vel.dot(normal)).clamp(-j_max, j_max),
-                false,
-            );
+            rapier::drive(rb, b, frame, [force, force], sc.physics_step);
         }
         world.step_with_events(&(), &collector);
         while crx.try_recv().is_ok() {}

@@ -87,6 +87,17 @@ pub const OUTPUT_NAMES: [&str; 8] = ["a", "omega", "e_px", "e_py", "e_vx", "e_vy
 /// Name of the FMU's Integer output that carries [`Active::bits`].
 pub const LIMITED_NAME: &str = "limited";
 
+/// The value reference of the variable `name` in an imported FMU's model description.
+pub fn value_reference(import: &Fmi2Import, name: &str) -> Option<u32> {
+    import
+        .model_description()
+        .model_variables
+        .variables
+        .iter()
+        .find(|v| v.name == name)
+        .map(|v| v.value_reference)
+}
+
 /// The packed FMU, imported once; instances share it.
 pub struct FmuLibrary {
     import: Fmi2Import,
@@ -164,17 +175,10 @@ impl FmuLibrary {
 
     /// The value reference of a variable by name (never a magic number).
     pub fn vr(&self, name: &str) -> Result<u32, SimError> {
-        self.import
-            .model_description()
-            .model_variables
-            .variables
-            .iter()
-            .find(|v| v.name == name)
-            .map(|v| v.value_reference)
-            .ok_or_else(|| SimError::Fmu {
-                fmu: self.path.clone(),
-                message: format!("modelDescription.xml has no variable `{name}`"),
-            })
+        value_reference(&self.import, name).ok_or_else(|| SimError::Fmu {
+            fmu: self.path.clone(),
+            message: format!("modelDescription.xml has no variable `{name}`"),
+        })
     }
 
     pub fn path(&self) -> &str {

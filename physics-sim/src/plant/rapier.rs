@@ -59,6 +59,88 @@ pub struct RapierPlant {
 const SOLIDS: Group = Group::GROUP_1;
 const SENSORS: Group = Group::GROUP_2;
 
+/// A zero-gravity world stepping at `dt`.
+pub(crate) fn new_world(dt: f64) -> PhysicsWorld {
+    let mut world = PhysicsWorld::new();
+    world.gravity = Vector::ZERO;
+    world.integration_parameters.dt = dt;
+    world
+}
+
+/// Robot `i`'s body in `world`: the dynamic body at its initial state, its footprint collider
+/// (collision and contact-force events, user data `i`) and its sensor disc of radius
+/// (circumradius + `proximity`) that meets only other footprints. Returns the body and the
+/// footprint.
+pub(crate) fn insert_robot(
+    world: &mut PhysicsWorld,
+    i: usize,
+    s: &InitialState,
+    b: &Body,
+    proximity: f64,
+) -> (RigidBodyHandle, ColliderHandle) {
+    let (sn, cs) = s.theta.sin_cos();
+    let rb = RigidBodyBuilder::dynamic()
+        .translation(Vector::new(s.x, s.y))
+        .rotation(s.theta)
+        .linvel(Vector::new(s.v * cs, s.v * sn))
+        .can_sleep(false)
+        .linear_damping(0.0)
+        .angular_damping(0.0)
+        .build();
+    let solid = ColliderBuilder::cuboid(0.5 * b.length, 0.5 * b.width)
+        .mass(b.mass)
+        .friction(0.3)
+        .restitution(0.0)
+        .active_events(ActiveEvents::COLLISION_EVENTS | ActiveEvents::CONTACT_FORCE_EVENTS)
+        .contact_force_event_threshold(0.0)
+        .collision_groups(InteractionGroups::new(
+            SOLIDS,
+            SOLIDS | SENSORS,
+            InteractionTestMode::And,
+        ))
+        .user_data(i as u128)
+        .build();
+    let circumradius = 0.5 * b.length.hypot(b.width);
+    let sensor = ColliderBuilder::ball(circumradius + proximity)
+        .sensor(true)
+        .density(0.0)
+        .collision_groups(InteractionGroups::new(
+            SENSORS,
+            SOLIDS,
+            InteractionTestMode::And,
+        ))
+        .user_data(i as u128)
+        .build();
+    let (body, solid) = world.insert(rb, solid);
+    world.insert_collider(sensor, Some(body));
+    (body, solid)
+}
+
+/// One physics step's actuation of a body heading along `heading` (`normal` to its left,
+/// velocity `vel`): the two wheel forces at their contact points (+-track/2 across the heading)
+/// and the lateral impulse that removes the side slip within the friction limit mu m g dt.
+/// Returns whether the impulse hit that limit (the robot slid).
+pub(crate) fn drive(
+    rb: &mut RigidBody,
+    params: &Body,
+    (heading, normal, vel): (Vector, Vector, Vector),
+    force: [f64; 2],
+    dt: f64,
+) -> bool {
+    rb.reset_forces(false);
+    rb.reset_torques(false);
+    let p = rb.translation();
+    let half = 0.5 * params.track;
+    rb.add_force_at_point(heading * force[0], p + normal * half, false);
+    rb.add_force_at_point(heading * force[1], p - normal * half, false);
+    let m = params.mass;
+    let j_max = params.lateral_friction * m * G * dt;
+    let j_free = -m * vel.dot(normal);
+    let j = j_free.clamp(-j_max, j_max);
+    rb.apply_impulse(normal * j, false);
+    j != j_free
+}
+
 impl RapierPlant {
     pub fn new(
         robots: &[(InitialState, Body)],
@@ -66,46 +148,10 @@ impl RapierPlant {
         substeps: usize,
         proximity: f64,
     ) -> Self {
-        let mut world = PhysicsWorld::new();
-        world.gravity = Vector::ZERO;
-        world.integration_parameters.dt = physics_step;
+        let mut world = new_world(physics_step);
         let mut handles = Vec::with_capacity(robots.len());
         for (i, (s, b)) in robots.iter().enumerate() {
-            let (sn, cs) = s.theta.sin_cos();
-            let rb = RigidBodyBuilder::dynamic()
-                .translation(Vector::new(s.x, s.y))
-                .rotation(s.theta)
-                .linvel(Vector::new(s.v * cs, s.v * sn))
-                .can_sleep(false)
-                .linear_damping(0.0)
-                .angular_damping(0.0)
-                .build();
-            let solid = ColliderBuilder::cuboid(0.5 * b.length, 0.5 * b.width)
-                .mass(b.mass)
-                .friction(0.3)
-                .restitution(0.0)
-                .active_events(ActiveEvents::COLLISION_EVENTS | ActiveEvents::CONTACT_FORCE_EVENTS)
-                .contact_force_event_threshold(0.0)
-                .collision_groups(InteractionGroups::new(
-                    SOLIDS,
-                    SOLIDS | SENSORS,
-                    InteractionTestMode::And,
-                ))
-                .user_data(i as u128)
-                .build();
-            let circumradius = 0.5 * b.length.hypot(b.width);
-            let sensor = ColliderBuilder::ball(circumradius + proximity)
-                .sensor(true)
-                .density(0.0)
-                .collision_groups(InteractionGroups::new(
-                    SENSORS,
-                    SOLIDS,
-                    InteractionTestMode::And,
-                ))
-                .user_data(i as u128)
-                .build();
-            let (body, solid) = world.insert(rb, solid);
-            world.insert_collider(sensor, Some(body));
+            let (body, solid) = insert_robot(&mut world, i, s, b, proximity);
             handles.push(RobotBody {
                 body,
                 solid,
@@ -265,23 +311,12 @@ impl Plant for RapierPlant {
                 let v = vel.dot(heading);
                 let v_ref = self.v_ref[i] + c.a * elapsed;
                 let w = wheel_torques(&r.params, c.a, c.omega, v_ref, v, b.angvel());
-                b.reset_forces(false);
-                b.reset_torques(false);
-                let p = b.translation();
-                let half = 0.5 * r.params.track;
-                b.add_force_at_point(heading * w.force[0], p + normal * half, false);
-                b.add_force_at_point(heading * w.force[1], p - normal * half, false);
-                // No side slip: remove the lateral velocity, within the friction limit.
-                let m = r.params.mass;
-                let j_max = r.params.lateral_friction * m * G * self.dt;
-                let j_free = -m * vel.dot(normal);
-                let j = j_free.clamp(-j_max, j_max);
-                b.apply_impulse(normal * j, false);
+                let slipped = drive(b, &r.params, (heading, normal, vel), w.force, self.dt);
                 let act = &mut self.actuation[i];
                 act.tau[0] += w.tau[0] / self.substeps as f64;
                 act.tau[1] += w.tau[1] / self.substeps as f64;
                 act.saturated_steps += w.saturated as usize;
-                act.slip_steps += (j != j_free) as usize;
+                act.slip_steps += slipped as usize;
             }
             self.world.step_with_events(&(), &self.collector);
             self.time = t + (n + 1) as f64 * self.dt;

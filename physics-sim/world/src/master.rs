@@ -8,7 +8,7 @@ use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
 use fmi::traits::FmiImport;
 use physics_sim::Scenario;
-use physics_sim::controller::{Controller, FmiController, FmuLibrary};
+use physics_sim::controller::{Controller, FmiController, FmuLibrary, value_reference};
 use std::path::Path;
 use std::time::Instant;
 
@@ -30,13 +30,7 @@ impl WorldFmu {
 
     /// The value reference of variable `name`.
     pub fn vr(&self, name: &str) -> Result<u32, String> {
-        self.import
-            .model_description()
-            .model_variables
-            .variables
-            .iter()
-            .find(|v| v.name == name)
-            .map(|v| v.value_reference)
+        value_reference(&self.import, name)
             .ok_or_else(|| format!("the world FMU has no variable {name}"))
     }
 
