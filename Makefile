@@ -60,7 +60,9 @@ lint: setup
 # rlib (without a hash in its file name: fmu is a cdylib package too) is built with the
 # workspace's unified features, and linking it into the world's cdylib duplicates the fmi2*
 # exports (rust-lld: duplicate symbol fmi2DoStep). Built for formation-world alone, it links.
-test-rust: fmu
+# `cargo test` builds a package's rlib, not its cdylib: the world's master tests load the
+# libformation_world.so that `make world` builds.
+test-rust: world
 	$(CARGO) test --release --workspace --exclude formation-world
 	$(CARGO) test --release -p formation-world
 
@@ -89,7 +91,7 @@ bench-cosim: world
 
 # The world FMU + controller FMUs through the fmi crate against testbench run, per robot-step
 # (Example 2 and the 100-robot platoon; physics-sim/world/benches/world_fmu.rs).
-bench-world: fmu
+bench-world: world
 	$(CARGO) bench -p formation-world --bench world_fmu
 
 clean:

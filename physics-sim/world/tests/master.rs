@@ -39,7 +39,11 @@ fn world_fmu(dir: &Path) -> PathBuf {
         .parent()
         .unwrap()
         .join("libformation_world.so");
-    assert!(lib.is_file(), "{} is missing", lib.display());
+    assert!(
+        lib.is_file(),
+        "{} is missing: run `make world` (cargo test builds the rlib, not the cdylib)",
+        lib.display()
+    );
     let out = dir.join("Example2.world.fmu");
     physics_sim::world_fmu::export(&scenario_path(), &lib, &out).expect("exported");
     out
