@@ -160,3 +160,14 @@ impl DesignError {
         }
     }
 }
+
+impl From<crate::check::Invalid> for DesignError {
+    fn from(e: crate::check::Invalid) -> Self {
+        DesignError::InvalidValue {
+            origin: e.origin,
+            key: e.key,
+            value: e.value,
+            reason: e.reason,
+        }
+    }
+}

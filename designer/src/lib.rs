@@ -11,6 +11,7 @@
 pub mod actuators;
 pub mod certificate;
 pub mod chain;
+pub mod check;
 pub mod error;
 pub mod gains;
 pub mod linalg;

@@ -345,11 +345,8 @@ mod export {
     use super::{Failed, create_parent};
     use std::path::Path;
 
-    fn escape(s: &str) -> String {
-        s.replace('&', "&amp;")
-            .replace('<', "&lt;")
-            .replace('>', "&gt;")
-    }
+    /// The one escaper of every generated XML and HTML file (the packer's).
+    use fmu::description::escape;
 
     /// The documentation note: the certified bounds and the assumptions behind them.
     fn note(v: &serde_json::Value, gains: &Path) -> String {
@@ -400,24 +397,15 @@ mod export {
     /// result, or any JSON with `K` as 2 rows of 4) and whose documentation records the bounds.
     pub fn export_fmu(gains: &Path, base: &Path, out: &Path) -> Result<(), Failed> {
         let (k, v) = designer::gains::read_gains_file(gains)?;
-        let name = gains.display();
-        if k.shape() != (2, 4) {
-            return Err(Failed(format!(
-                "{name}: `K` is {} x {}; the FMU's controller takes a 2 x 4 K (two axes, e = (e_p, e_v))",
-                k.nrows(),
-                k.ncols()
-            )));
-        }
+        let origin = gains.display().to_string();
+        let rows = designer::check::Checker::<designer::DesignError>::new(&origin)
+            .follower_gain("K", &designer::linalg::rows(&k))?;
         if !base.exists() {
             return Err(Failed(format!(
                 "base FMU {} does not exist: run `make fmu` first or pass --base",
                 base.display()
             )));
         }
-        let rows = [
-            [k[(0, 0)], k[(0, 1)], k[(0, 2)], k[(0, 3)]],
-            [k[(1, 0)], k[(1, 1)], k[(1, 2)], k[(1, 3)]],
-        ];
         create_parent(out)?;
         fmu::pack::export_with_gains(base, rows, &note(&v, gains), out)
             .map_err(|e| Failed(e.to_string()))

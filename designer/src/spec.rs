@@ -236,70 +236,8 @@ struct RawSolver {
 /// The paper's Example 2 weights (-1, -1, 5, -5).
 pub const PAPER_OMEGA: [f64; 4] = [-1.0, -1.0, 5.0, -5.0];
 
-struct Checker<'a> {
-    origin: &'a str,
-}
-
-impl Checker<'_> {
-    fn err(&self, key: &str, value: impl std::fmt::Display, reason: &str) -> DesignError {
-        DesignError::InvalidValue {
-            origin: self.origin.to_string(),
-            key: key.to_string(),
-            value: value.to_string(),
-            reason: reason.to_string(),
-        }
-    }
-
-    fn finite(&self, key: &str, v: f64) -> Result<f64, DesignError> {
-        if v.is_finite() {
-            Ok(v)
-        } else {
-            Err(self.err(key, v, "must be a finite number"))
-        }
-    }
-
-    fn positive(&self, key: &str, v: f64) -> Result<f64, DesignError> {
-        self.finite(key, v)?;
-        if v > 0.0 {
-            Ok(v)
-        } else {
-            Err(self.err(key, v, "must be > 0"))
-        }
-    }
-
-    fn non_negative(&self, key: &str, v: f64) -> Result<f64, DesignError> {
-        self.finite(key, v)?;
-        if v >= 0.0 {
-            Ok(v)
-        } else {
-            Err(self.err(key, v, "must be >= 0"))
-        }
-    }
-
-    fn matrix(&self, key: &str, rows: &[Vec<f64>]) -> Result<DMatrix<f64>, DesignError> {
-        let n_rows = rows.len();
-        if n_rows == 0 {
-            return Err(self.err(key, "[]", "must have at least one row"));
-        }
-        let n_cols = rows[0].len();
-        if n_cols == 0 {
-            return Err(self.err(key, "[[]]", "rows must not be empty"));
-        }
-        for (i, row) in rows.iter().enumerate() {
-            if row.len() != n_cols {
-                return Err(self.err(
-                    &format!("{key}[{i}]"),
-                    format!("{:?}", row),
-                    &format!("has {} entries, row 0 has {n_cols}", row.len()),
-                ));
-            }
-            for (j, v) in row.iter().enumerate() {
-                self.finite(&format!("{key}[{i}][{j}]"), *v)?;
-            }
-        }
-        Ok(DMatrix::from_fn(n_rows, n_cols, |i, j| rows[i][j]))
-    }
-}
+/// The spec's value checks (the one home of the rules: [`crate::check`]).
+type Checker<'a> = crate::check::Checker<'a, DesignError>;
 
 impl Spec {
     /// Reads and validates a spec file.
@@ -342,7 +280,7 @@ impl Spec {
     }
 
     fn from_raw(raw: RawSpec, origin: &str) -> Result<Spec, DesignError> {
-        let c = Checker { origin };
+        let c = Checker::new(origin);
         let method = parse_method(&c, &raw.method)?;
         let alpha = c.positive("alpha", raw.alpha)?;
         let rho = c.non_negative("rho", raw.rho)?;

@@ -39,6 +39,17 @@ impl fmt::Display for SimError {
 
 impl std::error::Error for SimError {}
 
+impl From<designer::check::Invalid> for SimError {
+    fn from(e: designer::check::Invalid) -> Self {
+        SimError::Invalid {
+            file: e.origin,
+            key: e.key,
+            value: e.value,
+            reason: e.reason,
+        }
+    }
+}
+
 /// Shorthand for an output error on `path`.
 pub fn output_error(path: &std::path::Path, e: impl fmt::Display) -> SimError {
     SimError::Output {

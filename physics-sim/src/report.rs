@@ -8,12 +8,8 @@ use crate::summary::Summary;
 use std::fmt::Write as _;
 use std::path::Path;
 
-fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
-}
+/// The one escaper of every generated XML and HTML file (the packer's).
+use fmi2pack::escape as esc;
 
 fn sci(v: Option<f64>) -> String {
     v.map_or("&ndash;".into(), |x| format!("{x:.4e}"))

@@ -290,41 +290,18 @@ impl From<RawNoise> for NoiseModel {
     }
 }
 
-/// Builds errors that name the scenario file.
-struct Checker<'a> {
-    file: &'a str,
+/// The scenario's value checks, naming the scenario file (the designer's one home of the rules:
+/// finite, > 0, >= 0, the 2 x 4 K), with the testbench's physical ranges beside them.
+type Checker<'a> = designer::check::Checker<'a, SimError>;
+
+/// The physical ranges of a scenario's values.
+trait PhysicalRange {
+    fn position(&self, key: &str, v: f64) -> Result<f64, SimError>;
+    fn position_pair(&self, key: &str, v: [f64; 2]) -> Result<[f64; 2], SimError>;
+    fn speed(&self, key: &str, v: f64) -> Result<f64, SimError>;
 }
 
-impl Checker<'_> {
-    fn err(&self, key: &str, value: impl std::fmt::Display, reason: &str) -> SimError {
-        SimError::Invalid {
-            file: self.file.to_string(),
-            key: key.to_string(),
-            value: value.to_string(),
-            reason: reason.to_string(),
-        }
-    }
-    fn finite(&self, key: &str, v: f64) -> Result<f64, SimError> {
-        if v.is_finite() {
-            Ok(v)
-        } else {
-            Err(self.err(key, v, "must be a finite number"))
-        }
-    }
-    fn positive(&self, key: &str, v: f64) -> Result<f64, SimError> {
-        if self.finite(key, v)? > 0.0 {
-            Ok(v)
-        } else {
-            Err(self.err(key, v, "must be > 0"))
-        }
-    }
-    fn non_negative(&self, key: &str, v: f64) -> Result<f64, SimError> {
-        if self.finite(key, v)? >= 0.0 {
-            Ok(v)
-        } else {
-            Err(self.err(key, v, "must be >= 0"))
-        }
-    }
+impl PhysicalRange for Checker<'_> {
     /// A position or length (m): finite and |v| <= [`MAX_POSITION`].
     fn position(&self, key: &str, v: f64) -> Result<f64, SimError> {
         if self.finite(key, v)?.abs() <= MAX_POSITION {
@@ -397,7 +374,7 @@ impl Scenario {
             file: file.to_string(),
             message: e.to_string().trim_end().to_string(),
         })?;
-        let c = Checker { file };
+        let c = Checker::new(file);
         if raw.seed < 0 {
             return Err(c.err("seed", raw.seed, "must be a non-negative integer"));
         }
@@ -537,7 +514,7 @@ fn tagged<T: serde::de::DeserializeOwned>(
     toml::Value::Table(tagged)
         .try_into()
         .map_err(|e| SimError::Parse {
-            file: c.file.to_string(),
+            file: c.origin().to_string(),
             message: format!(
                 "[{key}] (kind = \"{kind}\"): {}",
                 e.to_string().trim_end().replace('\n', " ")
@@ -812,7 +789,7 @@ fn certify_specs(
 fn robot_gain(c: &Checker, i: usize, r: &RawRobot, dir: &Path) -> Result<[[f64; 4]; 2], SimError> {
     let key = |k: &str| format!("robots[{i}].{k}");
     match (&r.k, &r.gains) {
-        (Some(k), None) => gain(c, &key("K"), k),
+        (Some(k), None) => c.follower_gain(&key("K"), k),
         (None, Some(path)) => gains_file(c, &key("gains"), &dir.join(path), path),
         (Some(_), Some(_)) => Err(c.err(
             &key("gains"),
@@ -1030,28 +1007,7 @@ fn robot_noise(c: &Checker, i: usize, r: &RawRobot) -> Result<ChannelNoise, SimE
 fn gains_file(c: &Checker, key: &str, path: &Path, given: &str) -> Result<[[f64; 4]; 2], SimError> {
     let k = designer::read_gains(path)
         .map_err(|e| c.err(key, format!("\"{given}\""), &e.to_string()))?;
-    gain(
-        c,
-        &format!("{key} ({given}).K"),
-        &designer::linalg::rows(&k),
-    )
-}
-
-fn gain(c: &Checker, key: &str, rows: &[Vec<f64>]) -> Result<[[f64; 4]; 2], SimError> {
-    if rows.len() != 2 || rows.iter().any(|r| r.len() != 4) {
-        return Err(c.err(
-            key,
-            format!("{rows:?}"),
-            "must be 2 x 4 (rows of u = K e, columns e_px, e_py, e_vx, e_vy)",
-        ));
-    }
-    let mut k = [[0.0; 4]; 2];
-    for (i, row) in rows.iter().enumerate() {
-        for (j, v) in row.iter().enumerate() {
-            k[i][j] = c.finite(&format!("{key}[{i}][{j}]"), *v)?;
-        }
-    }
-    Ok(k)
+    c.follower_gain(&format!("{key} ({given}).K"), &designer::linalg::rows(&k))
 }
 
 /// The follower's design spec: the scenario's `[certify]` with the robot's `certify` keys over
@@ -1082,9 +1038,9 @@ fn certify_spec(
         table.insert("control_period".into(), toml::Value::Float(control_period));
     }
     // The merged table is validated as it is (no round trip through text).
-    let origin = format!("{} [certify] of robots[{i}] (\"{}\")", c.file, r.name);
+    let origin = format!("{} [certify] of robots[{i}] (\"{}\")", c.origin(), r.name);
     designer::Spec::from_table(&table, &origin).map_err(|e| SimError::Invalid {
-        file: c.file.to_string(),
+        file: c.origin().to_string(),
         key: if r.certify.is_some() {
             format!("robots[{i}].certify")
         } else {

@@ -15,12 +15,11 @@ const NS_OSP: &str = "http://opensimulationplatform.com/SSP/OSPAnnotations";
 /// Escapes text for an XML attribute value (the packer's one escaper).
 pub(crate) use fmi2pack::escape as esc;
 
-/// An f64 as the shortest text that reads back as the same f64 (Rust's `{:?}`: `0.1`, `-19.7203`,
-/// `1000000.0`, `1e-7`, `1e20`), which is also a valid xs:double. Callers refuse non-finite
-/// values first (xs:double would take `INF`, but no FMU parameter should).
-pub fn fmt_f64(x: f64) -> String {
-    format!("{x:?}")
-}
+/// An f64 as the shortest text that reads back as the same f64 (the packer's one number format,
+/// Rust's `{:?}`: `0.1`, `-19.7203`, `1000000.0`, `1e-7`, `1e20`), which is also a valid
+/// xs:double. Callers refuse non-finite values first (xs:double would take `INF`, but no FMU
+/// parameter should).
+pub use fmi2pack::number as fmt_f64;
 
 /// The path inside the package of a component's SSV file: `resources/NAME.ssv`.
 pub fn ssv_path(component: &str) -> String {

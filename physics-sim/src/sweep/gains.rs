@@ -15,7 +15,7 @@ use super::error::{SweepError, invalid};
 use super::plan::Plan;
 use super::runner::{SweepOptions, run_plan};
 use super::stats::SweepStats;
-use crate::error::output_error;
+use crate::error::{SimError, output_error};
 use crate::scenario::Scenario;
 use designer::spec::Method;
 use serde::Serialize;
@@ -209,31 +209,11 @@ impl DesignSpec {
 /// A gain matrix of u = K e (9): 2 x 4, rows (u1, u2), columns (e_px, e_py, e_vx, e_vy).
 pub type Gain = [[f64; 4]; 2];
 
-/// K from rows, checked 2 x 4 and finite; `file` and `key` name it in errors.
+/// K checked 2 x 4 and finite by the one rule (`designer::check`), naming `file` and `key`.
 fn gain_of(rows: &[Vec<f64>], file: &str, key: &str) -> Result<Gain, SweepError> {
-    if rows.len() != 2 || rows.iter().any(|r| r.len() != 4) {
-        return Err(invalid(
-            file,
-            key,
-            format!("{rows:?}"),
-            "must be 2 x 4 (rows of u = K e, columns e_px, e_py, e_vx, e_vy)",
-        ));
-    }
-    let mut k = [[0.0; 4]; 2];
-    for (i, row) in rows.iter().enumerate() {
-        for (j, v) in row.iter().enumerate() {
-            if !v.is_finite() {
-                return Err(invalid(
-                    file,
-                    format!("{key}[{i}][{j}]"),
-                    v,
-                    "must be finite",
-                ));
-            }
-            k[i][j] = *v;
-        }
-    }
-    Ok(k)
+    designer::check::Checker::<SimError>::new(file)
+        .follower_gain(key, rows)
+        .map_err(SweepError::Sim)
 }
 
 /// The top-level `K` of a designer result file (`designer design ... -o gains.json`), read by
