@@ -186,6 +186,7 @@ impl Scalar {
 enum Cone {
     Nonnegative(usize),
     Psd(usize),
+    SecondOrder(usize),
 }
 
 /// One cone's rows: (cone, b entries, A triplets (row within the block, variable, value)).
@@ -347,6 +348,8 @@ pub struct Program {
     nvars: usize,
     q: Vec<f64>,
     blocks: Vec<Block>,
+    /// PSD blocks of size 1 and 2 go to the equivalent cheaper cones (see [`Program::small_cones`]).
+    small_cones: bool,
 }
 
 /// svec of the upper triangle, column by column, off-diagonals times sqrt(2).
@@ -428,7 +431,19 @@ impl Program {
                 }
             }
         }
-        self.blocks.push((Cone::Psd(r), b, triplets));
+        match (self.small_cones, r) {
+            (true, 1) => self.blocks.push((Cone::Nonnegative(1), b, triplets)),
+            (true, 2) => self.blocks.push(second_order_of_2x2(&b, &triplets)),
+            _ => self.blocks.push((Cone::Psd(r), b, triplets)),
+        }
+    }
+
+    /// From now on, PSD blocks of size 1 go to the nonnegative cone and of size 2 to the
+    /// second-order cone ([[a, b], [b, c]] >= 0 iff ||(a - c, 2b)|| <= a + c): the same feasible
+    /// set, cheaper for Clarabel per iteration than its PSD cone (no eigendecomposition of the
+    /// block); the iterates differ, so the returned point moves within the solver's tolerance.
+    pub fn small_cones(&mut self) {
+        self.small_cones = true;
     }
 
     /// Constrains `e <= -level * I` (the strict LMI `e < 0` with an explicit margin).
@@ -527,11 +542,43 @@ impl Program {
             cones.push(match cone {
                 Cone::Nonnegative(k) => SupportedConeT::NonnegativeConeT(*k),
                 Cone::Psd(k) => SupportedConeT::PSDTriangleConeT(*k),
+                Cone::SecondOrder(k) => SupportedConeT::SecondOrderConeT(*k),
             });
         }
         let a = CscMatrix::new_from_triplets(b.len(), self.nvars, rows, cols, vals);
         (a, b, cones)
     }
+}
+
+/// The 2 x 2 block with svec rows (a, sqrt2 b, c) as the second-order cone of
+/// (a + c, a - c, 2 b): row 0 = svec 0 + svec 2, row 1 = svec 0 - svec 2, row 2 = sqrt2 svec 1.
+fn second_order_of_2x2(b: &[f64], triplets: &[(usize, usize, f64)]) -> Block {
+    let map = |row: usize, v: f64| -> [(usize, f64); 2] {
+        match row {
+            0 => [(0, v), (1, v)],
+            1 => [(2, std::f64::consts::SQRT_2 * v), (2, 0.0)],
+            _ => [(0, v), (1, -v)],
+        }
+    };
+    let mut soc_b = vec![0.0; 3];
+    for (row, v) in b.iter().enumerate() {
+        for (r, w) in map(row, *v) {
+            soc_b[r] += w;
+        }
+    }
+    // A variable in both a and c gives two entries at (0, j) and (1, j): summed, one each.
+    let mut sums = std::collections::BTreeMap::new();
+    for &(row, j, v) in triplets {
+        for (r, w) in map(row, v) {
+            *sums.entry((r, j)).or_insert(0.0) += w;
+        }
+    }
+    let soc_triplets = sums
+        .into_iter()
+        .filter(|(_, w)| *w != 0.0)
+        .map(|((r, j), w)| (r, j, w))
+        .collect();
+    (Cone::SecondOrder(3), soc_b, soc_triplets)
 }
 
 fn is_symmetric(e: &MatExpr) -> bool {
@@ -580,6 +627,49 @@ mod tests {
         let s = p.solve(&SolverSettings::default()).unwrap();
         assert!((s.x[t.0] - 0.25).abs() < 1e-7, "t = {}", s.x[t.0]);
         assert_eq!(s.status, Status::Solved);
+    }
+
+    #[test]
+    fn small_cones_give_the_same_optimum() {
+        // min t s.t. [[t, 1], [1, y]] >= 0 (a 2 x 2 block), 4 - y >= 0 (a 1 x 1 block), and
+        // [[y, 1], [1, 1]] >= 0 (y >= 1, inactive): t = 1/4 with either cones, to the solver's
+        // tolerance (1e-8 relative gap: 1e-7 is a margin that cannot be rounding).
+        for small in [false, true] {
+            let mut p = Program::new();
+            if small {
+                p.small_cones();
+            }
+            let t = p.scalar();
+            let y = p.scalar();
+            p.reciprocal_epigraph(t, y);
+            p.psd(&MatExpr::constant(DMatrix::from_element(1, 1, 4.0)).sub(&y.expr()));
+            let one = MatExpr::constant(DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 1.0, 1.0]));
+            p.psd(
+                &y.times(&DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, 0.0]))
+                    .add(&one),
+            );
+            p.minimize_term(t, 1.0);
+            let s = p.solve(&SolverSettings::default()).unwrap();
+            assert!(
+                (s.x[t.0] - 0.25).abs() < 1e-7,
+                "small {small}: t = {}",
+                s.x[t.0]
+            );
+            assert!(
+                (s.x[y.0] - 4.0).abs() < 1e-6,
+                "small {small}: y = {}",
+                s.x[y.0]
+            );
+        }
+        let (mut with, mut without) = (Program::new(), Program::new());
+        with.small_cones();
+        for p in [&mut with, &mut without] {
+            let t = p.scalar();
+            let y = p.scalar();
+            p.reciprocal_epigraph(t, y);
+        }
+        assert!(matches!(with.blocks[0].0, Cone::SecondOrder(3)));
+        assert!(matches!(without.blocks[0].0, Cone::Psd(2)));
     }
 
     #[test]

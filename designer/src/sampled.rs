@@ -230,11 +230,29 @@ impl Loop {
     }
 }
 
+/// How many lags after lag N a tail bound T(N) cannot yet fall to `reach`: every term of the
+/// tails is a norm ||L^T M^N Z|| (Z fixed), so T(N + i) >= s^i T(N) with s = min ||M y||_P /
+/// ||y||_P; for i below ln(T / (2 reach)) / ln(1 / s) even T(N + i) > 2 reach (the factor 2
+/// covers the rounding of T and of the partial sums), so checking there cannot stop the sum.
+pub(crate) fn lags_to_skip(tail: f64, reach: f64, s: f64) -> usize {
+    let ratio = tail / (2.0 * reach);
+    if !(ratio.is_finite() && ratio > 1.0 && s > 0.0 && s < 1.0) {
+        return 0;
+    }
+    let lags = ratio.ln() / -s.ln();
+    if lags.is_finite() {
+        (lags.floor() as usize).saturating_sub(1)
+    } else {
+        0
+    }
+}
+
 /// The Lyapunov norm of M: P with M^T P M - P = -I, its Cholesky factor L (||y||_P = ||L^T y||),
-/// q = ||M||_P < 1 and P's extreme eigenvalues.
+/// q = ||M||_P < 1, the smallest gain s = min ||M y||_P / ||y||_P and P's extreme eigenvalues.
 struct LyapunovNorm {
     l: Matrix2<f64>,
     q: f64,
+    s: f64,
     lmin: f64,
     lmax: f64,
 }
@@ -265,14 +283,22 @@ impl LyapunovNorm {
             .try_inverse()
             .ok_or_else(|| fail("singular Cholesky factor"))?;
         // q^2 = lambda_max(L^-1 M^T P M L^-T): ||M y||_P <= q ||y||_P.
-        let q2 = (l_inv * m.transpose() * p * m * l_inv.transpose())
-            .symmetric_eigenvalues()
-            .max();
-        let q = q2.sqrt();
+        let gains = (l_inv * m.transpose() * p * m * l_inv.transpose()).symmetric_eigenvalues();
+        let q = gains.max().sqrt();
         if q.is_nan() || q >= 1.0 {
             return Err(unstable(h, format!("||M||_P = {q:.9} is not below 1")));
         }
-        Ok(LyapunovNorm { l, q, lmin, lmax })
+        // s rounded down (its eigenvalue's rounding): a larger s would skip lags that stop the sum.
+        let s = (gains.min() - 8.0 * f64::EPSILON * gains.max())
+            .max(0.0)
+            .sqrt();
+        Ok(LyapunovNorm {
+            l,
+            q,
+            s,
+            lmin,
+            lmax,
+        })
     }
 }
 
@@ -415,6 +441,7 @@ impl AtSamples {
             tail: 0.0,
         };
         let mut pw = Matrix2::identity();
+        let mut next_check = 1; // the lag at which the tail is next evaluated
         loop {
             let y = pw * lp.gk;
             add_noise(&mut s.acc, lp.c * y, noise);
@@ -424,6 +451,9 @@ impl AtSamples {
             s.sum_m += pw.norm();
             pw = lp.m * pw;
             s.horizon += 1;
+            if s.horizon < next_check {
+                continue;
+            }
             s.tail = tail_at(&pw);
             let partial = s.acc.noise() + rho * s.acc.leader;
             if s.tail <= TAIL_FRACTION * partial || s.tail == 0.0 || s.horizon >= MAX_HORIZON {
@@ -432,6 +462,9 @@ impl AtSamples {
             if !s.tail.is_finite() {
                 return Err(unstable(lp.h, "the impulse response does not decay".into()));
             }
+            // The partial sum grows by at most the tail (it bounds every lag beyond, tau = 0 too).
+            let skip = lags_to_skip(s.tail, TAIL_FRACTION * (partial + s.tail), lyap.s);
+            next_check = (s.horizon + 1 + skip).min(MAX_HORIZON);
         }
     }
 }

@@ -316,6 +316,9 @@ pub fn certify(
     input: Option<InputLevel>,
 ) -> Result<Point, DesignError> {
     let mut bp = BoundProgram::new(a.nrows());
+    // The certify call is the pre-flight check's: its 1 x 1 and 2 x 2 blocks (the reciprocal
+    // epigraphs, R_l < R and R_pp < I per axis) as the equivalent cheaper cones (issue 10: <= 2 ms).
+    bp.prog.small_cones();
     let s = bp.r.pre(k);
     bp.constrain(a, b, &s, alpha, data, None, settings.margin);
     if let Some(il) = input {
