@@ -231,8 +231,9 @@ const TAIL_FRACTION: f64 = 1e-9;
 const MAX_HORIZON: usize = 2_000_000;
 
 /// The Lyapunov factor of the sampled loop: P with M^T P M - P = -I, its Cholesky factor L,
-/// lambda_min(P) and q = ||M||_P < 1 (so ||M^i y||_P <= q^i ||y||_P).
-fn contraction(m: &Matrix2<f64>) -> Result<(Matrix2<f64>, f64, f64), String> {
+/// lambda_min(P), q = ||M||_P < 1 (so ||M^i y||_P <= q^i ||y||_P) and the smallest gain
+/// s = min ||M y||_P / ||y||_P (so ||M^i y||_P >= s^i ||y||_P: how fast the tail can fall).
+fn contraction(m: &Matrix2<f64>) -> Result<(Matrix2<f64>, f64, f64, f64), String> {
     let p = crate::sampled::lyapunov(m).ok_or("no Lyapunov matrix")?;
     let l = p
         .cholesky()
@@ -240,17 +241,96 @@ fn contraction(m: &Matrix2<f64>) -> Result<(Matrix2<f64>, f64, f64), String> {
         .l();
     let lmin = p.symmetric_eigenvalues().min();
     let l_inv = l.try_inverse().ok_or("singular Lyapunov factor")?;
-    let q = (l_inv * m.transpose() * p * m * l_inv.transpose())
-        .symmetric_eigenvalues()
-        .max()
-        .sqrt();
+    let gains = (l_inv * m.transpose() * p * m * l_inv.transpose()).symmetric_eigenvalues();
+    let q = gains.max().sqrt();
     if !(q < 1.0 && lmin > 0.0) {
         return Err(format!("||M||_P = {q:.9} is not below 1"));
     }
-    Ok((l, lmin, q))
+    // s rounded down (its eigenvalue's rounding): a larger s would skip lags that may stop the sum.
+    let s = (gains.min() - 8.0 * f64::EPSILON * gains.max())
+        .max(0.0)
+        .sqrt();
+    Ok((l, lmin, q, s))
 }
 
-/// (84 lines: the two L1 sums share one pass over the lags; split, each would redo it.)
+/// The per-axis sampled loop of the check: M = Phi + Gamma K1 over one period, the noise input
+/// Gamma K1, and the rows whose L1 sums are the figures: w_u = K1 (u_k) and w_d = K1 (M - I)
+/// (u_(k+1) - u_k).
+struct InputLoop {
+    a1: Matrix2<f64>,
+    b1: Vector2<f64>,
+    k1: RowVector2<f64>,
+    m: Matrix2<f64>,
+    gk: Matrix2<f64>,
+    wu: RowVector2<f64>,
+    wd: RowVector2<f64>,
+}
+
+impl InputLoop {
+    fn new(
+        a: &DMatrix<f64>,
+        b: &DMatrix<f64>,
+        k: &DMatrix<f64>,
+        h: f64,
+    ) -> Result<InputLoop, DesignError> {
+        let (a1, b1, k1) = per_axis(a, b, k)?;
+        let a1 = Matrix2::new(a1[(0, 0)], a1[(0, 1)], a1[(1, 0)], a1[(1, 1)]);
+        let b1 = Vector2::new(b1[(0, 0)], b1[(1, 0)]);
+        let k1 = RowVector2::new(k1[(0, 0)], k1[(0, 1)]);
+        let phi = (a1 * h).exp();
+        let gam = crate::linalg::zoh(
+            &DMatrix::from_column_slice(2, 2, a1.as_slice()),
+            &DMatrix::from_column_slice(2, 1, b1.as_slice()),
+            h,
+        )
+        .1;
+        let gam = Vector2::new(gam[(0, 0)], gam[(1, 0)]);
+        let m = phi + gam * k1;
+        let md = m - Matrix2::identity();
+        Ok(InputLoop {
+            a1,
+            b1,
+            k1,
+            m,
+            gk: gam * k1,
+            wu: k1,
+            wd: k1 * md,
+        })
+    }
+}
+
+/// The midpoint rule over [0, h] for the leader's int |w v(sigma)|, v(sigma) = e^(A1 (h - sigma))
+/// B1: per cell the error is at most ell^2 / 4 sup |f'|, |f'| <= ||w|| sup ||A1 e^(A1 s) B1||
+/// <= ||w|| d_v. Also v_sup >= sup ||v|| (the tail's leader share).
+struct LeaderIntegral {
+    ell: f64,
+    v: Vec<Vector2<f64>>,
+    d_v: f64,
+    v_sup: f64,
+}
+
+impl LeaderIntegral {
+    fn new(lp: &InputLoop, h: f64) -> LeaderIntegral {
+        let (a1, b1) = (lp.a1, lp.b1);
+        let ell = h / SIGMA_NODES as f64;
+        let ab = a1 * b1;
+        LeaderIntegral {
+            ell,
+            v: (0..SIGMA_NODES)
+                .map(|i| (a1 * (h - (i as f64 + 0.5) * ell)).exp() * b1)
+                .collect(),
+            d_v: ab.norm() + h * a1.norm() * (a1.norm() * h).exp() * ab.norm(),
+            v_sup: b1.norm() + h * a1.norm() * (a1.norm() * h).exp() * b1.norm(),
+        }
+    }
+
+    fn of(&self, w: RowVector2<f64>) -> f64 {
+        let ell = self.ell;
+        self.v.iter().map(|vi| ell * (w * vi)[0].abs()).sum::<f64>()
+            + SIGMA_NODES as f64 * ell * ell / 4.0 * w.norm() * self.d_v
+    }
+}
+
 /// The L1 figures of u_k and u_{k+1} - u_k for gains K (A = A1 (x) I2, ...), control period h,
 /// noise radii `sqrt_deltas` = (sqrt(Delta_ep), sqrt(Delta_ev)) and leader bound rho.
 pub fn input_peaks(
@@ -261,81 +341,95 @@ pub fn input_peaks(
     sqrt_deltas: [f64; 2],
     rho: f64,
 ) -> Result<InputPeaks, DesignError> {
-    let (a1, b1, k1) = per_axis(a, b, k)?;
-    let a1 = Matrix2::new(a1[(0, 0)], a1[(0, 1)], a1[(1, 0)], a1[(1, 1)]);
-    let b1 = Vector2::new(b1[(0, 0)], b1[(1, 0)]);
-    let k1 = RowVector2::new(k1[(0, 0)], k1[(0, 1)]);
     let unstable = |why: String| DesignError::CertificateFailed {
         reason: format!("actuator check at control_period = {h} s: {why}"),
     };
-    let phi = (a1 * h).exp();
-    let gam = crate::linalg::zoh(
-        &DMatrix::from_column_slice(2, 2, a1.as_slice()),
-        &DMatrix::from_column_slice(2, 1, b1.as_slice()),
-        h,
-    )
-    .1;
-    let gam = Vector2::new(gam[(0, 0)], gam[(1, 0)]);
-    let m = phi + gam * k1;
-    let gk = gam * k1;
-    let (l, lmin, q) = contraction(&m).map_err(unstable)?;
-    // Midpoint rule over [0, h] for int |w v(sigma)|: per cell the error is at most
-    // ell^2 / 4 sup |f'|, |f'| <= ||w|| sup ||A1 e^(A1 s) B1|| <= ||w|| d_v.
-    let ell = h / SIGMA_NODES as f64;
-    let ab = a1 * b1;
-    let d_v = ab.norm() + h * a1.norm() * (a1.norm() * h).exp() * ab.norm();
-    let v_sup = b1.norm() + h * a1.norm() * (a1.norm() * h).exp() * b1.norm();
-    let v: Vec<Vector2<f64>> = (0..SIGMA_NODES)
-        .map(|i| (a1 * (h - (i as f64 + 0.5) * ell)).exp() * b1)
-        .collect();
-    let integral = |w: RowVector2<f64>| -> f64 {
-        v.iter().map(|vi| ell * (w * vi)[0].abs()).sum::<f64>()
-            + SIGMA_NODES as f64 * ell * ell / 4.0 * w.norm() * d_v
-    };
+    let lp = InputLoop::new(a, b, k, h)?;
+    let contraction = contraction(&lp.m).map_err(unstable)?;
+    let integral = LeaderIntegral::new(&lp, h);
     let [sp, sv] = sqrt_deltas;
     let noise_of = |c: RowVector2<f64>| c[0].abs() * sp + c[1].abs() * sv;
-    let md = m - Matrix2::identity();
-    let (wu, wd) = (k1, k1 * md);
     // Lags 0 and -1 (feedthrough): u_k gets K1 delta_k; u_{k+1} - u_k gets K1 delta_{k+1},
     // K1 (Gamma K1 - I) delta_k and -K1 v(sigma) s over the current period.
-    let mut u_noise = noise_of(k1);
-    let mut u_leader = 0.0;
-    let mut du_noise = noise_of(k1) + noise_of(k1 * (gk - Matrix2::identity()));
-    let mut du_leader = integral(k1);
-    let tail_gain = 1.0 / lmin.sqrt() / (1.0 - q);
-    let mut pw = Matrix2::identity(); // M^(j-1)
-    let mut horizon = 0;
-    let (tu, tdu) = loop {
-        let y = pw * gk;
-        u_noise += noise_of(wu * y);
-        du_noise += noise_of(wd * y);
-        u_leader += integral(wu * pw);
-        du_leader += integral(wd * pw);
-        pw = m * pw;
-        horizon += 1;
-        // Lags beyond: sum_i |w M^(N+i) y| <= ||w|| ||L^T M^N y|| q^i / sqrt(lmin).
-        let x = l.transpose() * pw;
-        let xg = x * gk;
-        let noise_tail = sp * xg.column(0).norm() + sv * xg.column(1).norm();
-        let leader_tail = rho * h * v_sup * x.norm();
-        let tu = tail_gain * wu.norm() * (noise_tail + leader_tail);
-        let tdu = tail_gain * wd.norm() * (noise_tail + leader_tail);
-        if !(tu.is_finite() && tdu.is_finite()) {
-            return Err(unstable("the impulse response does not decay".into()));
-        }
-        let partial = u_noise + rho * u_leader;
-        if tu + tdu <= TAIL_FRACTION * partial || tu + tdu == 0.0 || horizon >= MAX_HORIZON {
-            break (tu, tdu);
-        }
+    let k1 = lp.k1;
+    let mut sums = L1Sums {
+        u_noise: noise_of(k1),
+        u_leader: 0.0,
+        du_noise: noise_of(k1) + noise_of(k1 * (lp.gk - Matrix2::identity())),
+        du_leader: integral.of(k1),
     };
+    let (horizon, tu, tdu) = sums
+        .add_lags(&lp, &integral, contraction, sqrt_deltas, rho, h)
+        .map_err(unstable)?;
     // The tails are charged to the noise share (they scale at most like the whole figure).
     Ok(InputPeaks {
-        u_noise: u_noise + tu,
-        u_leader: rho * u_leader,
-        delta_u_noise: du_noise + tdu,
-        delta_u_leader: rho * du_leader,
+        u_noise: sums.u_noise + tu,
+        u_leader: rho * sums.u_leader,
+        delta_u_noise: sums.du_noise + tdu,
+        delta_u_leader: rho * sums.du_leader,
         horizon,
     })
+}
+
+/// The running L1 sums of u_k and u_(k+1) - u_k (leader shares without rho).
+struct L1Sums {
+    u_noise: f64,
+    u_leader: f64,
+    du_noise: f64,
+    du_leader: f64,
+}
+
+impl L1Sums {
+    /// Adds lags 1, 2, ... until the proven tail falls below TAIL_FRACTION of the partial sum;
+    /// returns the horizon and the two tails (u, delta_u).
+    fn add_lags(
+        &mut self,
+        lp: &InputLoop,
+        integral: &LeaderIntegral,
+        (l, lmin, q, s_min): (Matrix2<f64>, f64, f64, f64),
+        [sp, sv]: [f64; 2],
+        rho: f64,
+        h: f64,
+    ) -> Result<(usize, f64, f64), String> {
+        let noise_of = |c: RowVector2<f64>| c[0].abs() * sp + c[1].abs() * sv;
+        let (wu, wd, gk) = (lp.wu, lp.wd, lp.gk);
+        let tail_gain = 1.0 / lmin.sqrt() / (1.0 - q);
+        let mut pw = Matrix2::identity(); // M^(j-1)
+        let mut horizon = 0;
+        let mut next_check = 1; // the lag at which the tail is next evaluated
+        loop {
+            let y = pw * gk;
+            self.u_noise += noise_of(wu * y);
+            self.du_noise += noise_of(wd * y);
+            self.u_leader += integral.of(wu * pw);
+            self.du_leader += integral.of(wd * pw);
+            pw = lp.m * pw;
+            horizon += 1;
+            if horizon < next_check {
+                continue;
+            }
+            // Lags beyond: sum_i |w M^(N+i) y| <= ||w|| ||L^T M^N y|| q^i / sqrt(lmin).
+            let x = l.transpose() * pw;
+            let xg = x * gk;
+            let noise_tail = sp * xg.column(0).norm() + sv * xg.column(1).norm();
+            let leader_tail = rho * h * integral.v_sup * x.norm();
+            let tu = tail_gain * wu.norm() * (noise_tail + leader_tail);
+            let tdu = tail_gain * wd.norm() * (noise_tail + leader_tail);
+            if !(tu.is_finite() && tdu.is_finite()) {
+                return Err("the impulse response does not decay".into());
+            }
+            let partial = self.u_noise + rho * self.u_leader;
+            if tu + tdu <= TAIL_FRACTION * partial || tu + tdu == 0.0 || horizon >= MAX_HORIZON {
+                return Ok((horizon, tu, tdu));
+            }
+            // Every term of the tail falls by at most s_min a lag, and the partial sum grows by
+            // at most tu: the lags until the criterion can hold need no tail (the same stopping
+            // lag as checking at every lag).
+            let reach = TAIL_FRACTION * (partial + tu);
+            let skip = crate::sampled::lags_to_skip(tu + tdu, reach, s_min);
+            next_check = (horizon + 1 + skip).min(MAX_HORIZON);
+        }
+    }
 }
 
 /// One limit: the bound on the figure, the limit, limit - value, and whether it holds.

@@ -107,30 +107,35 @@ fn link_design(spec: &Spec, body: &Body) -> Result<(DesignResult, ActuatorCheck)
     }
 }
 
-/// One link: robot `robot` following robot - 1 at `rho`; `leads` when it has a follower.
-fn design_link(
-    spec: &Spec,
-    body: &Body,
-    robot: usize,
-    rho: f64,
-    leads: bool,
-) -> Result<ChainLink, DesignError> {
-    let accel_of = |tau: f64| 2.0 * tau / (body.mass * body.wheel_radius);
+/// The spec of one link: the chain's spec at the link's rho, the cap on every rho imposed by the
+/// design itself (the input bound of Theorem 2 on its certified set) instead of only refusing a
+/// link whose commands exceed it afterwards, and no body (the link's wheels are designed).
+fn link_spec(spec: &Spec, rho: f64) -> Spec {
     let mut link_spec = spec.clone();
     link_spec.rho = rho;
-    // A cap on every rho is imposed by each link's design (the input bound of Theorem 2 on its
-    // certified set) instead of only refusing a link whose commands exceed it afterwards.
     if link_spec.theorem2_u_max.is_none() {
         link_spec.theorem2_u_max = spec.u_limit;
     }
     link_spec.body = None;
     link_spec.u_limit = None;
+    link_spec
+}
+
+/// The link's design with wheels left free (no tau_max), and the check that says what torque
+/// they need; a failed design is the link's refusal.
+fn design_free(
+    spec: &Spec,
+    link_spec: &Spec,
+    body: &Body,
+    robot: usize,
+    rho: f64,
+) -> Result<(DesignResult, ActuatorCheck), DesignError> {
     let free = Body {
         tau_max: None,
         ..*body
     };
     let capped = spec.theorem2_u_max.is_none() && spec.u_limit.is_some();
-    let (mut res, need) = link_design(&link_spec, &free).map_err(|e| {
+    link_design(link_spec, &free).map_err(|e| {
         let why = match (&e, spec.u_limit) {
             (DesignError::InputBound { .. }, Some(cap)) if capped => format!(
                 "no design within the cap u_max = {cap} (imposed on its certified set as \
@@ -139,20 +144,22 @@ fn design_link(
             _ => format!("no design: {e}"),
         };
         refusal(spec, robot, rho, why)
-    })?;
-    let k = from_rows(&res.k);
-    let torque = need
-        .verdicts
-        .iter()
-        .find(|v| v.limit_name == "tau_max")
-        .map(|v| v.value)
-        .expect("the check has a torque verdict");
-    // The follower's rho is this robot's ||u|| bound, enforced by the law's u_max (never
-    // active on the certified set); the wheels get the torque that delivers every command.
-    let tau_max = round_up(torque);
-    let u_max = leads.then(|| round_up(need.peaks.u()));
+    })
+}
+
+/// The refusals of the limits the spec sets: the body's hard tau_max below the torque the link
+/// needs, or the cap u_max below its follower's rho.
+fn within_limits(
+    spec: &Spec,
+    link_spec: &Spec,
+    k: &nalgebra::DMatrix<f64>,
+    body: &Body,
+    (robot, rho): (usize, f64),
+    tau_max: f64,
+    u_max: Option<f64>,
+) -> Result<(), DesignError> {
     if let Some(hard) = body.tau_max.filter(|t| tau_max > *t) {
-        let at_hard = actuators::check(&link_spec, &k, body, None)?;
+        let at_hard = actuators::check(link_spec, k, body, None)?;
         return Err(refusal(
             spec,
             robot,
@@ -174,6 +181,31 @@ fn design_link(
             ),
         ));
     }
+    Ok(())
+}
+
+/// One link: robot `robot` following robot - 1 at `rho`; `leads` when it has a follower.
+fn design_link(
+    spec: &Spec,
+    body: &Body,
+    robot: usize,
+    rho: f64,
+    leads: bool,
+) -> Result<ChainLink, DesignError> {
+    let link_spec = link_spec(spec, rho);
+    let (mut res, need) = design_free(spec, &link_spec, body, robot, rho)?;
+    let k = from_rows(&res.k);
+    let torque = need
+        .verdicts
+        .iter()
+        .find(|v| v.limit_name == "tau_max")
+        .map(|v| v.value)
+        .expect("the check has a torque verdict");
+    // The follower's rho is this robot's ||u|| bound, enforced by the law's u_max (never
+    // active on the certified set); the wheels get the torque that delivers every command.
+    let tau_max = round_up(torque);
+    let u_max = leads.then(|| round_up(need.peaks.u()));
+    within_limits(spec, &link_spec, &k, body, (robot, rho), tau_max, u_max)?;
     let at = Body {
         tau_max: Some(tau_max),
         ..*body
@@ -188,7 +220,7 @@ fn design_link(
         rho,
         u_max,
         tau_max,
-        accel_limit: accel_of(tau_max),
+        accel_limit: 2.0 * tau_max / (body.mass * body.wheel_radius),
         bound: res.bounds.e_p_bar.or(res.bounds.r),
         e_p_sampled: res.sampled.as_ref().map(|s| s.e_p_sampled),
         result: res,

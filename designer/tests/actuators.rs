@@ -213,6 +213,8 @@ fn simulate(
     peaks
 }
 
+// (Over 80 lines: one simulation whose every step is compared with every figure; split, the
+// parts would have to hand the trajectory around.)
 #[test]
 fn a_simulation_with_adversarial_noise_stays_below_every_actuator_bound() {
     let text = example2_with_body("", "tau_max = 10.0\nspeed_min = 0.3\nspeed_max = 0.4");

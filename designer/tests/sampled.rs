@@ -340,6 +340,8 @@ fn at_small_periods_the_sampled_figure_approaches_the_continuous_one() {
 /// sampled-loop figure of `sampled.rs` for the box the Deltas enclose. That figure is never below
 /// the exact worst case of `worst_case.rs` for the same ZOH loop and box, and at small h both
 /// approach the continuous-time figure. `-- --nocapture` prints the ratio range.
+// (Over 80 lines: one loop over the random specs with the checks of each; the spec generator
+// and the checks read best together.)
 #[test]
 fn on_20_random_specs_the_designers_sampled_figure_is_never_below_the_exact_worst_case() {
     let mut rng = Rng(2026);
