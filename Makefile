@@ -4,6 +4,9 @@ CARGO ?= cargo
 VENV  := .venv
 PY    := $(VENV)/bin/python
 FMU   := target/fmu/FormationFollower.fmu
+# The follower's cdylib (crate formation-follower, fmu/cdylib) as cargo builds it and as packed.
+FOLLOWER_LIB := target/release/libformation_follower.so
+FMU_LIB      := target/fmu/libformation_follower.so
 RUN   := run
 
 WORLD := target/fmu/Example2.world.fmu
@@ -19,10 +22,10 @@ build: setup
 
 # --- the FMU ------------------------------------------------------------------------------------
 fmu: build
-	$(CARGO) build --release -p fmu --lib
+	$(CARGO) build --release -p formation-follower
 	@mkdir -p target/fmu
-	objcopy --strip-debug target/release/libfmu.so target/fmu/libfmu.so
-	$(CARGO) run --release --quiet -p fmu --bin pack-fmu -- --lib target/fmu/libfmu.so -o $(FMU)
+	objcopy --strip-debug $(FOLLOWER_LIB) $(FMU_LIB)
+	$(CARGO) run --release --quiet -p fmu --bin pack-fmu -- --lib $(FMU_LIB) -o $(FMU)
 
 # --- the world FMU (docs/world-fmu.md): Example 2's plant, reference and noise ------------------
 # The cdylibs go into the FMUs without their debug information (the release profile keeps it for
@@ -56,15 +59,11 @@ lint: setup
 	$(CARGO) fmt --all --check
 	$(CARGO) clippy --release --workspace --all-targets --quiet -- -D warnings
 
-# formation-world (a cdylib) is tested on its own: in one `cargo test --workspace` build, fmu's
-# rlib (without a hash in its file name: fmu is a cdylib package too) is built with the
-# workspace's unified features, and linking it into the world's cdylib duplicates the fmi2*
-# exports (rust-lld: duplicate symbol fmi2DoStep). Built for formation-world alone, it links.
 # `cargo test` builds a package's rlib, not its cdylib: the world's master tests load the
-# libformation_world.so that `make world` builds.
+# libformation_world.so that `make world` builds, the fmu tests the libformation_follower.so that
+# `make fmu` (a prerequisite of world) builds.
 test-rust: world
-	$(CARGO) test --release --workspace --exclude formation-world
-	$(CARGO) test --release -p formation-world
+	$(CARGO) test --release --workspace
 
 test-python: fmu world
 	WORLD_LIB=$(CURDIR)/$(WORLD_LIB) $(PY) -m pytest -q tests
@@ -130,10 +129,11 @@ test-memcheck: fmu
 # lifecycle at 200 cycles, registry, the randomized test at 300 sequences), each under valgrind.
 memcheck-rust:
 	@mkdir -p $(MEMCHECK_DIR)
+	$(CARGO) build --release -p formation-follower
 	$(CARGO) test --release -p fmu --no-run 2>&1 | tee $(MEMCHECK_DIR)/build.log
 	@set -e; for bin in $$(grep -o 'target/release/deps/[A-Za-z0-9_]*-[0-9a-f]*' $(MEMCHECK_DIR)/build.log | sort -u); do \
 	  echo "== valgrind $$bin"; \
-	  (cd fmu && FMU_FUZZ_CASES=300 FMU_LIFECYCLE_CYCLES=200 FMU_CDYLIB=$(CURDIR)/target/release/libfmu.so \
+	  (cd fmu && FMU_FUZZ_CASES=300 FMU_LIFECYCLE_CYCLES=200 FMU_CDYLIB=$(CURDIR)/$(FOLLOWER_LIB) \
 	    $(VALGRIND) $(CURDIR)/$$bin --test-threads=1 -q); \
 	done
 

@@ -9,8 +9,8 @@
 //!   output cache, the FMU state);
 //! - [`description`], [`docs`], [`startfile`]: the files generated from the table;
 //! - [`snapshot`]: the versioned, position-independent serialized FMU state;
-//! - [`abi`]: the `fmi2*` exports of this cdylib (one `fmi2cs::export_fmi2!` call) and the
-//!   layer's `types` and `registry`;
+//! - [`abi`]: the layer's `types`, `registry` and `instance` (the `fmi2*` exports, one
+//!   `fmi2cs::export_fmi2!` call, are the cdylib crate `formation-follower` in `fmu/cdylib`);
 //! - [`pack`]: writes the `.fmu` archive, and re-exports it with designed gains.
 // Every unsafe block states why it is sound (checked by clippy with -D warnings).
 #![warn(clippy::undocumented_unsafe_blocks)]
@@ -28,15 +28,10 @@ pub mod vars;
 pub use fmi2cs::uri;
 pub use follower::FollowerModel;
 
-/// The FMI 2.0 co-simulation C ABI of this FMU: everything model-independent comes from the layer
-/// `fmi2cs` (state machine, allowed-call masks, registry, logging, FMU states); this crate only
-/// names the model.
+/// The FMI 2.0 co-simulation layer's types as this FMU uses them (everything model-independent
+/// comes from `fmi2cs`: state machine, allowed-call masks, registry, logging, FMU states). The
+/// `fmi2*` symbols are not here: they are the cdylib `formation-follower` (`fmu/cdylib`), so this
+/// rlib links into other crates' binaries without them.
 pub mod abi {
     pub use fmi2cs::{instance, registry, types};
-
-    /// The exported `fmi2*` functions (their safety contract: `fmi2cs::exports`).
-    #[allow(non_snake_case)]
-    pub mod exports {
-        fmi2cs::export_fmi2!(crate::FollowerModel);
-    }
 }

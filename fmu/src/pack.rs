@@ -47,7 +47,8 @@ fn write_fmu(binary: &[u8], start: &Model, note_html: &str, out: &Path) -> Resul
 }
 
 /// Packs the FMU with the default start values (K1, Example 1's d(t)) from the cdylib `lib`
-/// (cargo's `libfmu.so`, renamed to `FormationFollower.so` inside the archive).
+/// (cargo's `libformation_follower.so` of the crate `formation-follower`, renamed to
+/// `FormationFollower.so` inside the archive).
 pub fn pack(lib: &Path, out: &Path) -> Result<(), PackError> {
     let binary = std::fs::read(lib).map_err(|source| ArchiveError::Io {
         path: lib.to_path_buf(),

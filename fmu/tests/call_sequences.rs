@@ -11,10 +11,11 @@
 //! message naming the function (when its category is enabled), a call on no live instance must log
 //! nothing, and after the sequence every live instance is freed (the registry is empty again).
 //!
-//! The exported functions of the rlib are called directly (the same code as the cdylib), so a
-//! sequence runs in microseconds. `FMU_FUZZ_CASES` sets the number of sequences (default 10^4,
-//! `make fuzz-fmu` runs 10^6), `FMU_FUZZ_SEED` the seed (default fixed: every run is
-//! reproducible); a failure prints the seed and the shrunk, minimal sequence.
+//! The exported functions are called directly, compiled into this binary from the cdylib's own
+//! source file (`fmu/cdylib/src/lib.rs`), so a sequence runs in microseconds. `FMU_FUZZ_CASES` sets
+//! the number of sequences (default 10^4, `make fuzz-fmu` runs 10^6), `FMU_FUZZ_SEED` the seed
+//! (default fixed: every run is reproducible); a failure prints the seed and the shrunk, minimal
+//! sequence.
 //!
 //! The logger is declared variadic by FMI; stable Rust cannot define a variadic function, so a
 //! function of the six fixed arguments the FMU always passes (`..., "%s", message`) is called
@@ -25,12 +26,16 @@
     any(target_arch = "x86_64", target_arch = "aarch64")
 ))]
 
-use fmu::abi::exports::*;
+// The shipped cdylib's source, so the functions called here are the ones it exports.
+#[path = "../cdylib/src/lib.rs"]
+mod formation_follower;
+
 use fmu::abi::registry;
 use fmu::abi::types::{
     Boolean, CallbackFunctions, Component, DISCARD, ERROR, FALSE, FmuState, Logger, OK, Status,
 };
 use fmu::vars::{Causality, VARIABLES, VarType};
+use formation_follower::exports::*;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestError, TestRng, TestRunner};
 use std::cell::RefCell;

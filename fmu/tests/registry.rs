@@ -1,12 +1,16 @@
-//! The FMI layer's pointer checks, through the exported C functions of the rlib (the same code as
-//! the cdylib): a freed instance, a random heap block, a freed FMU state and a state of another
-//! instance are each rejected with fmi2Error, without being dereferenced (run this binary under
-//! `valgrind --error-exitcode=1` to see no invalid read).
+//! The FMI layer's pointer checks, through the exported C functions (compiled into this binary from
+//! the cdylib's own source file, `fmu/cdylib/src/lib.rs`): a freed instance, a random heap block, a
+//! freed FMU state and a state of another instance are each rejected with fmi2Error, without being
+//! dereferenced (run this binary under `valgrind --error-exitcode=1` to see no invalid read).
 
-use fmu::abi::exports::*;
+// The shipped cdylib's source, so the functions called here are the ones it exports.
+#[path = "../cdylib/src/lib.rs"]
+mod formation_follower;
+
 use fmu::abi::registry;
 use fmu::abi::types::{CallbackFunctions, Component, ERROR, FmuState, OK};
 use fmu::vars::Vr;
+use formation_follower::exports::*;
 use std::ffi::{CString, c_void};
 use std::sync::Mutex;
 

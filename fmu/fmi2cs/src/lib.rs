@@ -30,7 +30,8 @@ pub use model::{Causality, Model, VarType, Variability, Variable};
 
 /// Exports the FMI 2.0 co-simulation functions for the model type `$model` (a type implementing
 /// [`Model`]): one `#[no_mangle] pub unsafe extern "C" fn fmi2*` per function of the standard,
-/// each forwarding to [`exports`]. Invoke it once per cdylib, e.g. in a module `abi::exports`:
+/// each forwarding to [`exports`]. Invoke it once per cdylib, e.g. in a module `exports` (as the
+/// follower's cdylib crate `formation-follower` does):
 ///
 /// ```ignore
 /// fmi2cs::export_fmi2!(crate::FollowerModel);

@@ -1,10 +1,10 @@
-//! `pack-fmu --lib target/release/libfmu.so -o target/fmu/FormationFollower.fmu`: packs the FMU
-//! with the default start values (K1, Example 1's d(t)).
+//! `pack-fmu --lib target/release/libformation_follower.so -o target/fmu/FormationFollower.fmu`:
+//! packs the FMU with the default start values (K1, Example 1's d(t)).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-const USAGE: &str = "usage: pack-fmu --lib PATH/libfmu.so -o OUT.fmu";
+const USAGE: &str = "usage: pack-fmu --lib PATH/libformation_follower.so -o OUT.fmu";
 
 fn parse(args: &[String]) -> Result<(PathBuf, PathBuf), String> {
     let (mut lib, mut out) = (None, None);

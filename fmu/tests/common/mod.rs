@@ -10,25 +10,31 @@ use fmu::vars::{INPUTS, Vr};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-/// The cdylib of this build: `$FMU_CDYLIB` if set, else `libfmu.so` in the directory of the test
-/// executable (cargo writes the cdylib of the same build, profile and target there, beside the
-/// test binaries in `target/<profile>/deps/`).
+/// The follower's cdylib (the crate `formation-follower`, `fmu/cdylib`): `$FMU_CDYLIB` if set,
+/// else `libformation_follower.so` in the profile directory of this test executable
+/// (`target/<profile>/`, the parent of its `deps/`), where `cargo build -p formation-follower` of
+/// the same profile writes it. `cargo test -p fmu` does not build another package's cdylib:
+/// `make fmu` (or that `cargo build`) does.
 pub fn cdylib() -> PathBuf {
+    const BUILD: &str = "build it with `make fmu` or `cargo build --release -p formation-follower`";
     if let Some(path) = std::env::var_os("FMU_CDYLIB") {
         let path = PathBuf::from(path);
         assert!(
             path.is_file(),
-            "FMU_CDYLIB = {} is not a file: build it with `cargo build --release -p fmu --lib`",
+            "FMU_CDYLIB = {} is not a file: {BUILD}",
             path.display()
         );
         return path;
     }
     let exe = std::env::current_exe().expect("test executable path");
-    let path = exe.parent().expect("deps directory").join("libfmu.so");
+    let profile_dir = exe
+        .parent()
+        .and_then(Path::parent)
+        .expect("the test executable lies in target/<profile>/deps/");
+    let path = profile_dir.join("libformation_follower.so");
     assert!(
         path.is_file(),
-        "{} is missing: `cargo test -p fmu` builds it with the tests (or build it with \
-         `cargo build -p fmu --lib` in the same profile, or point FMU_CDYLIB at a libfmu.so)",
+        "{} is missing: {BUILD} (same profile), or point FMU_CDYLIB at it",
         path.display()
     );
     path

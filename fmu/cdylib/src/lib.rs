@@ -1,0 +1,30 @@
+//! The binary of the FormationFollower FMU: the `fmi2*` symbols of the FMI 2.0 co-simulation C
+//! ABI for the model `fmu::FollowerModel`, and nothing else. Cargo builds it as
+//! `libformation_follower.so`; `make fmu` strips its debug information and packs it as
+//! `binaries/linux64/FormationFollower.so` (the modelIdentifier).
+//!
+//! The model, its variable table and the packer live in the rlib `fmu`; the model-independent FMI
+//! layer (state machine, allowed-call masks, registry of live instances, logging, FMU states,
+//! `catch_unwind` at every export) lives in `fmi2cs`. Keeping the exports in their own cdylib means
+//! a crate that links `fmu` (designer, physics-sim, the world FMU's cdylib) gets no `fmi2*` symbol.
+//!
+//! `fmu/tests` compile this same file into their test binaries (`#[path]`) to call the exported
+//! functions in process.
+//!
+//! # Safety
+//!
+//! The exported functions are `unsafe extern "C"`; their contract is the one of
+//! `fmi2cs::exports`, FMI 2.0's own: the component and FMU-state arguments may be any value (they
+//! are looked up in the registry, never dereferenced unless live), a non-null array argument
+//! points to as many elements as its length argument says, a non-null out-pointer to writable
+//! memory of its type, a non-null C string is NUL-terminated, and one instance is not called from
+//! two threads at once.
+// Every unsafe block states why it is sound (checked by clippy with -D warnings).
+#![warn(clippy::undocumented_unsafe_blocks)]
+
+/// The exported `fmi2*` functions of FormationFollower (the standard names them, hence
+/// `non_snake_case`; their safety contract: the crate docs above and `fmi2cs::exports`).
+#[allow(non_snake_case)]
+pub mod exports {
+    fmi2cs::export_fmi2!(fmu::FollowerModel);
+}
