@@ -66,6 +66,19 @@ impl<N: AsRef<str>> ModelInfo<'_, N> {
             .map_or(0, |i| i + 1)
     }
 
+    /// `ModelStructure`: the outputs and the initial unknowns with their dependencies.
+    fn model_structure(&self, x: &mut String) {
+        x.push_str("  <ModelStructure>\n    <Outputs>\n");
+        for u in &self.outputs {
+            self.unknown(x, u);
+        }
+        x.push_str("    </Outputs>\n    <InitialUnknowns>\n");
+        for u in &self.initial_unknowns {
+            self.unknown(x, u);
+        }
+        x.push_str("    </InitialUnknowns>\n  </ModelStructure>\n");
+    }
+
     fn unknown(&self, out: &mut String, u: &Unknown) {
         let list: Vec<String> = u
             .dependencies
@@ -90,6 +103,23 @@ pub fn model_description<N: AsRef<str>>(
     start: impl Fn(u32) -> Option<f64>,
 ) -> String {
     let mut x = String::new();
+    root_element(&mut x, info);
+    co_simulation(&mut x, info.model_identifier, info.co_simulation);
+    unit_definitions(&mut x, info.units);
+    log_categories(&mut x, info.log_categories);
+    default_experiment(&mut x, info.default_experiment);
+    x.push_str("  <ModelVariables>\n");
+    for (i, v) in info.variables.iter().enumerate() {
+        scalar_variable(&mut x, i + 1, v, start(v.vr));
+    }
+    x.push_str("  </ModelVariables>\n");
+    info.model_structure(&mut x);
+    x.push_str("</fmiModelDescription>\n");
+    x
+}
+
+/// The XML declaration and the opening `fmiModelDescription` tag with the model's metadata.
+fn root_element<N: AsRef<str>>(x: &mut String, info: &ModelInfo<N>) {
     let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
     let _ = writeln!(
         x,
@@ -104,7 +134,10 @@ pub fn model_description<N: AsRef<str>>(
         desc = escape(info.description),
         tool = escape(info.generation_tool),
     );
-    let cs = info.co_simulation;
+}
+
+/// `CoSimulation`: the capabilities `fmi2cs` fixes for every model, and the model's own `cs`.
+fn co_simulation(x: &mut String, model_identifier: &str, cs: CoSimulation) {
     let _ = writeln!(
         x,
         concat!(
@@ -115,14 +148,18 @@ pub fn model_description<N: AsRef<str>>(
             r#" canGetAndSetFMUstate="{}" canSerializeFMUstate="{}""#,
             r#" providesDirectionalDerivative="{}"/>"#
         ),
-        escape(info.model_identifier),
+        escape(model_identifier),
         flag(cs.can_handle_variable_communication_step_size),
         flag(cs.can_get_and_set_fmu_state),
         flag(cs.can_serialize_fmu_state),
         flag(cs.provides_directional_derivative),
     );
+}
+
+/// `UnitDefinitions`: each unit with its nonzero base-unit exponents (kg, m, s, rad).
+fn unit_definitions(x: &mut String, units: &[(&str, [i32; 4])]) {
     x.push_str("  <UnitDefinitions>\n");
-    for (name, exps) in info.units {
+    for (name, exps) in units {
         let mut base = String::new();
         for (label, e) in ["kg", "m", "s", "rad"].iter().zip(exps) {
             if *e != 0 {
@@ -135,8 +172,13 @@ pub fn model_description<N: AsRef<str>>(
             escape(name)
         );
     }
-    x.push_str("  </UnitDefinitions>\n  <LogCategories>\n");
-    for (name, desc) in info.log_categories {
+    x.push_str("  </UnitDefinitions>\n");
+}
+
+/// `LogCategories`: name and description of each.
+fn log_categories(x: &mut String, categories: &[(&str, &str)]) {
+    x.push_str("  <LogCategories>\n");
+    for (name, desc) in categories {
         let _ = writeln!(
             x,
             "    <Category name=\"{}\" description=\"{}\"/>",
@@ -144,63 +186,71 @@ pub fn model_description<N: AsRef<str>>(
             escape(desc)
         );
     }
-    let e = info.default_experiment;
+    x.push_str("  </LogCategories>\n");
+}
+
+fn default_experiment(x: &mut String, e: DefaultExperiment) {
     let _ = writeln!(
         x,
-        "  </LogCategories>\n  <DefaultExperiment startTime=\"{}\" stopTime=\"{}\" stepSize=\"{}\"/>",
+        "  <DefaultExperiment startTime=\"{}\" stopTime=\"{}\" stepSize=\"{}\"/>",
         number(e.start_time),
         number(e.stop_time),
         number(e.step_size)
     );
-    x.push_str("  <ModelVariables>\n");
-    for (i, v) in info.variables.iter().enumerate() {
-        let initial = match v.causality {
-            Causality::Parameter => Some("exact"),
-            Causality::Input => None,
-            Causality::Output => Some("calculated"),
-        };
-        let _ = writeln!(x, "    <!-- {} -->", i + 1);
-        let _ = write!(
-            x,
-            "    <ScalarVariable name=\"{}\" valueReference=\"{}\" description=\"{}\" causality=\"{}\" variability=\"{}\"",
-            escape(v.name.as_ref()),
-            v.vr,
-            escape(v.description),
-            v.causality.name(),
-            v.variability.name()
-        );
-        if let Some(initial) = initial {
-            let _ = write!(x, " initial=\"{initial}\"");
-        }
-        match v.ty {
-            VarType::Integer => {
-                x.push_str(">\n      <Integer");
-                if let Some(s) = start(v.vr) {
-                    let _ = write!(x, " start=\"{}\"", s as i64);
-                }
+}
+
+/// One `ScalarVariable` (preceded by its 1-based `index` as a comment, the index `ModelStructure`
+/// refers to) with its type element; parameters are `initial="exact"`, outputs `"calculated"`.
+fn scalar_variable<N: AsRef<str>>(
+    x: &mut String,
+    index: usize,
+    v: &Variable<N>,
+    start: Option<f64>,
+) {
+    let initial = match v.causality {
+        Causality::Parameter => Some("exact"),
+        Causality::Input => None,
+        Causality::Output => Some("calculated"),
+    };
+    let _ = writeln!(x, "    <!-- {index} -->");
+    let _ = write!(
+        x,
+        "    <ScalarVariable name=\"{}\" valueReference=\"{}\" description=\"{}\" causality=\"{}\" variability=\"{}\"",
+        escape(v.name.as_ref()),
+        v.vr,
+        escape(v.description),
+        v.causality.name(),
+        v.variability.name()
+    );
+    if let Some(initial) = initial {
+        let _ = write!(x, " initial=\"{initial}\"");
+    }
+    x.push_str(">\n");
+    type_element(x, v, start);
+    x.push_str("    </ScalarVariable>\n");
+}
+
+/// The `Integer` or `Real` element of a variable: Real with its unit and `min`; the start value
+/// if there is one (an Integer start as an integer).
+fn type_element<N: AsRef<str>>(x: &mut String, v: &Variable<N>, start: Option<f64>) {
+    match v.ty {
+        VarType::Integer => {
+            x.push_str("      <Integer");
+            if let Some(s) = start {
+                let _ = write!(x, " start=\"{}\"", s as i64);
             }
-            VarType::Real => {
-                let _ = write!(x, ">\n      <Real unit=\"{}\"", escape(v.unit));
-                if let Some(min) = v.min {
-                    let _ = write!(x, " min=\"{}\"", number(min));
-                }
-                if let Some(s) = start(v.vr) {
-                    let _ = write!(x, " start=\"{}\"", number(s));
-                }
+        }
+        VarType::Real => {
+            let _ = write!(x, "      <Real unit=\"{}\"", escape(v.unit));
+            if let Some(min) = v.min {
+                let _ = write!(x, " min=\"{}\"", number(min));
+            }
+            if let Some(s) = start {
+                let _ = write!(x, " start=\"{}\"", number(s));
             }
         }
-        x.push_str("/>\n    </ScalarVariable>\n");
     }
-    x.push_str("  </ModelVariables>\n  <ModelStructure>\n    <Outputs>\n");
-    for u in &info.outputs {
-        info.unknown(&mut x, u);
-    }
-    x.push_str("    </Outputs>\n    <InitialUnknowns>\n");
-    for u in &info.initial_unknowns {
-        info.unknown(&mut x, u);
-    }
-    x.push_str("    </InitialUnknowns>\n  </ModelStructure>\n</fmiModelDescription>\n");
-    x
+    x.push_str("/>\n");
 }
 
 #[cfg(test)]

@@ -64,18 +64,44 @@ pub fn container_json(
             "the container's name `{name}` must end with .fmu"
         )));
     }
-    let fmus: Vec<Json> = sys
-        .components
+    let output = exposed(sys, outputs)?;
+    let doc = json!({
+        "name": name,
+        "step_size": sys.experiment.base_step,
+        "sequential": sequential,
+        "auto_link": false,
+        "auto_input": false,
+        "auto_output": false,
+        "fmu": instances(sys),
+        "path": paths(sys),
+        "link": links(sys),
+        "output": output,
+        "start": start_values(sys),
+    });
+    Ok(serde_json::to_string_pretty(&doc).expect("a JSON value always serializes") + "\n")
+}
+
+/// `fmu`: one instance per component, in component order.
+fn instances(sys: &System) -> Vec<Json> {
+    sys.components
         .iter()
         .map(|c| json!(instance(&c.name)))
-        .collect();
+        .collect()
+}
+
+/// `path`: each instance's FMU file, the file name of its component's source.
+fn paths(sys: &System) -> serde_json::Map<String, Json> {
     let mut path = serde_json::Map::new();
     for c in &sys.components {
         let file = c.source.rsplit('/').next().unwrap_or(&c.source);
         path.insert(instance(&c.name), json!(file));
     }
-    let links: Vec<Json> = sys
-        .connections
+    path
+}
+
+/// `link`: each connection as `[from instance, connector, to instance, connector]`.
+fn links(sys: &System) -> Vec<Json> {
+    sys.connections
         .iter()
         .map(|c| {
             json!([
@@ -85,27 +111,16 @@ pub fn container_json(
                 c.end.connector
             ])
         })
-        .collect();
+        .collect()
+}
+
+/// `output`: each chosen output as `[instance, connector, exposed name]`, after checking that it
+/// is a declared output connector and that its name is usable and unique.
+fn exposed(sys: &System, outputs: &[ContainerOutput]) -> Result<Vec<Json>, SspError> {
     let mut seen = std::collections::BTreeSet::new();
     let mut outs = Vec::new();
     for o in outputs {
-        let declared = sys.component(&o.element).and_then(|c| {
-            c.connectors
-                .iter()
-                .find(|k| k.name == o.connector && k.kind == Kind::Output)
-        });
-        if declared.is_none() {
-            return Err(SspError::Container(format!(
-                "output `{}`: `{}` is not a declared output connector of component `{}`",
-                o.name, o.connector, o.element
-            )));
-        }
-        if o.name.is_empty() || o.name.contains('.') {
-            return Err(SspError::Container(format!(
-                "output `{}` of {}.{}: a container output name must be non-empty and contain no `.` (it would clash with the container's local `FMU.PORT` of a link)",
-                o.name, o.element, o.connector
-            )));
-        }
+        check_output(sys, o)?;
         if !seen.insert(o.name.as_str()) {
             return Err(SspError::Container(format!(
                 "output name `{}` is used twice",
@@ -114,6 +129,35 @@ pub fn container_json(
         }
         outs.push(json!([instance(&o.element), o.connector, o.name]));
     }
+    Ok(outs)
+}
+
+/// One container output: a declared output connector of its component, exposed under a name that
+/// is non-empty and has no `.` (it would clash with the container's local `FMU.PORT` of a link).
+fn check_output(sys: &System, o: &ContainerOutput) -> Result<(), SspError> {
+    let declared = sys.component(&o.element).and_then(|c| {
+        c.connectors
+            .iter()
+            .find(|k| k.name == o.connector && k.kind == Kind::Output)
+    });
+    if declared.is_none() {
+        return Err(SspError::Container(format!(
+            "output `{}`: `{}` is not a declared output connector of component `{}`",
+            o.name, o.connector, o.element
+        )));
+    }
+    if o.name.is_empty() || o.name.contains('.') {
+        return Err(SspError::Container(format!(
+            "output `{}` of {}.{}: a container output name must be non-empty and contain no `.` (it would clash with the container's local `FMU.PORT` of a link)",
+            o.name, o.element, o.connector
+        )));
+    }
+    Ok(())
+}
+
+/// `start`: every parameter of every component's parameter sets as `[instance, name, value]`,
+/// the value as text (Reals in the SSV's shortest round-trip form).
+fn start_values(sys: &System) -> Vec<Json> {
     let mut start = Vec::new();
     for c in &sys.components {
         for p in c.parameters.iter().flat_map(|ps| &ps.parameters) {
@@ -124,18 +168,5 @@ pub fn container_json(
             start.push(json!([instance(&c.name), p.name, v]));
         }
     }
-    let doc = json!({
-        "name": name,
-        "step_size": sys.experiment.base_step,
-        "sequential": sequential,
-        "auto_link": false,
-        "auto_input": false,
-        "auto_output": false,
-        "fmu": fmus,
-        "path": path,
-        "link": links,
-        "output": outs,
-        "start": start,
-    });
-    Ok(serde_json::to_string_pretty(&doc).expect("a JSON value always serializes") + "\n")
+    start
 }
