@@ -857,6 +857,9 @@ impl<'a> World<'a> {
         Ok(())
     }
 
+    // One arm per call variant (27, covering the 34 fmi2* functions), each self-contained: the
+    // real call beside the model's prediction, sharing only `self` and the masks. Its length is the size of the API, not
+    // entangled logic; one fn per arm would only repeat each variant's fields in a signature.
     #[allow(clippy::too_many_lines)]
     fn dispatch(&mut self, call: &Call) -> Result<(&'static str, Status, (Status, Logs)), String> {
         use allowed::*;
@@ -1498,12 +1501,8 @@ impl<'a> World<'a> {
         })
     }
 
-    fn instantiate(
-        &mut self,
-        a: &InstantiateArgs,
-    ) -> Result<(&'static str, Status, (Status, Logs)), String> {
-        let env = self.next_env;
-        self.next_env += 1;
+    /// Calls `fmi2Instantiate` with the arguments `a` describes, for the environment `env`.
+    fn call_instantiate(&self, a: &InstantiateArgs, env: usize) -> Component {
         let name = CString::new(format!("fuzz{env}")).unwrap();
         let guid = CString::new(match a.guid {
             Guid::Wrong => "{00000000-0000-0000-0000-000000000000}".to_string(),
@@ -1529,7 +1528,7 @@ impl<'a> World<'a> {
             component_environment: std::ptr::without_provenance_mut(env),
         };
         // SAFETY: the strings are NUL-terminated or null, the callbacks struct lives for the call.
-        let comp = unsafe {
+        unsafe {
             fmi2Instantiate(
                 if a.named {
                     name.as_ptr()
@@ -1551,7 +1550,18 @@ impl<'a> World<'a> {
                 FALSE,
                 Boolean::from(a.logging_on),
             )
-        };
+        }
+    }
+
+    /// `fmi2Instantiate` and the model's prediction: a component for good arguments (recorded as
+    /// a live instance in mode Instantiated), else null with an error message if there is a logger.
+    fn instantiate(
+        &mut self,
+        a: &InstantiateArgs,
+    ) -> Result<(&'static str, Status, (Status, Logs)), String> {
+        let env = self.next_env;
+        self.next_env += 1;
+        let comp = self.call_instantiate(a, env);
         let got = if comp.is_null() { ERROR } else { OK };
         const F: &str = "fmi2Instantiate";
         if a.functions == Functions::Null {
