@@ -11,10 +11,11 @@
 //! message naming the function (when its category is enabled), a call on no live instance must log
 //! nothing, and after the sequence every live instance is freed (the registry is empty again).
 //!
-//! The exported functions of the rlib are called directly (the same code as the cdylib), so a
-//! sequence runs in microseconds. `FMU_FUZZ_CASES` sets the number of sequences (default 10^4,
-//! `make fuzz-fmu` runs 10^6), `FMU_FUZZ_SEED` the seed (default fixed: every run is
-//! reproducible); a failure prints the seed and the shrunk, minimal sequence.
+//! The exported functions are called directly, compiled into this binary from the cdylib's own
+//! source file (`fmu/cdylib/src/lib.rs`), so a sequence runs in microseconds. `FMU_FUZZ_CASES` sets
+//! the number of sequences (default 10^4, `make fuzz-fmu` runs 10^6), `FMU_FUZZ_SEED` the seed
+//! (default fixed: every run is reproducible); a failure prints the seed and the shrunk, minimal
+//! sequence.
 //!
 //! The logger is declared variadic by FMI; stable Rust cannot define a variadic function, so a
 //! function of the six fixed arguments the FMU always passes (`..., "%s", message`) is called
@@ -25,12 +26,16 @@
     any(target_arch = "x86_64", target_arch = "aarch64")
 ))]
 
-use fmu::abi::exports::*;
+// The shipped cdylib's source, so the functions called here are the ones it exports.
+#[path = "../cdylib/src/lib.rs"]
+mod formation_follower;
+
 use fmu::abi::registry;
 use fmu::abi::types::{
     Boolean, CallbackFunctions, Component, DISCARD, ERROR, FALSE, FmuState, Logger, OK, Status,
 };
 use fmu::vars::{Causality, VARIABLES, VarType};
+use formation_follower::exports::*;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestError, TestRng, TestRunner};
 use std::cell::RefCell;
@@ -852,6 +857,9 @@ impl<'a> World<'a> {
         Ok(())
     }
 
+    // One arm per call variant (27, covering the 34 fmi2* functions), each self-contained: the
+    // real call beside the model's prediction, sharing only `self` and the masks. Its length is the size of the API, not
+    // entangled logic; one fn per arm would only repeat each variant's fields in a signature.
     #[allow(clippy::too_many_lines)]
     fn dispatch(&mut self, call: &Call) -> Result<(&'static str, Status, (Status, Logs)), String> {
         use allowed::*;
@@ -1493,12 +1501,8 @@ impl<'a> World<'a> {
         })
     }
 
-    fn instantiate(
-        &mut self,
-        a: &InstantiateArgs,
-    ) -> Result<(&'static str, Status, (Status, Logs)), String> {
-        let env = self.next_env;
-        self.next_env += 1;
+    /// Calls `fmi2Instantiate` with the arguments `a` describes, for the environment `env`.
+    fn call_instantiate(&self, a: &InstantiateArgs, env: usize) -> Component {
         let name = CString::new(format!("fuzz{env}")).unwrap();
         let guid = CString::new(match a.guid {
             Guid::Wrong => "{00000000-0000-0000-0000-000000000000}".to_string(),
@@ -1524,7 +1528,7 @@ impl<'a> World<'a> {
             component_environment: std::ptr::without_provenance_mut(env),
         };
         // SAFETY: the strings are NUL-terminated or null, the callbacks struct lives for the call.
-        let comp = unsafe {
+        unsafe {
             fmi2Instantiate(
                 if a.named {
                     name.as_ptr()
@@ -1546,7 +1550,18 @@ impl<'a> World<'a> {
                 FALSE,
                 Boolean::from(a.logging_on),
             )
-        };
+        }
+    }
+
+    /// `fmi2Instantiate` and the model's prediction: a component for good arguments (recorded as
+    /// a live instance in mode Instantiated), else null with an error message if there is a logger.
+    fn instantiate(
+        &mut self,
+        a: &InstantiateArgs,
+    ) -> Result<(&'static str, Status, (Status, Logs)), String> {
+        let env = self.next_env;
+        self.next_env += 1;
+        let comp = self.call_instantiate(a, env);
         let got = if comp.is_null() { ERROR } else { OK };
         const F: &str = "fmi2Instantiate";
         if a.functions == Functions::Null {
