@@ -167,3 +167,177 @@ pub fn short<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
 pub fn bit<S: Serializer>(v: &bool, s: S) -> Result<S::Ok, S::Error> {
     s.serialize_u8(*v as u8)
 }
+
+/// [`short`]'s text of `v` appended to `out`, without `fmt` and without allocating: the digits
+/// are ryu's shortest round-trip digits (the same as the standard library's, which picks the
+/// shortest string that reads back to `v` and, among those, the closest), laid out as `{}`
+/// (plain) or `{:e}` (scientific) lays them out. `trajectory.csv` writes ~26 numbers per robot
+/// and control step: this is most of its cost. Byte-identical to [`short`] (tests below).
+pub fn push_short(out: &mut Vec<u8>, v: f64) {
+    if v == 0.0 || !v.is_finite() {
+        // "0", "-0", "NaN", "inf", "-inf": Display's text (rare in a run; fmt is fine here).
+        use std::io::Write as _;
+        let _ = write!(out, "{v}");
+        return;
+    }
+    let mut buf = ryu::Buffer::new();
+    let (neg, digits, point) = decimal_digits(buf.format_finite(v).as_bytes());
+    let digits = &digits.0[..digits.1];
+    if neg {
+        out.push(b'-');
+    }
+    let n = digits.len() as i32;
+    if (1e-4..1e15).contains(&v.abs()) {
+        // Plain: value = 0.d1 d2 ... dn x 10^point.
+        if point <= 0 {
+            out.extend_from_slice(b"0.");
+            out.extend(std::iter::repeat_n(b'0', (-point) as usize));
+            out.extend_from_slice(digits);
+        } else if point >= n {
+            out.extend_from_slice(digits);
+            out.extend(std::iter::repeat_n(b'0', (point - n) as usize));
+        } else {
+            let (int, frac) = digits.split_at(point as usize);
+            out.extend_from_slice(int);
+            out.push(b'.');
+            out.extend_from_slice(frac);
+        }
+    } else {
+        // Scientific: d1[.d2...dn]e(point - 1), no '+' and no leading zeros in the exponent.
+        out.push(digits[0]);
+        if n > 1 {
+            out.push(b'.');
+            out.extend_from_slice(&digits[1..]);
+        }
+        out.push(b'e');
+        let e = point - 1;
+        if e < 0 {
+            out.push(b'-');
+        }
+        // |e| <= 324 for an f64: at most three digits.
+        let e = e.unsigned_abs();
+        if e >= 100 {
+            out.push(b'0' + (e / 100) as u8);
+        }
+        if e >= 10 {
+            out.push(b'0' + (e / 10 % 10) as u8);
+        }
+        out.push(b'0' + (e % 10) as u8);
+    }
+}
+
+/// A non-zero decimal's sign, significant digits (no leading or trailing zeros) and the
+/// position p of the decimal point, value = 0.d1 d2 ... dn x 10^p, read from ryu's text
+/// (`1.5e-7`, `0.0001`, `123.0`, `-1e16`: whichever layout ryu picked).
+fn decimal_digits(s: &[u8]) -> (bool, ([u8; 32], usize), i32) {
+    let (neg, s) = match s.split_first() {
+        Some((b'-', rest)) => (true, rest),
+        _ => (false, s),
+    };
+    let (mant, exp) = match s.iter().position(|&c| c == b'e') {
+        Some(i) => (&s[..i], &s[i + 1..]),
+        None => (s, &b""[..]),
+    };
+    let (exp_neg, exp) = match exp.split_first() {
+        Some((b'-', rest)) => (true, rest),
+        _ => (false, exp),
+    };
+    let e = exp
+        .iter()
+        .fold(0_i32, |acc, &c| 10 * acc + i32::from(c - b'0'));
+    let mut point = if exp_neg { -e } else { e };
+    let (mut digits, mut n, mut int_part) = ([0_u8; 32], 0, true);
+    for &c in mant {
+        if c == b'.' {
+            int_part = false;
+        } else if n == 0 && c == b'0' {
+            // A leading zero: the point moves left past the zeros after it.
+            point -= i32::from(!int_part);
+        } else {
+            point += i32::from(int_part);
+            digits[n] = c;
+            n += 1;
+        }
+    }
+    while n > 1 && digits[n - 1] == b'0' {
+        n -= 1;
+    }
+    (neg, (digits, n), point)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    #[derive(Serialize)]
+    struct One(#[serde(serialize_with = "short")] f64);
+
+    /// push_short against `short` through the csv crate, on every value of `values`.
+    fn check(values: &[f64]) {
+        let mut w = csv::Writer::from_writer(Vec::new());
+        for &v in values {
+            w.serialize(One(v)).unwrap();
+        }
+        let reference = String::from_utf8(w.into_inner().unwrap()).unwrap();
+        let mut fast = Vec::new();
+        for &v in values {
+            push_short(&mut fast, v);
+            fast.push(b'\n');
+        }
+        let fast = String::from_utf8(fast).unwrap();
+        for ((r, f), v) in reference.lines().zip(fast.lines()).zip(values) {
+            assert_eq!(r, f, "{v:e} (bits {:#x})", v.to_bits());
+        }
+        assert_eq!(reference.lines().count(), values.len());
+    }
+
+    #[test]
+    fn push_short_matches_short_on_edge_values() {
+        let mut v = vec![
+            0.0,
+            -0.0,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+            5e-324,
+            -5e-324,
+            f64::MAX,
+            f64::MIN,
+            f64::EPSILON,
+            0.1,
+            0.2,
+            0.3,
+            1.0 / 3.0,
+            6.938893903907228e-18,
+            0.00015299392910697596,
+        ];
+        // The two switches between plain and scientific, and their neighbours.
+        for b in [1e-4_f64, 1e15] {
+            for x in [b, -b] {
+                let bits = x.to_bits();
+                v.extend((bits - 3..=bits + 3).map(f64::from_bits));
+            }
+        }
+        // Powers of ten and integers (plain text without a point, trailing zeros).
+        v.extend((-324..=308).map(|k| format!("1e{k}").parse::<f64>().unwrap()));
+        v.extend((-1000..=1000).map(f64::from));
+        v.extend((0..60).map(|k| 2f64.powi(k)));
+        check(&v);
+    }
+
+    #[test]
+    fn push_short_matches_short_on_random_values() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+        // Uniform bit patterns (every exponent, subnormals, NaNs) ...
+        let mut v: Vec<f64> = (0..400_000).map(|_| f64::from_bits(rng.random())).collect();
+        // ... and a trajectory's magnitudes: random digits times 10^k, k in -25..20.
+        v.extend((0..400_000).map(|_| {
+            let m: f64 = rng.random_range(-1.0..1.0);
+            m * 10f64.powi(rng.random_range(-25..20))
+        }));
+        check(&v);
+    }
+}

@@ -11,7 +11,7 @@ use crate::plant::{Actuation, RobotState};
 use crate::reference::RefState;
 use crate::run::SeriesPoint;
 use crate::scenario::{PlantKind, Scenario};
-use crate::trajectory::{Row, TrajectoryWriter};
+use crate::trajectory::{RobotField, Row, TrajectoryWriter};
 use crate::world::Measurement;
 use formation_law::Outputs;
 use std::path::Path;
@@ -55,6 +55,8 @@ impl StepObserver for NoiseLog {
 pub struct Trajectory {
     pub writer: TrajectoryWriter,
     pub names: Vec<String>,
+    /// The names as CSV fields, escaped once.
+    fields: Vec<RobotField>,
 }
 
 impl Trajectory {
@@ -62,13 +64,14 @@ impl Trajectory {
         Ok(Trajectory {
             writer: TrajectoryWriter::create(path)?,
             names: sc.robots.iter().map(|r| r.name.clone()).collect(),
+            fields: sc.robots.iter().map(|r| RobotField::new(&r.name)).collect(),
         })
     }
 }
 
 impl StepObserver for Trajectory {
     fn observe(&mut self, st: &Step) -> Result<(), SimError> {
-        for (i, name) in self.names.iter().enumerate() {
+        for (i, field) in self.fields.iter().enumerate() {
             let (s, y, act) = (&st.before[i], &st.outputs[i], &st.actuation[i]);
             let row = Row {
                 t: st.t,
@@ -90,7 +93,7 @@ impl StepObserver for Trajectory {
                 v_guard: y.active.v_guard,
                 accel: st.accel[i],
             };
-            self.writer.write(name, &row)?;
+            self.writer.write_field(field, &row)?;
         }
         Ok(())
     }

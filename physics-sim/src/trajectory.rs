@@ -95,6 +95,7 @@ struct Line<'a> {
     ay: f64,
 }
 
+#[cfg(test)] // The reference layout of the rows in the tests; the writer lays them out itself.
 impl<'a> Line<'a> {
     fn new(robot: &'a str, r: &Row) -> Self {
         Line {
@@ -135,27 +136,148 @@ pub fn columns() -> Vec<String> {
     csvio::header::<Line>()
 }
 
-/// Streams rows to a CSV file.
+/// A robot's name as a CSV field (quoted and escaped by the csv crate if it must be), made once
+/// per robot rather than once per row.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotField(Vec<u8>);
+
+impl RobotField {
+    pub fn new(name: &str) -> Self {
+        // The record [name, ""] is "<field>,\n" with the field exactly as it sits mid-row.
+        let mut w = csv::Writer::from_writer(Vec::new());
+        let bytes = match w.write_record([name, ""]).map(|_| w.into_inner()) {
+            Ok(Ok(b)) => b,
+            // Writing to a Vec cannot fail; fall back to the raw name.
+            _ => return RobotField(name.as_bytes().to_vec()),
+        };
+        RobotField(bytes[..bytes.len().saturating_sub(2)].to_vec())
+    }
+}
+
+/// Streams rows to a CSV file. The header goes through the csv crate ([`Line`]'s field
+/// names); each row is laid out here into one reused buffer, field by field as the csv crate
+/// would write a [`Line`] (the numbers with [`csvio::push_short`]; tested byte for byte against
+/// [`Line`]'s serialization), since a row per robot and control step through serde and `fmt`
+/// was the testbench's largest cost after rapier itself.
 pub struct TrajectoryWriter {
-    table: csvio::Table<Line<'static>, std::io::BufWriter<std::fs::File>>,
+    out: std::io::BufWriter<std::fs::File>,
+    line: Vec<u8>,
     path: PathBuf,
 }
 
 impl TrajectoryWriter {
     pub fn create(path: &Path) -> Result<Self, SimError> {
         let f = std::fs::File::create(path).map_err(|e| output_error(path, e))?;
+        let table =
+            csvio::Table::<Line, _>::new(std::io::BufWriter::with_capacity(1 << 20, f), path)?;
         Ok(TrajectoryWriter {
-            table: csvio::Table::new(std::io::BufWriter::with_capacity(1 << 20, f), path)?,
+            out: table.finish()?,
+            line: Vec::with_capacity(1024),
             path: path.to_path_buf(),
         })
     }
 
+    /// Writes robot `robot`'s row (see [`TrajectoryWriter::write_field`] to escape the name once).
     pub fn write(&mut self, robot: &str, r: &Row) -> Result<(), SimError> {
-        self.table.row(&Line::new(robot, r))
+        self.write_field(&RobotField::new(robot), r)
     }
 
-    pub fn finish(self) -> Result<(), SimError> {
-        let mut out = self.table.finish()?;
-        out.flush().map_err(|e| output_error(&self.path, e))
+    /// Writes one row for the robot whose name field is `robot`.
+    pub fn write_field(&mut self, robot: &RobotField, r: &Row) -> Result<(), SimError> {
+        self.line.clear();
+        push_row(&mut self.line, robot, r);
+        self.out
+            .write_all(&self.line)
+            .map_err(|e| output_error(&self.path, e))
+    }
+
+    pub fn finish(mut self) -> Result<(), SimError> {
+        self.out.flush().map_err(|e| output_error(&self.path, e))
+    }
+}
+
+/// One row of `trajectory.csv` in [`Line`]'s column order, '\n'-terminated (the csv crate's
+/// default terminator), appended to `out`.
+fn push_row(out: &mut Vec<u8>, robot: &RobotField, r: &Row) {
+    let num = |out: &mut Vec<u8>, v: f64| {
+        csvio::push_short(out, v);
+        out.push(b',');
+    };
+    num(out, r.t);
+    out.extend_from_slice(&robot.0);
+    out.push(b',');
+    for v in [r.x, r.y, r.theta, r.v, r.vx, r.vy, r.omega] {
+        num(out, v);
+    }
+    for v in r.e.iter().chain(&r.e_measured) {
+        num(out, *v);
+    }
+    for v in [r.a, r.omega_cmd, r.u[0], r.u[1], r.tau[0], r.tau[1]] {
+        num(out, v);
+    }
+    let _ = write!(
+        out,
+        "{},{},{},",
+        r.wheel_sat, r.limited as u8, r.v_guard as u8
+    );
+    num(out, r.accel[0]);
+    csvio::push_short(out, r.accel[1]);
+    out.push(b'\n');
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// The rows as the csv crate writes [`Line`] (the format's definition) and as
+    /// [`TrajectoryWriter`] lays them out: the same bytes, names that need quoting included.
+    #[test]
+    fn fast_rows_are_the_csv_crates_rows() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(6);
+        let names = ["leader", "follower1", "r,7", "say \"hi\"", "two\nlines", ""];
+        let mut reference =
+            csvio::Table::<Line, _>::new(Vec::new(), Path::new("(memory)")).unwrap();
+        let mut fast = csvio::to_text::<Line>(&[]).unwrap().into_bytes();
+        let mut f = || -> f64 {
+            match rng.random_range(0..6) {
+                0 => 0.0,
+                1 => -0.0,
+                2 => f64::NAN,
+                3 => rng.random_range(-1e-6..1e-6),
+                4 => f64::from_bits(rng.random()),
+                _ => rng.random_range(-10.0..10.0),
+            }
+        };
+        for k in 0..20_000 {
+            let row = Row {
+                t: k as f64 * 0.01,
+                x: f(),
+                y: f(),
+                theta: f(),
+                v: f(),
+                vx: f(),
+                vy: f(),
+                omega: f(),
+                e: [f(), f(), f(), f()],
+                e_measured: [f(), f(), f(), f()],
+                a: f(),
+                omega_cmd: f(),
+                u: [f(), f()],
+                tau: [f(), f()],
+                wheel_sat: k % 11,
+                limited: k % 3 == 0,
+                v_guard: k % 5 == 0,
+                accel: [f(), f()],
+            };
+            let name = names[k % names.len()];
+            reference.row(&Line::new(name, &row)).unwrap();
+            push_row(&mut fast, &RobotField::new(name), &row);
+        }
+        let reference = reference.finish().unwrap();
+        assert_eq!(
+            String::from_utf8_lossy(&reference),
+            String::from_utf8_lossy(&fast)
+        );
     }
 }
