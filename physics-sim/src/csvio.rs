@@ -174,20 +174,31 @@ pub fn bit<S: Serializer>(v: &bool, s: S) -> Result<S::Ok, S::Error> {
 /// (plain) or `{:e}` (scientific) lays them out. `trajectory.csv` writes ~26 numbers per robot
 /// and control step: this is most of its cost. Byte-identical to [`short`] (tests below).
 pub fn push_short(out: &mut Vec<u8>, v: f64) {
+    use std::io::Write as _;
+    let plain = (1e-4..1e15).contains(&v.abs());
     if v == 0.0 || !v.is_finite() {
         // "0", "-0", "NaN", "inf", "-inf": Display's text (rare in a run; fmt is fine here).
-        use std::io::Write as _;
         let _ = write!(out, "{v}");
         return;
     }
     let mut buf = ryu::Buffer::new();
     let (neg, digits, point) = decimal_digits(buf.format_finite(v).as_bytes());
     let digits = &digits.0[..digits.1];
+    let n = digits.len() as i32;
+    if may_tie(v, point - 1 - n) {
+        // v lies exactly halfway between two n-digit decimals: ryu and the standard library
+        // break that tie differently (e.g. 1e15 + 0.25), so the standard library decides.
+        let _ = if plain {
+            write!(out, "{v}")
+        } else {
+            write!(out, "{v:e}")
+        };
+        return;
+    }
     if neg {
         out.push(b'-');
     }
-    let n = digits.len() as i32;
-    if (1e-4..1e15).contains(&v.abs()) {
+    if plain {
         // Plain: value = 0.d1 d2 ... dn x 10^point.
         if point <= 0 {
             out.extend_from_slice(b"0.");
@@ -224,6 +235,22 @@ pub fn push_short(out: &mut Vec<u8>, v: f64) {
         }
         out.push(b'0' + (e % 10) as u8);
     }
+}
+
+/// Whether the finite, non-zero `v` can lie exactly halfway between two decimals whose last
+/// digit has the place value 10^`place`. With v = m 2^e, m odd: for e < 0 the exact decimal
+/// expansion of v ends at the place 10^e with the digit 5, so a tie needs e == place; an
+/// integer (e >= 0) is left to the standard library whatever its digits (rare in a run).
+fn may_tie(v: f64, place: i32) -> bool {
+    let bits = v.to_bits();
+    let (biased, frac) = ((bits >> 52) & 0x7ff, bits & ((1 << 52) - 1));
+    let (m, e) = if biased == 0 {
+        (frac, -1074)
+    } else {
+        (frac | (1 << 52), biased as i32 - 1075)
+    };
+    let e = e + m.trailing_zeros() as i32;
+    e >= 0 || e == place
 }
 
 /// A non-zero decimal's sign, significant digits (no leading or trailing zeros) and the
@@ -337,6 +364,13 @@ mod tests {
         v.extend((0..400_000).map(|_| {
             let m: f64 = rng.random_range(-1.0..1.0);
             m * 10f64.powi(rng.random_range(-25..20))
+        }));
+        // Exact ties between two 17- or 16-digit decimals (m 2^-j with few fraction bits
+        // above 1e14, where ryu and the standard library break ties differently).
+        v.extend((0..200_000).map(|_| {
+            let int: u64 = rng.random_range(100_000_000_000_000..100_000_000_000_000_000);
+            let (j, frac) = (rng.random_range(1..5_i32), rng.random_range(0..16_u32));
+            (int as f64 + f64::from(frac) / 2f64.powi(j)) * [1.0, -1.0][(frac % 2) as usize]
         }));
         check(&v);
     }
