@@ -145,10 +145,12 @@ impl RobotField {
     pub fn new(name: &str) -> Self {
         // The record [name, ""] is "<field>,\n" with the field exactly as it sits mid-row.
         let mut w = csv::Writer::from_writer(Vec::new());
-        let bytes = match w.write_record([name, ""]).map(|_| w.into_inner()) {
-            Ok(Ok(b)) => b,
-            // Writing to a Vec cannot fail; fall back to the raw name.
-            _ => return RobotField(name.as_bytes().to_vec()),
+        // Writing to a Vec cannot fail; fall back to the raw name if it ever did.
+        if w.write_record([name, ""]).is_err() {
+            return RobotField(name.as_bytes().to_vec());
+        }
+        let Ok(bytes) = w.into_inner() else {
+            return RobotField(name.as_bytes().to_vec());
         };
         RobotField(bytes[..bytes.len().saturating_sub(2)].to_vec())
     }
