@@ -860,7 +860,6 @@ impl<'a> World<'a> {
     // One arm per call variant (27, covering the 34 fmi2* functions), each self-contained: the
     // real call beside the model's prediction, sharing only `self` and the masks. Its length is the size of the API, not
     // entangled logic; one fn per arm would only repeat each variant's fields in a signature.
-    #[allow(clippy::too_many_lines)]
     fn dispatch(&mut self, call: &Call) -> Result<(&'static str, Status, (Status, Logs)), String> {
         use allowed::*;
         // SAFETY (every call below): each array argument points to as many elements as its

@@ -118,10 +118,7 @@ pub fn preflight(sc: &crate::scenario::Scenario, i: usize) -> Option<Preflight> 
     // The loop the FMU closes is sampled at the scenario's h, whatever the spec names.
     spec.control_period = Some(sc.control_period);
     // The rho its followers are certified for: the smallest, as its FMU's u_max defaults to.
-    let u_limit = sc
-        .followers_of(i)
-        .filter_map(|j| sc.robots[j].rho())
-        .reduce(f64::min);
+    let u_limit = sc.followers_rho(i);
     let b = &r.body;
     let body = designer::actuators::Body {
         length: b.length,

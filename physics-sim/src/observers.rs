@@ -145,13 +145,7 @@ impl Metrics {
                 })
                 .collect(),
             leaders: sc.robots.iter().map(|r| r.leader).collect(),
-            rho_of_followers: (0..n)
-                .map(|i| {
-                    sc.followers_of(i)
-                        .filter_map(|j| sc.robots[j].rho())
-                        .reduce(f64::min)
-                })
-                .collect(),
+            rho_of_followers: (0..n).map(|i| sc.followers_rho(i)).collect(),
             k_omega: sc
                 .robots
                 .iter()

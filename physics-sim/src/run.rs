@@ -280,10 +280,7 @@ fn summarize(
     let leader_of = |root: usize| LeaderSummary {
         name: names[root].to_string(),
         max_accel: stats[root].max_accel,
-        rho: sc
-            .followers_of(root)
-            .filter_map(|j| sc.robots[j].rho())
-            .reduce(f64::min),
+        rho: sc.followers_rho(root),
         tolerance: stats[root].worst_excess.map_or(0.0, |(_, t)| t),
         within: stats[root].worst_excess.map(|(e, _)| e <= 0.0),
     };

@@ -164,6 +164,16 @@ impl Scenario {
     pub fn followers_of(&self, i: usize) -> impl Iterator<Item = usize> + '_ {
         (0..self.robots.len()).filter(move |&j| self.robots[j].leader == Some(i))
     }
+
+    /// The rho robot `i`'s followers are certified for: the smallest (the bound its realized
+    /// acceleration is checked against, and its FMU's u_max); None when it leads no certified
+    /// follower. (While the scenario is parsed, `followers_rho` below answers the same from the
+    /// raw tables and also names the follower.)
+    pub fn followers_rho(&self, i: usize) -> Option<f64> {
+        self.followers_of(i)
+            .filter_map(|j| self.robots[j].rho())
+            .reduce(f64::min)
+    }
 }
 
 #[derive(Deserialize)]
