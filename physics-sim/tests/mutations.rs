@@ -286,6 +286,7 @@ fn scenarios() -> Vec<PathBuf> {
     v
 }
 
+// Over 80 lines: one loop over the mutations whose checks read best together.
 #[test]
 fn mutated_scenarios_load_and_prepare_or_name_file_key_and_value() {
     let models = common::root().join("models");

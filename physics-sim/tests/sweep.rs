@@ -74,6 +74,7 @@ fn code(c: ExitCode) -> bool {
     c == ExitCode::SUCCESS
 }
 
+// Over 80 lines: one scenario (sweep, shard, merge, compare every output file) read top to bottom.
 #[test]
 fn merged_shards_equal_the_unsharded_sweep_byte_for_byte() {
     // 12 seeds (not 200: the property is per run, and 200 more runs would double the suite);
@@ -340,7 +341,8 @@ fn worst_run(name: &str, plant: PlantKind) -> WorstRun {
 }
 
 /// Checks the simulated worst case against the L1 figure on the unicycle plant; returns the
-/// (follower, simulated, L1, tolerance) lines.
+/// (follower, simulated, L1, tolerance) lines. Over 80 lines: one derivation of the tolerance
+/// beside the two runs it compares.
 fn check_unicycle_worst(name: &str) -> Vec<(String, f64, f64, f64)> {
     let r = worst_run(name, PlantKind::Unicycle);
     let h = r.sc.control_period;

@@ -67,6 +67,7 @@ fn blank_png_bytes(size: (u32, u32)) -> usize {
     std::fs::metadata(&p).unwrap().len() as usize
 }
 
+// Over 80 lines: one scenario (sweep, merge, each figure decoded and checked) read top to bottom.
 #[test]
 fn sweep_and_merge_write_the_histogram_and_the_worst_seed_figures() {
     let dir = common::scratch("figures");
