@@ -30,6 +30,16 @@ impl Method {
             Method::MinBound => "min-bound",
         }
     }
+
+    /// The method a spec's `method` key names, None for any other text.
+    pub fn from_key(key: &str) -> Option<Method> {
+        match key {
+            "theorem1" => Some(Method::Theorem1),
+            "theorem2" => Some(Method::Theorem2),
+            "min-bound" => Some(Method::MinBound),
+            _ => None,
+        }
+    }
 }
 
 /// How the per-channel noise bounds turn into Delta_ep, Delta_ev.
@@ -480,16 +490,13 @@ impl Spec {
 }
 
 fn parse_method(c: &Checker, method: &str) -> Result<Method, DesignError> {
-    match method {
-        "theorem1" => Ok(Method::Theorem1),
-        "theorem2" => Ok(Method::Theorem2),
-        "min-bound" => Ok(Method::MinBound),
-        other => Err(c.err(
+    Method::from_key(method).ok_or_else(|| {
+        c.err(
             "method",
-            format!("\"{other}\""),
+            format!("\"{method}\""),
             "must be one of \"theorem1\", \"theorem2\", \"min-bound\"",
-        )),
-    }
+        )
+    })
 }
 
 /// eps0 of (16) must lie in (0, min(alpha, 2 lambda)) (or (0, alpha)) so that xi > 0.

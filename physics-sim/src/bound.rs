@@ -199,6 +199,14 @@ impl Certificates {
         Certificates { per_robot }
     }
 
+    /// Robot `i`'s entry if it was made for this `spec` and `k` (else the caller computes anew).
+    fn made_for(&self, i: usize, spec: &designer::Spec, k: &[[f64; 4]; 2]) -> Option<&Certified> {
+        self.per_robot
+            .get(i)?
+            .as_ref()
+            .filter(|c| c.spec == *spec && c.k == *k)
+    }
+
     /// Robot `i`'s certificate if it was made for this `spec` and `k`.
     pub fn get(
         &self,
@@ -206,10 +214,7 @@ impl Certificates {
         spec: &designer::Spec,
         k: &[[f64; 4]; 2],
     ) -> Option<&CertifiedBound> {
-        match self.per_robot.get(i)? {
-            Some(c) if c.spec == *spec && c.k == *k => Some(&c.bound),
-            _ => None,
-        }
+        self.made_for(i, spec, k).map(|c| &c.bound)
     }
 
     /// Robot `i`'s sampled-loop certificate if it was made for this `spec` and `k`.
@@ -219,10 +224,7 @@ impl Certificates {
         spec: &designer::Spec,
         k: &[[f64; 4]; 2],
     ) -> Option<&SampledCertificate> {
-        match self.per_robot.get(i)? {
-            Some(c) if c.spec == *spec && c.k == *k => Some(&c.sampled),
-            _ => None,
-        }
+        self.made_for(i, spec, k).map(|c| &c.sampled)
     }
 
     /// Robot `i`'s pre-flight verdict if it was made for this `spec` and `k`.
@@ -232,10 +234,7 @@ impl Certificates {
         spec: &designer::Spec,
         k: &[[f64; 4]; 2],
     ) -> Option<&Preflight> {
-        match self.per_robot.get(i)? {
-            Some(c) if c.spec == *spec && c.k == *k => Some(&c.preflight),
-            _ => None,
-        }
+        self.made_for(i, spec, k).map(|c| &c.preflight)
     }
 
     /// Robot `i`'s certificate: the prepared one, else certified now (a run without a
@@ -272,7 +271,7 @@ pub fn sampled_or_compute(
 pub fn certify(spec: &designer::Spec, k: &[[f64; 4]; 2]) -> CertifiedBound {
     let kind = match spec.method {
         Method::Theorem1 => "theorem1-r",
-        _ => "theorem2-e_p_bar",
+        Method::Theorem2 | Method::MinBound => "theorem2-e_p_bar",
     };
     let km = DMatrix::from_fn(2, 4, |i, j| k[i][j]);
     // The designer reports errors as values; a panic there must not take the run down with it.
@@ -300,7 +299,7 @@ pub fn certify(spec: &designer::Spec, k: &[[f64; 4]; 2]) -> CertifiedBound {
         Ok(Ok(r)) => {
             let bound = match spec.method {
                 Method::Theorem1 => r.bounds.r,
-                _ => r.bounds.e_p_bar,
+                Method::Theorem2 | Method::MinBound => r.bounds.e_p_bar,
             };
             CertifiedBound {
                 bound,

@@ -132,11 +132,14 @@ impl DesignSpec {
         Ok(DesignSpec { file, table })
     }
 
-    fn method(&self) -> &str {
-        self.table
+    /// The `method` key as written (for messages) and the method it names.
+    fn method(&self) -> (&str, Option<Method>) {
+        let key = self
+            .table
             .get("method")
             .and_then(toml::Value::as_str)
-            .unwrap_or("")
+            .unwrap_or("");
+        (key, Method::from_key(key))
     }
 
     /// The spec with `key` = `value` (and the scenario's control period when the spec names
@@ -163,7 +166,7 @@ impl DesignSpec {
             invalid(
                 &self.file,
                 "method",
-                format!("\"{}\"", self.method()),
+                format!("\"{}\"", self.method().0),
                 why.to_string(),
             )
         };
@@ -172,20 +175,20 @@ impl DesignSpec {
             Some(GridKey::Alpha) => {
                 t.insert("alpha".into(), toml::Value::Float(value));
             }
-            Some(GridKey::B) => match self.method() {
-                "theorem2" | "min-bound" => {
+            Some(GridKey::B) => match self.method().1 {
+                Some(Method::Theorem2 | Method::MinBound) => {
                     set(&mut t, "theorem2", "b", &["b_from", "b_to", "b_points"])
                 }
-                _ => {
+                Some(Method::Theorem1) | None => {
                     return Err(wrong(
                         "a b grid needs Theorem 2's b: method theorem2 or min-bound",
                     ));
                 }
             },
-            Some(GridKey::SMax) => match self.method() {
-                "theorem1" => set(&mut t, "theorem1", "s_max", &[]),
-                "min-bound" => set(&mut t, "min_bound", "s_max", &[]),
-                _ => {
+            Some(GridKey::SMax) => match self.method().1 {
+                Some(Method::Theorem1) => set(&mut t, "theorem1", "s_max", &[]),
+                Some(Method::MinBound) => set(&mut t, "min_bound", "s_max", &[]),
+                Some(Method::Theorem2) | None => {
                     return Err(wrong(
                         "an s_max grid needs a gain budget: method theorem1 or min-bound",
                     ));
