@@ -74,6 +74,19 @@ pub const DEFAULT_BODY: [(&str, f64); 9] = [
     ("v_min", 0.01),
 ];
 
+/// The longitudinal acceleration two wheels at torque `tau_max` each give a body of `mass` on
+/// wheels of `wheel_radius`: a_long,max = 2 tau_max / (m r_w) (N m, kg, m -> m/s^2). The one home
+/// of this rule: the designer's checks and the testbench's plant both use it.
+pub fn accel_for_tau_max(tau_max: f64, mass: f64, wheel_radius: f64) -> f64 {
+    2.0 * tau_max / (mass * wheel_radius)
+}
+
+/// The wheel torque per wheel that gives the longitudinal acceleration `accel`:
+/// tau_max = a m r_w / 2, the inverse of [`accel_for_tau_max`].
+pub fn tau_max_for_accel(accel: f64, mass: f64, wheel_radius: f64) -> f64 {
+    accel * mass * wheel_radius / 2.0
+}
+
 /// A validated body.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Body {
@@ -128,7 +141,11 @@ impl Body {
                 ));
             }
             (Some(t), None) => Some(positive("tau_max", t)?),
-            (None, Some(a)) => Some(positive("accel_limit", a)? * mass * wheel_radius / 2.0),
+            (None, Some(a)) => Some(tau_max_for_accel(
+                positive("accel_limit", a)?,
+                mass,
+                wheel_radius,
+            )),
             (None, None) => None,
         };
         let v_min = val("v_min", raw.v_min)?;
@@ -186,7 +203,7 @@ impl Body {
     /// The longitudinal acceleration both wheels at tau_max give, 2 tau_max / (m r_w).
     pub fn accel_limit(&self) -> Option<f64> {
         self.tau_max
-            .map(|t| 2.0 * t / (self.mass * self.wheel_radius))
+            .map(|t| accel_for_tau_max(t, self.mass, self.wheel_radius))
     }
 
     /// The speed the inversion of (6) divides by at worst: max(speed_min, v_min).
@@ -781,7 +798,7 @@ fn remedy(
     Remedy {
         u_max,
         tau_max,
-        accel_limit: tau_max.map(|t| 2.0 * t / (body.mass * body.wheel_radius)),
+        accel_limit: tau_max.map(|t| accel_for_tau_max(t, body.mass, body.wheel_radius)),
         noise_scale,
         speed_min,
     }

@@ -220,7 +220,7 @@ fn design_link(
         rho,
         u_max,
         tau_max,
-        accel_limit: 2.0 * tau_max / (body.mass * body.wheel_radius),
+        accel_limit: crate::actuators::accel_for_tau_max(tau_max, body.mass, body.wheel_radius),
         bound: res.bounds.e_p_bar.or(res.bounds.r),
         e_p_sampled: res.sampled.as_ref().map(|s| s.e_p_sampled),
         result: res,
@@ -250,7 +250,8 @@ pub fn design_chain(spec: &Spec, robots: usize) -> Result<ChainResult, DesignErr
             "design-chain needs the robot's [body]",
         )
     })?;
-    let tau_of = |accel: f64| accel * body.mass * body.wheel_radius / 2.0;
+    let tau_of =
+        |accel: f64| crate::actuators::tau_max_for_accel(accel, body.mass, body.wheel_radius);
     let mut links = Vec::with_capacity(robots - 1);
     let mut rho = spec.rho;
     for robot in 1..robots {
