@@ -173,7 +173,7 @@ impl Body {
                 "omega_max",
                 raw.omega_max
                     // The FMU's default (the law's own), no clipping in practice.
-                    .unwrap_or(fmu::law::Params::default().omega_max),
+                    .unwrap_or(formation_law::Params::default().omega_max),
             )?,
             k_v: val("k_v", raw.k_v)?,
             k_omega: val("k_omega", raw.k_omega)?,

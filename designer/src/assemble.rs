@@ -225,7 +225,10 @@ pub(crate) fn theorem1_certify(spec: &Spec, k: &DMatrix<f64>) -> Result<DesignRe
     )
 }
 
-#[allow(clippy::too_many_arguments)]
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the parts of one Theorem 1 result (method, K, R, S, delta, the solves, assumptions, axes) that its two callers produce differently"
+)]
 fn theorem1_result(
     spec: &Spec,
     method: ResultMethod,
@@ -455,7 +458,6 @@ fn theorem2_kind(spec: &Spec, certify: bool) -> (ResultMethod, f64, Option<f64>)
 }
 
 /// The inequalities of Theorem 2 re-assembled at the point: (29), (28a), (28b), the scalars.
-#[allow(clippy::too_many_arguments)]
 fn theorem2_checks(
     spec: &Spec,
     b: f64,

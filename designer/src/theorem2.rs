@@ -137,7 +137,10 @@ impl Target {
 /// problem's scale). An optimum with a non-negative objective or beta1 at the margin is degenerate
 /// (R -> 0, K meaningless; docs/paper.md: b below about 2.45) and is refused. With
 /// `Target::Velocity`, R_r is Remark 5's, and sqrt(gamma1 c) bounds ||e_v|| instead of ||e_p||.
-#[allow(clippy::too_many_arguments)]
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the inputs of Theorem 2 as the paper names them (A, B, alpha, b, Omega), its scale, target, settings and input bound; a struct would only rename them"
+)]
 pub fn design(
     a: &DMatrix<f64>,
     b: &DMatrix<f64>,
@@ -231,7 +234,10 @@ impl BoundProgram {
         }
     }
 
-    #[allow(clippy::too_many_arguments)]
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "the data of (29)-(30) as the paper names them (A, B, S, alpha, the bound data) with the cap and margin; a struct would only rename them"
+    )]
     fn constrain(
         &mut self,
         a: &DMatrix<f64>,
@@ -334,7 +340,10 @@ pub fn certify(
 /// The minimum-bound design: minimise e_p_bar of (38) itself over R, S, beta, delta with gamma1 = 1,
 /// the gain budget ||S||_2 <= s_max and the velocity cap R_vv < (1/eps0_cap) I. As posed without a
 /// budget it is ill-conditioned (docs/paper.md); its K is whatever meets the budget, its bound is the claim.
-#[allow(clippy::too_many_arguments)]
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the inputs of the bound program (A, B, alpha, the bound data, the budget, the scale, settings, input bound); a struct would only rename them"
+)]
 pub fn min_bound(
     a: &DMatrix<f64>,
     b: &DMatrix<f64>,
@@ -450,7 +459,10 @@ pub fn input_peak(pt: &Point, level: f64) -> f64 {
 /// Adds the input bound at `il` to a program: t_i >= 1/y_i for y = (beta1, beta2, delta) (reusing
 /// the epigraphs `ts` when the program has them), `sum_i w_i t_i <= c0` (so c <= c0) and
 /// `[[R, S^T], [S, (1 - margin) (u_max^2 / c0) I]] >= 0` (strict by the relative margin).
-#[allow(clippy::too_many_arguments)]
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the program, the variables it constrains (R, S, the scalars and their epigraphs) and the bound data; a struct would only rename them"
+)]
 fn constrain_input(
     prog: &mut Program,
     r: &MatExpr,

@@ -162,7 +162,10 @@ fn body_keys_are_the_scenarios_and_bad_values_name_the_key() {
 /// the follower moving at speed v0 along x plus its error velocity, the inversion of (6) and the
 /// inner loop's yaw servo at `sub` physics steps a period; returns the peaks after `settle`
 /// periods of (||u||, |omega|, |omega_(k+1) - omega_k|, larger wheel torque).
-#[allow(clippy::too_many_arguments)]
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the loop's gain, body, period and speed, its length and settling time, and the two input sequences each test varies"
+)]
 fn simulate(
     k: &DMatrix<f64>,
     body: &Body,

@@ -151,7 +151,6 @@ fn the_sampled_figure_is_never_below_the_worst_case_on_random_loops() {
 /// Simulates the sampled loop of one axis pair with `sub` steps per period (the exact
 /// transition over each sub-step, s constant on it) and returns the largest ||e_p|| seen after
 /// `settle` periods.
-#[allow(clippy::too_many_arguments)]
 fn simulate(
     k: &DMatrix<f64>,
     h: f64,
