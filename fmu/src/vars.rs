@@ -172,6 +172,7 @@ const fn var(
     }
 }
 
+use crate::law::names;
 use Causality::{Input, Output, Parameter};
 use Rule::{Finite, NonNegative, Positive};
 
@@ -183,7 +184,7 @@ pub const N_VARIABLES: usize = 32;
 pub const VARIABLES: [Variable; N_VARIABLES] = [
     var(
         Vr::K11,
-        "K[1,1]",
+        names::K[0][0],
         Parameter,
         "1/s2",
         Finite,
@@ -191,7 +192,7 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
     ),
     var(
         Vr::K12,
-        "K[1,2]",
+        names::K[0][1],
         Parameter,
         "1/s2",
         Finite,
@@ -199,7 +200,7 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
     ),
     var(
         Vr::K13,
-        "K[1,3]",
+        names::K[0][2],
         Parameter,
         "1/s",
         Finite,
@@ -207,7 +208,7 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
     ),
     var(
         Vr::K14,
-        "K[1,4]",
+        names::K[0][3],
         Parameter,
         "1/s",
         Finite,
@@ -215,7 +216,7 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
     ),
     var(
         Vr::K21,
-        "K[2,1]",
+        names::K[1][0],
         Parameter,
         "1/s2",
         Finite,
@@ -223,7 +224,7 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
     ),
     var(
         Vr::K22,
-        "K[2,2]",
+        names::K[1][1],
         Parameter,
         "1/s2",
         Finite,
@@ -231,7 +232,7 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
     ),
     var(
         Vr::K23,
-        "K[2,3]",
+        names::K[1][2],
         Parameter,
         "1/s",
         Finite,
@@ -239,7 +240,7 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
     ),
     var(
         Vr::K24,
-        "K[2,4]",
+        names::K[1][3],
         Parameter,
         "1/s",
         Finite,
@@ -247,7 +248,7 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
     ),
     var(
         Vr::DX0,
-        "d_x0",
+        names::D_X0,
         Parameter,
         "m",
         Finite,
@@ -255,7 +256,7 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
     ),
     var(
         Vr::DXF,
-        "d_xf",
+        names::D_XF,
         Parameter,
         "m",
         Finite,
@@ -263,7 +264,7 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
     ),
     var(
         Vr::DY0,
-        "d_y0",
+        names::D_Y0,
         Parameter,
         "m",
         Finite,
@@ -271,7 +272,7 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
     ),
     var(
         Vr::DYF,
-        "d_yf",
+        names::D_YF,
         Parameter,
         "m",
         Finite,
@@ -279,7 +280,7 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
     ),
     var(
         Vr::LambdaD,
-        "lambda_d",
+        names::LAMBDA_D,
         Parameter,
         "1/s",
         NonNegative,
@@ -287,7 +288,7 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
     ),
     var(
         Vr::VMin,
-        "v_min",
+        names::V_MIN,
         Parameter,
         "m/s",
         Positive,
@@ -295,7 +296,7 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
     ),
     var(
         Vr::UMax,
-        "u_max",
+        names::U_MAX,
         Parameter,
         "m/s2",
         NonNegative,
@@ -303,7 +304,7 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
     ),
     var(
         Vr::AMax,
-        "a_max",
+        names::A_MAX,
         Parameter,
         "m/s2",
         NonNegative,
@@ -311,7 +312,7 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
     ),
     var(
         Vr::OmegaMax,
-        "omega_max",
+        names::OMEGA_MAX,
         Parameter,
         "rad/s",
         NonNegative,
@@ -319,7 +320,7 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
     ),
     var(
         Vr::RelX,
-        "rel_x",
+        names::REL_X,
         Input,
         "m",
         Finite,
@@ -327,7 +328,7 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
     ),
     var(
         Vr::RelY,
-        "rel_y",
+        names::REL_Y,
         Input,
         "m",
         Finite,
@@ -335,7 +336,7 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
     ),
     var(
         Vr::RelVx,
-        "rel_vx",
+        names::REL_VX,
         Input,
         "m/s",
         Finite,
@@ -343,7 +344,7 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
     ),
     var(
         Vr::RelVy,
-        "rel_vy",
+        names::REL_VY,
         Input,
         "m/s",
         Finite,
@@ -351,16 +352,23 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
     ),
     var(
         Vr::Theta,
-        "theta",
+        names::THETA,
         Input,
         "rad",
         Finite,
         "Follower heading theta of (1)",
     ),
-    var(Vr::V, "v", Input, "m/s", Finite, "Follower speed v of (1)"),
+    var(
+        Vr::V,
+        names::V,
+        Input,
+        "m/s",
+        Finite,
+        "Follower speed v of (1)",
+    ),
     var(
         Vr::A,
-        "a",
+        names::A,
         Output,
         "m/s2",
         Finite,
@@ -368,7 +376,7 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
     ),
     var(
         Vr::Omega,
-        "omega",
+        names::OMEGA,
         Output,
         "rad/s",
         Finite,
@@ -376,7 +384,7 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
     ),
     var(
         Vr::EPx,
-        "e_px",
+        names::E[0],
         Output,
         "m",
         Finite,
@@ -384,7 +392,7 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
     ),
     var(
         Vr::EPy,
-        "e_py",
+        names::E[1],
         Output,
         "m",
         Finite,
@@ -392,7 +400,7 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
     ),
     var(
         Vr::EVx,
-        "e_vx",
+        names::E[2],
         Output,
         "m/s",
         Finite,
@@ -400,7 +408,7 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
     ),
     var(
         Vr::EVy,
-        "e_vy",
+        names::E[3],
         Output,
         "m/s",
         Finite,
@@ -408,7 +416,7 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
     ),
     var(
         Vr::U1,
-        "u1",
+        names::U[0],
         Output,
         "m/s2",
         Finite,
@@ -416,7 +424,7 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
     ),
     var(
         Vr::U2,
-        "u2",
+        names::U[1],
         Output,
         "m/s2",
         Finite,
@@ -424,7 +432,7 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
     ),
     Variable {
         vr: Vr::Limited,
-        name: "limited",
+        name: names::LIMITED,
         causality: Output,
         ty: VarType::Integer,
         unit: "",
@@ -586,6 +594,36 @@ mod tests {
                 v.causality == Causality::Output
             );
         }
+    }
+
+    #[test]
+    fn names_are_formation_laws_in_value_reference_order() {
+        // The table names each variable with a constant of `formation_law::names`; this pins
+        // which constant goes with which causality, so the SSP writer and the testbench, which
+        // use the arrays, wire the same variables as the model description declares.
+        let of = |c| {
+            VARIABLES
+                .iter()
+                .filter(move |v| v.causality == c)
+                .map(|v| v.name)
+        };
+        assert!(of(Causality::Parameter).eq(names::PARAMETERS));
+        assert!(of(Causality::Input).eq(names::INPUTS));
+        assert!(of(Causality::Output).eq(names::OUTPUTS));
+        assert!(
+            REAL_OUTPUTS
+                .iter()
+                .map(|v| v.variable().name)
+                .eq(names::REAL_OUTPUTS)
+        );
+        for (i, row) in K.iter().enumerate() {
+            for (j, vr) in row.iter().enumerate() {
+                assert_eq!(vr.variable().name, names::K[i][j]);
+            }
+        }
+        let commands = [Vr::A.variable().name, Vr::Omega.variable().name];
+        assert_eq!(commands, names::COMMANDS);
+        assert_eq!(Vr::Limited.variable().name, names::LIMITED);
     }
 
     #[test]

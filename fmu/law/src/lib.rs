@@ -8,6 +8,10 @@
 //!   `omega = (-sin(theta) u1 + cos(theta) u2) / v_eff`, where
 //!   `v_eff = sign(v) max(|v|, v_min)` with `sign(0) = +1` keeps the inverse defined (Remark 2);
 //! - the actuator saturation `|a| <= a_max`, `|omega| <= omega_max`.
+//!
+//! [`names`] holds the FMU's variable names (docs/fmu.md), one home for every crate that names them.
+
+pub mod names;
 
 /// Everything the law is parameterised by (the FMU's parameters).
 #[derive(Debug, Clone, Copy, PartialEq)]

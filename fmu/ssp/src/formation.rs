@@ -7,15 +7,28 @@ use crate::model::{
     System, VarType,
 };
 use crate::validate::SspError;
+use formation_law::names;
 
 /// The world component's name.
 pub const WORLD: &str = "world";
-/// The controller's inputs; the world exposes them per robot R as `R.NAME`.
-pub const CONTROLLER_INPUTS: [&str; 6] = ["rel_x", "rel_y", "rel_vx", "rel_vy", "theta", "v"];
-/// The controller's commands; the world takes them per robot R as `R.NAME`.
-pub const COMMANDS: [&str; 2] = ["a", "omega"];
-/// The world's other Real outputs per robot R (`R.x`, ...), declared for observation.
-pub const WORLD_OBSERVED: [&str; 8] = ["x", "y", "vx", "vy", "e_px", "e_py", "e_vx", "e_vy"];
+/// The controller's inputs (the FMU's names, `formation_law::names::INPUTS`); the world exposes
+/// them per robot R as `R.NAME`.
+pub const CONTROLLER_INPUTS: [&str; 6] = names::INPUTS;
+/// The controller's commands (`formation_law::names::COMMANDS`); the world takes them per robot
+/// R as `R.NAME`.
+pub const COMMANDS: [&str; 2] = names::COMMANDS;
+/// The world's other Real outputs per robot R (`R.x`, ...), declared for observation: the true
+/// state and the true error e of (3)-(4), named as the controller names its e.
+pub const WORLD_OBSERVED: [&str; 8] = [
+    "x",
+    "y",
+    "vx",
+    "vy",
+    names::E[0],
+    names::E[1],
+    names::E[2],
+    names::E[3],
+];
 
 /// The controller component of robot `robot`: `ROBOT_ctrl` (a suffix, so that robots `r1` and
 /// `r10` give no prefix pair for fmpy).

@@ -1,0 +1,67 @@
+//! The FMU's variable names (the contract of docs/fmu.md), in one place: the FMU's variable table,
+//! the SSP writer and the testbench's importers all name the controller's variables with these
+//! constants. Each array is in value-reference order.
+
+/// `K[i,j]`: entry (i, j) of the gain K of u = K e (9), row by row (`K[0][0]` = "K[1,1]").
+pub const K: [[&str; 4]; 2] = [
+    ["K[1,1]", "K[1,2]", "K[1,3]", "K[1,4]"],
+    ["K[2,1]", "K[2,2]", "K[2,3]", "K[2,4]"],
+];
+/// d_x(0) of the desired offset d(t) = d_f + (d_0 - d_f) exp(-lambda_d t) (Assumption 1).
+pub const D_X0: &str = "d_x0";
+/// d_x(inf), the final desired offset in x.
+pub const D_XF: &str = "d_xf";
+/// d_y(0) of the desired offset.
+pub const D_Y0: &str = "d_y0";
+/// d_y(inf), the final desired offset in y.
+pub const D_YF: &str = "d_yf";
+/// lambda_d, the decay rate of the desired offset.
+pub const LAMBDA_D: &str = "lambda_d";
+/// v_min, the speed guard of the inversion of (6) (Remark 2).
+pub const V_MIN: &str = "v_min";
+/// u_max, the bound on ||u||_2 (a leader's u_max is the rho its followers assume).
+pub const U_MAX: &str = "u_max";
+/// a_max, the saturation of the commanded acceleration a.
+pub const A_MAX: &str = "a_max";
+/// omega_max, the saturation of the commanded turn rate omega.
+pub const OMEGA_MAX: &str = "omega_max";
+/// Every parameter: the eight gains row by row, then the offset, lambda_d and the limits, in
+/// the order of the fields of [`crate::Params`].
+pub const PARAMETERS: [&str; 17] = [
+    K[0][0], K[0][1], K[0][2], K[0][3], K[1][0], K[1][1], K[1][2], K[1][3], D_X0, D_XF, D_Y0, D_YF,
+    LAMBDA_D, V_MIN, U_MAX, A_MAX, OMEGA_MAX,
+];
+
+/// Measured x^f - x^l, the relative position of (3), x component.
+pub const REL_X: &str = "rel_x";
+/// Measured y^f - y^l, the relative position of (3), y component.
+pub const REL_Y: &str = "rel_y";
+/// Measured relative velocity of (4), x component.
+pub const REL_VX: &str = "rel_vx";
+/// Measured relative velocity of (4), y component.
+pub const REL_VY: &str = "rel_vy";
+/// The follower's heading theta of (1).
+pub const THETA: &str = "theta";
+/// The follower's speed v of (1).
+pub const V: &str = "v";
+/// The inputs, in the order of the fields of [`crate::Inputs`] and of [`crate::Jacobian`]'s
+/// columns.
+pub const INPUTS: [&str; crate::N_INPUTS] = [REL_X, REL_Y, REL_VX, REL_VY, THETA, V];
+
+/// The commanded acceleration a of the unicycle (1), from the inversion of (6).
+pub const A: &str = "a";
+/// The commanded turn rate omega of the unicycle (1), from the inversion of (6).
+pub const OMEGA: &str = "omega";
+/// The commands the plant takes: a, omega.
+pub const COMMANDS: [&str; 2] = [A, OMEGA];
+
+/// The error e of (3)-(4) as the controller sees it: e_px, e_py, e_vx, e_vy.
+pub const E: [&str; 4] = ["e_px", "e_py", "e_vx", "e_vy"];
+/// The Cartesian command u = K e of (9) after the u_max bound: u1, u2.
+pub const U: [&str; 2] = ["u1", "u2"];
+/// The Integer output: the bit set [`crate::Active::bits`] of the limits that engaged.
+pub const LIMITED: &str = "limited";
+/// The Real outputs, in value-reference order: the commands, e, u.
+pub const REAL_OUTPUTS: [&str; 8] = [A, OMEGA, E[0], E[1], E[2], E[3], U[0], U[1]];
+/// Every output (Real and Integer), in value-reference order.
+pub const OUTPUTS: [&str; 9] = [A, OMEGA, E[0], E[1], E[2], E[3], U[0], U[1], LIMITED];
