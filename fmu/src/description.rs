@@ -75,7 +75,30 @@ pub fn initial_dependencies(vr: Vr) -> Vec<Vr> {
             .copied()
             .chain([Vr::VMin, Vr::UMax, Vr::AMax, Vr::OmegaMax])
             .collect(),
-        _ => vec![],
+        // Not an output: no dependencies.
+        Vr::K11
+        | Vr::K12
+        | Vr::K13
+        | Vr::K14
+        | Vr::K21
+        | Vr::K22
+        | Vr::K23
+        | Vr::K24
+        | Vr::DX0
+        | Vr::DXF
+        | Vr::DY0
+        | Vr::DYF
+        | Vr::LambdaD
+        | Vr::VMin
+        | Vr::UMax
+        | Vr::AMax
+        | Vr::OmegaMax
+        | Vr::RelX
+        | Vr::RelY
+        | Vr::RelVx
+        | Vr::RelVy
+        | Vr::Theta
+        | Vr::V => vec![],
     };
     deps.extend_from_slice(vr.output_dependencies().unwrap_or(&[]));
     deps.sort_by_key(|v| *v as usize);

@@ -67,7 +67,16 @@ impl Model {
             Vr::RelVy => &mut x.rel_vy,
             Vr::Theta => &mut x.theta,
             Vr::V => &mut x.v,
-            _ => return None,
+            // Outputs have no slot: they are computed by the law.
+            Vr::A
+            | Vr::Omega
+            | Vr::EPx
+            | Vr::EPy
+            | Vr::EVx
+            | Vr::EVy
+            | Vr::U1
+            | Vr::U2
+            | Vr::Limited => return None,
         })
     }
 
@@ -140,7 +149,31 @@ pub fn output(out: &Outputs, vr: Vr) -> Option<f64> {
         Vr::EVy => out.e[3],
         Vr::U1 => out.u[0],
         Vr::U2 => out.u[1],
-        _ => return None,
+        // Parameters, inputs and the Integer output.
+        Vr::K11
+        | Vr::K12
+        | Vr::K13
+        | Vr::K14
+        | Vr::K21
+        | Vr::K22
+        | Vr::K23
+        | Vr::K24
+        | Vr::DX0
+        | Vr::DXF
+        | Vr::DY0
+        | Vr::DYF
+        | Vr::LambdaD
+        | Vr::VMin
+        | Vr::UMax
+        | Vr::AMax
+        | Vr::OmegaMax
+        | Vr::RelX
+        | Vr::RelY
+        | Vr::RelVx
+        | Vr::RelVy
+        | Vr::Theta
+        | Vr::V
+        | Vr::Limited => return None,
     })
 }
 
@@ -149,7 +182,37 @@ pub fn output(out: &Outputs, vr: Vr) -> Option<f64> {
 pub fn output_integer(out: &Outputs, vr: Vr) -> Option<i32> {
     match vr {
         Vr::Limited => Some(out.active.bits()),
-        _ => None,
+        Vr::K11
+        | Vr::K12
+        | Vr::K13
+        | Vr::K14
+        | Vr::K21
+        | Vr::K22
+        | Vr::K23
+        | Vr::K24
+        | Vr::DX0
+        | Vr::DXF
+        | Vr::DY0
+        | Vr::DYF
+        | Vr::LambdaD
+        | Vr::VMin
+        | Vr::UMax
+        | Vr::AMax
+        | Vr::OmegaMax
+        | Vr::RelX
+        | Vr::RelY
+        | Vr::RelVx
+        | Vr::RelVy
+        | Vr::Theta
+        | Vr::V
+        | Vr::A
+        | Vr::Omega
+        | Vr::EPx
+        | Vr::EPy
+        | Vr::EVx
+        | Vr::EVy
+        | Vr::U1
+        | Vr::U2 => None,
     }
 }
 
@@ -164,7 +227,31 @@ pub fn jacobian_row(jac: &law::Jacobian, vr: Vr) -> Option<&[f64; law::N_INPUTS]
         Vr::EVy => &jac.e[3],
         Vr::U1 => &jac.u[0],
         Vr::U2 => &jac.u[1],
-        _ => return None,
+        // `limited` is piecewise constant: it has no row (no directional derivative).
+        Vr::K11
+        | Vr::K12
+        | Vr::K13
+        | Vr::K14
+        | Vr::K21
+        | Vr::K22
+        | Vr::K23
+        | Vr::K24
+        | Vr::DX0
+        | Vr::DXF
+        | Vr::DY0
+        | Vr::DYF
+        | Vr::LambdaD
+        | Vr::VMin
+        | Vr::UMax
+        | Vr::AMax
+        | Vr::OmegaMax
+        | Vr::RelX
+        | Vr::RelY
+        | Vr::RelVx
+        | Vr::RelVy
+        | Vr::Theta
+        | Vr::V
+        | Vr::Limited => return None,
     })
 }
 

@@ -116,7 +116,7 @@ impl Variable {
         };
         let min = match self.causality {
             Causality::Parameter => self.rule.xml_min(),
-            _ => None,
+            Causality::Input | Causality::Output => None,
         };
         fmi2cs::Variable {
             vr: self.vr.raw(),
@@ -503,7 +503,29 @@ impl Vr {
             // u bounded through the measurements, a clipped also through theta, omega clipped
             // and the v guard through theta and v.
             Vr::Omega | Vr::Limited => &INPUTS,
-            _ => return None,
+            Vr::K11
+            | Vr::K12
+            | Vr::K13
+            | Vr::K14
+            | Vr::K21
+            | Vr::K22
+            | Vr::K23
+            | Vr::K24
+            | Vr::DX0
+            | Vr::DXF
+            | Vr::DY0
+            | Vr::DYF
+            | Vr::LambdaD
+            | Vr::VMin
+            | Vr::UMax
+            | Vr::AMax
+            | Vr::OmegaMax
+            | Vr::RelX
+            | Vr::RelY
+            | Vr::RelVx
+            | Vr::RelVy
+            | Vr::Theta
+            | Vr::V => return None,
         })
     }
 }

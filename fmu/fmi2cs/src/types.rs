@@ -13,6 +13,8 @@ pub const WARNING: Status = 1;
 pub const DISCARD: Status = 2;
 pub const ERROR: Status = 3;
 pub const FATAL: Status = 4;
+/// `fmi2Pending`: only `fmi2DoStep` of an asynchronous FMU returns it (this layer never does).
+pub const PENDING: Status = 5;
 
 pub const TRUE: Boolean = 1;
 pub const FALSE: Boolean = 0;
@@ -72,6 +74,32 @@ pub fn status_name(s: Status) -> &'static str {
         DISCARD => "fmi2Discard",
         ERROR => "fmi2Error",
         FATAL => "fmi2Fatal",
-        _ => "fmi2Pending",
+        PENDING => "fmi2Pending",
+        // A c_int is an open set: anything else is no fmi2Status, not fmi2Pending.
+        _ => "not an fmi2Status",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn status_names_follow_the_header_and_unknown_codes_are_not_named_pending() {
+        let named = [OK, WARNING, DISCARD, ERROR, FATAL, PENDING].map(status_name);
+        assert_eq!(
+            named,
+            [
+                "fmi2OK",
+                "fmi2Warning",
+                "fmi2Discard",
+                "fmi2Error",
+                "fmi2Fatal",
+                "fmi2Pending"
+            ]
+        );
+        for code in [-1, 6, 42] {
+            assert_eq!(status_name(code), "not an fmi2Status", "{code}");
+        }
     }
 }
