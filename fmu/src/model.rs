@@ -4,7 +4,6 @@
 
 use crate::law::{self, Inputs, Outputs, Params};
 use crate::vars::{Causality, Rule, Vr};
-use std::fmt;
 
 /// Parameters, inputs and time of one instance.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -16,20 +15,13 @@ pub struct Model {
 }
 
 /// A value that a variable's [`Rule`] rejects.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{name} = {value} rejected: {why}")]
 pub struct InvalidValue {
     pub name: &'static str,
     pub value: f64,
     pub why: &'static str,
 }
-
-impl fmt::Display for InvalidValue {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{} = {} rejected: {}", self.name, self.value, self.why)
-    }
-}
-
-impl std::error::Error for InvalidValue {}
 
 impl Model {
     /// The value of a parameter or input; `None` for an output (see [`output`]). Read through

@@ -19,8 +19,13 @@ pub enum PackError {
     #[error(transparent)]
     Archive(#[from] ArchiveError),
     /// The base FMU's start-value resource is not one this binary reads.
-    #[error("{}: {message}", path.display())]
-    StartValues { path: PathBuf, message: String },
+    #[error("{}: {source}", path.display())]
+    StartValues {
+        path: PathBuf,
+        /// Boxed: the file error is large and packing's Result is passed around.
+        #[source]
+        source: Box<crate::startfile::StartFileError>,
+    },
     /// A gain is not a finite number.
     #[error("K[{},{}] = {value} is not a finite number", row + 1, col + 1)]
     BadGain { row: usize, col: usize, value: f64 },
@@ -84,10 +89,11 @@ pub fn export_with_gains(
     let text = read_entry(base_fmu, &entry)?;
     let shown = format!("{}!{entry}", base_fmu.display());
     let text = String::from_utf8_lossy(&text);
-    let mut start = crate::startfile::parse(&text, &shown).map_err(|e| PackError::StartValues {
-        path: base_fmu.to_path_buf(),
-        message: e.to_string(),
-    })?;
+    let mut start =
+        crate::startfile::parse(&text, &shown).map_err(|source| PackError::StartValues {
+            path: base_fmu.to_path_buf(),
+            source: Box::new(source),
+        })?;
     for (vrs, values) in crate::vars::K.iter().zip(k.iter()) {
         for (&vr, &value) in vrs.iter().zip(values) {
             // Finite was checked above; K has no other rule.

@@ -14,9 +14,8 @@
 //! | 8 n | the parameters and inputs in value-reference order, f64 |
 //! | 1 | flags: bit 0 = guard already reported |
 
-use crate::model::Model;
+use crate::model::{InvalidValue, Model};
 use crate::vars::{Causality, VARIABLES};
-use std::fmt;
 
 /// The serialized format's version.
 pub const VERSION: u32 = 1;
@@ -31,16 +30,15 @@ pub struct Snapshot {
 }
 
 /// Why a byte string is not a state of this FMU.
-#[derive(Debug, Clone, PartialEq)]
-pub struct DecodeError(pub String);
-
-impl fmt::Display for DecodeError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "serialized FMU state rejected: {}", self.0)
-    }
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DecodeError {
+    /// The layout is not this FMU's: magic, version, GUID, length or flags.
+    #[error("serialized FMU state rejected: {0}")]
+    Layout(String),
+    /// A stored value (or the time) breaks its variable's rule.
+    #[error("serialized FMU state rejected: {0}")]
+    Value(#[from] InvalidValue),
 }
-
-impl std::error::Error for DecodeError {}
 
 fn stored() -> impl Iterator<Item = &'static crate::vars::Variable> {
     VARIABLES
@@ -73,7 +71,7 @@ impl Snapshot {
 
     /// Reads a serialized state, checking magic, version, GUID, length and every value's rule.
     pub fn decode(bytes: &[u8]) -> Result<Snapshot, DecodeError> {
-        let bad = |m: String| Err(DecodeError(m));
+        let bad = |m: String| Err(DecodeError::Layout(m));
         if bytes.len() < MAGIC.len() + 4 || &bytes[..MAGIC.len()] != MAGIC {
             return bad("it does not start with the FormationFollower state magic".into());
         }
@@ -112,11 +110,9 @@ impl Snapshot {
         };
         for v in stored() {
             let value = f64::from_le_bytes(r.take::<8>());
-            model
-                .set(v.vr, value)
-                .map_err(|e| DecodeError(e.to_string()))?;
+            model.set(v.vr, value)?;
         }
-        model.validate().map_err(|e| DecodeError(e.to_string()))?;
+        model.validate()?;
         let flags = r.take::<1>()[0];
         if flags > 1 {
             return bad(format!("unknown flags {flags:#04x}"));
@@ -172,7 +168,7 @@ mod tests {
     #[test]
     fn rejects_corruption_with_a_reason() {
         let bytes = sample().encode();
-        let reason = |b: &[u8]| Snapshot::decode(b).unwrap_err().0;
+        let reason = |b: &[u8]| Snapshot::decode(b).unwrap_err().to_string();
         assert!(reason(&bytes[..bytes.len() - 1]).contains("bytes"));
         assert!(reason(b"garbage").contains("magic"));
         let mut v2 = bytes.clone();
@@ -186,6 +182,14 @@ mod tests {
         let at = 8 + 4 + 38 + 4 + 8 + 8 * Vr::VMin as usize;
         neg[at..at + 8].copy_from_slice(&(-1.0f64).to_le_bytes());
         assert!(reason(&neg).contains("v_min = -1 rejected"));
+        // A rule violation keeps the InvalidValue as its source, naming the variable.
+        match Snapshot::decode(&neg) {
+            Err(e @ DecodeError::Value(_)) => {
+                let source = std::error::Error::source(&e).expect("the rejected value");
+                assert_eq!(source.to_string(), "v_min = -1 rejected: must be > 0");
+            }
+            other => panic!("expected a rejected value, got {other:?}"),
+        }
         let mut nan_t = bytes;
         nan_t[54..62].copy_from_slice(&f64::NAN.to_le_bytes());
         assert!(reason(&nan_t).contains("time"));

@@ -5,34 +5,45 @@
 //!
 //! Format: one `name = value` line per parameter and input; `#` starts a comment line.
 
-use crate::model::Model;
+use crate::model::{InvalidValue, Model};
 use crate::vars::{Causality, VARIABLES};
-use std::fmt;
 use std::path::Path;
 
 /// The file name inside `resources/`.
 pub const FILE_NAME: &str = "start-values.txt";
 
 /// Why a start-value file was rejected; names the file and line.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, thiserror::Error)]
+#[error("{file}{}: {message}", at_line(*.line))]
 pub struct StartFileError {
     pub file: String,
     /// 1-based line, 0 for the whole file.
     pub line: usize,
     pub message: String,
+    /// The error underneath, if any (reading the file, parsing a number, a rejected value).
+    #[source]
+    pub source: Option<StartFileCause>,
 }
 
-impl fmt::Display for StartFileError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        if self.line == 0 {
-            write!(f, "{}: {}", self.file, self.message)
-        } else {
-            write!(f, "{}:{}: {}", self.file, self.line, self.message)
-        }
+/// What a [`StartFileError`] wraps.
+#[derive(Debug, thiserror::Error)]
+pub enum StartFileCause {
+    #[error(transparent)]
+    Io(#[from] std::io::Error),
+    #[error(transparent)]
+    Number(#[from] std::num::ParseFloatError),
+    #[error(transparent)]
+    Value(#[from] InvalidValue),
+}
+
+/// `:LINE` after the file name, nothing for the whole file (line 0).
+fn at_line(line: usize) -> String {
+    if line == 0 {
+        String::new()
+    } else {
+        format!(":{line}")
     }
 }
-
-impl std::error::Error for StartFileError {}
 
 /// The file's text for the start values of `m`.
 pub fn format(m: &Model) -> String {
@@ -58,6 +69,11 @@ pub fn parse(text: &str, file: &str) -> Result<Model, StartFileError> {
         file: file.to_string(),
         line,
         message,
+        source: None,
+    };
+    let caused = |line: usize, message: String, cause: StartFileCause| StartFileError {
+        source: Some(cause),
+        ..err(line, message)
     };
     let mut m = Model::default();
     let mut seen = [false; VARIABLES.len()];
@@ -81,10 +97,15 @@ pub fn parse(text: &str, file: &str) -> Result<Model, StartFileError> {
         if std::mem::replace(&mut seen[var.vr as usize], true) {
             return Err(err(i + 1, format!("`{name}` is given twice")));
         }
-        let x: f64 = value
-            .parse()
-            .map_err(|_| err(i + 1, format!("`{name}`: `{value}` is not a number")))?;
-        m.set(var.vr, x).map_err(|e| err(i + 1, e.to_string()))?;
+        let x: f64 = value.parse().map_err(|e: std::num::ParseFloatError| {
+            caused(
+                i + 1,
+                format!("`{name}`: `{value}` is not a number"),
+                e.into(),
+            )
+        })?;
+        m.set(var.vr, x)
+            .map_err(|e| caused(i + 1, e.to_string(), e.into()))?;
     }
     let missing: Vec<&str> = VARIABLES
         .iter()
@@ -108,6 +129,7 @@ pub fn read(dir: &Path) -> Result<Model, StartFileError> {
         file: shown.clone(),
         line: 0,
         message: format!("cannot read: {e}"),
+        source: Some(e.into()),
     })?;
     parse(&text, &shown)
 }
@@ -151,5 +173,21 @@ mod tests {
         );
         let e = parse(&good.replace("rel_x = 0.0", "rel_x = abc"), "f").unwrap_err();
         assert!(e.message.contains("`abc` is not a number"));
+        assert!(matches!(e.source, Some(StartFileCause::Number(_))), "{e:?}");
+        let e = parse(&bad, "f").unwrap_err();
+        assert!(
+            matches!(e.source, Some(StartFileCause::Value(ref v)) if v.name == "v_min"),
+            "{e:?}"
+        );
+        // The whole-file form has no line; a missing file keeps its io error.
+        let empty = tempfile::tempdir().unwrap();
+        let e = read(empty.path()).unwrap_err();
+        assert!(
+            e.to_string()
+                .ends_with(&format!("{FILE_NAME}: {}", e.message)),
+            "{e}"
+        );
+        assert!(e.message.starts_with("cannot read: "), "{e}");
+        assert!(matches!(e.source, Some(StartFileCause::Io(_))), "{e:?}");
     }
 }
