@@ -2,7 +2,7 @@
 //! the SSP writer and the testbench's importers all name the controller's variables with these
 //! constants. Each array is in value-reference order.
 
-/// `K[i,j]`: entry (i, j) of the gain K of u = K e (9), row by row (`K[0][0]` = "K[1,1]").
+/// `K[i,j]`: entry (i, j) of the gain K of u = K e (9), row by row (`K[0][0]` is `"K[1,1]"`).
 pub const K: [[&str; 4]; 2] = [
     ["K[1,1]", "K[1,2]", "K[1,3]", "K[1,4]"],
     ["K[2,1]", "K[2,2]", "K[2,3]", "K[2,4]"],
