@@ -39,11 +39,11 @@ fn header(h: &mut String, sc: &Scenario, s: &Summary) {
          </style></head><body>\n<h1>{name}</h1>\n<p>{desc}</p>\n<p>Scenario <code>{file}</code>, \
          {plant} plant, controller: {controller}{fmu}; {dur} s, physics step {dt} s, control \
          period {h} s, seed {seed}; real-time factor {rtf:.1}.</p>\n",
-        name = esc(&s.scenario),
+        name = esc(&s.meta.scenario),
         desc = esc(&sc.description),
-        file = esc(&s.file),
-        plant = s.plant,
-        controller = s.controller,
+        file = esc(&s.meta.file),
+        plant = s.meta.plant,
+        controller = s.meta.controller,
         fmu = s
             .fmu
             .as_deref()
@@ -193,7 +193,7 @@ fn opt(v: Option<f64>) -> String {
 pub fn text_table(s: &Summary) -> String {
     let mut out = format!(
         "{} ({} plant, {} controller, {} s, RTF {:.1})\n",
-        s.scenario, s.plant, s.controller, s.duration, s.real_time_factor
+        s.meta.scenario, s.meta.plant, s.meta.controller, s.duration, s.real_time_factor
     );
     out += &format!(
         "  {:<12} {:>11} {:>11} {:>11} {:>6} {:>8} {:>15}\n",

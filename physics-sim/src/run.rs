@@ -292,10 +292,7 @@ fn summarize(
     let pair = |p: (usize, usize)| [names[p.0].to_string(), names[p.1].to_string()];
     let md = plant.min_distance();
     Summary {
-        scenario: sc.name.clone(),
-        file: sc.file.clone(),
-        plant: plant_kind.as_str(),
-        controller: opt.controller.name(),
+        meta: RunMeta::new(sc, Some(plant_kind), &opt.controller),
         fmu,
         seed: sc.seed,
         duration: sc.duration,

@@ -10,8 +10,37 @@
 
 use crate::bound::CertifiedBound;
 use crate::error::{SimError, output_error};
-use serde::Serialize;
+use crate::run::ControllerKind;
+use crate::scenario::{PlantKind, Scenario};
+use serde::{Deserialize, Serialize};
 use std::path::Path;
+
+/// Which run this is: the scenario's name and file, the plant and the controller. The first
+/// keys of `summary.json`, `sweep.json`, `platoon_study.json` and `gains_sweep.json`, each of
+/// which flattens it first (serde_json keeps the fields in order, so the keys stay where they
+/// were).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunMeta {
+    pub scenario: String,
+    /// The scenario file as given on the command line.
+    pub file: String,
+    /// `rapier` or `unicycle` ([`PlantKind::as_str`]).
+    pub plant: String,
+    /// `fmi` (the packed FMU through the fmi crate) or `law` (in process).
+    pub controller: String,
+}
+
+impl RunMeta {
+    /// The meta of running `sc` on `plant` (None: the scenario's own) by `controller`.
+    pub fn new(sc: &Scenario, plant: Option<PlantKind>, controller: &ControllerKind) -> RunMeta {
+        RunMeta {
+            scenario: sc.name.clone(),
+            file: sc.file.clone(),
+            plant: plant.unwrap_or(sc.plant).as_str().to_string(),
+            controller: controller.name().to_string(),
+        }
+    }
+}
 
 /// The steady-state window a follower's figures are taken over.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -151,11 +180,8 @@ pub struct MinDistanceSummary {
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
-    pub scenario: String,
-    pub file: String,
-    pub plant: &'static str,
-    /// `fmi` (the packed FMU through the fmi crate) or `law` (in process).
-    pub controller: &'static str,
+    #[serde(flatten)]
+    pub meta: RunMeta,
     pub fmu: Option<String>,
     pub seed: u64,
     pub duration: f64,

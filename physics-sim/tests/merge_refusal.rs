@@ -92,7 +92,7 @@ fn shards_of_other_scenario_bytes_or_another_fmu_are_refused() {
 
     // The changed byte: the name is the same, the content hash is not.
     let (mb, _) = output::read(&b2).unwrap();
-    assert_eq!(mb.scenario, meta.scenario, "same name");
+    assert_eq!(mb.run.scenario, meta.run.scenario, "same name");
     let e = refusal(&[&a1, &b2]);
     assert!(
         e.contains("scenario_sha256")

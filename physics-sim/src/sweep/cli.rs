@@ -7,12 +7,13 @@
 use super::error::SweepError;
 use super::plan::{Plan, Shard};
 use super::record::RunRecord;
-use super::runner::{SweepOptions, controller_name, default_jobs, run_indices_map};
+use super::runner::{SweepOptions, default_jobs, run_indices_map};
 use super::{figures, gains, journal, merge, output, platoon, worst};
 use crate::noise::NoiseModel;
 use crate::run::ControllerKind;
 use crate::scenario::{PlantKind, Scenario};
 use crate::staging::Staged;
+use crate::summary::RunMeta;
 use clap::{Args, FromArgMatches, ValueEnum};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -279,8 +280,8 @@ fn print_stats(dir: &Path, json: &output::SweepJson) {
     let ratio = s.max_ratio.map_or("-".to_string(), |r| format!("{r:.4}"));
     println!(
         "{} ({} plant): {} runs, {} held the bound, max e_p_ss/bound = {ratio} (seed {}, {})",
-        json.meta.scenario,
-        json.meta.plant,
+        json.meta.run.scenario,
+        json.meta.run.plant,
         s.runs,
         s.held,
         s.worst_seed.map_or("-".into(), |x| x.to_string()),
@@ -436,7 +437,7 @@ pub fn merge_cmd(a: MergeArgs) -> Result<(), SweepError> {
     let stage = Staged::new(&a.out, SWEEP_FILES)?;
     let json = output::write(stage.dir(), &meta, &records)?;
     let histogram_only = |why: Option<String>| -> Result<String, SweepError> {
-        let h = figures::histogram(stage.dir(), &meta.scenario, &records)?;
+        let h = figures::histogram(stage.dir(), &meta.run.scenario, &records)?;
         Ok(why.unwrap_or_default() + &format!("wrote {}\n", stage.shown(&h).display()))
     };
     let shown = match scenario {
@@ -471,18 +472,18 @@ fn merge_scenario(a: &MergeArgs, meta: &output::SweepMeta) -> Result<Option<Scen
     // given but not the swept one is refused before anything is written.
     let scenario = match &a.scenario {
         Some(f) => Some(Scenario::from_file(f)?),
-        None => Scenario::from_file(Path::new(&meta.file))
+        None => Scenario::from_file(Path::new(&meta.run.file))
             .map_err(|e| {
                 eprintln!("testbench merge: {e}: worst-seed figures skipped (give --scenario FILE)")
             })
             .ok(),
     };
-    if let Some(sc) = scenario.as_ref().filter(|sc| sc.name != meta.scenario) {
+    if let Some(sc) = scenario.as_ref().filter(|sc| sc.name != meta.run.scenario) {
         return Err(super::error::invalid(
             &sc.file,
             "name",
             format!("\"{}\"", sc.name),
-            format!("the shards swept \"{}\"", meta.scenario),
+            format!("the shards swept \"{}\"", meta.run.scenario),
         ));
     }
     // The same name but other content (an edited file or gains file) would re-run another
@@ -510,7 +511,7 @@ fn swept_kinds(
     a: &MergeArgs,
     meta: &output::SweepMeta,
 ) -> Result<(ControllerArg, PlantKind), SweepError> {
-    let controller = match meta.controller.as_str() {
+    let controller = match meta.run.controller.as_str() {
         "fmi" => ControllerArg::Fmi,
         "law" => ControllerArg::Law,
         other => {
@@ -522,11 +523,11 @@ fn swept_kinds(
             ));
         }
     };
-    let plant = PlantKind::from_name(&meta.plant).ok_or_else(|| {
+    let plant = PlantKind::from_name(&meta.run.plant).ok_or_else(|| {
         super::error::invalid(
             &a.dirs[0].join(output::JSON).display().to_string(),
             "plant",
-            format!("\"{}\"", meta.plant),
+            format!("\"{}\"", meta.run.plant),
             "must be rapier or unicycle",
         )
     })?;
@@ -583,10 +584,7 @@ pub fn sweep_gains(a: SweepGainsArgs) -> Result<(), SweepError> {
     let opt = sweep_options(&a.sim, a.jobs);
     let results = gains::simulate(&sc, &points, a.seeds, &opt)?;
     let sweep = gains::GainsSweep {
-        scenario: sc.name.clone(),
-        file: sc.file.clone(),
-        plant: opt.plant.unwrap_or(sc.plant).as_str().to_string(),
-        controller: controller_name(&opt.controller).to_string(),
+        meta: RunMeta::new(&sc, opt.plant, &opt.controller),
         seeds: a.seeds,
         design: design.map(|d| d.file),
         counterexamples: results

@@ -447,10 +447,8 @@ pub fn simulate(
 /// `gains_sweep.json`.
 #[derive(Debug, Clone, Serialize)]
 pub struct GainsSweep {
-    pub scenario: String,
-    pub file: String,
-    pub plant: String,
-    pub controller: String,
+    #[serde(flatten)]
+    pub meta: crate::summary::RunMeta,
     /// Seeds per point (run i of a point has seed scenario.seed + i).
     pub seeds: usize,
     pub design: Option<String>,
@@ -569,7 +567,7 @@ pub fn write(dir: &Path, sweep: &GainsSweep) -> Result<(), SweepError> {
         &dir.join(PLOT),
         &format!(
             "{}: certified bound and worst simulated ||e_p|| ({} seeds) against {key}",
-            sweep.scenario, sweep.seeds
+            sweep.meta.scenario, sweep.seeds
         ),
         if files { "gains file" } else { key },
         "||e_p|| [m]",
@@ -587,8 +585,8 @@ pub fn text_table(s: &GainsSweep) -> String {
     let e = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.4e}"));
     let mut t = format!(
         "{} ({} plant), {} seeds per point\n  {:<8}{:>10}{:>11}{:>11}{:>12}{:>12}{:>12}{:>8}{:>10}\n",
-        s.scenario,
-        s.plant,
+        s.meta.scenario,
+        s.meta.plant,
         s.seeds,
         "key",
         "value",

@@ -64,15 +64,20 @@ fn same_sweep(
             ))
         }
     };
-    same("scenario", &first.scenario, &meta.scenario, "")?;
+    same("scenario", &first.run.scenario, &meta.run.scenario, "")?;
     same(
         "scenario_sha256",
         &first.scenario_sha256,
         &meta.scenario_sha256,
         " (the scenario's text or a gains file it names differs)",
     )?;
-    same("plant", &first.plant, &meta.plant, "")?;
-    same("controller", &first.controller, &meta.controller, "")?;
+    same("plant", &first.run.plant, &meta.run.plant, "")?;
+    same(
+        "controller",
+        &first.run.controller,
+        &meta.run.controller,
+        "",
+    )?;
     let none = || "none".to_string();
     same(
         "fmu_sha256",

@@ -7,6 +7,7 @@ use super::plan::Plan;
 use super::record::{RunRecord, csv_text, parse_csv};
 use super::stats::SweepStats;
 use crate::error::{SimError, output_error};
+use crate::summary::RunMeta;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -16,11 +17,9 @@ pub const JSON: &str = "sweep.json";
 /// What was swept: the same in every shard of one sweep.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SweepMeta {
-    pub scenario: String,
-    /// The scenario file as given on the command line.
-    pub file: String,
-    pub plant: String,
-    pub controller: String,
+    /// scenario, file, plant, controller (`sweep.json`'s first keys).
+    #[serde(flatten)]
+    pub run: RunMeta,
     /// [`crate::scenario::Scenario::content_sha256`]: the scenario's text and the gains files
     /// it names (empty in a shard written before the hash existed).
     #[serde(default)]
@@ -53,10 +52,7 @@ impl SweepMeta {
             crate::run::ControllerKind::Law => None,
         };
         Ok(SweepMeta {
-            scenario: sc.name.clone(),
-            file: sc.file.clone(),
-            plant: plant.as_str().to_string(),
-            controller: controller.name().to_string(),
+            run: RunMeta::new(sc, Some(plant), controller),
             scenario_sha256: sc.content_sha256.clone(),
             fmu_sha256,
             plan,

@@ -21,12 +21,13 @@ use super::fit::{self, Growth};
 use super::plan::Plan;
 use super::plots::{self, Curve};
 use super::record::RunRecord;
-use super::runner::{SweepOptions, controller_name, run_plan_map};
+use super::runner::{SweepOptions, run_plan_map};
 use super::stats::{FollowerStats, SweepStats, quantile};
 use crate::error::output_error;
 use crate::noise::{ChannelNoise, NoiseModel};
 use crate::run::RunOutput;
 use crate::scenario::Scenario;
+use crate::summary::RunMeta;
 use serde::Serialize;
 use std::path::Path;
 
@@ -153,10 +154,8 @@ pub struct ColumnGrowth {
 /// `platoon_study.json`.
 #[derive(Debug, Clone, Serialize)]
 pub struct PlatoonStudy {
-    pub scenario: String,
-    pub file: String,
-    pub plant: String,
-    pub controller: String,
+    #[serde(flatten)]
+    pub meta: RunMeta,
     /// Noisy seeds (run i: the scenario's seed + i).
     pub seeds: usize,
     pub noise_source: String,
@@ -290,10 +289,7 @@ pub fn study(
         (Some(_), None) => false,
     });
     Ok(PlatoonStudy {
-        scenario: sc.name.clone(),
-        file: sc.file.clone(),
-        plant: opt.plant.unwrap_or(sc.plant).as_str().to_string(),
-        controller: controller_name(&opt.controller).to_string(),
+        meta: RunMeta::new(sc, opt.plant, &opt.controller),
         seeds,
         noise_source: source,
         noise: first.map(|r| r.noise),
@@ -380,7 +376,7 @@ pub fn write(dir: &Path, s: &PlatoonStudy) -> Result<(), SweepError> {
     }
     plots::curves(
         &dir.join(PLOT),
-        &format!("{}: steady-state ||e_p|| along the chain", s.scenario),
+        &format!("{}: steady-state ||e_p|| along the chain", s.meta.scenario),
         "follower (position in the chain)",
         "steady-state ||e_p|| [m]",
         &[
@@ -410,8 +406,8 @@ pub fn text_table(s: &PlatoonStudy) -> String {
     let e = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.4e}"));
     let mut t = format!(
         "{} ({} plant), noisy case: {} ({}), {} seeds\n  {:<4}{:<10}{:>12}{:>12}{:>12}{:>10}{:>14}{:>12}\n",
-        s.scenario,
-        s.plant,
+        s.meta.scenario,
+        s.meta.plant,
         s.noise_source,
         s.noise
             .map_or("-".into(), |n| format!("pos = {}, vel = {}", n.pos, n.vel)),

@@ -34,11 +34,6 @@ impl SweepOptions {
     }
 }
 
-/// `fmi` or `law`, as `sweep.json` and the studies name the controller.
-pub fn controller_name(c: &ControllerKind) -> &'static str {
-    c.name()
-}
-
 /// The number of cores (1 if unknown).
 pub fn default_jobs() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())

@@ -203,7 +203,7 @@ pub fn compare(sc: &Scenario, cases: &[Case], out: &RunOutput, noise_file: &Path
         .collect();
     WorstStudy {
         scenario: sc.name.clone(),
-        plant: out.summary.plant.to_string(),
+        plant: out.summary.meta.plant.clone(),
         control_period: sc.control_period,
         at_step: sc.steps() - 1,
         noise_file: noise_file.display().to_string(),
