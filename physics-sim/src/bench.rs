@@ -139,12 +139,8 @@ pub fn table(fmu: &Path, sizes: &[usize], duration: f64) -> Result<Vec<BenchRow>
     let mut rows = Vec::new();
     for &n in sizes {
         let (sc, label) = if n == 3 {
-            let text = std::fs::read_to_string(models.join("example2.toml")).map_err(|e| {
-                SimError::Parse {
-                    file: "models/example2.toml".into(),
-                    message: e.to_string(),
-                }
-            })?;
+            let text = std::fs::read_to_string(models.join("example2.toml"))
+                .map_err(|e| SimError::parse("models/example2.toml", "", e))?;
             let text = text
                 .replace("duration = 60.0", &format!("duration = {duration:?}"))
                 .replace("steady_from = 30.0", "");

@@ -6,7 +6,7 @@
 //! measured at t, read the outputs, apply them over [t, t + h], then `do_step(t, h)`; the
 //! controller's time is its start time plus the sum of completed steps.
 
-use crate::error::SimError;
+use crate::error::{SimError, Source};
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
 use fmi::traits::FmiImport;
@@ -112,17 +112,14 @@ impl FmuLibrary {
     /// Unpacks the FMU and resolves the contract's variables by name.
     pub fn load(path: &Path) -> Result<Rc<FmuLibrary>, SimError> {
         let p = path.display().to_string();
-        let fail = |m: String| SimError::Fmu {
-            fmu: p.clone(),
-            message: m,
-        };
         if !path.is_file() {
-            return Err(fail(
-                "no such file (build it with `make fmu`, or pass --fmu PATH)".into(),
+            return Err(SimError::fmu_message(
+                &p,
+                "no such file (build it with `make fmu`, or pass --fmu PATH)",
             ));
         }
         let import: Fmi2Import =
-            fmi::import::from_path(path).map_err(|e| fail(format!("cannot import: {e}")))?;
+            fmi::import::from_path(path).map_err(|e| SimError::fmu(&p, "cannot import: ", e))?;
         let mut lib = FmuLibrary {
             inputs: [0; 6],
             outputs: [0; 8],
@@ -175,9 +172,11 @@ impl FmuLibrary {
 
     /// The value reference of a variable by name (never a magic number).
     pub fn vr(&self, name: &str) -> Result<u32, SimError> {
-        value_reference(&self.import, name).ok_or_else(|| SimError::Fmu {
-            fmu: self.path.clone(),
-            message: format!("modelDescription.xml has no variable `{name}`"),
+        value_reference(&self.import, name).ok_or_else(|| {
+            SimError::fmu_message(
+                &self.path,
+                format!("modelDescription.xml has no variable `{name}`"),
+            )
         })
     }
 
@@ -227,17 +226,20 @@ impl FmiController {
         params: Params,
         start_time: f64,
     ) -> Result<Self, SimError> {
-        let fail = |what: &str, e: String| SimError::Fmu {
-            fmu: lib.path.clone(),
-            message: format!("{what} of instance `{instance_name}`: {e}"),
+        let fail = |what: &str, e: Source| {
+            SimError::fmu(
+                &lib.path,
+                format!("{what} of instance `{instance_name}`: "),
+                e,
+            )
         };
         let mut instance = lib
             .import
             .instantiate_cs(instance_name, false, false)
-            .map_err(|e| fail("fmi2Instantiate", e.to_string()))?;
+            .map_err(|e| fail("fmi2Instantiate", e.into()))?;
         instance
             .setup_experiment(None, start_time, None)
-            .map_err(|e| fail("fmi2SetupExperiment", e.to_string()))?;
+            .map_err(|e| fail("fmi2SetupExperiment", e.into()))?;
         let (names, values): (Vec<String>, Vec<f64>) =
             parameter_values(&params).into_iter().unzip();
         let vrs = names
@@ -246,13 +248,13 @@ impl FmiController {
             .collect::<Result<Vec<_>, _>>()?;
         instance
             .set_real(&vrs, &values)
-            .map_err(|e| fail("fmi2SetReal (parameters)", e.to_string()))?;
+            .map_err(|e| fail("fmi2SetReal (parameters)", e.into()))?;
         instance
             .enter_initialization_mode()
-            .map_err(|e| fail("fmi2EnterInitializationMode", e.to_string()))?;
+            .map_err(|e| fail("fmi2EnterInitializationMode", e.into()))?;
         instance
             .exit_initialization_mode()
-            .map_err(|e| fail("fmi2ExitInitializationMode", e.to_string()))?;
+            .map_err(|e| fail("fmi2ExitInitializationMode", e.into()))?;
         Ok(FmiController {
             lib,
             instance,
@@ -260,11 +262,8 @@ impl FmiController {
         })
     }
 
-    fn fail(&self, what: &str, e: impl std::fmt::Display) -> SimError {
-        SimError::Fmu {
-            fmu: self.lib.path.clone(),
-            message: format!("{what}: {e}"),
-        }
+    fn fail(&self, what: &str, e: impl Into<Source>) -> SimError {
+        SimError::fmu(&self.lib.path, format!("{what}: "), e)
     }
 }
 

@@ -50,7 +50,8 @@ impl<T: Serialize + Default, W: std::io::Write> Table<T, W> {
     pub fn row(&mut self, row: &impl Serialize) -> Result<(), SimError> {
         self.w.serialize(row).map_err(|e| SimError::Output {
             path: self.path.clone(),
-            message: e.to_string(),
+            context: String::new(),
+            source: Some(e.into()),
         })
     }
 
@@ -59,7 +60,8 @@ impl<T: Serialize + Default, W: std::io::Write> Table<T, W> {
         let path = self.path;
         self.w.into_inner().map_err(|e| SimError::Output {
             path,
-            message: e.error().to_string(),
+            context: String::new(),
+            source: Some(e.into_error().into()),
         })
     }
 }

@@ -193,10 +193,8 @@ impl NoiseSource {
     /// Reads a noise file written by [`NoiseWriter`]; `robots` and `steps` are the run's.
     pub fn replay(path: &Path, robots: usize, steps: usize) -> Result<Self, SimError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| SimError::Parse {
-            file: file.clone(),
-            message: format!("cannot read the noise file: {e}"),
-        })?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| SimError::parse(&file, "cannot read the noise file: ", e))?;
         let mut samples = vec![vec![[0.0; 4]; robots]; steps];
         let mut seen = HashSet::new();
         for (line, r) in csvio::from_text::<NoiseRow>(&text, &file)? {

@@ -22,10 +22,12 @@ pub struct Figure {
 const W: u32 = 900;
 const H: u32 = 520;
 
+/// plotters' errors come boxed without `Send`: the source is their text.
 fn plot_error(path: &Path, e: impl std::fmt::Display) -> SimError {
     SimError::Output {
         path: path.display().to_string(),
-        message: format!("plot: {e}"),
+        context: "plot: ".into(),
+        source: Some(e.to_string().into()),
     }
 }
 

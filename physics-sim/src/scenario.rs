@@ -370,20 +370,15 @@ impl Scenario {
     /// Reads and validates a scenario file.
     pub fn from_file(path: &Path) -> Result<Scenario, SimError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| SimError::Parse {
-            file: file.clone(),
-            message: format!("cannot read the scenario: {e}"),
-        })?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| SimError::parse(&file, "cannot read the scenario: ", e))?;
         let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
         Scenario::from_toml_str(&text, &file, &dir)
     }
 
     /// Parses and validates scenario TOML; `file` names it in errors, `dir` anchors paths.
     pub fn from_toml_str(text: &str, file: &str, dir: &Path) -> Result<Scenario, SimError> {
-        let raw: RawScenario = toml::from_str(text).map_err(|e| SimError::Parse {
-            file: file.to_string(),
-            message: e.to_string().trim_end().to_string(),
-        })?;
+        let raw: RawScenario = toml::from_str(text).map_err(|e| SimError::parse(file, "", e))?;
         let c = Checker::new(file);
         if raw.seed < 0 {
             return Err(c.err("seed", raw.seed, "must be a non-negative integer"));
@@ -521,15 +516,13 @@ fn tagged<T: serde::de::DeserializeOwned>(
         None => return Err(c.err(&format!("{key}.kind"), "(absent)", "names the variant")),
     };
     let tagged = toml::Table::from_iter([(kind.clone(), toml::Value::Table(keys))]);
-    toml::Value::Table(tagged)
-        .try_into()
-        .map_err(|e| SimError::Parse {
-            file: c.origin().to_string(),
-            message: format!(
-                "[{key}] (kind = \"{kind}\"): {}",
-                e.to_string().trim_end().replace('\n', " ")
-            ),
-        })
+    toml::Value::Table(tagged).try_into().map_err(|e| {
+        SimError::parse(
+            c.origin(),
+            format!("[{key}] (kind = \"{kind}\"): "),
+            crate::error::OneLine(e),
+        )
+    })
 }
 
 /// The reference with its values checked (finite, positive where a length or speed).

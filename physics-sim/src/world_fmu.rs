@@ -3,7 +3,7 @@
 //! references decoded to what they mean ([`WorldVar::of`]), the GUID of an embedded scenario, and
 //! the export (`testbench export-world`). The runtime is the crate `formation-world`.
 
-use crate::error::SimError;
+use crate::error::{SimError, output_error};
 use crate::scenario::{PlantKind, Scenario};
 use fmi2cs::{Causality, VarType, Variability, Variable};
 use std::path::{Path, PathBuf};
@@ -260,10 +260,7 @@ pub fn guid(sc: &Scenario) -> String {
 
 /// The gains files `text` (a scenario's TOML) names, as written.
 fn gains_paths(text: &str, file: &str) -> Result<Vec<String>, SimError> {
-    let raw: toml::Value = toml::from_str(text).map_err(|e| SimError::Parse {
-        file: file.to_string(),
-        message: e.to_string(),
-    })?;
+    let raw: toml::Value = toml::from_str(text).map_err(|e| SimError::parse(file, "", e))?;
     Ok(raw
         .get("robots")
         .and_then(|r| r.as_array())
@@ -282,10 +279,7 @@ fn gains_paths(text: &str, file: &str) -> Result<Vec<String>, SimError> {
 pub fn resources(path: &Path) -> Result<Vec<(String, Vec<u8>)>, SimError> {
     let file = path.display().to_string();
     let read = |p: &Path| {
-        std::fs::read(p).map_err(|e| SimError::Parse {
-            file: p.display().to_string(),
-            message: format!("cannot read: {e}"),
-        })
+        std::fs::read(p).map_err(|e| SimError::parse(p.display().to_string(), "cannot read: ", e))
     };
     let text = read(path)?;
     let mut out = vec![(format!("resources/{SCENARIO_FILE}"), text.clone())];
@@ -388,12 +382,13 @@ pub fn export(scenario: &Path, lib: &Path, out: &Path) -> Result<(), SimError> {
             reason: "the world FMU's seed is an FMI Integer: at most 2147483647".into(),
         });
     }
-    let binary = std::fs::read(lib).map_err(|e| SimError::Parse {
-        file: lib.display().to_string(),
-        message: format!(
+    let binary = std::fs::read(lib).map_err(|e| {
+        SimError::parse(
+            lib.display().to_string(),
             "cannot read the world library (build it with `cargo build --release -p \
-             formation-world`, or give --lib): {e}"
-        ),
+         formation-world`, or give --lib): ",
+            e,
+        )
     })?;
     let mut entries = vec![
         (
@@ -403,10 +398,7 @@ pub fn export(scenario: &Path, lib: &Path, out: &Path) -> Result<(), SimError> {
         (format!("binaries/linux64/{MODEL_IDENTIFIER}.so"), binary),
     ];
     entries.extend(resources(scenario)?);
-    fmi2pack::write_archive(out, &entries).map_err(|e| SimError::Parse {
-        file: out.display().to_string(),
-        message: e.to_string(),
-    })
+    fmi2pack::write_archive(out, &entries).map_err(|e| output_error(out, e))
 }
 
 pub mod ssp;

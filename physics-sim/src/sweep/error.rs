@@ -1,44 +1,30 @@
 //! The sweep's error type: what went wrong, and which seed, file, key or value it was.
 
-use crate::error::SimError;
+use crate::error::{SimError, Source};
 use std::fmt;
 
 /// Why a sweep, a merge or a worst-case study could not complete.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, thiserror::Error)]
 pub enum SweepError {
     /// A command-line argument is missing or malformed.
+    #[error("{0}")]
     Usage(String),
     /// Loading the scenario, reading or writing a file failed (the error names the file).
-    Sim(SimError),
+    #[error(transparent)]
+    Sim(#[from] SimError),
     /// One run of the sweep failed: its seed and the run's error.
+    #[error("run with seed {seed}: {source}")]
     Run { seed: u64, source: SimError },
-    /// The designer could not compute the worst case for a follower.
-    Designer { follower: String, message: String },
-    /// A design spec (at one point of a parameter sweep) is not valid: the designer's message,
-    /// which names the spec file, the key and the value.
-    Spec { point: String, message: String },
-}
-
-impl fmt::Display for SweepError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            SweepError::Usage(m) => write!(f, "{m}"),
-            SweepError::Sim(e) => write!(f, "{e}"),
-            SweepError::Run { seed, source } => write!(f, "run with seed {seed}: {source}"),
-            SweepError::Designer { follower, message } => {
-                write!(f, "worst case of {follower}: {message}")
-            }
-            SweepError::Spec { point, message } => write!(f, "{point}: {message}"),
-        }
-    }
-}
-
-impl std::error::Error for SweepError {}
-
-impl From<SimError> for SweepError {
-    fn from(e: SimError) -> Self {
-        SweepError::Sim(e)
-    }
+    /// The designer could not compute the worst case for a follower (its error is the source).
+    #[error("worst case of {follower}: {source}")]
+    Designer {
+        follower: String,
+        source: designer::DesignError,
+    },
+    /// A design spec (at one point of a parameter sweep) is not valid: the designer's or the
+    /// TOML parser's error (which names the spec file, the key and the value) is the source.
+    #[error("{point}: {}", .source.to_string().trim_end())]
+    Spec { point: String, source: Source },
 }
 
 /// An `Invalid` error on `file`: `key` = `value`: `reason`.

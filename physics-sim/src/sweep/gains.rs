@@ -127,7 +127,7 @@ impl DesignSpec {
             .map_err(|e| invalid(&file, "(file)", &file, format!("cannot read: {e}")))?;
         let table: toml::Table = toml::from_str(&text).map_err(|e| SweepError::Spec {
             point: file.clone(),
-            message: e.to_string().trim_end().to_string(),
+            source: e.into(),
         })?;
         Ok(DesignSpec { file, table })
     }
@@ -204,7 +204,7 @@ impl DesignSpec {
         };
         designer::Spec::from_table(&t, &point).map_err(|e| SweepError::Spec {
             point,
-            message: e.to_string(),
+            source: e.into(),
         })
     }
 }

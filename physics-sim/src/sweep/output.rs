@@ -43,9 +43,8 @@ impl SweepMeta {
     ) -> Result<SweepMeta, SweepError> {
         let fmu_sha256 = match controller {
             crate::run::ControllerKind::Fmi(path) => {
-                let bytes = std::fs::read(path).map_err(|e| SimError::Fmu {
-                    fmu: path.display().to_string(),
-                    message: format!("cannot read it to hash it: {e}"),
+                let bytes = std::fs::read(path).map_err(|e| {
+                    SimError::fmu(path.display().to_string(), "cannot read it to hash it: ", e)
                 })?;
                 Some(crate::scenario::sha256_hex(&bytes))
             }
@@ -88,16 +87,12 @@ pub fn write(dir: &Path, meta: &SweepMeta, records: &[RunRecord]) -> Result<Swee
 pub fn read(dir: &Path) -> Result<(SweepMeta, Vec<RunRecord>), SweepError> {
     let read = |name: &str| {
         let p = dir.join(name);
-        std::fs::read_to_string(&p).map_err(|e| SimError::Parse {
-            file: p.display().to_string(),
-            message: format!("cannot read: {e}"),
-        })
+        std::fs::read_to_string(&p)
+            .map_err(|e| SimError::parse(p.display().to_string(), "cannot read: ", e))
     };
     let json_path = dir.join(JSON).display().to_string();
-    let json: SweepJson = serde_json::from_str(&read(JSON)?).map_err(|e| SimError::Parse {
-        file: json_path,
-        message: e.to_string(),
-    })?;
+    let json: SweepJson =
+        serde_json::from_str(&read(JSON)?).map_err(|e| SimError::parse(json_path, "", e))?;
     let records = parse_csv(&read(CSV)?, &dir.join(CSV).display().to_string())?;
     Ok((json.meta, records))
 }

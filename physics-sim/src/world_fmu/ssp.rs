@@ -8,7 +8,7 @@
 
 use super::{MODEL_IDENTIFIER, plant_code};
 use crate::controller::parameter_values;
-use crate::error::SimError;
+use crate::error::{SimError, output_error};
 use crate::scenario::Scenario;
 use ssp_pack::{
     Connector, ContainerOutput, DefaultExperiment, FormationSpec, Kind, Parameter, System, VarType,
@@ -101,13 +101,6 @@ fn container_outputs(sc: &Scenario) -> Vec<ContainerOutput> {
     out
 }
 
-fn io_error(path: &Path, e: impl std::fmt::Display) -> SimError {
-    SimError::Parse {
-        file: path.display().to_string(),
-        message: e.to_string(),
-    }
-}
-
 /// Writes the SSP package of the scenario file `scenario` to `out`: the world FMU (exported
 /// here from the cdylib `world_lib`), the controller FMU `controller_fmu`, the SSD and one SSV
 /// per component; and the extras asked for.
@@ -121,10 +114,12 @@ pub fn export(
     let sc = Scenario::from_file(scenario)?;
     let sys = system(&sc)?;
     if !controller_fmu.is_file() {
-        return Err(io_error(
-            controller_fmu,
-            "the controller FMU does not exist (build it with `make fmu`, or give --fmu)",
-        ));
+        return Err(SimError::Parse {
+            file: controller_fmu.display().to_string(),
+            context: "the controller FMU does not exist (build it with `make fmu`, or give --fmu)"
+                .into(),
+            source: None,
+        });
     }
     let staging = tempfile_dir(out)?;
     let world_fmu = staging.join(format!("{MODEL_IDENTIFIER}.fmu"));
@@ -134,9 +129,9 @@ pub fn export(
         (CONTROLLER_SOURCE.to_string(), controller_fmu.to_path_buf()),
     ]);
     let result = (|| {
-        ssp_pack::write_ssp(&sys, &fmus, out).map_err(|e| io_error(out, e))?;
+        ssp_pack::write_ssp(&sys, &fmus, out).map_err(|e| output_error(out, e))?;
         if let Some(dir) = &extras.folder {
-            ssp_pack::write_folder(&sys, &fmus, dir).map_err(|e| io_error(dir, e))?;
+            ssp_pack::write_folder(&sys, &fmus, dir).map_err(|e| output_error(dir, e))?;
         }
         if let Some(json) = &extras.container {
             write_container(&sc, &sys, &fmus, json)?;
@@ -156,24 +151,24 @@ fn write_container(
 ) -> Result<(), SimError> {
     let name = format!("{}.fmu", sc.name);
     let text = ssp_pack::container_json(sys, &name, &container_outputs(sc), true)
-        .map_err(|e| io_error(json, e))?;
+        .map_err(|e| output_error(json, e))?;
     let dir = json.parent().filter(|d| !d.as_os_str().is_empty());
     let dir = dir.unwrap_or(Path::new("."));
-    std::fs::create_dir_all(dir).map_err(|e| io_error(dir, e))?;
+    std::fs::create_dir_all(dir).map_err(|e| output_error(dir, e))?;
     for (source, file) in fmus {
         let base = Path::new(source).file_name().unwrap_or_default();
-        std::fs::copy(file, dir.join(base)).map_err(|e| io_error(&dir.join(base), e))?;
+        std::fs::copy(file, dir.join(base)).map_err(|e| output_error(&dir.join(base), e))?;
     }
-    std::fs::write(json, text).map_err(|e| io_error(json, e))
+    std::fs::write(json, text).map_err(|e| output_error(json, e))
 }
 
 /// A scratch folder beside `out` (same file system, removed by the caller).
 fn tempfile_dir(out: &Path) -> Result<PathBuf, SimError> {
     let parent = out.parent().filter(|d| !d.as_os_str().is_empty());
     let parent = parent.unwrap_or(Path::new("."));
-    std::fs::create_dir_all(parent).map_err(|e| io_error(parent, e))?;
+    std::fs::create_dir_all(parent).map_err(|e| output_error(parent, e))?;
     let dir = parent.join(format!(".export-ssp-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).map_err(|e| io_error(&dir, e))?;
+    std::fs::create_dir_all(&dir).map_err(|e| output_error(&dir, e))?;
     Ok(dir)
 }
 
