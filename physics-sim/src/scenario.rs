@@ -225,24 +225,9 @@ enum RawReference {
     },
 }
 
-#[derive(Deserialize, Default, Clone)]
-#[serde(deny_unknown_fields)]
-struct RawBody {
-    length: Option<f64>,
-    width: Option<f64>,
-    mass: Option<f64>,
-    wheel_radius: Option<f64>,
-    track: Option<f64>,
-    lateral_friction: Option<f64>,
-    accel_limit: Option<f64>,
-    tau_max: Option<f64>,
-    omega_max: Option<f64>,
-    k_v: Option<f64>,
-    k_omega: Option<f64>,
-    v_min: Option<f64>,
-    speed_min: Option<f64>,
-    speed_max: Option<f64>,
-}
+/// A `[body]` table (the scenario's defaults and each robot's): the designer's reader, so the
+/// actuator check and the plant read the same keys.
+use designer::actuators::RawBody;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -355,8 +340,9 @@ pub const MAX_SPEED: f64 = 1e3;
 /// most that fits in memory; more is refused at load, not found out by an allocation failure.
 pub const MAX_STEPS: f64 = 1e8;
 
-/// Built-in robot: the designer's (one home, so the actuator check and the plant agree).
-use designer::actuators::DEFAULT_BODY;
+/// Built-in robot and the wheel rule a_long,max = 2 tau_max / (m r_w): the designer's (one
+/// home, so the actuator check and the plant agree).
+use designer::actuators::{DEFAULT_BODY, accel_for_tau_max, tau_max_for_accel};
 
 fn default_of(key: &str) -> f64 {
     DEFAULT_BODY
@@ -973,14 +959,19 @@ fn torque_limit(
         }
         (Some(t), None) => {
             let t = c.positive(&bkey("tau_max"), t)?;
-            (t, 2.0 * t / (mass * wheel_radius), LimitSource::FromTorque)
+            let a = accel_for_tau_max(t, mass, wheel_radius);
+            (t, a, LimitSource::FromTorque)
         }
         (None, Some(a)) => {
             let a = c.positive(&bkey("accel_limit"), a)?;
-            (a * mass * wheel_radius / 2.0, a, LimitSource::FromAccel)
+            (
+                tau_max_for_accel(a, mass, wheel_radius),
+                a,
+                LimitSource::FromAccel,
+            )
         }
         (None, None) if leads_followers => (
-            u_max * mass * wheel_radius / 2.0,
+            tau_max_for_accel(u_max, mass, wheel_radius),
             u_max,
             LimitSource::FromAccel,
         ),
