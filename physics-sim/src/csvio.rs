@@ -154,15 +154,13 @@ pub fn debug_opt<S: Serializer>(v: &Option<f64>, s: S) -> Result<S::Ok, S::Error
     }
 }
 
-/// The trajectory's number format: plain for 1e-4 <= |v| < 1e15 (and 0), scientific otherwise,
-/// each the shortest text that reads back to the same f64.
+/// The trajectory's number format as a serde field: plain for 1e-4 <= |v| < 1e15 (and 0),
+/// scientific otherwise, each the shortest text that reads back to the same f64 ([`push_short`]'s
+/// text: one definition for the trajectory's fast path and the other CSVs).
 pub fn short<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
-    let a = v.abs();
-    if *v == 0.0 || !v.is_finite() || (1e-4..1e15).contains(&a) {
-        s.collect_str(v)
-    } else {
-        s.collect_str(&format_args!("{v:e}"))
-    }
+    let mut text = Vec::with_capacity(32);
+    push_short(&mut text, *v);
+    s.serialize_str(std::str::from_utf8(&text).map_err(serde::ser::Error::custom)?)
 }
 
 /// A `bool` as `1` / `0`.
@@ -170,11 +168,12 @@ pub fn bit<S: Serializer>(v: &bool, s: S) -> Result<S::Ok, S::Error> {
     s.serialize_u8(*v as u8)
 }
 
-/// [`short`]'s text of `v` appended to `out`, without `fmt` and without allocating: the digits
-/// are ryu's shortest round-trip digits (the same as the standard library's, which picks the
-/// shortest string that reads back to `v` and, among those, the closest), laid out as `{}`
-/// (plain) or `{:e}` (scientific) lays them out. `trajectory.csv` writes ~26 numbers per robot
-/// and control step: this is most of its cost. Byte-identical to [`short`] (tests below).
+/// The trajectory's number format of `v` appended to `out`, without `fmt` and without
+/// allocating: the digits are ryu's shortest round-trip digits (the same as the standard
+/// library's, which picks the shortest string that reads back to `v` and, among those, the
+/// closest), laid out as `{}` (plain, for 1e-4 <= |v| < 1e15 and 0) or `{:e}` (scientific,
+/// otherwise) lays them out. `trajectory.csv` writes ~26 numbers per robot and control step: this
+/// is most of its cost. Byte-identical to the standard library's `{}` / `{:e}` (tests below).
 pub fn push_short(out: &mut Vec<u8>, v: f64) {
     use std::io::Write as _;
     let plain = (1e-4..1e15).contains(&v.abs());
@@ -302,27 +301,41 @@ mod tests {
     #[derive(Serialize)]
     struct One(#[serde(serialize_with = "short")] f64);
 
-    /// push_short against `short` through the csv crate, on every value of `values`.
+    /// The format by the standard library's formatting: `{}` for 1e-4 <= |v| < 1e15 (and 0,
+    /// NaN, inf), `{:e}` otherwise.
+    fn std_short(v: f64) -> String {
+        if v == 0.0 || !v.is_finite() || (1e-4..1e15).contains(&v.abs()) {
+            format!("{v}")
+        } else {
+            format!("{v:e}")
+        }
+    }
+
+    /// push_short, and `short` through the csv crate, against the standard library's text on
+    /// every value of `values`.
     fn check(values: &[f64]) {
         let mut w = csv::Writer::from_writer(Vec::new());
         for &v in values {
             w.serialize(One(v)).unwrap();
         }
-        let reference = String::from_utf8(w.into_inner().unwrap()).unwrap();
+        let through_serde = String::from_utf8(w.into_inner().unwrap()).unwrap();
         let mut fast = Vec::new();
         for &v in values {
             push_short(&mut fast, v);
             fast.push(b'\n');
         }
         let fast = String::from_utf8(fast).unwrap();
-        for ((r, f), v) in reference.lines().zip(fast.lines()).zip(values) {
-            assert_eq!(r, f, "{v:e} (bits {:#x})", v.to_bits());
+        assert_eq!(fast.lines().count(), values.len());
+        assert_eq!(through_serde.lines().count(), values.len());
+        for ((f, s), v) in fast.lines().zip(through_serde.lines()).zip(values) {
+            let reference = std_short(*v);
+            assert_eq!(f, reference, "push_short {v:e} (bits {:#x})", v.to_bits());
+            assert_eq!(s, reference, "short {v:e} (bits {:#x})", v.to_bits());
         }
-        assert_eq!(reference.lines().count(), values.len());
     }
 
     #[test]
-    fn push_short_matches_short_on_edge_values() {
+    fn short_matches_std_on_edge_values() {
         let mut v = vec![
             0.0,
             -0.0,
@@ -358,7 +371,7 @@ mod tests {
     }
 
     #[test]
-    fn push_short_matches_short_on_random_values() {
+    fn short_matches_std_on_random_values() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
         // Uniform bit patterns (every exponent, subnormals, NaNs) ...
         let mut v: Vec<f64> = (0..400_000).map(|_| f64::from_bits(rng.random())).collect();
