@@ -15,11 +15,12 @@ pub enum SweepError {
     /// One run of the sweep failed: its seed and the run's error.
     #[error("run with seed {seed}: {source}")]
     Run { seed: u64, source: SimError },
-    /// The designer could not compute the worst case for a follower (its error is the source).
+    /// The designer could not compute the worst case for a follower (its error is the source,
+    /// boxed: it is larger than the other variants).
     #[error("worst case of {follower}: {source}")]
     Designer {
         follower: String,
-        source: designer::DesignError,
+        source: Box<designer::DesignError>,
     },
     /// A design spec (at one point of a parameter sweep) is not valid: the designer's or the
     /// TOML parser's error (which names the spec file, the key and the value) is the source.

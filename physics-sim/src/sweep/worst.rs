@@ -60,7 +60,7 @@ pub fn cases(sc: &Scenario) -> Result<Vec<Case>, SweepError> {
         let k = DMatrix::from_fn(2, 4, |a, b| r.params.k[a][b]);
         let fail = |e: designer::DesignError| SweepError::Designer {
             follower: r.name.clone(),
-            source: e,
+            source: Box::new(e),
         };
         let h = sc.control_period;
         let bx = noise_box(&r.noise);
