@@ -147,4 +147,27 @@ mod tests {
         );
         assert!(e.source().is_none());
     }
+
+    #[test]
+    fn a_scenario_error_keeps_the_parser_error() {
+        // A TOML syntax error: the text names the file, the source is toml's own error.
+        let e = crate::Scenario::from_toml_str("name = ", "s.toml", std::path::Path::new("."))
+            .unwrap_err();
+        assert!(e.to_string().starts_with("s.toml: "), "{e}");
+        assert!(!e.to_string().ends_with('\n'), "trimmed: {e:?}");
+        let source = e.source().expect("the parser's error");
+        assert!(
+            source.downcast_ref::<toml::de::Error>().is_some(),
+            "{source:?}"
+        );
+        // A missing file: the source is the io::Error.
+        let e =
+            crate::Scenario::from_file(std::path::Path::new("no/such/scenario.toml")).unwrap_err();
+        let io = e.source().and_then(|s| s.downcast_ref::<std::io::Error>());
+        assert_eq!(
+            io.map(|e| e.kind()),
+            Some(std::io::ErrorKind::NotFound),
+            "{e}"
+        );
+    }
 }
