@@ -1,6 +1,6 @@
 //! Shared by the integration tests: the FMU `make fmu` packs, the bundled
 //! scenarios, and a reader for `trajectory.csv`.
-#![allow(dead_code)]
+#![allow(dead_code, reason = "each test binary uses only some of these helpers")]
 
 use physics_sim::scenario::PlantKind;
 use physics_sim::{ControllerKind, RunOptions, RunOutput, Scenario};
