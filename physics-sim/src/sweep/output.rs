@@ -7,6 +7,7 @@ use super::plan::Plan;
 use super::record::{RunRecord, csv_text, parse_csv};
 use super::stats::SweepStats;
 use crate::error::{SimError, output_error};
+use crate::summary::RunMeta;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -16,11 +17,9 @@ pub const JSON: &str = "sweep.json";
 /// What was swept: the same in every shard of one sweep.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SweepMeta {
-    pub scenario: String,
-    /// The scenario file as given on the command line.
-    pub file: String,
-    pub plant: String,
-    pub controller: String,
+    /// scenario, file, plant, controller (`sweep.json`'s first keys).
+    #[serde(flatten)]
+    pub run: RunMeta,
     /// [`crate::scenario::Scenario::content_sha256`]: the scenario's text and the gains files
     /// it names (empty in a shard written before the hash existed).
     #[serde(default)]
@@ -44,19 +43,15 @@ impl SweepMeta {
     ) -> Result<SweepMeta, SweepError> {
         let fmu_sha256 = match controller {
             crate::run::ControllerKind::Fmi(path) => {
-                let bytes = std::fs::read(path).map_err(|e| SimError::Fmu {
-                    fmu: path.display().to_string(),
-                    message: format!("cannot read it to hash it: {e}"),
+                let bytes = std::fs::read(path).map_err(|e| {
+                    SimError::fmu(path.display().to_string(), "cannot read it to hash it: ", e)
                 })?;
                 Some(crate::scenario::sha256_hex(&bytes))
             }
             crate::run::ControllerKind::Law => None,
         };
         Ok(SweepMeta {
-            scenario: sc.name.clone(),
-            file: sc.file.clone(),
-            plant: plant.as_str().to_string(),
-            controller: controller.name().to_string(),
+            run: RunMeta::new(sc, Some(plant), controller),
             scenario_sha256: sc.content_sha256.clone(),
             fmu_sha256,
             plan,
@@ -92,16 +87,12 @@ pub fn write(dir: &Path, meta: &SweepMeta, records: &[RunRecord]) -> Result<Swee
 pub fn read(dir: &Path) -> Result<(SweepMeta, Vec<RunRecord>), SweepError> {
     let read = |name: &str| {
         let p = dir.join(name);
-        std::fs::read_to_string(&p).map_err(|e| SimError::Parse {
-            file: p.display().to_string(),
-            message: format!("cannot read: {e}"),
-        })
+        std::fs::read_to_string(&p)
+            .map_err(|e| SimError::parse(p.display().to_string(), "cannot read: ", e))
     };
     let json_path = dir.join(JSON).display().to_string();
-    let json: SweepJson = serde_json::from_str(&read(JSON)?).map_err(|e| SimError::Parse {
-        file: json_path,
-        message: e.to_string(),
-    })?;
+    let json: SweepJson =
+        serde_json::from_str(&read(JSON)?).map_err(|e| SimError::parse(json_path, "", e))?;
     let records = parse_csv(&read(CSV)?, &dir.join(CSV).display().to_string())?;
     Ok((json.meta, records))
 }

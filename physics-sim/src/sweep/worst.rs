@@ -60,7 +60,7 @@ pub fn cases(sc: &Scenario) -> Result<Vec<Case>, SweepError> {
         let k = DMatrix::from_fn(2, 4, |a, b| r.params.k[a][b]);
         let fail = |e: designer::DesignError| SweepError::Designer {
             follower: r.name.clone(),
-            message: e.to_string(),
+            source: Box::new(e),
         };
         let h = sc.control_period;
         let bx = noise_box(&r.noise);
@@ -203,7 +203,7 @@ pub fn compare(sc: &Scenario, cases: &[Case], out: &RunOutput, noise_file: &Path
         .collect();
     WorstStudy {
         scenario: sc.name.clone(),
-        plant: out.summary.plant.to_string(),
+        plant: out.summary.meta.plant.clone(),
         control_period: sc.control_period,
         at_step: sc.steps() - 1,
         noise_file: noise_file.display().to_string(),
