@@ -6,6 +6,9 @@ use crate::error::{SimError, output_error};
 use serde::Serialize;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::mpsc::{SyncSender, sync_channel};
+use std::thread::JoinHandle;
 
 /// One step of one robot (the robot's name is given beside it to [`TrajectoryWriter::write`]).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -137,33 +140,47 @@ pub fn columns() -> Vec<String> {
 }
 
 /// A robot's name as a CSV field (quoted and escaped by the csv crate if it must be), made once
-/// per robot rather than once per row.
+/// per robot rather than once per row; shared, so that handing a row to the writer thread
+/// costs a reference count, not a copy of the name.
 #[derive(Debug, Clone, PartialEq)]
-pub struct RobotField(Vec<u8>);
+pub struct RobotField(Arc<[u8]>);
 
 impl RobotField {
     pub fn new(name: &str) -> Self {
+        let raw = || RobotField(Arc::from(name.as_bytes()));
         // The record [name, ""] is "<field>,\n" with the field exactly as it sits mid-row.
         let mut w = csv::Writer::from_writer(Vec::new());
         // Writing to a Vec cannot fail; fall back to the raw name if it ever did.
         if w.write_record([name, ""]).is_err() {
-            return RobotField(name.as_bytes().to_vec());
+            return raw();
         }
         let Ok(bytes) = w.into_inner() else {
-            return RobotField(name.as_bytes().to_vec());
+            return raw();
         };
-        RobotField(bytes[..bytes.len().saturating_sub(2)].to_vec())
+        RobotField(Arc::from(&bytes[..bytes.len().saturating_sub(2)]))
     }
 }
 
+/// Rows handed to the writer thread at once: about 1 MB, so the channel is used once every few
+/// control steps even for 1000 robots.
+const BATCH: usize = 4096;
+
+/// Batches in flight between the run and the writer thread (bounds the memory to a few MB;
+/// when the disk is slower than the run, the run waits).
+const IN_FLIGHT: usize = 4;
+
 /// Streams rows to a CSV file. The header goes through the csv crate ([`Line`]'s field
-/// names); each row is laid out here into one reused buffer, field by field as the csv crate
-/// would write a [`Line`] (the numbers with [`csvio::push_short`]; tested byte for byte against
+/// names); each row is laid out into one reused buffer, field by field as the csv crate would
+/// write a [`Line`] (the numbers with [`csvio::push_short`]; tested byte for byte against
 /// [`Line`]'s serialization), since a row per robot and control step through serde and `fmt`
-/// was the testbench's largest cost after rapier itself.
+/// was the testbench's largest cost after rapier itself. The layout and the writes happen on a
+/// writer thread that receives the rows in batches, in order, so the run's loop only copies
+/// them; the bytes are those of writing them in the loop. A write error ends the thread and is
+/// reported by the next [`TrajectoryWriter::write_field`] or by [`TrajectoryWriter::finish`].
 pub struct TrajectoryWriter {
-    out: std::io::BufWriter<std::fs::File>,
-    line: Vec<u8>,
+    batch: Vec<(RobotField, Row)>,
+    to_writer: Option<SyncSender<Vec<(RobotField, Row)>>>,
+    writer: Option<JoinHandle<std::io::Result<()>>>,
     path: PathBuf,
 }
 
@@ -172,9 +189,31 @@ impl TrajectoryWriter {
         let f = std::fs::File::create(path).map_err(|e| output_error(path, e))?;
         let table =
             csvio::Table::<Line, _>::new(std::io::BufWriter::with_capacity(1 << 20, f), path)?;
+        Self::over(table.finish()?, path)
+    }
+
+    /// The writer of the rows that follow the header already in `out`, `path` naming it in
+    /// errors: starts the writer thread.
+    fn over(mut out: impl Write + Send + 'static, path: &Path) -> Result<Self, SimError> {
+        let (to_writer, rows) = sync_channel::<Vec<(RobotField, Row)>>(IN_FLIGHT);
+        let writer = std::thread::Builder::new()
+            .name("trajectory.csv".into())
+            .spawn(move || -> std::io::Result<()> {
+                let mut line = Vec::with_capacity(1 << 20);
+                for batch in rows {
+                    line.clear();
+                    for (field, r) in &batch {
+                        push_row(&mut line, field, r);
+                    }
+                    out.write_all(&line)?;
+                }
+                out.flush()
+            })
+            .map_err(|e| output_error(path, format!("cannot start its writer thread: {e}")))?;
         Ok(TrajectoryWriter {
-            out: table.finish()?,
-            line: Vec::with_capacity(1024),
+            batch: Vec::with_capacity(BATCH),
+            to_writer: Some(to_writer),
+            writer: Some(writer),
             path: path.to_path_buf(),
         })
     }
@@ -186,15 +225,46 @@ impl TrajectoryWriter {
 
     /// Writes one row for the robot whose name field is `robot`.
     pub fn write_field(&mut self, robot: &RobotField, r: &Row) -> Result<(), SimError> {
-        self.line.clear();
-        push_row(&mut self.line, robot, r);
-        self.out
-            .write_all(&self.line)
-            .map_err(|e| output_error(&self.path, e))
+        self.batch.push((robot.clone(), *r));
+        if self.batch.len() >= BATCH {
+            self.send()?;
+        }
+        Ok(())
     }
 
+    /// Hands the batch to the writer thread; if the thread has stopped, its error.
+    fn send(&mut self) -> Result<(), SimError> {
+        let batch = std::mem::replace(&mut self.batch, Vec::with_capacity(BATCH));
+        match &self.to_writer {
+            Some(tx) if tx.send(batch).is_ok() => Ok(()),
+            // The thread ended early, which only a write error makes it do.
+            _ => Err(self
+                .join()
+                .err()
+                .unwrap_or_else(|| output_error(&self.path, "its writer thread stopped early"))),
+        }
+    }
+
+    /// Closes the channel and waits for the writer thread: Ok once every row is on disk.
+    fn join(&mut self) -> Result<(), SimError> {
+        self.to_writer = None;
+        match self.writer.take().map(JoinHandle::join) {
+            Some(Ok(Ok(()))) => Ok(()),
+            Some(Ok(Err(e))) => Err(output_error(&self.path, e)),
+            Some(Err(_)) => Err(output_error(&self.path, "its writer thread panicked")),
+            None => Err(output_error(
+                &self.path,
+                "its writer thread had already stopped",
+            )),
+        }
+    }
+
+    /// Writes the rows still held and waits until every row is on disk.
     pub fn finish(mut self) -> Result<(), SimError> {
-        self.out.flush().map_err(|e| output_error(&self.path, e))
+        if !self.batch.is_empty() {
+            self.send()?;
+        }
+        self.join()
     }
 }
 
@@ -281,5 +351,79 @@ mod tests {
             String::from_utf8_lossy(&reference),
             String::from_utf8_lossy(&fast)
         );
+    }
+
+    /// A sink that takes `room` bytes, then fails like a full disk.
+    struct FullAfter {
+        room: usize,
+        rows: Arc<std::sync::Mutex<Vec<u8>>>,
+    }
+
+    impl Write for FullAfter {
+        fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+            if buf.len() > self.room {
+                return Err(std::io::Error::from_raw_os_error(28)); // ENOSPC
+            }
+            self.room -= buf.len();
+            self.rows.lock().unwrap().extend_from_slice(buf);
+            Ok(buf.len())
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+
+    fn rows(n: usize) -> impl Iterator<Item = Row> {
+        (0..n).map(|k| Row {
+            t: k as f64 * 0.01,
+            x: k as f64,
+            ..Row::default()
+        })
+    }
+
+    /// The rows the writer thread writes are the rows handed to it, in order, batch boundaries
+    /// and the last partial batch included.
+    #[test]
+    fn the_writer_thread_writes_every_row_in_order() {
+        let n = 2 * BATCH + 17;
+        let sink = Arc::new(std::sync::Mutex::new(Vec::new()));
+        let out = FullAfter {
+            room: usize::MAX,
+            rows: sink.clone(),
+        };
+        let mut w = TrajectoryWriter::over(out, Path::new("(memory)")).unwrap();
+        let field = RobotField::new("r,1");
+        let mut want = Vec::new();
+        for r in rows(n) {
+            w.write_field(&field, &r).unwrap();
+            push_row(&mut want, &field, &r);
+        }
+        w.finish().unwrap();
+        assert_eq!(*sink.lock().unwrap(), want);
+    }
+
+    /// A disk that fills up: the writer thread's error reaches the run, naming the file, from
+    /// the write that finds the thread stopped or from `finish`; it is never swallowed.
+    #[test]
+    fn a_write_error_on_the_writer_thread_is_reported() {
+        for room in [0, 100, 1 << 20] {
+            let out = FullAfter {
+                room,
+                rows: Default::default(),
+            };
+            let mut w = TrajectoryWriter::over(out, Path::new("out/trajectory.csv")).unwrap();
+            let field = RobotField::new("r");
+            let failed =
+                rows(BATCH * (IN_FLIGHT + 8)).find_map(|r| w.write_field(&field, &r).err());
+            let err = match failed {
+                Some(e) => e,
+                None => w
+                    .finish()
+                    .expect_err("rows written to a full disk must fail"),
+            };
+            let text = err.to_string();
+            assert!(text.contains("out/trajectory.csv"), "{text}");
+            assert!(text.contains("No space left"), "room {room}: {text}");
+        }
     }
 }
