@@ -4,7 +4,6 @@
 
 use crate::law::{self, Inputs, Outputs, Params};
 use crate::vars::{Causality, Rule, Vr};
-use std::fmt;
 
 /// Parameters, inputs and time of one instance.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -16,20 +15,13 @@ pub struct Model {
 }
 
 /// A value that a variable's [`Rule`] rejects.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{name} = {value} rejected: {why}")]
 pub struct InvalidValue {
     pub name: &'static str,
     pub value: f64,
     pub why: &'static str,
 }
-
-impl fmt::Display for InvalidValue {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{} = {} rejected: {}", self.name, self.value, self.why)
-    }
-}
-
-impl std::error::Error for InvalidValue {}
 
 impl Model {
     /// The value of a parameter or input; `None` for an output (see [`output`]). Read through
@@ -67,7 +59,16 @@ impl Model {
             Vr::RelVy => &mut x.rel_vy,
             Vr::Theta => &mut x.theta,
             Vr::V => &mut x.v,
-            _ => return None,
+            // Outputs have no slot: they are computed by the law.
+            Vr::A
+            | Vr::Omega
+            | Vr::EPx
+            | Vr::EPy
+            | Vr::EVx
+            | Vr::EVy
+            | Vr::U1
+            | Vr::U2
+            | Vr::Limited => return None,
         })
     }
 
@@ -140,7 +141,31 @@ pub fn output(out: &Outputs, vr: Vr) -> Option<f64> {
         Vr::EVy => out.e[3],
         Vr::U1 => out.u[0],
         Vr::U2 => out.u[1],
-        _ => return None,
+        // Parameters, inputs and the Integer output.
+        Vr::K11
+        | Vr::K12
+        | Vr::K13
+        | Vr::K14
+        | Vr::K21
+        | Vr::K22
+        | Vr::K23
+        | Vr::K24
+        | Vr::DX0
+        | Vr::DXF
+        | Vr::DY0
+        | Vr::DYF
+        | Vr::LambdaD
+        | Vr::VMin
+        | Vr::UMax
+        | Vr::AMax
+        | Vr::OmegaMax
+        | Vr::RelX
+        | Vr::RelY
+        | Vr::RelVx
+        | Vr::RelVy
+        | Vr::Theta
+        | Vr::V
+        | Vr::Limited => return None,
     })
 }
 
@@ -149,7 +174,37 @@ pub fn output(out: &Outputs, vr: Vr) -> Option<f64> {
 pub fn output_integer(out: &Outputs, vr: Vr) -> Option<i32> {
     match vr {
         Vr::Limited => Some(out.active.bits()),
-        _ => None,
+        Vr::K11
+        | Vr::K12
+        | Vr::K13
+        | Vr::K14
+        | Vr::K21
+        | Vr::K22
+        | Vr::K23
+        | Vr::K24
+        | Vr::DX0
+        | Vr::DXF
+        | Vr::DY0
+        | Vr::DYF
+        | Vr::LambdaD
+        | Vr::VMin
+        | Vr::UMax
+        | Vr::AMax
+        | Vr::OmegaMax
+        | Vr::RelX
+        | Vr::RelY
+        | Vr::RelVx
+        | Vr::RelVy
+        | Vr::Theta
+        | Vr::V
+        | Vr::A
+        | Vr::Omega
+        | Vr::EPx
+        | Vr::EPy
+        | Vr::EVx
+        | Vr::EVy
+        | Vr::U1
+        | Vr::U2 => None,
     }
 }
 
@@ -164,7 +219,31 @@ pub fn jacobian_row(jac: &law::Jacobian, vr: Vr) -> Option<&[f64; law::N_INPUTS]
         Vr::EVy => &jac.e[3],
         Vr::U1 => &jac.u[0],
         Vr::U2 => &jac.u[1],
-        _ => return None,
+        // `limited` is piecewise constant: it has no row (no directional derivative).
+        Vr::K11
+        | Vr::K12
+        | Vr::K13
+        | Vr::K14
+        | Vr::K21
+        | Vr::K22
+        | Vr::K23
+        | Vr::K24
+        | Vr::DX0
+        | Vr::DXF
+        | Vr::DY0
+        | Vr::DYF
+        | Vr::LambdaD
+        | Vr::VMin
+        | Vr::UMax
+        | Vr::AMax
+        | Vr::OmegaMax
+        | Vr::RelX
+        | Vr::RelY
+        | Vr::RelVx
+        | Vr::RelVy
+        | Vr::Theta
+        | Vr::V
+        | Vr::Limited => return None,
     })
 }
 
