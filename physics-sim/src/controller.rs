@@ -10,7 +10,7 @@ use crate::error::SimError;
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
 use fmi::traits::FmiImport;
-use formation_law::{Active, Inputs, Outputs, Params};
+use formation_law::{Active, Inputs, Outputs, Params, names};
 use std::path::{Path, PathBuf};
 use std::rc::Rc;
 
@@ -80,13 +80,6 @@ impl Controller for LawController {
     }
 }
 
-/// Names of the FMU's inputs, in [`Inputs`] order (docs/fmu.md's variable table).
-pub const INPUT_NAMES: [&str; 6] = ["rel_x", "rel_y", "rel_vx", "rel_vy", "theta", "v"];
-/// Names of the FMU's outputs read each step.
-pub const OUTPUT_NAMES: [&str; 8] = ["a", "omega", "e_px", "e_py", "e_vx", "e_vy", "u1", "u2"];
-/// Name of the FMU's Integer output that carries [`Active::bits`].
-pub const LIMITED_NAME: &str = "limited";
-
 /// The value reference of the variable `name` in an imported FMU's model description.
 pub fn value_reference(import: &Fmi2Import, name: &str) -> Option<u32> {
     import
@@ -130,13 +123,13 @@ impl FmuLibrary {
             import,
             path: p.clone(),
         };
-        for (i, name) in INPUT_NAMES.iter().enumerate() {
+        for (i, name) in names::INPUTS.iter().enumerate() {
             lib.inputs[i] = lib.vr(name)?;
         }
-        for (i, name) in OUTPUT_NAMES.iter().enumerate() {
+        for (i, name) in names::REAL_OUTPUTS.iter().enumerate() {
             lib.outputs[i] = lib.vr(name)?;
         }
-        lib.limited = lib.vr(LIMITED_NAME)?;
+        lib.limited = lib.vr(names::LIMITED)?;
         Ok(Rc::new(lib))
     }
 
@@ -190,26 +183,24 @@ impl FmuLibrary {
 /// the offset d(t), lambda_d and the limits): what [`FmiController`] sets before initialization
 /// and what an SSP package binds to each controller component.
 pub fn parameter_values(params: &Params) -> Vec<(String, f64)> {
-    let mut out = Vec::with_capacity(17);
-    for (i, row) in params.k.iter().enumerate() {
-        for (j, v) in row.iter().enumerate() {
-            out.push((format!("K[{},{}]", i + 1, j + 1), *v));
-        }
-    }
-    for (n, v) in [
-        ("d_x0", params.d0[0]),
-        ("d_xf", params.df[0]),
-        ("d_y0", params.d0[1]),
-        ("d_yf", params.df[1]),
-        ("lambda_d", params.lambda_d),
-        ("v_min", params.v_min),
-        ("u_max", params.u_max),
-        ("a_max", params.a_max),
-        ("omega_max", params.omega_max),
-    ] {
-        out.push((n.to_string(), v));
-    }
-    out
+    let k = params.k.iter().flatten().copied();
+    let rest = [
+        params.d0[0],
+        params.df[0],
+        params.d0[1],
+        params.df[1],
+        params.lambda_d,
+        params.v_min,
+        params.u_max,
+        params.a_max,
+        params.omega_max,
+    ];
+    // names::PARAMETERS is in this order: the gains row by row, then the fields of Params.
+    names::PARAMETERS
+        .iter()
+        .zip(k.chain(rest))
+        .map(|(n, v)| (n.to_string(), v))
+        .collect()
 }
 
 /// One FMU instance (a robot's controller) driven through the `fmi` crate.

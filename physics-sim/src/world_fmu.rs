@@ -6,6 +6,7 @@
 use crate::error::SimError;
 use crate::scenario::{PlantKind, Scenario};
 use fmi2cs::{Causality, VarType, Variability, Variable};
+use formation_law::names;
 use std::path::{Path, PathBuf};
 
 /// The FMU's `modelIdentifier` (the binary inside `binaries/linux64/`).
@@ -18,26 +19,32 @@ pub const FORMAT_VERSION: u32 = 1;
 /// paths it names.
 pub const SCENARIO_FILE: &str = "scenario.toml";
 
-/// A robot's outputs, in value-reference order after its two inputs.
+/// A robot's outputs, in value-reference order after its two inputs (the commands of
+/// [`names::COMMANDS`]). The first six are the controller's inputs and carry their names; the
+/// rest (true state and error) are the world's own.
 pub const OUTPUTS: [(&str, &str, &str); 14] = [
     (
-        "rel_x",
+        names::REL_X,
         "m",
         "measured x of the robot relative to its leader (or the reference), with the seeded noise",
     ),
-    ("rel_y", "m", "measured relative y, with the seeded noise"),
     (
-        "rel_vx",
+        names::REL_Y,
+        "m",
+        "measured relative y, with the seeded noise",
+    ),
+    (
+        names::REL_VX,
         "m/s",
         "measured relative vx, with the seeded noise",
     ),
     (
-        "rel_vy",
+        names::REL_VY,
         "m/s",
         "measured relative vy, with the seeded noise",
     ),
-    ("theta", "rad", "heading (continuous, not wrapped)"),
-    ("v", "m/s", "signed speed along the heading"),
+    (names::THETA, "rad", "heading (continuous, not wrapped)"),
+    (names::V, "m/s", "signed speed along the heading"),
     ("x", "m", "true x position"),
     ("y", "m", "true y position"),
     ("vx", "m/s", "true Cartesian velocity x"),
@@ -202,7 +209,7 @@ pub fn variables(sc: &Scenario) -> Vec<Variable<String>> {
         let at = |q| WorldVar::Out(i, q).vr();
         v.push(var(
             WorldVar::A(i).vr(),
-            format!("{}.a", r.name),
+            format!("{}.{}", r.name, names::A),
             Input,
             Real,
             "m/s2",
@@ -210,7 +217,7 @@ pub fn variables(sc: &Scenario) -> Vec<Variable<String>> {
         ));
         v.push(var(
             WorldVar::Omega(i).vr(),
-            format!("{}.omega", r.name),
+            format!("{}.{}", r.name, names::OMEGA),
             Input,
             Real,
             "rad/s",

@@ -7,13 +7,11 @@
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
 use fmi::traits::FmiImport;
+use formation_law::names;
 use physics_sim::Scenario;
 use physics_sim::controller::{Controller, FmiController, FmuLibrary, value_reference};
 use std::path::Path;
 use std::time::Instant;
-
-/// The controller inputs the world exposes per robot as `R.NAME`, in the controller's order.
-pub const MEASURED: [&str; 6] = ["rel_x", "rel_y", "rel_vx", "rel_vy", "theta", "v"];
 
 /// An imported world FMU.
 pub struct WorldFmu {
@@ -112,9 +110,9 @@ pub fn run(
         .collect::<Result<_, _>>()
         .map_err(|e| e.to_string())?;
     let names: Vec<&str> = sc.robots.iter().map(|r| r.name.as_str()).collect();
-    let meas = world.vrs(&names, &MEASURED)?;
-    let state = world.vrs(&names, &["x", "y", "theta", "v"])?;
-    let cmd = world.vrs(&names, &["a", "omega"])?;
+    let meas = world.vrs(&names, &names::INPUTS)?;
+    let state = world.vrs(&names, &["x", "y", names::THETA, names::V])?;
+    let cmd = world.vrs(&names, &names::COMMANDS)?;
     let h = sc.control_period;
     let mut states = Vec::with_capacity(sc.steps());
     let mut cmds = Vec::with_capacity(2 * names.len());
