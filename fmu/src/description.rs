@@ -3,7 +3,7 @@
 //! [`Model`] (the law's defaults, or designed gains for an exported FMU); and the GUID.
 
 use crate::model::Model;
-use crate::vars::{LOG_CATEGORIES, OUTPUTS, SCALARS, UNITS, VARIABLES, Vr};
+use crate::vars::{LOG_CATEGORIES, OUTPUTS, Out, SCALARS, UNITS, VARIABLES, Vr};
 
 /// modelIdentifier and model name.
 pub const MODEL_IDENTIFIER: &str = "FormationFollower";
@@ -51,54 +51,34 @@ pub use fmi2pack::{escape, number};
 pub fn initial_dependencies(vr: Vr) -> Vec<Vr> {
     let k = crate::vars::K_FLAT;
     let d = [Vr::DX0, Vr::DXF, Vr::DY0, Vr::DYF, Vr::LambdaD];
-    let mut deps: Vec<Vr> = match vr {
-        Vr::EPx => vec![Vr::DX0, Vr::DXF, Vr::LambdaD],
-        Vr::EPy => vec![Vr::DY0, Vr::DYF, Vr::LambdaD],
-        Vr::EVx | Vr::EVy => vec![],
-        Vr::U1 | Vr::U2 => k.iter().chain(&d).copied().chain([Vr::UMax]).collect(),
-        Vr::A => k
+    let Some(out) = vr.out() else {
+        // Not an output: no dependencies.
+        return vec![];
+    };
+    let mut deps: Vec<Vr> = match out {
+        Out::EPx => vec![Vr::DX0, Vr::DXF, Vr::LambdaD],
+        Out::EPy => vec![Vr::DY0, Vr::DYF, Vr::LambdaD],
+        Out::EVx | Out::EVy => vec![],
+        Out::U1 | Out::U2 => k.iter().chain(&d).copied().chain([Vr::UMax]).collect(),
+        Out::A => k
             .iter()
             .chain(&d)
             .copied()
             .chain([Vr::UMax, Vr::AMax])
             .collect(),
-        Vr::Omega => k
+        Out::Omega => k
             .iter()
             .chain(&d)
             .copied()
             .chain([Vr::VMin, Vr::UMax, Vr::OmegaMax])
             .collect(),
         // Every limit's threshold decides a bit.
-        Vr::Limited => k
+        Out::Limited => k
             .iter()
             .chain(&d)
             .copied()
             .chain([Vr::VMin, Vr::UMax, Vr::AMax, Vr::OmegaMax])
             .collect(),
-        // Not an output: no dependencies.
-        Vr::K11
-        | Vr::K12
-        | Vr::K13
-        | Vr::K14
-        | Vr::K21
-        | Vr::K22
-        | Vr::K23
-        | Vr::K24
-        | Vr::DX0
-        | Vr::DXF
-        | Vr::DY0
-        | Vr::DYF
-        | Vr::LambdaD
-        | Vr::VMin
-        | Vr::UMax
-        | Vr::AMax
-        | Vr::OmegaMax
-        | Vr::RelX
-        | Vr::RelY
-        | Vr::RelVx
-        | Vr::RelVy
-        | Vr::Theta
-        | Vr::V => vec![],
     };
     deps.extend_from_slice(vr.output_dependencies().unwrap_or(&[]));
     deps.sort_by_key(|v| *v as usize);

@@ -3,7 +3,7 @@
 //! instance never holds a value the law cannot use (NaN, Inf, v_min <= 0, negative bounds).
 
 use crate::law::{self, Inputs, Outputs, Params};
-use crate::vars::{Causality, Rule, Vr};
+use crate::vars::{Causality, Out, Rule, Vr};
 
 /// Parameters, inputs and time of one instance.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -132,118 +132,41 @@ impl Model {
 
 /// The value of Real output `vr` in `out`; `None` if `vr` is not a Real output.
 pub fn output(out: &Outputs, vr: Vr) -> Option<f64> {
-    Some(match vr {
-        Vr::A => out.a,
-        Vr::Omega => out.omega,
-        Vr::EPx => out.e[0],
-        Vr::EPy => out.e[1],
-        Vr::EVx => out.e[2],
-        Vr::EVy => out.e[3],
-        Vr::U1 => out.u[0],
-        Vr::U2 => out.u[1],
-        // Parameters, inputs and the Integer output.
-        Vr::K11
-        | Vr::K12
-        | Vr::K13
-        | Vr::K14
-        | Vr::K21
-        | Vr::K22
-        | Vr::K23
-        | Vr::K24
-        | Vr::DX0
-        | Vr::DXF
-        | Vr::DY0
-        | Vr::DYF
-        | Vr::LambdaD
-        | Vr::VMin
-        | Vr::UMax
-        | Vr::AMax
-        | Vr::OmegaMax
-        | Vr::RelX
-        | Vr::RelY
-        | Vr::RelVx
-        | Vr::RelVy
-        | Vr::Theta
-        | Vr::V
-        | Vr::Limited => return None,
+    Some(match vr.out()? {
+        Out::A => out.a,
+        Out::Omega => out.omega,
+        Out::EPx => out.e[0],
+        Out::EPy => out.e[1],
+        Out::EVx => out.e[2],
+        Out::EVy => out.e[3],
+        Out::U1 => out.u[0],
+        Out::U2 => out.u[1],
+        Out::Limited => return None,
     })
 }
 
 /// The value of Integer output `vr` in `out` (`limited`: the law's [`law::Active::bits`]);
 /// `None` if `vr` is not an Integer output.
 pub fn output_integer(out: &Outputs, vr: Vr) -> Option<i32> {
-    match vr {
-        Vr::Limited => Some(out.active.bits()),
-        Vr::K11
-        | Vr::K12
-        | Vr::K13
-        | Vr::K14
-        | Vr::K21
-        | Vr::K22
-        | Vr::K23
-        | Vr::K24
-        | Vr::DX0
-        | Vr::DXF
-        | Vr::DY0
-        | Vr::DYF
-        | Vr::LambdaD
-        | Vr::VMin
-        | Vr::UMax
-        | Vr::AMax
-        | Vr::OmegaMax
-        | Vr::RelX
-        | Vr::RelY
-        | Vr::RelVx
-        | Vr::RelVy
-        | Vr::Theta
-        | Vr::V
-        | Vr::A
-        | Vr::Omega
-        | Vr::EPx
-        | Vr::EPy
-        | Vr::EVx
-        | Vr::EVy
-        | Vr::U1
-        | Vr::U2 => None,
+    match vr.out()? {
+        Out::Limited => Some(out.active.bits()),
+        Out::A | Out::Omega | Out::EPx | Out::EPy | Out::EVx | Out::EVy | Out::U1 | Out::U2 => None,
     }
 }
 
 /// The row of `jac` for output `vr` (inputs in the order of [`crate::vars::INPUTS`]).
 pub fn jacobian_row(jac: &law::Jacobian, vr: Vr) -> Option<&[f64; law::N_INPUTS]> {
-    Some(match vr {
-        Vr::A => &jac.a,
-        Vr::Omega => &jac.omega,
-        Vr::EPx => &jac.e[0],
-        Vr::EPy => &jac.e[1],
-        Vr::EVx => &jac.e[2],
-        Vr::EVy => &jac.e[3],
-        Vr::U1 => &jac.u[0],
-        Vr::U2 => &jac.u[1],
+    Some(match vr.out()? {
+        Out::A => &jac.a,
+        Out::Omega => &jac.omega,
+        Out::EPx => &jac.e[0],
+        Out::EPy => &jac.e[1],
+        Out::EVx => &jac.e[2],
+        Out::EVy => &jac.e[3],
+        Out::U1 => &jac.u[0],
+        Out::U2 => &jac.u[1],
         // `limited` is piecewise constant: it has no row (no directional derivative).
-        Vr::K11
-        | Vr::K12
-        | Vr::K13
-        | Vr::K14
-        | Vr::K21
-        | Vr::K22
-        | Vr::K23
-        | Vr::K24
-        | Vr::DX0
-        | Vr::DXF
-        | Vr::DY0
-        | Vr::DYF
-        | Vr::LambdaD
-        | Vr::VMin
-        | Vr::UMax
-        | Vr::AMax
-        | Vr::OmegaMax
-        | Vr::RelX
-        | Vr::RelY
-        | Vr::RelVx
-        | Vr::RelVy
-        | Vr::Theta
-        | Vr::V
-        | Vr::Limited => return None,
+        Out::Limited => return None,
     })
 }
 

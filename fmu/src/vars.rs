@@ -41,6 +41,21 @@ pub enum Vr {
     Limited,
 }
 
+/// The outputs, one variant each (the Real outputs in value-reference order, then the Integer
+/// `limited`); [`Vr::out`] maps a value reference to one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Out {
+    A,
+    Omega,
+    EPx,
+    EPy,
+    EVx,
+    EVy,
+    U1,
+    U2,
+    Limited,
+}
+
 /// The gain K of (9) row by row: `K[i][j]` is the value reference of `K[i+1,j+1]`.
 pub const K: [[Vr; 4]; 2] = [
     [Vr::K11, Vr::K12, Vr::K13, Vr::K14],
@@ -493,16 +508,34 @@ impl Vr {
     /// variable that is not an output.
     pub fn output_dependencies(self) -> Option<&'static [Vr]> {
         const MEAS: [Vr; 4] = [Vr::RelX, Vr::RelY, Vr::RelVx, Vr::RelVy];
-        Some(match self {
-            Vr::EPx => &[Vr::RelX],
-            Vr::EPy => &[Vr::RelY],
-            Vr::EVx => &[Vr::RelVx],
-            Vr::EVy => &[Vr::RelVy],
-            Vr::U1 | Vr::U2 => &MEAS,
-            Vr::A => &[Vr::RelX, Vr::RelY, Vr::RelVx, Vr::RelVy, Vr::Theta],
+        Some(match self.out()? {
+            Out::EPx => &[Vr::RelX],
+            Out::EPy => &[Vr::RelY],
+            Out::EVx => &[Vr::RelVx],
+            Out::EVy => &[Vr::RelVy],
+            Out::U1 | Out::U2 => &MEAS,
+            Out::A => &[Vr::RelX, Vr::RelY, Vr::RelVx, Vr::RelVy, Vr::Theta],
             // u bounded through the measurements, a clipped also through theta, omega clipped
             // and the v guard through theta and v.
-            Vr::Omega | Vr::Limited => &INPUTS,
+            Out::Omega | Out::Limited => &INPUTS,
+        })
+    }
+
+    /// Which output `self` is; `None` for a parameter or an input. The one place that tells the
+    /// outputs from the rest, so the dispatches over outputs match [`Out`] exhaustively: a new
+    /// output is a compile error in each of them, a new parameter or input only here.
+    pub const fn out(self) -> Option<Out> {
+        Some(match self {
+            Vr::A => Out::A,
+            Vr::Omega => Out::Omega,
+            Vr::EPx => Out::EPx,
+            Vr::EPy => Out::EPy,
+            Vr::EVx => Out::EVx,
+            Vr::EVy => Out::EVy,
+            Vr::U1 => Out::U1,
+            Vr::U2 => Out::U2,
+            Vr::Limited => Out::Limited,
+            // Parameters and inputs.
             Vr::K11
             | Vr::K12
             | Vr::K13
@@ -614,6 +647,20 @@ mod tests {
             assert_eq!(
                 v.vr.output_dependencies().is_some(),
                 v.causality == Causality::Output
+            );
+            // Vr::out and the table's causality tell the outputs the same way; the Integer
+            // output is `limited` and only it.
+            assert_eq!(
+                v.vr.out().is_some(),
+                v.causality == Causality::Output,
+                "{}",
+                v.name
+            );
+            assert_eq!(
+                v.vr.out() == Some(Out::Limited),
+                v.ty == VarType::Integer,
+                "{}",
+                v.name
             );
         }
     }
