@@ -621,14 +621,14 @@ mod tests {
         }
     }
 
+    /// The table's variables of causality `c`, in value-reference order.
+    fn with_causality(c: Causality) -> impl Iterator<Item = &'static Variable> {
+        VARIABLES.iter().filter(move |v| v.causality == c)
+    }
+
     #[test]
     fn inputs_and_outputs_lists_match_causality() {
-        let of = |c| {
-            VARIABLES
-                .iter()
-                .filter(move |v| v.causality == c)
-                .map(|v| v.vr)
-        };
+        let of = |c| with_causality(c).map(|v| v.vr);
         assert!(of(Causality::Input).eq(INPUTS));
         assert!(of(Causality::Output).eq(OUTPUTS));
         assert!(
@@ -670,12 +670,7 @@ mod tests {
         // The table names each variable with a constant of `formation_law::names`; this pins
         // which constant goes with which causality, so the SSP writer and the testbench, which
         // use the arrays, wire the same variables as the model description declares.
-        let of = |c| {
-            VARIABLES
-                .iter()
-                .filter(move |v| v.causality == c)
-                .map(|v| v.name)
-        };
+        let of = |c| with_causality(c).map(|v| v.name);
         assert!(of(Causality::Parameter).eq(names::PARAMETERS));
         assert!(of(Causality::Input).eq(names::INPUTS));
         assert!(of(Causality::Output).eq(names::OUTPUTS));
