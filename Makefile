@@ -58,6 +58,7 @@ test: setup lint fmu test-rust test-python test-memcheck
 lint: setup
 	$(CARGO) fmt --all --check
 	$(CARGO) clippy --release --workspace --all-targets --quiet -- -D warnings
+	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --release --no-deps --workspace --quiet
 
 # `cargo test` builds a package's rlib, not its cdylib: the world's master tests load the
 # libformation_world.so that `make world` builds, the fmu tests the libformation_follower.so that

@@ -163,7 +163,7 @@ pub struct Spec {
     pub u_limit: Option<f64>,
 }
 
-/// The paper's double integrator (8): A = [[0, I], [0, 0]], B = [[0], [I]] with 2 axes.
+/// The paper's double integrator (8): `A = [[0, I], [0, 0]]`, `B = [[0], [I]]` with 2 axes.
 pub fn double_integrator() -> (DMatrix<f64>, DMatrix<f64>) {
     let mut a = DMatrix::zeros(4, 4);
     a[(0, 2)] = 1.0;

@@ -1,4 +1,4 @@
-//! `documentation/index.html`: what the FMU does and the equations it implements ([`INTRO`]),
+//! `documentation/index.html`: what the FMU does and the equations it implements (`INTRO`),
 //! then, written by the packer `fmi2pack`, an optional note (the certified bounds of a design)
 //! and the variable table with units and start values.
 

@@ -25,7 +25,7 @@ pub struct InvalidValue {
 
 impl Model {
     /// The value of a parameter or input; `None` for an output (see [`output`]). Read through
-    /// [`Model::slot_mut`] of a copy, so each variable's storage is named in one place.
+    /// `Model::slot_mut` of a copy, so each variable's storage is named in one place.
     pub fn get(&self, vr: Vr) -> Option<f64> {
         let mut copy = *self;
         copy.slot_mut(vr).map(|slot| *slot)

@@ -178,7 +178,7 @@ impl FmuLibrary {
     }
 }
 
-/// The controller FMU's parameters for `params`, by their names in docs/fmu.md's table (K[i,j],
+/// The controller FMU's parameters for `params`, by their names in docs/fmu.md's table (`K[i,j]`,
 /// the offset d(t), lambda_d and the limits): what [`FmiController`] sets before initialization
 /// and what an SSP package binds to each controller component.
 pub fn parameter_values(params: &Params) -> Vec<(String, f64)> {

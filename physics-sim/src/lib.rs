@@ -3,11 +3,11 @@
 //! `FormationFollower.fmu` through the `fmi` crate, scenarios from TOML, and per run
 //! `trajectory.csv`, `summary.json`, plots and `report.html`.
 //!
-//! Module map: [`scenario`] (the TOML, validated), [`reference`] (the leader's virtual
+//! Module map: [`scenario`] (the TOML, validated), [`reference`](mod@reference) (the leader's virtual
 //! reference), [`noise`] (delta_e of (25), seeded), [`controller`] (FMU or in-process law),
-//! [`plant`] (unicycle, rapier and the inner wheel loop), [`world`] (one step: measure, hold), [`world_fmu`] (the world FMU's variables and export), [`run`] (the loop), [`observers`] (the outputs of a step), [`metrics`]
+//! [`plant`] (unicycle, rapier and the inner wheel loop), [`world`] (one step: measure, hold), [`world_fmu`] (the world FMU's variables and export), [`run`](mod@run) (the loop), [`observers`] (the outputs of a step), [`metrics`]
 //! (acceleration tolerance, steady window), [`bound`] (the designer's certified bound),
-//! [`trajectory`], [`csvio`] (every CSV), [`summary`], [`plots`], [`report`] (outputs), [`staging`] (output folders written all or nothing), [`bench`]
+//! [`trajectory`], [`csvio`] (every CSV), [`summary`](mod@summary), [`plots`], [`report`] (outputs), [`staging`] (output folders written all or nothing), [`bench`](mod@bench)
 //! (platoon timing).
 
 pub mod bench;

@@ -148,7 +148,7 @@ pub enum NoiseSource {
         models: Vec<ChannelNoise>,
         rngs: Vec<ChaCha8Rng>,
     },
-    /// Replayed from a file: samples[step][robot].
+    /// Replayed from a file: `samples[step][robot]`.
     Replay { samples: Vec<Vec<Sample>> },
 }
 

@@ -169,10 +169,10 @@ const BATCH: usize = 4096;
 /// when the disk is slower than the run, the run waits).
 const IN_FLIGHT: usize = 4;
 
-/// Streams rows to a CSV file. The header goes through the csv crate ([`Line`]'s field
+/// Streams rows to a CSV file. The header goes through the csv crate (`Line`'s field
 /// names); each row is laid out into one reused buffer, field by field as the csv crate would
-/// write a [`Line`] (the numbers with [`csvio::push_short`]; tested byte for byte against
-/// [`Line`]'s serialization), since a row per robot and control step through serde and `fmt`
+/// write a `Line` (the numbers with [`csvio::push_short`]; tested byte for byte against
+/// `Line`'s serialization), since a row per robot and control step through serde and `fmt`
 /// was the testbench's largest cost after rapier itself. The layout and the writes happen on a
 /// writer thread that receives the rows in batches, in order, so the run's loop only copies
 /// them; the bytes are those of writing them in the loop. A write error ends the thread and is

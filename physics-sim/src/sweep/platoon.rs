@@ -37,8 +37,8 @@ pub const PLOT: &str = "platoon_study.png";
 
 /// Default position noise when the scenario has none: Example 2's uniform (0, 8e-4) m scaled
 /// by 1/10. Example 2's full noise cannot be used with the platoon's K1 = (-19.72, -47.17):
-/// its velocity bias alone, kv E[delta_v] = 47.17 * 5e-4 = 2.4e-2 m/s^2 per axis, plus
-/// kp E[delta_p] = 7.9e-3 per axis, gives ||u|| = 4.5e-2 > rho = u_max = 0.04 of every leader,
+/// its velocity bias alone, kv `E[delta_v]` = 47.17 * 5e-4 = 2.4e-2 m/s^2 per axis, plus
+/// kp `E[delta_p]` = 7.9e-3 per axis, gives ||u|| = 4.5e-2 > rho = u_max = 0.04 of every leader,
 /// so every link would saturate (no steady window, the loop not linear); at 1/10 the noise's
 /// share of ||u|| is at most sqrt 2 (19.72 * 8e-5 + 47.17 * 1e-4) = 9e-3 m/s^2.
 pub const DEFAULT_POS: NoiseModel = NoiseModel::Uniform { lo: 0.0, hi: 8e-5 };
