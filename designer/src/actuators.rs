@@ -31,6 +31,7 @@
 //! the largest scale of the noise bounds that passes, and the lowest operating speed that passes.
 
 use crate::error::DesignError;
+use crate::sampled::LyapunovNorm;
 use crate::worst_case::per_axis;
 use nalgebra::{DMatrix, Matrix2, RowVector2, Vector2};
 use serde::{Deserialize, Serialize};
@@ -247,29 +248,6 @@ const SIGMA_NODES: usize = 16;
 const TAIL_FRACTION: f64 = 1e-9;
 const MAX_HORIZON: usize = 2_000_000;
 
-/// The Lyapunov factor of the sampled loop: P with M^T P M - P = -I, its Cholesky factor L,
-/// lambda_min(P), q = ||M||_P < 1 (so ||M^i y||_P <= q^i ||y||_P) and the smallest gain
-/// s = min ||M y||_P / ||y||_P (so ||M^i y||_P >= s^i ||y||_P: how fast the tail can fall).
-fn contraction(m: &Matrix2<f64>) -> Result<(Matrix2<f64>, f64, f64, f64), String> {
-    let p = crate::sampled::lyapunov(m).ok_or("no Lyapunov matrix")?;
-    let l = p
-        .cholesky()
-        .ok_or("the sampled closed loop is not stable")?
-        .l();
-    let lmin = p.symmetric_eigenvalues().min();
-    let l_inv = l.try_inverse().ok_or("singular Lyapunov factor")?;
-    let gains = (l_inv * m.transpose() * p * m * l_inv.transpose()).symmetric_eigenvalues();
-    let q = gains.max().sqrt();
-    if !(q < 1.0 && lmin > 0.0) {
-        return Err(format!("||M||_P = {q:.9} is not below 1"));
-    }
-    // s rounded down (its eigenvalue's rounding): a larger s would skip lags that may stop the sum.
-    let s = (gains.min() - 8.0 * f64::EPSILON * gains.max())
-        .max(0.0)
-        .sqrt();
-    Ok((l, lmin, q, s))
-}
-
 /// The per-axis sampled loop of the check: M = Phi + Gamma K1 over one period, the noise input
 /// Gamma K1, and the rows whose L1 sums are the figures: w_u = K1 (u_k) and w_d = K1 (M - I)
 /// (u_(k+1) - u_k).
@@ -362,7 +340,7 @@ pub fn input_peaks(
         reason: format!("actuator check at control_period = {h} s: {why}"),
     };
     let lp = InputLoop::new(a, b, k, h)?;
-    let contraction = contraction(&lp.m).map_err(unstable)?;
+    let contraction = LyapunovNorm::of_matrix(&lp.m).map_err(unstable)?;
     let integral = LeaderIntegral::new(&lp, h);
     let [sp, sv] = sqrt_deltas;
     let noise_of = |c: RowVector2<f64>| c[0].abs() * sp + c[1].abs() * sv;
@@ -403,14 +381,14 @@ impl L1Sums {
         &mut self,
         lp: &InputLoop,
         integral: &LeaderIntegral,
-        (l, lmin, q, s_min): (Matrix2<f64>, f64, f64, f64),
+        lyap: LyapunovNorm,
         [sp, sv]: [f64; 2],
         rho: f64,
         h: f64,
     ) -> Result<(usize, f64, f64), String> {
         let noise_of = |c: RowVector2<f64>| c[0].abs() * sp + c[1].abs() * sv;
         let (wu, wd, gk) = (lp.wu, lp.wd, lp.gk);
-        let tail_gain = 1.0 / lmin.sqrt() / (1.0 - q);
+        let tail_gain = 1.0 / lyap.lmin.sqrt() / (1.0 - lyap.q);
         let mut pw = Matrix2::identity(); // M^(j-1)
         let mut horizon = 0;
         let mut next_check = 1; // the lag at which the tail is next evaluated
@@ -426,7 +404,7 @@ impl L1Sums {
                 continue;
             }
             // Lags beyond: sum_i |w M^(N+i) y| <= ||w|| ||L^T M^N y|| q^i / sqrt(lmin).
-            let x = l.transpose() * pw;
+            let x = lyap.l.transpose() * pw;
             let xg = x * gk;
             let noise_tail = sp * xg.column(0).norm() + sv * xg.column(1).norm();
             let leader_tail = rho * h * integral.v_sup * x.norm();
@@ -439,11 +417,11 @@ impl L1Sums {
             if tu + tdu <= TAIL_FRACTION * partial || tu + tdu == 0.0 || horizon >= MAX_HORIZON {
                 return Ok((horizon, tu, tdu));
             }
-            // Every term of the tail falls by at most s_min a lag, and the partial sum grows by
+            // Every term of the tail falls by at most s a lag, and the partial sum grows by
             // at most tu: the lags until the criterion can hold need no tail (the same stopping
             // lag as checking at every lag).
             let reach = TAIL_FRACTION * (partial + tu);
-            let skip = crate::sampled::lags_to_skip(tu + tdu, reach, s_min);
+            let skip = crate::sampled::lags_to_skip(tu + tdu, reach, lyap.s);
             next_check = (horizon + 1 + skip).min(MAX_HORIZON);
         }
     }

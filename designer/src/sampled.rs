@@ -248,45 +248,47 @@ pub(crate) fn lags_to_skip(tail: f64, reach: f64, s: f64) -> usize {
 }
 
 /// The Lyapunov norm of M: P with M^T P M - P = -I, its Cholesky factor L (||y||_P = ||L^T y||),
-/// q = ||M||_P < 1, the smallest gain s = min ||M y||_P / ||y||_P and P's extreme eigenvalues.
-struct LyapunovNorm {
-    l: Matrix2<f64>,
-    q: f64,
-    s: f64,
-    lmin: f64,
-    lmax: f64,
+/// q = ||M||_P < 1, the smallest gain s = min ||M y||_P / ||y||_P (so ||M^i y||_P >= s^i ||y||_P:
+/// how fast a tail can fall) and P's extreme eigenvalues. The one home of these figures: the
+/// sampled-loop bound and the actuator check both bound their tails with them.
+pub(crate) struct LyapunovNorm {
+    pub(crate) l: Matrix2<f64>,
+    pub(crate) q: f64,
+    pub(crate) s: f64,
+    pub(crate) lmin: f64,
+    pub(crate) lmax: f64,
 }
 
 impl LyapunovNorm {
+    /// The norm of the sampled loop's M at control period `h` (named in the error).
     fn of(m: &Matrix2<f64>, h: f64) -> Result<LyapunovNorm, DesignError> {
-        let fail = |why: &str| unstable(h, why.to_string());
-        let p = lyapunov(m).ok_or_else(|| fail("no Lyapunov matrix (M^T P M - P = -I)"))?;
+        LyapunovNorm::of_matrix(m).map_err(|why| unstable(h, why))
+    }
+
+    /// The norm of M, or why M has none (it is not a contraction in any Lyapunov norm).
+    pub(crate) fn of_matrix(m: &Matrix2<f64>) -> Result<LyapunovNorm, String> {
+        let p = lyapunov(m).ok_or("no Lyapunov matrix (M^T P M - P = -I)")?;
         if p.iter().any(|x| !x.is_finite()) || m.iter().any(|x| !x.is_finite()) {
-            return Err(fail("the sampled loop's matrices are not finite"));
+            return Err("the sampled loop's matrices are not finite".into());
         }
         let eig = p.symmetric_eigenvalues();
         let (lmin, lmax) = (eig.min(), eig.max());
         if !(lmin > 0.0 && lmax.is_finite()) {
-            return Err(unstable(
-                h,
-                format!(
-                    "the Lyapunov matrix is not positive definite (eigenvalues {lmin:.3e}, \
-                     {lmax:.3e}): the sampled closed loop is not stable"
-                ),
+            return Err(format!(
+                "the Lyapunov matrix is not positive definite (eigenvalues {lmin:.3e}, \
+                 {lmax:.3e}): the sampled closed loop is not stable"
             ));
         }
         let l = p
             .cholesky()
-            .ok_or_else(|| fail("the Lyapunov matrix has no Cholesky factor"))?
+            .ok_or("the Lyapunov matrix has no Cholesky factor")?
             .l();
-        let l_inv = l
-            .try_inverse()
-            .ok_or_else(|| fail("singular Cholesky factor"))?;
+        let l_inv = l.try_inverse().ok_or("singular Cholesky factor")?;
         // q^2 = lambda_max(L^-1 M^T P M L^-T): ||M y||_P <= q ||y||_P.
         let gains = (l_inv * m.transpose() * p * m * l_inv.transpose()).symmetric_eigenvalues();
         let q = gains.max().sqrt();
         if q.is_nan() || q >= 1.0 {
-            return Err(unstable(h, format!("||M||_P = {q:.9} is not below 1")));
+            return Err(format!("||M||_P = {q:.9} is not below 1"));
         }
         // s rounded down (its eigenvalue's rounding): a larger s would skip lags that stop the sum.
         let s = (gains.min() - 8.0 * f64::EPSILON * gains.max())
