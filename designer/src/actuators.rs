@@ -31,8 +31,7 @@
 //! the largest scale of the noise bounds that passes, and the lowest operating speed that passes.
 
 use crate::error::DesignError;
-use crate::sampled::LyapunovNorm;
-use crate::worst_case::per_axis;
+use crate::sampled::{AxisLoop, LyapunovNorm};
 use nalgebra::{DMatrix, Matrix2, RowVector2, Vector2};
 use serde::{Deserialize, Serialize};
 
@@ -248,16 +247,11 @@ const SIGMA_NODES: usize = 16;
 const TAIL_FRACTION: f64 = 1e-9;
 const MAX_HORIZON: usize = 2_000_000;
 
-/// The per-axis sampled loop of the check: M = Phi + Gamma K1 over one period, the noise input
-/// Gamma K1, and the rows whose L1 sums are the figures: w_u = K1 (u_k) and w_d = K1 (M - I)
-/// (u_(k+1) - u_k).
+/// The per-axis sampled loop of the check ([`AxisLoop`]: M = Phi + Gamma K1 over one period,
+/// the noise input Gamma K1) and the rows whose L1 sums are the figures: w_u = K1 (u_k) and
+/// w_d = K1 (M - I) (u_(k+1) - u_k).
 struct InputLoop {
-    a1: Matrix2<f64>,
-    b1: Vector2<f64>,
-    k1: RowVector2<f64>,
-    m: Matrix2<f64>,
-    gk: Matrix2<f64>,
-    wu: RowVector2<f64>,
+    axis: AxisLoop,
     wd: RowVector2<f64>,
 }
 
@@ -268,29 +262,16 @@ impl InputLoop {
         k: &DMatrix<f64>,
         h: f64,
     ) -> Result<InputLoop, DesignError> {
-        let (a1, b1, k1) = per_axis(a, b, k)?;
-        let a1 = Matrix2::new(a1[(0, 0)], a1[(0, 1)], a1[(1, 0)], a1[(1, 1)]);
-        let b1 = Vector2::new(b1[(0, 0)], b1[(1, 0)]);
-        let k1 = RowVector2::new(k1[(0, 0)], k1[(0, 1)]);
-        let phi = (a1 * h).exp();
-        let gam = crate::linalg::zoh(
-            &DMatrix::from_column_slice(2, 2, a1.as_slice()),
-            &DMatrix::from_column_slice(2, 1, b1.as_slice()),
-            h,
-        )
-        .1;
-        let gam = Vector2::new(gam[(0, 0)], gam[(1, 0)]);
-        let m = phi + gam * k1;
-        let md = m - Matrix2::identity();
+        let axis = AxisLoop::new(a, b, k, h)?;
         Ok(InputLoop {
-            a1,
-            b1,
-            k1,
-            m,
-            gk: gam * k1,
-            wu: k1,
-            wd: k1 * md,
+            axis,
+            wd: axis.k1 * (axis.m - Matrix2::identity()),
         })
+    }
+
+    /// w_u = K1: u_k's row.
+    fn wu(&self) -> RowVector2<f64> {
+        self.axis.k1
     }
 }
 
@@ -306,7 +287,7 @@ struct LeaderIntegral {
 
 impl LeaderIntegral {
     fn new(lp: &InputLoop, h: f64) -> LeaderIntegral {
-        let (a1, b1) = (lp.a1, lp.b1);
+        let (a1, b1) = (lp.axis.a1, lp.axis.b1);
         let ell = h / SIGMA_NODES as f64;
         let ab = a1 * b1;
         LeaderIntegral {
@@ -340,17 +321,17 @@ pub fn input_peaks(
         reason: format!("actuator check at control_period = {h} s: {why}"),
     };
     let lp = InputLoop::new(a, b, k, h)?;
-    let contraction = LyapunovNorm::of_matrix(&lp.m).map_err(unstable)?;
+    let contraction = LyapunovNorm::of_matrix(&lp.axis.m).map_err(unstable)?;
     let integral = LeaderIntegral::new(&lp, h);
     let [sp, sv] = sqrt_deltas;
     let noise_of = |c: RowVector2<f64>| c[0].abs() * sp + c[1].abs() * sv;
     // Lags 0 and -1 (feedthrough): u_k gets K1 delta_k; u_{k+1} - u_k gets K1 delta_{k+1},
     // K1 (Gamma K1 - I) delta_k and -K1 v(sigma) s over the current period.
-    let k1 = lp.k1;
+    let k1 = lp.axis.k1;
     let mut sums = L1Sums {
         u_noise: noise_of(k1),
         u_leader: 0.0,
-        du_noise: noise_of(k1) + noise_of(k1 * (lp.gk - Matrix2::identity())),
+        du_noise: noise_of(k1) + noise_of(k1 * (lp.axis.gk - Matrix2::identity())),
         du_leader: integral.of(k1),
     };
     let (horizon, tu, tdu) = sums
@@ -387,7 +368,7 @@ impl L1Sums {
         h: f64,
     ) -> Result<(usize, f64, f64), String> {
         let noise_of = |c: RowVector2<f64>| c[0].abs() * sp + c[1].abs() * sv;
-        let (wu, wd, gk) = (lp.wu, lp.wd, lp.gk);
+        let (wu, wd, gk) = (lp.wu(), lp.wd, lp.axis.gk);
         let tail_gain = 1.0 / lyap.lmin.sqrt() / (1.0 - lyap.q);
         let mut pw = Matrix2::identity(); // M^(j-1)
         let mut horizon = 0;
@@ -398,7 +379,7 @@ impl L1Sums {
             self.du_noise += noise_of(wd * y);
             self.u_leader += integral.of(wu * pw);
             self.du_leader += integral.of(wd * pw);
-            pw = lp.m * pw;
+            pw = lp.axis.m * pw;
             horizon += 1;
             if horizon < next_check {
                 continue;

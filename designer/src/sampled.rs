@@ -148,12 +148,55 @@ fn add_noise(acc: &mut Acc, c: RowVector2<f64>, bx: &NoiseBox) {
 /// one period `M = e^(A1 h) + Gamma(h) K1` and the noise input over one period `Gamma K1`.
 struct Loop {
     h: f64,
-    a1: Matrix2<f64>,
-    b1: Vector2<f64>,
-    k1: RowVector2<f64>,
+    axis: AxisLoop,
     c: RowVector2<f64>,
-    m: Matrix2<f64>,
-    gk: Matrix2<f64>,
+}
+
+/// One axis of the sampled loop (A = A1 (x) I2, B = B1 (x) I2, K = K1 (x) I2): A1, B1, K1, the
+/// noise input Gamma K1 and M = Phi + Gamma K1 over one period h (Phi = e^(A1 h), Gamma the
+/// zero-order hold's input). The sampled-loop bound and the actuator check close this one loop.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct AxisLoop {
+    pub(crate) a1: Matrix2<f64>,
+    pub(crate) b1: Vector2<f64>,
+    pub(crate) k1: RowVector2<f64>,
+    pub(crate) m: Matrix2<f64>,
+    pub(crate) gk: Matrix2<f64>,
+}
+
+impl AxisLoop {
+    /// A, B, K reduced to one axis (every entry finite) and closed over the period h.
+    pub(crate) fn new(
+        a: &DMatrix<f64>,
+        b: &DMatrix<f64>,
+        k: &DMatrix<f64>,
+        h: f64,
+    ) -> Result<AxisLoop, DesignError> {
+        let (a1, b1, k1) = per_axis(a, b, k)?;
+        if a1
+            .iter()
+            .chain(b1.iter())
+            .chain(k1.iter())
+            .any(|x| !x.is_finite())
+        {
+            return Err(invalid(
+                "A, B, K",
+                "a non-finite entry".into(),
+                "must be finite",
+            ));
+        }
+        let a1 = m2(&a1);
+        let b1 = Vector2::new(b1[(0, 0)], b1[(1, 0)]);
+        let k1 = RowVector2::new(k1[(0, 0)], k1[(0, 1)]);
+        let gk = gamma_of(&a1, &b1, h) * k1;
+        Ok(AxisLoop {
+            a1,
+            b1,
+            k1,
+            m: expm(&a1, h) + gk,
+            gk,
+        })
+    }
 }
 
 fn invalid(key: &str, value: String, reason: &str) -> DesignError {
@@ -191,42 +234,23 @@ impl Loop {
             let value = format!("{:?}, {:?}", noise.lo, noise.hi);
             return Err(invalid("noise box", value, "must be finite"));
         }
-        let (a1, b1, k1) = per_axis(a, b, k)?;
-        if a1
-            .iter()
-            .chain(b1.iter())
-            .chain(k1.iter())
-            .any(|x| !x.is_finite())
-        {
-            return Err(invalid(
-                "A, B, K",
-                "a non-finite entry".into(),
-                "must be finite",
-            ));
-        }
-        let a1 = m2(&a1);
-        let b1 = Vector2::new(b1[(0, 0)], b1[(1, 0)]);
-        let k1 = RowVector2::new(k1[(0, 0)], k1[(0, 1)]);
-        let gk = gamma_of(&a1, &b1, h) * k1;
         Ok(Loop {
             h,
-            a1,
-            b1,
-            k1,
+            axis: AxisLoop::new(a, b, k, h)?,
             c: RowVector2::new(1.0, 0.0),
-            m: expm(&a1, h) + gk,
-            gk,
         })
     }
 
     /// The row `C M(tau)` that maps the state at kh to e_p(kh + tau).
     fn row(&self, tau: f64) -> RowVector2<f64> {
-        self.c * (expm(&self.a1, tau) + gamma_of(&self.a1, &self.b1, tau) * self.k1)
+        self.c
+            * (expm(&self.axis.a1, tau)
+                + gamma_of(&self.axis.a1, &self.axis.b1, tau) * self.axis.k1)
     }
 
     /// The row `C Gamma(tau) K1` of lag 0 (the noise delta_k held since kh).
     fn row0(&self, tau: f64) -> RowVector2<f64> {
-        self.c * gamma_of(&self.a1, &self.b1, tau) * self.k1
+        self.c * gamma_of(&self.axis.a1, &self.axis.b1, tau) * self.axis.k1
     }
 }
 
@@ -325,7 +349,7 @@ struct Sups {
 
 impl Sups {
     fn of(lp: &Loop) -> Sups {
-        let (a1, b1, k1, c, h) = (lp.a1, lp.b1, lp.k1, lp.c, lp.h);
+        let (a1, b1, k1, c, h) = (lp.axis.a1, lp.axis.b1, lp.axis.k1, lp.c, lp.h);
         let ea = (a1.norm() * h).exp();
         let sup = |xy: f64, xa: f64, y: f64| xy + h * xa * ea * y;
         let acl = a1 + b1 * k1;
@@ -359,7 +383,8 @@ struct Quadrature {
 impl Quadrature {
     fn new(lp: &Loop, sups: &Sups) -> Quadrature {
         let ell = lp.h / SIGMA_NODES as f64;
-        let v = std::array::from_fn(|i| expm(&lp.a1, lp.h - (i as f64 + 0.5) * ell) * lp.b1);
+        let v =
+            std::array::from_fn(|i| expm(&lp.axis.a1, lp.h - (i as f64 + 0.5) * ell) * lp.axis.b1);
         Quadrature {
             ell,
             v,
@@ -392,7 +417,7 @@ impl Quadrature {
     /// The leader inside the current period: int_0^tau |C e^(A s) B| ds <= the same over [0, h].
     fn in_period(&self, lp: &Loop, d_in: f64) -> f64 {
         let ell = self.ell;
-        let f = |i: usize| (lp.c * expm(&lp.a1, (i as f64 + 0.5) * ell) * lp.b1)[0].abs();
+        let f = |i: usize| (lp.c * expm(&lp.axis.a1, (i as f64 + 0.5) * ell) * lp.axis.b1)[0].abs();
         ell * (0..SIGMA_NODES).map(f).sum::<f64>() + lp.h * ell / 4.0 * d_in
     }
 }
@@ -429,7 +454,7 @@ impl AtSamples {
         // Every lag beyond N at every tau: ||C M(tau) M^i y|| <= r_sup ||M^N y||_P q^i / sqrt(lmin).
         let tail_at = |pw: &Matrix2<f64>| {
             let x = lyap.l.transpose() * pw; // ||M^N y||_P = ||L^T M^N y||
-            let xg = x * lp.gk;
+            let xg = x * lp.axis.gk;
             let axis_tail = |a: usize| {
                 tail_gain * (mag[a][0] * xg.column(0).norm() + mag[a][1] * xg.column(1).norm())
             };
@@ -445,13 +470,13 @@ impl AtSamples {
         let mut pw = Matrix2::identity();
         let mut next_check = 1; // the lag at which the tail is next evaluated
         loop {
-            let y = pw * lp.gk;
+            let y = pw * lp.axis.gk;
             add_noise(&mut s.acc, lp.c * y, noise);
             s.acc.leader += quad.lag_integral(lp.c * pw);
             s.sum_y[0] += y.column(0).norm();
             s.sum_y[1] += y.column(1).norm();
             s.sum_m += pw.norm();
-            pw = lp.m * pw;
+            pw = lp.axis.m * pw;
             s.horizon += 1;
             if s.horizon < next_check {
                 continue;
@@ -493,12 +518,12 @@ fn figure_at(
         .collect();
     let mut pw = Matrix2::identity();
     for _ in 0..horizon {
-        let y = pw * lp.gk;
+        let y = pw * lp.axis.gk;
         for (acc, r) in accs.iter_mut().zip(&rows) {
             add_noise(acc, r * y, noise);
             acc.leader += quad.lag_integral(r * pw);
         }
-        pw = lp.m * pw;
+        pw = lp.axis.m * pw;
     }
     accs.iter()
         .map(|acc| acc.noise() + rho * (acc.leader + in_period))
@@ -579,7 +604,7 @@ pub fn sampled_bound(
     rho: f64,
 ) -> Result<SampledBound, DesignError> {
     let lp = Loop::new(a, b, k, h, noise, rho)?;
-    let lyap = LyapunovNorm::of(&lp.m, h)?;
+    let lyap = LyapunovNorm::of(&lp.axis.m, h)?;
     let sups = Sups::of(&lp);
     let quad = Quadrature::new(&lp, &sups);
     let in_period = quad.in_period(&lp, sups.d_in);
