@@ -47,9 +47,12 @@ pub enum SimError {
 /// A source's text as the messages show it: trailing whitespace trimmed (TOML's message ends in
 /// a newline); nothing without a source.
 fn text(source: &Option<Source>) -> String {
-    source
-        .as_ref()
-        .map_or_else(String::new, |e| e.to_string().trim_end().to_string())
+    source.as_deref().map_or_else(String::new, |e| trimmed(e))
+}
+
+/// An error's text with its trailing whitespace trimmed: how every message shows a source.
+pub(crate) fn trimmed(e: &dyn std::error::Error) -> String {
+    e.to_string().trim_end().to_string()
 }
 
 impl SimError {

@@ -24,7 +24,7 @@ pub enum SweepError {
     },
     /// A design spec (at one point of a parameter sweep) is not valid: the designer's or the
     /// TOML parser's error (which names the spec file, the key and the value) is the source.
-    #[error("{point}: {}", .source.to_string().trim_end())]
+    #[error("{point}: {}", crate::error::trimmed(&**.source))]
     Spec { point: String, source: Source },
 }
 

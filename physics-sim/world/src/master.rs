@@ -109,13 +109,13 @@ pub fn run(
         .map(|r| FmiController::new(lib.clone(), &format!("ctrl_{}", r.name), r.params, 0.0))
         .collect::<Result<_, _>>()
         .map_err(|e| e.to_string())?;
-    let names: Vec<&str> = sc.robots.iter().map(|r| r.name.as_str()).collect();
-    let meas = world.vrs(&names, &names::INPUTS)?;
-    let state = world.vrs(&names, &["x", "y", names::THETA, names::V])?;
-    let cmd = world.vrs(&names, &names::COMMANDS)?;
+    let robots: Vec<&str> = sc.robots.iter().map(|r| r.name.as_str()).collect();
+    let meas = world.vrs(&robots, &names::INPUTS)?;
+    let state = world.vrs(&robots, &["x", "y", names::THETA, names::V])?;
+    let cmd = world.vrs(&robots, &names::COMMANDS)?;
     let h = sc.control_period;
     let mut states = Vec::with_capacity(sc.steps());
-    let mut cmds = Vec::with_capacity(2 * names.len());
+    let mut cmds = Vec::with_capacity(2 * robots.len());
     let started = Instant::now();
     for k in 0..sc.steps() {
         let t = k as f64 * h;
