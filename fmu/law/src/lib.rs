@@ -9,8 +9,10 @@
 //!   `v_eff = sign(v) max(|v|, v_min)` with `sign(0) = +1` keeps the inverse defined (Remark 2);
 //! - the actuator saturation `|a| <= a_max`, `|omega| <= omega_max`.
 //!
-//! [`names`] holds the FMU's variable names (docs/fmu.md), one home for every crate that names them.
+//! [`envelope`] holds the certificate's conditions and the monitor that watches them at every
+//! communication step; [`names`] holds the FMU's variable names (docs/fmu.md), one home for every crate that names them.
 
+pub mod envelope;
 pub mod names;
 
 /// Everything the law is parameterised by (the FMU's parameters).

@@ -65,3 +65,22 @@ pub const LIMITED: &str = "limited";
 pub const REAL_OUTPUTS: [&str; 8] = [A, OMEGA, E[0], E[1], E[2], E[3], U[0], U[1]];
 /// Every output (Real and Integer), in value-reference order.
 pub const OUTPUTS: [&str; 9] = [A, OMEGA, E[0], E[1], E[2], E[3], U[0], U[1], LIMITED];
+
+/// h, the control period the sampled-loop certificate holds for (s): [`crate::envelope::Envelope::h`].
+pub const H: &str = "h";
+/// speed_min, the lowest speed the certificate assumed (m/s); `v_min` stays the law's own floor.
+pub const SPEED_MIN: &str = "speed_min";
+/// speed_max, the highest speed the certificate assumed (m/s).
+pub const SPEED_MAX: &str = "speed_max";
+/// e_p_bound, the certified bound on the true steady-state ||e_p|| (m).
+pub const E_P_BOUND: &str = "e_p_bound";
+/// noise_p, the largest ||n_p|| of the position noise box (m).
+pub const NOISE_P: &str = "noise_p";
+/// The envelope's parameters, in the order of the fields of [`crate::envelope::Envelope`].
+pub const ENVELOPE_PARAMETERS: [&str; 5] = [H, SPEED_MIN, SPEED_MAX, E_P_BOUND, NOISE_P];
+/// The Boolean output: every condition of the envelope holds at this step
+/// ([`crate::envelope::Verdict::in_envelope`]).
+pub const IN_ENVELOPE: &str = "in_envelope";
+/// The Integer output: the bits of [`crate::envelope::flag`] of every condition that failed since
+/// initialization ([`crate::envelope::Verdict::flags`]).
+pub const ENVELOPE_FLAGS: &str = "envelope_flags";

@@ -1,0 +1,355 @@
+//! The certificate's envelope: the conditions under which the designer's bounds hold, and a
+//! monitor that watches them at every communication step (issue: the controller carries its
+//! certificate).
+//!
+//! A certificate of the designer holds for the sampled loop at one control period `h`
+//! (zero-order hold, the sampled-loop bound), inside an operating speed range (the actuator check
+//! bounds |omega| and the wheel torques from the lowest speed), with no command limit engaged
+//! (the loop is then the linear one the LMIs certify), for a leader within rho and noise inside
+//! its box. Those last two cannot be measured by the follower; their breach shows as the measured
+//! error leaving the set the certificate allows: the certified bound on the true ||e_p||,
+//! widened by the largest position noise (the measured e_p is the true one plus the noise):
+//!
+//! ```text
+//! ||e_p measured|| <= e_p_bound + noise_p
+//! ```
+//!
+//! The certificate is for the steady state, so the speed, limit and error conditions are watched
+//! from the first instant at which the measured error is inside that set (a transient is not a
+//! violation); the step size is watched from the first step. [`Verdict::in_envelope`] is false
+//! until the error has entered the set.
+//!
+//! The monitor is pure: [`Monitor::verdict`] is a function of the monitor's state, the envelope,
+//! the inputs and the law's outputs at one instant, so an FMU can answer `in_envelope` and
+//! `envelope_flags` after any `SetReal`; [`Monitor::commit`] records one communication step
+//! (the instant whose commands are applied over the step, and the step's size).
+
+use crate::{Active, Inputs, Outputs};
+
+/// The conditions of one certificate (the FMU's envelope parameters).
+///
+/// A condition whose parameters are not set is not part of the certificate and never fails:
+/// `h = 0` (no certified period), `speed_min = -inf` / `speed_max = +inf`, `e_p_bound = +inf`.
+/// [`Envelope::UNCERTIFIED`] is all of them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Envelope {
+    /// The certified control period h (s) of the sampled-loop certificate; 0: not watched.
+    pub h: f64,
+    /// The lowest speed v the certificate assumed (m/s), the actuator check's `speed_min`.
+    pub speed_min: f64,
+    /// The highest speed v the certificate assumed (m/s).
+    pub speed_max: f64,
+    /// The certified bound on the true steady-state ||e_p|| (m): the sampled-loop bound, or the
+    /// continuous one where no period is certified.
+    pub e_p_bound: f64,
+    /// The largest ||n_p|| of the position noise box (m): the corner of the box.
+    pub noise_p: f64,
+}
+
+impl Envelope {
+    /// No certificate: no condition is watched, the error set is the whole plane.
+    pub const UNCERTIFIED: Envelope = Envelope {
+        h: 0.0,
+        speed_min: f64::NEG_INFINITY,
+        speed_max: f64::INFINITY,
+        e_p_bound: f64::INFINITY,
+        noise_p: 0.0,
+    };
+
+    /// The relative tolerance on the step size: a step `h_step` is the certified one when
+    /// `|h_step - h| <= STEP_TOLERANCE * h`.
+    pub const STEP_TOLERANCE: f64 = 1e-9;
+
+    /// The radius of the measured-error set: `e_p_bound + noise_p`.
+    pub fn radius(&self) -> f64 {
+        self.e_p_bound + self.noise_p
+    }
+
+    /// Whether a communication step of size `h_step` is the certified period (always, where no
+    /// period is certified).
+    pub fn step_holds(&self, h_step: f64) -> bool {
+        self.h <= 0.0 || (h_step - self.h).abs() <= Self::STEP_TOLERANCE * self.h
+    }
+
+    /// Whether the measured position error `e_p` is inside the set the certificate allows.
+    pub fn error_inside(&self, e_p: [f64; 2]) -> bool {
+        e_p[0].hypot(e_p[1]) <= self.radius()
+    }
+
+    /// Why the parameters do not describe an envelope, naming the parameter; `None` when they do.
+    pub fn invalid(&self) -> Option<String> {
+        let Envelope {
+            h,
+            speed_min,
+            speed_max,
+            e_p_bound,
+            noise_p,
+        } = *self;
+        if !(h.is_finite() && h >= 0.0) {
+            return Some(format!("h = {h} is not a period >= 0 s"));
+        }
+        if speed_min.is_nan() || speed_max.is_nan() || speed_min > speed_max {
+            return Some(format!(
+                "speed range [speed_min, speed_max] = [{speed_min}, {speed_max}] is empty"
+            ));
+        }
+        if e_p_bound.is_nan() || e_p_bound <= 0.0 {
+            return Some(format!("e_p_bound = {e_p_bound} is not a bound > 0 m"));
+        }
+        if !(noise_p.is_finite() && noise_p >= 0.0) {
+            return Some(format!("noise_p = {noise_p} is not a noise norm >= 0 m"));
+        }
+        None
+    }
+}
+
+/// One bit per condition of the envelope, in the FMU's Integer output `envelope_flags`.
+/// This layout is the FMU's contract (docs/fmu.md).
+pub mod flag {
+    /// A communication step differed from the certified period h (relative 1e-9).
+    pub const STEP: i32 = 1;
+    /// The follower's speed v was outside [speed_min, speed_max].
+    pub const SPEED: i32 = 2;
+    /// ||K e||_2 exceeded u_max: u was scaled (the loop was not the certified linear one).
+    pub const U_BOUNDED: i32 = 4;
+    /// |a| was clipped to a_max.
+    pub const A_SATURATED: i32 = 8;
+    /// |omega| was clipped to omega_max.
+    pub const OMEGA_SATURATED: i32 = 16;
+    /// The measured error left the set `||e_p|| <= e_p_bound + noise_p` after it had entered it:
+    /// an assumption the follower cannot measure broke (noise beyond its box, a leader beyond
+    /// rho, a collision).
+    pub const ERROR: i32 = 32;
+    /// Every condition, in bit order, with the name a log message gives it.
+    pub const ALL: [(i32, &str); 6] = [
+        (STEP, "step"),
+        (SPEED, "speed"),
+        (U_BOUNDED, "u_max"),
+        (A_SATURATED, "a_max"),
+        (OMEGA_SATURATED, "omega_max"),
+        (ERROR, "error"),
+    ];
+}
+
+/// The envelope's answer at one instant.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Verdict {
+    /// Every condition holds at this instant, and the error has entered its set.
+    pub in_envelope: bool,
+    /// The conditions failing at this instant (bits of [`flag`]), among those watched now.
+    pub failing: i32,
+    /// Every condition that failed at a committed step since initialization, or fails now.
+    pub flags: i32,
+}
+
+/// The monitor's state since initialization: the flags of the committed steps, whether the error
+/// has entered its set, and whether the last step had the certified size.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Monitor {
+    /// Bits of [`flag`] set at any committed step.
+    pub flags: i32,
+    /// The measured error has been inside its set at a committed step.
+    pub entered: bool,
+    /// The last committed step had the certified size (true before the first step).
+    pub last_step_held: bool,
+}
+
+impl Default for Monitor {
+    fn default() -> Self {
+        Monitor::new()
+    }
+}
+
+impl Monitor {
+    /// The state at initialization: nothing failed, the error not yet inside its set.
+    pub const fn new() -> Monitor {
+        Monitor {
+            flags: 0,
+            entered: false,
+            last_step_held: true,
+        }
+    }
+
+    /// The conditions at one instant, from the inputs `x` and the law's outputs `out` there
+    /// (not recorded: see [`Monitor::commit`]).
+    pub fn verdict(&self, env: &Envelope, x: &Inputs, out: &Outputs) -> Verdict {
+        let inside = env.error_inside([out.e[0], out.e[1]]);
+        let watched = self.entered || inside;
+        let mut failing = if self.last_step_held { 0 } else { flag::STEP };
+        if watched {
+            let bit = |on: bool, bit: i32| if on { bit } else { 0 };
+            let Active {
+                u_bounded,
+                a_saturated,
+                omega_saturated,
+                ..
+            } = out.active;
+            failing |= bit(!(env.speed_min..=env.speed_max).contains(&x.v), flag::SPEED)
+                | bit(u_bounded, flag::U_BOUNDED)
+                | bit(a_saturated, flag::A_SATURATED)
+                | bit(omega_saturated, flag::OMEGA_SATURATED)
+                | bit(!inside, flag::ERROR);
+        }
+        Verdict {
+            in_envelope: watched && failing == 0,
+            failing,
+            flags: self.flags | failing,
+        }
+    }
+
+    /// Records one communication step of size `h_step` whose commands came from the instant
+    /// (`x`, `out`); returns the bits this step set for the first time (each condition's first
+    /// failure, to be logged once).
+    pub fn commit(&mut self, env: &Envelope, x: &Inputs, out: &Outputs, h_step: f64) -> i32 {
+        let now = self.verdict(env, x, out);
+        let step = if env.step_holds(h_step) {
+            0
+        } else {
+            flag::STEP
+        };
+        // The STEP bit of `now` is the previous step's; this step's size decides it from here.
+        let failing = (now.failing & !flag::STEP) | step;
+        let new = failing & !self.flags;
+        self.flags |= failing;
+        self.entered |= env.error_inside([out.e[0], out.e[1]]);
+        self.last_step_held = step == 0;
+        new
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Params, evaluate};
+
+    /// Example 2's envelope: h = 10 ms, speeds 0.05-0.2 m/s, a bound of 9.1e-3 m, noise 1.28e-3 m.
+    const ENV: Envelope = Envelope {
+        h: 0.01,
+        speed_min: 0.05,
+        speed_max: 0.2,
+        e_p_bound: 9.1e-3,
+        noise_p: 1.28e-3,
+    };
+
+    /// Inputs whose error is `e_p` at t = 100 s (the offset has settled to d_f).
+    fn at(e_p: [f64; 2], v: f64) -> (Inputs, Outputs) {
+        let p = Params::default();
+        let x = Inputs {
+            rel_x: p.df[0] + e_p[0],
+            rel_y: p.df[1] + e_p[1],
+            rel_vx: 0.0,
+            rel_vy: 0.0,
+            theta: 0.0,
+            v,
+        };
+        (x, evaluate(&p, 100.0, &x))
+    }
+
+    #[test]
+    fn transient_is_not_a_violation_and_in_envelope_waits_for_entry() {
+        let mut m = Monitor::new();
+        // Far outside the set, slow and saturated-free: nothing watched but the step.
+        let (x, out) = at([0.5, 0.0], 0.01);
+        let v = m.verdict(&ENV, &x, &out);
+        assert_eq!((v.in_envelope, v.failing, v.flags), (false, 0, 0));
+        assert_eq!(m.commit(&ENV, &x, &out, 0.01), 0);
+        assert!(!m.entered);
+        // Inside: in the envelope from this instant.
+        let (x, out) = at([1e-3, 1e-3], 0.1);
+        assert!(m.verdict(&ENV, &x, &out).in_envelope);
+        assert_eq!(m.commit(&ENV, &x, &out, 0.01), 0);
+        assert!(m.entered);
+    }
+
+    #[test]
+    fn each_condition_sets_its_own_bit_once() {
+        let mut m = Monitor::new();
+        let (x, out) = at([1e-3, 0.0], 0.1);
+        m.commit(&ENV, &x, &out, 0.01);
+        // Speed below speed_min.
+        let (slow, out_slow) = at([1e-3, 0.0], 0.02);
+        assert_eq!(m.verdict(&ENV, &slow, &out_slow).failing, flag::SPEED);
+        assert_eq!(m.commit(&ENV, &slow, &out_slow, 0.01), flag::SPEED);
+        assert_eq!(m.commit(&ENV, &slow, &out_slow, 0.01), 0, "logged once");
+        // A step twice the period: STEP, set by the commit, seen by the next instant.
+        assert_eq!(m.commit(&ENV, &x, &out, 0.02), flag::STEP);
+        let v = m.verdict(&ENV, &x, &out);
+        assert_eq!((v.in_envelope, v.failing), (false, flag::STEP));
+        m.commit(&ENV, &x, &out, 0.01);
+        assert!(m.verdict(&ENV, &x, &out).in_envelope, "back inside");
+        // The error leaves the set after it had entered.
+        let (far, out_far) = at([0.02, 0.0], 0.1);
+        assert_eq!(m.commit(&ENV, &far, &out_far, 0.01), flag::ERROR);
+        assert_eq!(m.flags, flag::SPEED | flag::STEP | flag::ERROR);
+    }
+
+    #[test]
+    fn command_limits_are_their_own_bits() {
+        let p = Params {
+            u_max: 1e-3,
+            a_max: 1e-4,
+            omega_max: 1e-4,
+            ..Params::default()
+        };
+        let x = Inputs {
+            rel_x: p.df[0] + 5e-3,
+            rel_y: p.df[1] + 5e-3,
+            v: 0.1,
+            ..Inputs::default()
+        };
+        let out = evaluate(&p, 100.0, &x);
+        let mut m = Monitor::new();
+        let new = m.commit(&ENV, &x, &out, 0.01);
+        assert_eq!(
+            new,
+            flag::U_BOUNDED | flag::A_SATURATED | flag::OMEGA_SATURATED
+        );
+    }
+
+    #[test]
+    fn step_tolerance_is_relative() {
+        assert!(ENV.step_holds(0.01 * (1.0 + 0.5e-9)));
+        assert!(!ENV.step_holds(0.01 * (1.0 + 2e-9)));
+        assert!(Envelope::UNCERTIFIED.step_holds(123.0));
+    }
+
+    #[test]
+    fn uncertified_watches_nothing_but_is_in_envelope() {
+        let mut m = Monitor::new();
+        let (x, out) = at([10.0, 0.0], -3.0);
+        assert_eq!(m.commit(&Envelope::UNCERTIFIED, &x, &out, 0.7), 0);
+        assert!(
+            m.verdict(&Envelope::UNCERTIFIED, &x, &out).in_envelope,
+            "no condition can fail"
+        );
+        assert_eq!(Envelope::UNCERTIFIED.invalid(), None);
+    }
+
+    #[test]
+    fn invalid_parameters_are_named() {
+        let bad = |e: Envelope| e.invalid().expect("invalid");
+        assert!(bad(Envelope { h: -1.0, ..ENV }).starts_with("h = -1"));
+        assert!(
+            bad(Envelope {
+                speed_min: 0.3,
+                ..ENV
+            })
+            .contains("speed range")
+        );
+        assert!(
+            bad(Envelope {
+                e_p_bound: 0.0,
+                ..ENV
+            })
+            .starts_with("e_p_bound")
+        );
+        assert!(
+            bad(Envelope {
+                noise_p: f64::NAN,
+                ..ENV
+            })
+            .starts_with("noise_p")
+        );
+        assert_eq!(ENV.invalid(), None);
+    }
+}
