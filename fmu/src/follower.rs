@@ -1,4 +1,5 @@
-//! The FormationFollower as a model of the FMI layer ([`fmi2cs::Model`]): the instance's
+//! The FormationFollower as a model of the FMI layers ([`fmi2cs::Model`], hosted by `fmi2cs`
+//! for FMI 2.0 and by `fmi3cs` for FMI 3.0): the instance's
 //! [`Model`] (parameters, inputs, time), the once-per-instance report of the v_min guard
 //! (Remark 2), and the outputs of the law (9), (6) evaluated once per change of the inputs.
 
@@ -66,6 +67,14 @@ impl fmi2cs::Model for FollowerModel {
 
     fn guid(&self) -> String {
         crate::description::guid()
+    }
+
+    fn instantiation_token(&self) -> String {
+        crate::description::instantiation_token()
+    }
+
+    fn arrays(&self) -> &[fmi2cs::Array] {
+        &crate::vars::ARRAYS
     }
 
     fn variables(&self) -> &[fmi2cs::Variable] {

@@ -67,6 +67,36 @@ pub const K_FLAT: [Vr; 8] = [
     K[0][0], K[0][1], K[0][2], K[0][3], K[1][0], K[1][1], K[1][2], K[1][3],
 ];
 
+/// The gain's value references in row-major order, as the raw numbers of the ABI: the elements of
+/// the FMI 3.0 array variable `K` (FMI 3.0 stores arrays row-major, "the last index varies
+/// fastest").
+pub const K_ELEMENTS: [u32; 8] = {
+    let mut out = [0; 8];
+    let mut i = 0;
+    while i < 8 {
+        out[i] = K_FLAT[i].raw();
+        i += 1;
+    }
+    out
+};
+
+/// The FMI 3.0 name of the gain array: the element names `K[i,j]` of `formation_law::names::K`
+/// without their index (pinned by a test).
+pub const K_ARRAY_NAME: &str = "K";
+
+/// The arrays of the FMI 3.0 variant ([`fmi2cs::Model::arrays`]): the gain K as one 2 x 4
+/// `Float64` array (FMI 2.0 declares its eight elements as scalars). Its elements' units
+/// differ by column (1/s2 for the position errors, 1/s for the velocity errors), so the array
+/// carries none and its description says them.
+pub static ARRAYS: [fmi2cs::Array; 1] = [fmi2cs::Array {
+    name: K_ARRAY_NAME,
+    dimensions: &[2, 4],
+    elements: &K_ELEMENTS,
+    description: "Gain of u = K e (9), 2 x 4 row-major: K[i,j] is u_i per e_j, e = (e_px, e_py, \
+                  e_vx, e_vy); columns 1-2 in 1/s2, columns 3-4 in 1/s (start value = this FMU's \
+                  gain; `make fmu` packs K1 of Example 1)",
+}];
+
 /// FMI 2.0 causality and type, shared with the FMI layer (the variability and initial of each
 /// follow from them, see [`Variable::scalar`]).
 pub use fmi2cs::{Causality, VarType};
@@ -587,6 +617,20 @@ pub const LOG_CATEGORIES: [(&str, &str); 3] = [
     ),
 ];
 
+/// [`LOG_CATEGORIES`] as the FMI 3.0 description declares them (the same names; the statuses
+/// are FMI 3.0's).
+pub const LOG_CATEGORIES3: [(&str, &str); 3] = [
+    LOG_CATEGORIES[0],
+    (
+        "logStatusWarning",
+        "Messages of calls that return fmi3Warning",
+    ),
+    (
+        "logStatusError",
+        "Messages of calls that return fmi3Error: illegal call sequences, bad arguments, rejected values",
+    ),
+];
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -691,10 +735,27 @@ mod tests {
     }
 
     #[test]
+    fn the_k_array_is_k_row_major_under_the_element_names_prefix() {
+        let [k] = &ARRAYS;
+        assert_eq!(k.dimensions, [2, 4]);
+        for (i, row) in names::K.iter().enumerate() {
+            for (j, name) in row.iter().enumerate() {
+                assert_eq!(*name, format!("{K_ARRAY_NAME}[{},{}]", i + 1, j + 1));
+                assert_eq!(k.elements[4 * i + j], K[i][j].raw());
+            }
+        }
+    }
+
+    #[test]
     fn log_categories_are_the_layers() {
         let names: Vec<&str> = LOG_CATEGORIES.iter().map(|(n, _)| *n).collect();
         let layer: Vec<&str> = LogCategory::ALL.iter().map(|c| c.name()).collect();
         assert_eq!(names, layer);
+        let names3: Vec<&str> = LOG_CATEGORIES3.iter().map(|(n, _)| *n).collect();
+        assert_eq!(names3, layer);
+        for ((_, d2), (_, d3)) in LOG_CATEGORIES.iter().zip(&LOG_CATEGORIES3) {
+            assert_eq!(d2.replace("fmi2", "fmi3"), *d3);
+        }
     }
 
     #[test]

@@ -18,10 +18,13 @@
 //!   points to writable memory of its type, a non-null C string is NUL-terminated;
 //! - one instance is not called from two threads at once (FMI 2.0, section 2.1.5).
 
+use crate::boundary::{self, c_str, null_message, slice, slice_mut};
 use crate::instance::{Instance, Mode, mask};
 use crate::log::{Log, LogCategory, log_to};
-use crate::model::{Causality, Model, VarType, Variability, Variable};
+use crate::model::{Causality, Model, VarType, Variable};
 use crate::registry;
+use crate::states::foreign_state;
+use crate::step::{StepRefused, take_step};
 use crate::types::*;
 use std::ffi::{CStr, CString, c_char, c_int};
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -29,101 +32,19 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 static VERSION: &CStr = c"2.0";
 static TYPES_PLATFORM: &CStr = c"default";
 
-/// Runs `body` on the instance behind `c` if it is live and `function` is allowed in its mode.
-/// A component that is not live (null, freed, foreign, random) gets fmi2Error and no message:
-/// without an instance there is no logger to reach.
+/// Runs `body` on the FMI 2.0 instance behind `c` ([`boundary::with_instance`]: looked up,
+/// mask checked, inside `catch_unwind`).
 fn with_instance<M: Model>(
     c: Component,
     function: &str,
     allowed: u32,
     body: impl FnOnce(&mut Instance<M>) -> Status,
 ) -> Status {
-    let Some(ptr) = registry::lookup::<M>(c) else {
-        return ERROR;
-    };
-    let ptr = ptr.as_ptr();
-    let result = catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: `ptr` is live in the registry, so it is a boxed Instance that
-        // fmi2FreeInstance has not freed; FMI 2.0 forbids concurrent calls on one instance, so
-        // this is the only reference to it for the duration of the call.
-        let inst = unsafe { &mut *ptr };
-        if !inst.allowed(function, allowed) {
-            return ERROR;
-        }
-        body(inst)
-    }));
-    match result {
-        Ok(status) => status,
-        Err(_) => {
-            // SAFETY: as above; the reference of the unwound closure is gone.
-            let inst = unsafe { &mut *ptr };
-            inst.mode = Mode::Fatal;
-            inst.log.log(
-                FATAL,
-                LogCategory::Error,
-                &format!("{function}: internal error (panic caught at the FMI boundary)"),
-            );
-            FATAL
-        }
-    }
-}
-
-/// `ptr` may be null only when `n == 0`; otherwise the slice it points to.
-///
-/// # Safety
-/// A non-null `ptr` points to `n` initialized `T` that stay valid and unaliased by writes for
-/// `'a`.
-unsafe fn slice<'a, T>(ptr: *const T, n: usize) -> Option<&'a [T]> {
-    if n == 0 {
-        Some(&[])
-    } else if ptr.is_null() {
-        None
-    } else {
-        // SAFETY: non-null and, by this function's contract, pointing to n valid elements.
-        Some(unsafe { std::slice::from_raw_parts(ptr, n) })
-    }
-}
-
-/// The mutable counterpart of [`slice`].
-///
-/// # Safety
-/// A non-null `ptr` points to `n` writable `T`, not otherwise accessed during `'a`.
-unsafe fn slice_mut<'a, T>(ptr: *mut T, n: usize) -> Option<&'a mut [T]> {
-    if n == 0 {
-        Some(&mut [])
-    } else if ptr.is_null() {
-        None
-    } else {
-        // SAFETY: non-null and, by this function's contract, pointing to n writable elements.
-        Some(unsafe { std::slice::from_raw_parts_mut(ptr, n) })
-    }
+    boundary::with_instance::<Instance<M>>(c, function, allowed, body)
 }
 
 fn null<M: Model>(inst: &Instance<M>, function: &str, argument: &str) -> Status {
-    inst.error(&format!(
-        "{function}: argument {argument} is a null pointer"
-    ))
-}
-
-/// The UTF-8 text of a C string; `None` for null or non-UTF-8.
-///
-/// # Safety
-/// A non-null `p` points to a NUL-terminated string valid for `'a`.
-unsafe fn c_str<'a>(p: *const c_char) -> Option<&'a str> {
-    if p.is_null() {
-        None
-    } else {
-        // SAFETY: non-null and NUL-terminated by this function's contract.
-        unsafe { CStr::from_ptr(p) }.to_str().ok()
-    }
-}
-
-/// The message for an FMU state that is not one of this instance's live states.
-fn foreign_state(function: &str, argument: &str) -> String {
-    format!(
-        "{function}: {argument} is not a live FMU state of this instance (null, already freed, \
-         made by another instance, or not an FMU state at all)"
-    )
+    inst.error(&null_message(function, argument))
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -399,21 +320,13 @@ fn settable<M: Model>(
     function: &str,
     var: &Variable<M::Name>,
 ) -> Result<(), Status> {
-    let raw = var.vr;
-    if var.causality == Causality::Output {
-        return Err(inst.error(&format!(
-            "{function}: `{}` (vr {raw}) is an output and cannot be set",
-            var.name.as_ref()
-        )));
-    }
-    if var.variability == Variability::Fixed && inst.mode == Mode::StepComplete {
-        return Err(inst.error(&format!(
-            "{function}: `{}` (vr {raw}) is a fixed parameter: set it before \
-             fmi2ExitInitializationMode",
-            var.name.as_ref()
-        )));
-    }
-    Ok(())
+    crate::model::check_settable(
+        function,
+        var,
+        inst.mode == Mode::StepComplete,
+        "fmi2ExitInitializationMode",
+    )
+    .map_err(|m| inst.error(&m))
 }
 
 /// # Safety
@@ -934,13 +847,6 @@ pub fn get_real_output_derivatives<M: Model>(
     })
 }
 
-/// The tolerance for "the communication point equals the FMU's time": 1e-9 relative (at least
-/// 1e-9 s), far above the rounding of summing the step sizes (about 1e-16 per step) and far
-/// below any step an importer would take.
-fn time_tolerance(t: f64) -> f64 {
-    1e-9 * t.abs().max(1.0)
-}
-
 /// `c` may be any value: it is looked up, never trusted.
 pub fn do_step<M: Model>(
     c: Component,
@@ -951,46 +857,11 @@ pub fn do_step<M: Model>(
     const F: &str = "fmi2DoStep";
     let (t, h) = (current_communication_point, communication_step_size);
     with_instance::<M>(c, F, mask::DO_STEP, |inst| {
-        let now = inst.model.time();
-        if !t.is_finite() || !h.is_finite() {
-            return inst.fail(&format!(
-                "{F}: currentCommunicationPoint = {t} and communicationStepSize = {h} \
-                 must be finite"
-            ));
-        }
-        if h <= 0.0 {
-            return inst.fail(&format!("{F}: communicationStepSize = {h} must be > 0"));
-        }
-        if (t - now).abs() > time_tolerance(now) {
-            return inst.fail(&format!(
-                "{F}: currentCommunicationPoint = {t} differs from the FMU's time {now} \
-                 (the start time plus the completed steps)"
-            ));
-        }
-        if let Some(stop) = inst.stop_time
-            && now + h > stop + time_tolerance(stop)
-        {
-            return inst.fail(&format!(
-                "{F}: a step of {h} from {now} passes stopTime = {stop}"
-            ));
-        }
-        let next = now + h;
-        if !next.is_finite() {
-            // The FMU's time must stay a number: the model and every later check use it.
-            return inst.fail(&format!(
-                "{F}: a step of {h} from {now} overflows the FMU's time to {next}"
-            ));
-        }
-        if let Err(e) = inst.model.validate_step(h) {
-            // Refused before anything changed: the instance stays in mode StepComplete and
-            // the importer may retry with a step the model accepts.
-            return inst.error(&format!("{F}: communicationStepSize = {h} refused: {e}"));
-        }
-        // The model steps from its own time (equal to t within the tolerance), so the time
-        // stays the start time plus the sum of the steps.
-        match inst.model.do_step(now, h, &inst.log) {
+        match take_step(&mut inst.model, &inst.log, inst.stop_time, F, t, h) {
             Ok(()) => OK,
-            Err(e) => inst.fail(&format!("{F}: {e}")),
+            Err(StepRefused::Fail(m)) => inst.fail(&m),
+            // Refused before anything changed: the instance stays in mode StepComplete.
+            Err(StepRefused::Refused(m)) => inst.error(&m),
         }
     })
 }

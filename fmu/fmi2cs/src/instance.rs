@@ -6,8 +6,8 @@
 
 use crate::log::Log;
 use crate::model::Model;
+use crate::states::States;
 use crate::types::{FmuState, Status};
-use std::collections::BTreeMap;
 
 /// The states of the FMI 2.0 co-simulation state machine, as bits for the masks.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -89,17 +89,22 @@ pub struct Instance<M: Model> {
     /// The model as instantiated (restored by fmi2Reset).
     pub start: M,
     pub stop_time: Option<f64>,
-    /// The live FMU states of this instance, by the address handed out as `fmi2FMUstate`. A
-    /// state is only ever looked up here, so a freed state, one of another instance or a random
-    /// pointer is simply not found (never dereferenced); all are freed with the instance.
-    states: BTreeMap<usize, Box<Slot<M::State>>>,
+    /// The live FMU states of this instance ([`States`]: looked up by handle, never trusted).
+    states: States<M::State>,
 }
 
-/// A boxed FMU state. The byte makes every box non-zero-sized, so each has its own address
-/// (the handle) even for a model whose state is a zero-sized type.
-struct Slot<S> {
-    state: S,
-    _nonzero: u8,
+impl<M: Model> crate::boundary::Hosted for Instance<M> {
+    fn allowed(&self, function: &str, mask: u32) -> bool {
+        Instance::allowed(self, function, mask)
+    }
+
+    fn log(&self) -> &Log {
+        &self.log
+    }
+
+    fn set_fatal(&mut self) {
+        self.mode = Mode::Fatal;
+    }
 }
 
 impl<M: Model> Instance<M> {
@@ -111,32 +116,24 @@ impl<M: Model> Instance<M> {
             model: start.clone(),
             start,
             stop_time: None,
-            states: BTreeMap::new(),
+            states: States::default(),
         }
     }
 
     /// Stores `state` as an FMU state of this instance: into `reuse` if that is one of this
     /// instance's live states (FMI 2.0's "*FMUstate is not NULL"), else into a new one.
     pub fn put_state(&mut self, reuse: FmuState, state: M::State) -> FmuState {
-        if let Some(existing) = self.states.get_mut(&reuse.addr()) {
-            existing.state = state;
-            return reuse;
-        }
-        let mut boxed = Box::new(Slot { state, _nonzero: 0 });
-        // The box's address is the handle; moving the box into the map does not move its content.
-        let handle: FmuState = (&raw mut *boxed).cast();
-        self.states.insert(handle.addr(), boxed);
-        handle
+        self.states.put(reuse, state)
     }
 
     /// The live state `s` of this instance; `None` for null, freed, foreign or random handles.
     pub fn state(&self, s: FmuState) -> Option<&M::State> {
-        self.states.get(&s.addr()).map(|b| &b.state)
+        self.states.get(s)
     }
 
     /// Frees the live state `s` of this instance; `false` if `s` is not one.
     pub fn free_state(&mut self, s: FmuState) -> bool {
-        self.states.remove(&s.addr()).is_some()
+        self.states.free(s)
     }
 
     /// The number of live FMU states of this instance.

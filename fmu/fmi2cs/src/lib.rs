@@ -1,6 +1,9 @@
 //! A generic FMI 2.0 co-simulation layer: everything of an FMU that does not depend on the model
 //! (the Reference FMUs' `fmi2Functions.c`), hosting a model through the [`Model`] trait (their
-//! `model.c`).
+//! `model.c`). It is also the home of what the FMI 3.0 layer `fmi3cs` shares with it: the
+//! [`Model`] trait itself (one model, both layers), the [`registry`] of live instances, logging
+//! ([`log`]), the FMU-state store ([`states`]), the C boundary ([`boundary`]: lookup, masks,
+//! `catch_unwind`, pointer arguments) and the checks of a communication step ([`step`]).
 //!
 //! - [`Model`]: what a model has: its variable table ([`Variable`]; static, or built from the
 //!   resources at instantiate, with the GUID, for a model such as a scenario's world), get/set by
@@ -17,16 +20,19 @@
 // Every unsafe block states why it is sound (checked by clippy with -D warnings).
 #![warn(clippy::undocumented_unsafe_blocks)]
 
+pub mod boundary;
 pub mod exports;
 pub mod instance;
 pub mod log;
 pub mod model;
 pub mod registry;
+pub mod states;
+pub mod step;
 pub mod types;
 pub mod uri;
 
 pub use log::{Log, LogCategory};
-pub use model::{Causality, Model, VarType, Variability, Variable};
+pub use model::{Array, Causality, Model, VarType, Variability, Variable};
 
 /// Exports the FMI 2.0 co-simulation functions for the model type `$model` (a type implementing
 /// [`Model`]): one `#[no_mangle] pub unsafe extern "C" fn fmi2*` per function of the standard,

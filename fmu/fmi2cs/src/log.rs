@@ -2,7 +2,7 @@
 //! instance (the importer's callback, its environment, which categories are on).
 
 use crate::types::{ERROR, Logger, OK, Status, WARNING};
-use std::ffi::{CString, c_void};
+use std::ffi::{CString, c_char, c_void};
 
 /// The debug-logging categories (declared in `LogCategories`, accepted by `fmi2SetDebugLogging`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -37,33 +37,74 @@ impl LogCategory {
     }
 }
 
+/// FMI 3.0's `fmi3LogMessageCallback(instanceEnvironment, status, category, message)`: not
+/// variadic, no instance name (FMI 3.0, section 2.3.5).
+pub type LogMessage3 = Option<
+    unsafe extern "C" fn(
+        env: *mut c_void,
+        status: Status,
+        category: *const c_char,
+        message: *const c_char,
+    ),
+>;
+
+/// Where an instance's messages go: the importer's callback of the layer that instantiated it.
+#[derive(Clone, Copy)]
+enum Sink {
+    /// `fmi2CallbackLogger`, called as `(env, name, status, category, "%s", message)`.
+    Fmi2(Logger),
+    /// `fmi3LogMessageCallback`.
+    Fmi3(LogMessage3),
+}
+
 /// The logger of one instance: the importer's callback and environment, copied at
-/// `fmi2Instantiate`, and which categories reach it.
+/// `fmi2Instantiate` / `fmi3InstantiateCoSimulation`, and which categories reach it.
 pub struct Log {
     name: CString,
-    logger: Logger,
+    sink: Sink,
     env: *mut c_void,
     /// Per [`LogCategory`]: whether its messages reach the logger.
     enabled: [bool; 3],
 }
 
 impl Log {
-    /// The logger of instance `name` (categories all on if `logging_on`; warnings and errors
-    /// are always on until `fmi2SetDebugLogging` turns them off).
+    /// The FMI 2.0 logger of instance `name` (categories all on if `logging_on`; warnings and
+    /// errors are always on until `fmi2SetDebugLogging` turns them off).
     pub fn new(name: CString, logger: Logger, env: *mut c_void, logging_on: bool) -> Log {
         Log {
             name,
-            logger,
+            sink: Sink::Fmi2(logger),
             env,
             enabled: [logging_on, true, true],
         }
     }
 
-    /// Sends `message` to the logger if `category` is enabled, through the `"%s"` format.
+    /// The FMI 3.0 logger of instance `name` (the same categories and defaults as [`Log::new`]).
+    pub fn fmi3(name: CString, callback: LogMessage3, env: *mut c_void, logging_on: bool) -> Log {
+        Log {
+            name,
+            sink: Sink::Fmi3(callback),
+            env,
+            enabled: [logging_on, true, true],
+        }
+    }
+
+    /// Sends `message` to the logger if `category` is enabled (FMI 2.0: through the `"%s"`
+    /// format).
     pub fn log(&self, status: Status, category: LogCategory, message: &str) {
-        if self.enabled[category as usize] {
+        if !self.enabled[category as usize] {
+            return;
+        }
+        match self.sink {
             // SAFETY: logger and env are the importer's, copied together at fmi2Instantiate.
-            unsafe { log_to(self.logger, self.env, &self.name, status, category, message) };
+            Sink::Fmi2(logger) => unsafe {
+                log_to(logger, self.env, &self.name, status, category, message)
+            },
+            // SAFETY: callback and env are the importer's, copied together at
+            // fmi3InstantiateCoSimulation.
+            Sink::Fmi3(callback) => unsafe {
+                log_to3(callback, self.env, status, category, message)
+            },
         }
     }
 
@@ -137,4 +178,23 @@ pub unsafe fn log_to(
             text.as_ptr(),
         )
     };
+}
+
+/// Calls `callback` (if any) as `callback(env, status, category, message)`.
+///
+/// # Safety
+/// `callback` and `env` must be the pair the importer passed to `fmi3InstantiateCoSimulation`.
+pub unsafe fn log_to3(
+    callback: LogMessage3,
+    env: *mut c_void,
+    status: Status,
+    category: LogCategory,
+    message: &str,
+) {
+    let Some(callback) = callback else { return };
+    let text = CString::new(message.replace('\0', "\\0")).unwrap_or_default();
+    let cat = CString::new(category.name()).unwrap_or_default();
+    // SAFETY: the importer's callback takes the environment, the status and two C strings that
+    // live for the call.
+    unsafe { callback(env, status, cat.as_ptr(), text.as_ptr()) };
 }

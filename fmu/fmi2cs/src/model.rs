@@ -86,7 +86,50 @@ pub struct Variable<N = &'static str> {
     pub description: &'static str,
 }
 
-/// A model hosted by the layer (the Reference FMUs' `model.c`). The layer guarantees:
+/// Whether `var` may be set (by `function`) now; the message says why not. Outputs are never
+/// settable; a fixed parameter only before `exit_init` (`fmi2ExitInitializationMode`,
+/// `fmi3ExitInitializationMode`), i.e. not once `initialized`.
+pub fn check_settable<N: AsRef<str>>(
+    function: &str,
+    var: &Variable<N>,
+    initialized: bool,
+    exit_init: &str,
+) -> Result<(), String> {
+    let raw = var.vr;
+    if var.causality == Causality::Output {
+        return Err(format!(
+            "{function}: `{}` (vr {raw}) is an output and cannot be set",
+            var.name.as_ref()
+        ));
+    }
+    if var.variability == Variability::Fixed && initialized {
+        return Err(format!(
+            "{function}: `{}` (vr {raw}) is a fixed parameter: set it before {exit_init}",
+            var.name.as_ref()
+        ));
+    }
+    Ok(())
+}
+
+/// An array variable of FMI 3.0 made of scalar variables of the table: FMI 2.0 has no arrays and
+/// declares each element as its own `ScalarVariable`; FMI 3.0 declares one variable with
+/// `<Dimension>`s whose value reference is that of its first element, and whose values are the
+/// elements in row-major order (FMI 3.0, section 2.4.7.6: "the last index varies fastest").
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Array {
+    /// The array's name (e.g. `K`), without the element's index.
+    pub name: &'static str,
+    /// The extent of each dimension (e.g. `[2, 4]`).
+    pub dimensions: &'static [usize],
+    /// The scalar value references of the elements, row-major; their product is the
+    /// dimensions' product, and every element is a variable of the same type, causality and
+    /// unit in the table.
+    pub elements: &'static [u32],
+    pub description: &'static str,
+}
+
+/// A model hosted by a layer (the Reference FMUs' `model.c`): the one trait both `fmi2cs` (FMI
+/// 2.0) and `fmi3cs` (FMI 3.0) host, so a model written once is served by both. The layer guarantees:
 /// every value reference passed in is one of [`Model::variables`] of the right type; `set_*` is
 /// never called for an output, nor for a fixed parameter after initialization; `do_step` only
 /// after the step passed the layer's checks and [`Model::validate_step`]. Every `Err(String)` is
@@ -104,6 +147,19 @@ pub trait Model: Clone + Sized + 'static {
     /// is generated from its resources derives it from them; an owned string, so a cdylib needs
     /// no heap-allocated static that would outlive a `dlclose`).
     fn guid(&self) -> String;
+
+    /// The FMI 3.0 `instantiationToken` (checked against `fmi3InstantiateCoSimulation`'s like the
+    /// GUID; default: the GUID). A model whose FMI 3.0 table differs from its FMI 2.0 one (e.g.
+    /// by [`Model::arrays`]) derives it from that table.
+    fn instantiation_token(&self) -> String {
+        self.guid()
+    }
+
+    /// The groups of scalar variables that FMI 3.0 declares as one array variable (default:
+    /// none). FMI 2.0 ignores them: every element stays its own `ScalarVariable`.
+    fn arrays(&self) -> &[Array] {
+        &[]
+    }
 
     /// This instance's variable table, in model-description order (a static table, or one
     /// built from the resources at instantiate).

@@ -75,6 +75,25 @@ pub fn read_entry(fmu: &Path, entry: &str) -> Result<Vec<u8>, ArchiveError> {
     Ok(bytes)
 }
 
+/// Every entry of an FMU archive whose name starts with `prefix` (e.g. `binaries/`), in the
+/// archive's order.
+pub fn read_entries(fmu: &Path, prefix: &str) -> Result<Vec<(String, Vec<u8>)>, ArchiveError> {
+    let file = std::fs::File::open(fmu).map_err(io(fmu))?;
+    let mut zip = zip::ZipArchive::new(file).map_err(zip_err(fmu))?;
+    let mut out = Vec::new();
+    for i in 0..zip.len() {
+        let mut f = zip.by_index(i).map_err(zip_err(fmu))?;
+        if f.is_dir() || !f.name().starts_with(prefix) {
+            continue;
+        }
+        let name = f.name().to_string();
+        let mut bytes = Vec::new();
+        f.read_to_end(&mut bytes).map_err(io(fmu))?;
+        out.push((name, bytes));
+    }
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -94,6 +113,9 @@ mod tests {
         }
         let e = read_entry(&out, "nope").unwrap_err().to_string();
         assert!(e.contains("x.fmu") && e.contains("`nope`"), "{e}");
+        let all = read_entries(&out, "resources/").unwrap();
+        assert_eq!(all, entries[1..].to_vec());
+        assert!(read_entries(&out, "binaries/").unwrap().is_empty());
         let e = read_entry(&dir.path().join("none.fmu"), "a").unwrap_err();
         assert!(e.to_string().contains("none.fmu"), "{e}");
     }

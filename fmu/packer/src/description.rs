@@ -53,7 +53,7 @@ pub struct ModelInfo<'a, N: AsRef<str> = &'static str> {
     pub initial_unknowns: Vec<Unknown>,
 }
 
-fn flag(b: bool) -> &'static str {
+pub(crate) fn flag(b: bool) -> &'static str {
     if b { "true" } else { "false" }
 }
 
@@ -157,7 +157,7 @@ fn co_simulation(x: &mut String, model_identifier: &str, cs: CoSimulation) {
 }
 
 /// `UnitDefinitions`: each unit with its nonzero base-unit exponents (kg, m, s, rad).
-fn unit_definitions(x: &mut String, units: &[(&str, [i32; 4])]) {
+pub(crate) fn unit_definitions(x: &mut String, units: &[(&str, [i32; 4])]) {
     x.push_str("  <UnitDefinitions>\n");
     for (name, exps) in units {
         let mut base = String::new();
@@ -176,7 +176,7 @@ fn unit_definitions(x: &mut String, units: &[(&str, [i32; 4])]) {
 }
 
 /// `LogCategories`: name and description of each.
-fn log_categories(x: &mut String, categories: &[(&str, &str)]) {
+pub(crate) fn log_categories(x: &mut String, categories: &[(&str, &str)]) {
     x.push_str("  <LogCategories>\n");
     for (name, desc) in categories {
         let _ = writeln!(
@@ -189,7 +189,7 @@ fn log_categories(x: &mut String, categories: &[(&str, &str)]) {
     x.push_str("  </LogCategories>\n");
 }
 
-fn default_experiment(x: &mut String, e: DefaultExperiment) {
+pub(crate) fn default_experiment(x: &mut String, e: DefaultExperiment) {
     let _ = writeln!(
         x,
         "  <DefaultExperiment startTime=\"{}\" stopTime=\"{}\" stepSize=\"{}\"/>",
