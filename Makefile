@@ -26,6 +26,7 @@ fmu: build
 	@mkdir -p target/fmu
 	objcopy --strip-debug $(FOLLOWER_LIB) $(FMU_LIB)
 	$(CARGO) run --release --quiet -p fmu --bin pack-fmu -- --lib $(FMU_LIB) -o $(FMU)
+	$(CARGO) run --release --quiet -p fmu --bin pack-fmu -- --fmi 3 --lib x86_64-linux=$(FMU_LIB) -o target/fmu/FormationFollower-fmi3.fmu
 
 # --- the world FMU (docs/world-fmu.md): Example 2's plant, reference and noise ------------------
 # The cdylibs go into the FMUs without their debug information (the release profile keeps it for
