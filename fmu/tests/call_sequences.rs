@@ -11,6 +11,9 @@
 //! message naming the function (when its category is enabled), a call on no live instance must log
 //! nothing, and after the sequence every live instance is freed (the registry is empty again).
 //!
+//! The same for FMI 3.0 (`call_sequences/fmi3.rs`, its own reference model of the FMI 3.0
+//! co-simulation state machine), with the same number of sequences and seed.
+//!
 //! The exported functions are called directly, compiled into this binary from the cdylib's own
 //! source file (`fmu/cdylib/src/lib.rs`), so a sequence runs in microseconds. `FMU_FUZZ_CASES` sets
 //! the number of sequences (default 10^4, `make fuzz-fmu` runs 10^6), `FMU_FUZZ_SEED` the seed
@@ -1728,8 +1731,9 @@ fn env_or<T: std::str::FromStr>(name: &str, default: T) -> T {
     }
 }
 
-#[test]
-fn random_call_sequences_follow_the_fmi_state_machine() {
+/// The number of sequences (`FMU_FUZZ_CASES`, default 10^4), the seed (`FMU_FUZZ_SEED`, default
+/// fixed) and a runner drawing from it: shared by the FMI 2.0 and the FMI 3.0 test.
+fn fuzz_runner() -> (u32, u64, TestRunner) {
     let cases: u32 = env_or("FMU_FUZZ_CASES", 10_000);
     let seed: u64 = match std::env::var("FMU_FUZZ_SEED") {
         // Decimal or 0x-prefixed hexadecimal (the Makefile's FUZZ_SEED is written in hex).
@@ -1747,10 +1751,29 @@ fn random_call_sequences_follow_the_fmi_state_machine() {
         failure_persistence: None,
         ..Config::default()
     };
-    let mut runner = TestRunner::new_with_rng(
+    let runner = TestRunner::new_with_rng(
         config,
         TestRng::from_seed(RngAlgorithm::ChaCha, &seed_bytes),
     );
+    (cases, seed, runner)
+}
+
+/// The FMI 2.0 and FMI 3.0 tests run one at a time: each checks the registry's count of live
+/// instances against its own model.
+static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    SERIAL.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+// The same test for FMI 3.0, with its own reference model of the FMI 3.0 state machine.
+#[path = "call_sequences/fmi3.rs"]
+mod fmi3;
+
+#[test]
+fn random_call_sequences_follow_the_fmi_state_machine() {
+    let _serial = serial();
+    let (cases, seed, mut runner) = fuzz_runner();
     let res = resources();
     // Not an instance and not a state: never freed or written by the FMU.
     let mut block = vec![0x464f_524d_4154_494f_u64; 64];

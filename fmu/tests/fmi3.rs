@@ -770,7 +770,8 @@ fn misuse_returns_fmi3_error_with_a_message() {
         take_log();
     }
     // Every unsupported function: fmi3Error and a message naming it and the feature.
-    let unsupported: [(&str, fn(Component) -> Status, &str); 12] = [
+    type Call = fn(Component) -> Status;
+    let unsupported: [(&str, Call, &str); 12] = [
         (
             "fmi3EnterEventMode",
             |c| fmi3EnterEventMode(c),
@@ -882,12 +883,15 @@ fn an_instance_of_one_version_is_not_one_of_the_other() {
     assert!(take_log().is_empty());
 }
 
+/// An XML element: tag, attributes in order, the `start` of its `<Dimension>` children.
+type Element = (String, Vec<(String, String)>, Vec<u64>);
+
 /// The elements `<tag .../>` or `<tag ...>...</tag>` of `xml` whose tag is one of `tags`, each
 /// with its attributes (in order) and the `start` of its `<Dimension>` children: a reader of
 /// exactly the XML the packer writes (one element per line, attribute values escaped), kept
 /// independent of the packer's code.
-fn elements(xml: &str, tags: &[&str]) -> Vec<(String, Vec<(String, String)>, Vec<u64>)> {
-    let mut out: Vec<(String, Vec<(String, String)>, Vec<u64>)> = Vec::new();
+fn elements(xml: &str, tags: &[&str]) -> Vec<Element> {
+    let mut out: Vec<Element> = Vec::new();
     // Whether the lines are inside an element of `tags` (its Dimensions are its children).
     let mut open = false;
     for line in xml.lines().map(str::trim) {
@@ -956,7 +960,8 @@ fn the_fmi3_model_description_agrees_with_the_table() {
     let start = fmu::model::Model::default();
     // The expected variables, from the table alone: time, then the table in value-reference
     // order with K's eight scalars as one 2 x 4 array at K[1,1]'s value reference.
-    let mut want: Vec<(String, Vec<(&str, String)>, Vec<u64>)> = vec![(
+    type Want = (String, Vec<(&'static str, String)>, Vec<u64>);
+    let mut want: Vec<Want> = vec![(
         "Float64".into(),
         vec![
             ("name", "time".into()),

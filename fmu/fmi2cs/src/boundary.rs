@@ -76,7 +76,7 @@ pub unsafe fn slice<'a, T>(ptr: *const T, n: usize) -> Option<&'a [T]> {
     }
 }
 
-/// The mutable counterpart of [`slice`].
+/// The mutable counterpart of [`slice()`].
 ///
 /// # Safety
 /// A non-null `ptr` points to `n` writable `T`, not otherwise accessed during `'a`.

@@ -170,13 +170,12 @@ pub fn variables3<N: AsRef<str>>(
                 }
                 // FMI 3.0 gives an array one unit: the elements' if they share it, else none
                 // (the description says the unit of each element).
-                let unit = a
+                let same_unit = a
                     .elements
                     .iter()
                     .filter_map(|e| vars.iter().find(|w| w.vr == *e))
-                    .all(|w| w.unit == v.unit)
-                    .then_some(v.unit)
-                    .unwrap_or("");
+                    .all(|w| w.unit == v.unit);
+                let unit = if same_unit { v.unit } else { "" };
                 out.push(Variable3 {
                     vr: v.vr,
                     name: a.name.into(),

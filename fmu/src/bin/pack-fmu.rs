@@ -12,7 +12,7 @@ use std::process::ExitCode;
 #[command(name = "pack-fmu", version)]
 struct Args {
     /// The FMI version of the FMU: 2 (FMI 2.0, binaries/linux64, win64, darwin64) or 3 (FMI 3.0,
-    /// binaries/<platform tuple>)
+    /// binaries/PLATFORM-TUPLE)
     #[arg(long = "fmi", value_name = "2|3", default_value = "2")]
     fmi: String,
     /// A binary of the follower's cdylib (cargo's libformation_follower.so / .dll / .dylib), as
