@@ -1067,3 +1067,63 @@ fn the_fmi3_model_description_agrees_with_the_table() {
     // `time` is in seconds, declared among the units.
     assert!(xml.contains(r#"<Unit name="s"><BaseUnit s="1"/></Unit>"#));
 }
+
+#[test]
+fn export_with_gains_keeps_the_version_and_every_binary() {
+    use fmu::pack::{FmiVersion, Lib, Platform};
+    let dir = tempfile::tempdir().unwrap();
+    let lib = common::cdylib();
+    // An FMI 3.0 base with two platforms (the same bytes stand in for the second binary).
+    let base = dir.path().join("base3.fmu");
+    let libs = [
+        Lib {
+            platform: Platform::X86_64Linux,
+            path: lib.clone(),
+        },
+        Lib {
+            platform: Platform::Aarch64Linux,
+            path: lib.clone(),
+        },
+    ];
+    fmu::pack::pack_fmu(FmiVersion::V3, &libs, &base).unwrap();
+    let k = [[-3.0, 0.25, -7.5, 0.0], [0.5, -3.0, 0.0, -7.5]];
+    let out = dir.path().join("designed3.fmu");
+    fmu::pack::export_with_gains(&base, k, "<p>bounds</p>", &out).unwrap();
+    assert_eq!(fmu::pack::fmi_version(&out).unwrap(), FmiVersion::V3);
+    let bins = fmi2pack::read_entries(&out, "binaries/").unwrap();
+    let names: Vec<&str> = bins.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "binaries/x86_64-linux/FormationFollower.so",
+            "binaries/aarch64-linux/FormationFollower.so"
+        ]
+    );
+    assert_eq!(bins[0].1, std::fs::read(&lib).unwrap());
+    let xml =
+        String::from_utf8(fmu::pack::read_entry(&out, "modelDescription.xml").unwrap()).unwrap();
+    assert!(
+        xml.contains(r#"start="-3.0 0.25 -7.5 0.0 0.5 -3.0 0.0 -7.5">"#),
+        "{xml}"
+    );
+    assert!(xml.contains(&fmu::description::instantiation_token()));
+    let text = fmu::pack::read_entry(&out, "resources/start-values.txt").unwrap();
+    let start =
+        fmu::startfile::parse(&String::from_utf8(text).unwrap(), "start-values.txt").unwrap();
+    assert_eq!(start.params.k, k);
+    let html = fmu::pack::read_entry(&out, "documentation/index.html").unwrap();
+    let html = String::from_utf8(html).unwrap();
+    assert!(html.contains("FMI 3.0 co-simulation") && html.contains("<p>bounds</p>"));
+    // The FMI 2.0 base still re-exports as FMI 2.0 with its one linux64 binary.
+    let base2 = dir.path().join("base2.fmu");
+    fmu::pack::pack(&lib, &base2).unwrap();
+    let out2 = dir.path().join("designed2.fmu");
+    fmu::pack::export_with_gains(&base2, k, "", &out2).unwrap();
+    assert_eq!(fmu::pack::fmi_version(&out2).unwrap(), FmiVersion::V2);
+    let names2: Vec<String> = fmi2pack::read_entries(&out2, "binaries/")
+        .unwrap()
+        .into_iter()
+        .map(|(n, _)| n)
+        .collect();
+    assert_eq!(names2, [fmu::pack::binary_entry()]);
+}

@@ -7,6 +7,7 @@ designed gains, every limit engaged)."""
 import os
 import pathlib
 import zipfile
+from xml.etree import ElementTree
 
 import numpy as np
 import pytest
@@ -44,9 +45,11 @@ def test_model_description_declares_the_k_array_and_time(fmu3_path, fmu_path):
     assert md3.fmiVersion == "3.0" and md3.modelName == "FormationFollower"
     assert md3.instantiationToken != md2.guid
     cs = md3.coSimulation
-    assert cs.providesDirectionalDerivatives and cs.providesAdjointDerivatives
-    assert cs.canGetAndSetFMUState and cs.canSerializeFMUState
-    assert not cs.hasEventMode
+    assert cs.canGetAndSetFMUstate and cs.canSerializeFMUstate  # fmpy's FMI 2.0 field names
+    assert cs.providesAdjointDerivatives and not cs.hasEventMode
+    # fmpy 0.3.32 drops FMI 3.0's providesDirectionalDerivatives: read it from the XML.
+    root = ElementTree.fromstring(zipfile.ZipFile(fmu3_path).read("modelDescription.xml"))
+    assert root.find("CoSimulation").get("providesDirectionalDerivatives") == "true"
     by = {v.name: v for v in md3.modelVariables}
     k = by["K"]
     assert (k.type, k.causality, k.variability) == ("Float64", "parameter", "fixed")
@@ -101,7 +104,8 @@ def test_simulate_fmu_runs_it_and_equals_fmi2_bit_for_bit(fmu3_path, fmu_path):
     assert np.array_equal(r2["time"], r3["time"])
     for o in outs:
         assert r2[o].tobytes() == r3[o].tobytes(), o
-    assert set(np.unique(r3["limited"])) >= {1, 2}
+    # The u bound, the a and the omega saturation engaged at some points.
+    assert np.bitwise_or.reduce(r3["limited"]) & 7 == 7, np.unique(r3["limited"])
 
 
 class Slaves:
