@@ -115,12 +115,11 @@ impl Body {
             value,
             reason: reason.to_string(),
         };
+        // Every key inside its documented range (crate::ranges::BODY), > 0 and no more than
+        // a wheeled robot has.
+        let c = crate::check::Checker::<DesignError>::new(origin);
         let positive = |key: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(v)
-            } else {
-                Err(err(key, v.to_string(), "must be a finite number > 0"))
-            }
+            c.in_range(&format!("{prefix}.{key}"), v, &crate::ranges::body(key))
         };
         let val = |key: &str, v: Option<f64>| {
             let d = DEFAULT_BODY.iter().find(|(k, _)| *k == key).map(|p| p.1);

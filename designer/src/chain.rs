@@ -229,6 +229,7 @@ fn design_link(
 
 /// Designs the chain of `robots` robots (>= 2) from one spec with a `[body]` and a control period.
 pub fn design_chain(spec: &Spec, robots: usize) -> Result<ChainResult, DesignError> {
+    spec.validate()?;
     let start = Instant::now();
     let invalid = |key: &str, value: String, reason: &str| DesignError::InvalidValue {
         origin: spec.origin.clone(),

@@ -5,6 +5,7 @@
 //! with its own error type (`E: From<Invalid>`), so a rule such as "finite and > 0" or "K is
 //! 2 x 4" is written once.
 
+use crate::ranges::{Range, number};
 use nalgebra::DMatrix;
 use std::marker::PhantomData;
 
@@ -61,6 +62,26 @@ impl<'a, E: From<Invalid>> Checker<'a, E> {
         }
     }
 
+    /// `v` if it is finite and inside `range` (its documented range, [`crate::ranges`]); the
+    /// error writes the value as the user would (`1e300`, not 301 digits) and the range.
+    pub fn in_range(&self, key: &str, v: f64, range: &Range) -> Result<f64, E> {
+        let v = self.finite(key, v)?;
+        if range.contains(v) {
+            Ok(v)
+        } else {
+            Err(self.err(key, number(v), &range.rule()))
+        }
+    }
+
+    /// An integer `n` inside `range` (`[solver] max_iter`, `b_points`).
+    pub fn count_in_range(&self, key: &str, n: i64, range: &Range) -> Result<usize, E> {
+        if range.contains(n as f64) {
+            Ok(n as usize)
+        } else {
+            Err(self.err(key, n, &range.rule()))
+        }
+    }
+
     /// `v` if it is finite and > 0.
     pub fn positive(&self, key: &str, v: f64) -> Result<f64, E> {
         if self.finite(key, v)? > 0.0 {
@@ -81,6 +102,16 @@ impl<'a, E: From<Invalid>> Checker<'a, E> {
 
     /// A matrix given as rows: at least one row, all of the same non-zero length, finite entries.
     pub fn matrix(&self, key: &str, rows: &[Vec<f64>]) -> Result<DMatrix<f64>, E> {
+        self.matrix_in(key, rows, None)
+    }
+
+    /// A matrix given as rows, as [`Checker::matrix`], with every entry inside `entry` when given.
+    pub fn matrix_in(
+        &self,
+        key: &str,
+        rows: &[Vec<f64>],
+        entry: Option<&Range>,
+    ) -> Result<DMatrix<f64>, E> {
         let n_rows = rows.len();
         if n_rows == 0 {
             return Err(self.err(key, "[]", "must have at least one row"));
@@ -98,7 +129,11 @@ impl<'a, E: From<Invalid>> Checker<'a, E> {
                 ));
             }
             for (j, v) in row.iter().enumerate() {
-                self.finite(&format!("{key}[{i}][{j}]"), *v)?;
+                let at = format!("{key}[{i}][{j}]");
+                match entry {
+                    Some(r) => self.in_range(&at, *v, r)?,
+                    None => self.finite(&at, *v)?,
+                };
             }
         }
         Ok(DMatrix::from_fn(n_rows, n_cols, |i, j| rows[i][j]))
@@ -155,6 +190,25 @@ mod tests {
         let mut inf = good.clone();
         inf[1][2] = f64::INFINITY;
         assert_eq!(c().follower_gain("K", &inf).unwrap_err().key, "K[1][2]");
+    }
+
+    #[test]
+    fn a_value_outside_its_range_is_refused_with_the_range() {
+        let r = crate::ranges::RHO;
+        let e = c().in_range("rho", 1e300, &r).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "spec.toml: `rho` = 1e300: must lie in [0, 100] m/s^2 (the ranges of docs/designer.md)"
+        );
+        assert_eq!(c().in_range("rho", 0.04, &r), Ok(0.04));
+        assert_eq!(
+            c().in_range("rho", f64::NAN, &r).unwrap_err().reason,
+            "must be a finite number"
+        );
+        let e = c()
+            .matrix_in("A", &[vec![0.0, 1e7]], Some(&crate::ranges::DYNAMICS_ENTRY))
+            .unwrap_err();
+        assert_eq!((e.key.as_str(), e.value.as_str()), ("A[0][1]", "1e7"));
     }
 
     #[test]

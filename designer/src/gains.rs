@@ -3,7 +3,6 @@
 //! rows of u = K e (9).
 
 use crate::error::DesignError;
-use crate::linalg::from_rows;
 use nalgebra::DMatrix;
 use std::path::Path;
 
@@ -71,7 +70,13 @@ fn gains_and_json(
             "must have at least one row, all rows of the same non-zero length".to_string(),
         ));
     }
-    Ok((from_rows(&rows), v))
+    // Every entry inside the documented range of a gain (crate::ranges::GAIN_ENTRY).
+    let k = crate::check::Checker::<DesignError>::new(origin).matrix_in(
+        "K",
+        &rows,
+        Some(&crate::ranges::GAIN_ENTRY),
+    )?;
+    Ok((k, v))
 }
 
 #[cfg(test)]
@@ -98,6 +103,10 @@ mod tests {
             (r#"{"K": [["a"]]}"#, &["g.json", "`K`", "rows of numbers"]),
             (r#"{"K": []}"#, &["`K` = []", "at least one row"]),
             ("{", &["g.json", "not valid JSON"]),
+            (
+                r#"{"K": [[1, 2], [3, 1e300]]}"#,
+                &["g.json", "`K[1][1]` = 1e300", "[-1e6, 1e6]"],
+            ),
         ] {
             let msg = gains_from_json(text, "g.json").unwrap_err().to_string();
             for p in parts {

@@ -16,6 +16,7 @@ pub mod error;
 pub mod gains;
 pub mod linalg;
 pub mod lmi;
+pub mod ranges;
 pub mod result;
 pub mod sampled;
 pub mod solve;
@@ -42,6 +43,7 @@ use nalgebra::DMatrix;
 /// Theorem 2 and the minimum-bound design with a b range, the result is the one at the b with the
 /// smallest e_p_bar (e_p_bar_min of Theorem 2).
 pub fn design(spec: &Spec) -> Result<DesignResult, DesignError> {
+    spec.validate()?;
     match spec.method {
         Method::Theorem1 => assemble::theorem1_design(spec),
         Method::Theorem2 | Method::MinBound => sweep::best_over_b(spec, None),
@@ -56,6 +58,7 @@ pub fn design(spec: &Spec) -> Result<DesignResult, DesignError> {
 /// can certify with K fixed. The spec's `method` picks which (`theorem1`, or `theorem2` /
 /// `min-bound` for the Theorem 2 bound).
 pub fn certify(spec: &Spec, k: &DMatrix<f64>) -> Result<DesignResult, DesignError> {
+    spec.validate()?;
     check_gain(spec, k)?;
     match spec.method {
         Method::Theorem1 => assemble::theorem1_certify(spec, k),

@@ -2,14 +2,58 @@
 //! export-fmu.
 //! `designer --help` and `designer COMMAND --help` print the usage; the manual is docs/designer.md.
 
-use clap::{Args, Parser, Subcommand};
+use clap::{Args, CommandFactory, Parser, Subcommand};
+use designer::ranges::{self, Range, number};
 use designer::worst_case::NoiseBox;
 use designer::{DesignError, Spec};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-/// A failed job (exit 1); usage errors are clap's (exit 2).
+/// A failed job (exit 1); usage errors are clap's (exit 2): the exit codes of docs/designer.md.
 struct Failed(String);
+
+/// A flag's value inside its documented range ([`designer::ranges`]): outside it is a usage
+/// error that clap reports naming the flag (exit 2), never an error of the spec file.
+fn in_range(range: Range) -> impl Fn(&str) -> Result<f64, String> + Clone + Send + Sync {
+    move |text| {
+        let v: f64 = text
+            .trim()
+            .parse()
+            .map_err(|_| format!("`{text}` is not a number"))?;
+        if v.is_finite() && range.contains(v) {
+            Ok(v)
+        } else {
+            Err(format!("{} {}", number(v), range.rule()))
+        }
+    }
+}
+
+/// A count flag (`--points`, `--robots`) inside its documented range, as [`in_range`].
+fn count_in(range: Range) -> impl Fn(&str) -> Result<usize, String> + Clone + Send + Sync {
+    move |text| {
+        let n: usize = text
+            .trim()
+            .parse()
+            .map_err(|_| format!("`{text}`: a whole number that {}", range.rule()))?;
+        if range.contains(n as f64) {
+            Ok(n)
+        } else {
+            Err(format!("{n} {}", range.rule()))
+        }
+    }
+}
+
+/// A usage error found after parsing (flags that contradict each other or the spec): clap's
+/// format and exit code 2, naming the flags.
+fn usage_error(subcommand: &str, msg: String) -> ! {
+    let mut cli = Cli::command();
+    let mut cmd = cli
+        .find_subcommand_mut(subcommand)
+        .map(|c| c.clone().bin_name(format!("designer {subcommand}")))
+        .unwrap_or(cli);
+    cmd.error(clap::error::ErrorKind::ValueValidation, msg)
+        .exit()
+}
 
 impl From<DesignError> for Failed {
     fn from(e: DesignError) -> Self {
@@ -39,7 +83,8 @@ struct Output {
 #[derive(Args)]
 struct SolverArgs {
     /// Clarabel's iteration limit (default: the spec's `[solver] max_iter`, else 400).
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
+    #[arg(long, value_name = "N", allow_negative_numbers = true,
+          value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
     max_iter: Option<u32>,
 }
 
@@ -71,8 +116,9 @@ enum Command {
     DesignChain {
         /// The design spec (TOML) with a `[body]` and `control_period`; its rho is the head's.
         spec: PathBuf,
-        /// Number of robots in the chain (the head and N - 1 followers).
-        #[arg(long, value_name = "N")]
+        /// Number of robots in the chain (the head and N - 1 followers), 2 to 1000.
+        #[arg(long, value_name = "N", allow_negative_numbers = true,
+              value_parser = count_in(ranges::ROBOTS))]
         robots: usize,
         #[command(flatten)]
         out: Output,
@@ -83,14 +129,17 @@ enum Command {
     SweepB {
         /// The design spec (TOML), method theorem2 or min-bound.
         spec: PathBuf,
-        /// The first b of the sweep.
-        #[arg(long, value_name = "X")]
+        /// The first b of the sweep, in (0, 10000].
+        #[arg(long, value_name = "X", allow_negative_numbers = true,
+              value_parser = in_range(ranges::B))]
         from: Option<f64>,
-        /// The last b of the sweep.
-        #[arg(long, value_name = "Y")]
+        /// The last b of the sweep, in (0, 10000] and above the first.
+        #[arg(long, value_name = "Y", allow_negative_numbers = true,
+              value_parser = in_range(ranges::B))]
         to: Option<f64>,
-        /// Number of b values, evenly spread.
-        #[arg(long, value_name = "N")]
+        /// Number of b values, evenly spread, 2 to 100000.
+        #[arg(long, value_name = "N", allow_negative_numbers = true,
+              value_parser = count_in(ranges::B_POINTS))]
         points: Option<usize>,
         #[command(flatten)]
         out: Output,
@@ -182,6 +231,49 @@ fn read_spec(path: &Path, solver: &SolverArgs) -> Result<Spec, Failed> {
     Ok(spec)
 }
 
+/// The b range of `sweep-b`: the flags over the defaults (the spec's b range, else 0.5 to 2 b,
+/// 200 points). A range that the flags make empty is a usage error naming them.
+fn sweep_range(
+    spec: &Spec,
+    from: Option<f64>,
+    to: Option<f64>,
+    points: Option<usize>,
+) -> (f64, f64, usize) {
+    use designer::spec::BChoice;
+    let (d_from, d_to, d_points) = match spec.b_choice {
+        Some(BChoice::Range { from, to, points }) => (from, to, points),
+        Some(BChoice::One(b)) => (0.5, 2.0 * b, 200),
+        None => (0.5, 40.0, 200),
+    };
+    let (f, t) = (from.unwrap_or(d_from), to.unwrap_or(d_to));
+    if t <= f {
+        let (spec_from, spec_to) = match spec.b_choice {
+            Some(BChoice::Range { .. }) => ("the spec's b_from", "the spec's b_to"),
+            Some(BChoice::One(_)) => ("the default", "the default 2 b"),
+            None => ("the default", "the default"),
+        };
+        usage_error(
+            "sweep-b",
+            match (from, to) {
+                (Some(_), Some(_)) => {
+                    format!("--to {} must be above --from {}", number(t), number(f))
+                }
+                (Some(_), None) => format!(
+                    "--from {} must be below the sweep's last b, {} ({spec_to}): give --to",
+                    number(f),
+                    number(t)
+                ),
+                (None, _) => format!(
+                    "--to {} must be above the sweep's first b, {} ({spec_from}): give --from",
+                    number(t),
+                    number(f)
+                ),
+            },
+        );
+    }
+    (f, t, points.unwrap_or(d_points))
+}
+
 fn run(command: Command) -> Result<(), Failed> {
     match command {
         Command::Design { spec, out, solver } => {
@@ -216,17 +308,8 @@ fn run(command: Command) -> Result<(), Failed> {
             solver,
         } => {
             let spec = read_spec(&spec, &solver)?;
-            let (d_from, d_to, d_points) = match spec.b_choice {
-                Some(designer::spec::BChoice::Range { from, to, points }) => (from, to, points),
-                Some(designer::spec::BChoice::One(b)) => (0.5, 2.0 * b, 200),
-                None => (0.5, 40.0, 200),
-            };
-            let res = designer::sweep_b(
-                &spec,
-                from.unwrap_or(d_from),
-                to.unwrap_or(d_to),
-                points.unwrap_or(d_points),
-            )?;
+            let (from, to, points) = sweep_range(&spec, from, to, points);
+            let res = designer::sweep_b(&spec, from, to, points)?;
             write_output(&res, &out)
         }
         Command::WorstCase {
@@ -250,6 +333,7 @@ fn run(command: Command) -> Result<(), Failed> {
 
 mod tightness {
     use super::Failed;
+    use designer::ranges;
     use designer::sampled::{SampledBound, sampled_bound};
     use designer::worst_case::{NoiseBox, WorstCase, worst_case};
     use designer::{DesignError, Spec};
@@ -292,6 +376,24 @@ mod tightness {
             .map_err(|_| format!("`{text}`: give four numbers LO_P,HI_P,LO_V,HI_V"))?;
         if v.len() != 4 || v.iter().any(|x| !x.is_finite()) || v[0] > v[1] || v[2] > v[3] {
             return Err(format!("`{text}`: four finite numbers with LO <= HI"));
+        }
+        // The noise's documented ranges: |position noise| <= 1 m, |velocity noise| <= 10 m/s.
+        for (i, (name, range)) in [
+            ("LO_P", ranges::POS_BOUND),
+            ("HI_P", ranges::POS_BOUND),
+            ("LO_V", ranges::VEL_BOUND),
+            ("HI_V", ranges::VEL_BOUND),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            if !range.contains(v[i].abs()) {
+                return Err(format!(
+                    "`{text}`: {name} = {}: its magnitude {}",
+                    ranges::number(v[i]),
+                    range.rule()
+                ));
+            }
         }
         Ok(NoiseBox {
             lo: [v[0], v[0], v[2], v[2]],
@@ -418,7 +520,10 @@ fn main() -> ExitCode {
     match run(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(Failed(msg)) => {
-            eprintln!("designer: error: {msg}");
+            // Not eprintln!: a closed stderr (`2>&1 | head -c 10`) must not turn exit 1 into a
+            // panic's 101.
+            use std::io::Write;
+            let _ = writeln!(std::io::stderr().lock(), "designer: error: {msg}");
             ExitCode::from(1)
         }
     }

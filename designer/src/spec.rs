@@ -5,6 +5,7 @@
 
 use crate::error::DesignError;
 pub use crate::lmi::{DEFAULT_MARGIN, DEFAULT_MAX_ITER, SolverSettings};
+use crate::ranges;
 use crate::worst_case::NoiseBox;
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
@@ -177,11 +178,13 @@ pub fn double_integrator() -> (DMatrix<f64>, DMatrix<f64>) {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawSpec {
-    method: String,
-    alpha: f64,
-    rho: f64,
+    // The four required keys are options here so that a missing one is reported by name with
+    // where it goes (the top level), not as toml's "missing field" at line 1.
+    method: Option<String>,
+    alpha: Option<f64>,
+    rho: Option<f64>,
     lambda: Option<f64>,
-    eps0: f64,
+    eps0: Option<f64>,
     eps0_cap: Option<f64>,
     margin: Option<f64>,
     control_period: Option<f64>,
@@ -291,26 +294,24 @@ impl Spec {
 
     fn from_raw(raw: RawSpec, origin: &str) -> Result<Spec, DesignError> {
         let c = Checker::new(origin);
-        let method = parse_method(&c, &raw.method)?;
-        let alpha = c.positive("alpha", raw.alpha)?;
-        let rho = c.non_negative("rho", raw.rho)?;
-        let lambda = raw.lambda.map(|l| c.positive("lambda", l)).transpose()?;
-        let eps0 = parse_eps0(&c, raw.eps0, alpha, lambda)?;
-        let eps0_cap = c.positive("eps0_cap", raw.eps0_cap.unwrap_or(eps0))?;
+        let method = parse_method(&c, &required(&c, "method", raw.method)?)?;
+        let alpha = c.in_range("alpha", required(&c, "alpha", raw.alpha)?, &ranges::ALPHA)?;
+        let rho = c.in_range("rho", required(&c, "rho", raw.rho)?, &ranges::RHO)?;
+        let lambda = optional(&c, "lambda", raw.lambda, &ranges::LAMBDA)?;
+        let eps0 = parse_eps0(&c, required(&c, "eps0", raw.eps0)?, alpha, lambda)?;
+        let eps0_cap = parse_eps0_cap(&c, raw.eps0_cap, eps0, method)?;
         let solver = parse_settings(&c, raw.margin, raw.solver.as_ref())?;
-        let control_period = raw
-            .control_period
-            .map(|h| c.positive("control_period", h))
-            .transpose()?;
+        let control_period = optional(
+            &c,
+            "control_period",
+            raw.control_period,
+            &ranges::CONTROL_PERIOD,
+        )?;
         let (a, b) = parse_dynamics(&c, raw.a.as_deref(), raw.b.as_deref())?;
         let (s_max, u_max) = match &raw.theorem1 {
             Some(t) => (
-                t.s_max
-                    .map(|s| c.positive("theorem1.s_max", s))
-                    .transpose()?,
-                t.u_max
-                    .map(|u| c.positive("theorem1.u_max", u))
-                    .transpose()?,
+                optional(&c, "theorem1.s_max", t.s_max, &ranges::S_MAX)?,
+                optional(&c, "theorem1.u_max", t.u_max, &ranges::U_MAX)?,
             ),
             None => (None, None),
         };
@@ -319,18 +320,13 @@ impl Spec {
                 parse_b_choice(&c, t)?,
                 parse_omega(&c, t.omega.as_deref())?,
                 parse_target(&c, t.target.as_deref())?,
-                t.u_max
-                    .map(|u| c.positive("theorem2.u_max", u))
-                    .transpose()?,
+                optional(&c, "theorem2.u_max", t.u_max, &ranges::U_MAX)?,
             ),
             None => (None, PAPER_OMEGA, Target::Position, None),
         };
         let noise = raw.noise.as_ref().map(|n| Spec::noise(&c, n)).transpose()?;
         let min_bound_s_max = match &raw.min_bound {
-            Some(m) => m
-                .s_max
-                .map(|s| c.positive("min_bound.s_max", s))
-                .transpose()?,
+            Some(m) => optional(&c, "min_bound.s_max", m.s_max, &ranges::S_MAX)?,
             None => None,
         };
         let spec = Spec {
@@ -359,17 +355,25 @@ impl Spec {
                 .as_ref()
                 .map(|b| crate::actuators::Body::from_raw(b, origin, "body"))
                 .transpose()?,
-            u_limit: raw.u_max.map(|u| c.positive("u_max", u)).transpose()?,
+            u_limit: optional(&c, "u_max", raw.u_max, &ranges::U_MAX)?,
         };
         spec.check_method_keys(&c)?;
         Ok(spec)
     }
 
+    /// Re-checks what the method needs (Theorem 2's `[noise]` and b, position states): the
+    /// entry points ([`crate::design`], [`crate::certify`], [`crate::sweep_b`],
+    /// [`crate::design_chain`]) call it, so a spec built or changed in code (its fields are
+    /// public) gets the same error as a file, never a panic further in.
+    pub fn validate(&self) -> Result<(), DesignError> {
+        self.check_method_keys(&Checker::new(&self.origin))
+    }
+
     fn noise(c: &Checker, n: &RawNoise) -> Result<Noise, DesignError> {
         match (n.pos_bound, n.vel_bound, n.delta_ep, n.delta_ev) {
             (Some(p), Some(v), None, None) => {
-                let p = c.non_negative("noise.pos_bound", p)?;
-                let v = c.non_negative("noise.vel_bound", v)?;
+                let p = c.in_range("noise.pos_bound", p, &ranges::POS_BOUND)?;
+                let v = c.in_range("noise.vel_bound", v, &ranges::VEL_BOUND)?;
                 let convention = match n.convention.as_deref() {
                     Some("norm2") => Convention::Norm2,
                     Some("per-component") => Convention::PerComponent,
@@ -409,8 +413,8 @@ impl Spec {
                     ));
                 }
                 Ok(Noise {
-                    delta_ep: c.non_negative("noise.delta_ep", dp)?,
-                    delta_ev: c.non_negative("noise.delta_ev", dv)?,
+                    delta_ep: c.in_range("noise.delta_ep", dp, &ranges::DELTA_EP)?,
+                    delta_ev: c.in_range("noise.delta_ev", dv, &ranges::DELTA_EV)?,
                     convention: Convention::Direct,
                 })
             }
@@ -489,6 +493,28 @@ impl Spec {
     }
 }
 
+/// A required top-level key: its value, or an error that names the key and where it goes.
+fn required<T>(c: &Checker, key: &str, v: Option<T>) -> Result<T, DesignError> {
+    v.ok_or_else(|| {
+        c.err(
+            key,
+            "(absent)",
+            "is required: give it at the top level of the spec, before the first [table] \
+             (method, alpha, rho and eps0 are required; docs/designer.md, spec keys)",
+        )
+    })
+}
+
+/// An optional numeric key: absent, or inside its range.
+fn optional(
+    c: &Checker,
+    key: &str,
+    v: Option<f64>,
+    range: &ranges::Range,
+) -> Result<Option<f64>, DesignError> {
+    v.map(|v| c.in_range(key, v, range)).transpose()
+}
+
 fn parse_method(c: &Checker, method: &str) -> Result<Method, DesignError> {
     Method::from_key(method).ok_or_else(|| {
         c.err(
@@ -499,25 +525,52 @@ fn parse_method(c: &Checker, method: &str) -> Result<Method, DesignError> {
     })
 }
 
-/// eps0 of (16) must lie in (0, min(alpha, 2 lambda)) (or (0, alpha)) so that xi > 0.
+/// eps0 of (16) must lie in its range below min(alpha, 2 lambda) (or alpha) so that xi > 0.
 fn parse_eps0(c: &Checker, eps0: f64, alpha: f64, lambda: Option<f64>) -> Result<f64, DesignError> {
     let eps0 = c.finite("eps0", eps0)?;
     let xi_cap = match lambda {
         Some(l) => alpha.min(2.0 * l),
         None => alpha,
     };
-    if eps0 > 0.0 && eps0 < xi_cap {
+    let range = ranges::EPS0.capped_below(xi_cap);
+    if range.contains(eps0) {
         return Ok(eps0);
     }
-    let range = match lambda {
-        Some(_) => format!("(0, min(alpha, 2 lambda)) = (0, {xi_cap})"),
-        None => format!("(0, alpha) = (0, {xi_cap})"),
+    let cap = match lambda {
+        Some(_) => "min(alpha, 2 lambda)",
+        None => "alpha",
     };
     Err(c.err(
         "eps0",
-        eps0,
-        &format!("must lie in {range} so that xi of (16) is > 0"),
+        ranges::number(eps0),
+        &format!(
+            "must lie in {range}: below {cap} = {} so that xi of (16) is > 0 (the ranges of \
+             docs/designer.md)",
+            ranges::number(xi_cap)
+        ),
     ))
+}
+
+/// The velocity cap of (28b): `eps0_cap`, default eps0, inside its range when Theorem 2 or the
+/// minimum-bound design uses it (Theorem 1 has no cap: an eps0 below the cap's range is fine).
+fn parse_eps0_cap(
+    c: &Checker,
+    given: Option<f64>,
+    eps0: f64,
+    method: Method,
+) -> Result<f64, DesignError> {
+    match given {
+        Some(cap) => c.in_range("eps0_cap", cap, &ranges::EPS0_CAP),
+        None if method == Method::Theorem1 || ranges::EPS0_CAP.contains(eps0) => Ok(eps0),
+        None => Err(c.err(
+            "eps0_cap",
+            format!("(absent, so eps0 = {})", ranges::number(eps0)),
+            &format!(
+                "{}: give eps0_cap, the velocity cap 1/eps0_cap of (28b)",
+                ranges::EPS0_CAP.rule()
+            ),
+        )),
+    }
 }
 
 /// The solver's settings: `margin` (top level) and `[solver] max_iter`.
@@ -526,18 +579,10 @@ fn parse_settings(
     margin: Option<f64>,
     solver: Option<&RawSolver>,
 ) -> Result<SolverSettings, DesignError> {
-    let margin = c.finite("margin", margin.unwrap_or(DEFAULT_MARGIN))?;
-    if !(margin > 0.0 && margin < 0.1) {
-        return Err(c.err(
-            "margin",
-            margin,
-            "must lie in (0, 0.1): it is relative to the problem's scale",
-        ));
-    }
+    let margin = c.in_range("margin", margin.unwrap_or(DEFAULT_MARGIN), &ranges::MARGIN)?;
     let max_iter = match solver.and_then(|s| s.max_iter) {
         None => DEFAULT_MAX_ITER,
-        Some(n) if (1..=1_000_000).contains(&n) => n as u32,
-        Some(n) => return Err(c.err("solver.max_iter", n, "must lie in [1, 1000000]")),
+        Some(n) => c.count_in_range("solver.max_iter", n, &ranges::MAX_ITER)? as u32,
     };
     Ok(SolverSettings { max_iter, margin })
 }
@@ -550,7 +595,7 @@ fn parse_dynamics(
 ) -> Result<(DMatrix<f64>, DMatrix<f64>), DesignError> {
     let (a_default, b_default) = double_integrator();
     let a_mat = match a {
-        Some(rows) => c.matrix("A", rows)?,
+        Some(rows) => c.matrix_in("A", rows, Some(&ranges::DYNAMICS_ENTRY))?,
         None => a_default,
     };
     if a_mat.nrows() != a_mat.ncols() {
@@ -561,7 +606,7 @@ fn parse_dynamics(
         ));
     }
     let b_mat = match (b, a) {
-        (Some(rows), _) => c.matrix("B", rows)?,
+        (Some(rows), _) => c.matrix_in("B", rows, Some(&ranges::DYNAMICS_ENTRY))?,
         (None, Some(_)) => return Err(c.err("B", "(absent)", "must be given when A is given")),
         (None, None) => b_default,
     };
@@ -578,22 +623,27 @@ fn parse_dynamics(
 /// Theorem 2's b: `b`, or `b_from`, `b_to` (and `b_points`), or none.
 fn parse_b_choice(c: &Checker, t: &RawTheorem2) -> Result<Option<BChoice>, DesignError> {
     match (t.b, t.b_from, t.b_to) {
-        (Some(b), None, None) => Ok(Some(BChoice::One(c.positive("theorem2.b", b)?))),
+        (Some(b), None, None) => Ok(Some(BChoice::One(c.in_range(
+            "theorem2.b",
+            b,
+            &ranges::B,
+        )?))),
         (None, Some(from), Some(to)) => {
-            let from = c.positive("theorem2.b_from", from)?;
-            let to = c.positive("theorem2.b_to", to)?;
+            let from = c.in_range("theorem2.b_from", from, &ranges::B)?;
+            let to = c.in_range("theorem2.b_to", to, &ranges::B)?;
             if to <= from {
-                return Err(c.err("theorem2.b_to", to, &format!("must be > b_from = {from}")));
+                return Err(c.err(
+                    "theorem2.b_to",
+                    ranges::number(to),
+                    &format!("must be > b_from = {}", ranges::number(from)),
+                ));
             }
-            let points = t.b_points.unwrap_or(50);
-            if !(2..=100_000).contains(&points) {
-                return Err(c.err("theorem2.b_points", points, "must lie in [2, 100000]"));
-            }
-            Ok(Some(BChoice::Range {
-                from,
-                to,
-                points: points as usize,
-            }))
+            let points = c.count_in_range(
+                "theorem2.b_points",
+                t.b_points.unwrap_or(50),
+                &ranges::B_POINTS,
+            )?;
+            Ok(Some(BChoice::Range { from, to, points }))
         }
         (None, None, None) => Ok(None),
         (Some(_), _, _) => Err(c.err(
@@ -622,7 +672,17 @@ fn parse_omega(c: &Checker, w: Option<&[f64]>) -> Result<[f64; 4], DesignError> 
         ));
     }
     for (i, v) in w.iter().enumerate() {
-        c.finite(&format!("theorem2.omega[{i}]"), *v)?;
+        let key = format!("theorem2.omega[{i}]");
+        if !ranges::OMEGA.contains(c.finite(&key, *v)?.abs()) {
+            return Err(c.err(
+                &key,
+                ranges::number(*v),
+                &format!(
+                    "its magnitude {} (the sign is Theorem 2's)",
+                    ranges::OMEGA.rule()
+                ),
+            ));
+        }
     }
     if !(w[0] < 0.0 && w[1] < 0.0 && w[2] > 0.0 && w[3] < 0.0) {
         return Err(c.err(

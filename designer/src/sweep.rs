@@ -3,6 +3,7 @@
 
 use crate::assemble::{theorem2_point, theorem2_result};
 use crate::error::DesignError;
+use crate::ranges;
 use crate::result::{DesignResult, SweepPoint, SweepResult};
 use crate::spec::{BChoice, Method, Spec, Target};
 use nalgebra::DMatrix;
@@ -42,34 +43,26 @@ fn at_b(
     }
 }
 
+/// The library's guard on a b range (the command line checks its flags first, naming them):
+/// the spec's keys' ranges ([`crate::ranges`]), `to > from`, and a Theorem 2 method.
 fn check_range(spec: &Spec, from: f64, to: f64, points: usize) -> Result<(), DesignError> {
-    let bad = |key: &str, value: String, reason: &str| DesignError::InvalidValue {
-        origin: spec.origin.clone(),
-        key: key.to_string(),
-        value,
-        reason: reason.to_string(),
-    };
-    if !(from.is_finite() && from > 0.0) {
-        return Err(bad(
-            "b_from",
-            from.to_string(),
-            "must be a finite number > 0",
+    let c = crate::check::Checker::<DesignError>::new(&spec.origin);
+    c.in_range("theorem2.b_from", from, &ranges::B)?;
+    c.in_range("theorem2.b_to", to, &ranges::B)?;
+    if to <= from {
+        return Err(c.err(
+            "theorem2.b_to",
+            ranges::number(to),
+            &format!("must be > b_from = {}", ranges::number(from)),
         ));
     }
-    if !(to.is_finite() && to > from) {
-        return Err(bad(
-            "b_to",
-            to.to_string(),
-            &format!("must be finite and > b_from = {from}"),
-        ));
-    }
-    if points < 2 {
-        return Err(bad("b_points", points.to_string(), "must be >= 2"));
+    if !ranges::B_POINTS.contains(points as f64) {
+        return Err(c.err("theorem2.b_points", points, &ranges::B_POINTS.rule()));
     }
     if spec.method == Method::Theorem1 {
-        return Err(bad(
+        return Err(c.err(
             "method",
-            "\"theorem1\"".to_string(),
+            "\"theorem1\"",
             "the b sweep is for theorem2 or min-bound",
         ));
     }
@@ -191,6 +184,7 @@ fn over_range(e: DesignError, from: f64, to: f64) -> DesignError {
 /// The b sweep of `designer sweep-b`: every point (those without a non-trivial optimum marked)
 /// and e_p_bar_min with the b that attains it.
 pub fn sweep_b(spec: &Spec, from: f64, to: f64, points: usize) -> Result<SweepResult, DesignError> {
+    spec.validate()?;
     check_range(spec, from, to, points)?;
     let start = Instant::now();
     let (points, best) = best(sweep_points(spec, &grid(from, to, points), None)?, spec)

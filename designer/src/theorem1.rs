@@ -7,7 +7,7 @@
 
 use crate::error::DesignError;
 use crate::lmi::{MatExpr, Program, Solved, SolverSettings};
-use crate::solve::solve_or_explain;
+use crate::solve::{IfUnbounded, solve_or_explain};
 use nalgebra::DMatrix;
 
 /// A Theorem 1 point: R, S, delta of (14).
@@ -63,12 +63,16 @@ pub fn design(
     p.at_least(delta, 0.0);
     p.minimize_term(delta, -1.0);
     let what = "Theorem 1 (max delta subject to (14), R >= I)";
-    let solved = solve_or_explain(&p, settings, what, || {
-        "with R >= I alone, (R, S, delta) feasible implies (cR, cS, c delta) feasible for every c > 1 \
-         (docs/paper.md): give a gain budget `theorem1.s_max` (||S||_2 <= s_max) or an input bound \
-         `theorem1.u_max`"
-            .to_string()
-    })?;
+    let unbounded = if s_max.is_none() && u_max.is_none() {
+        IfUnbounded::Explain(
+            "with R >= I alone, (R, S, delta) feasible implies (cR, cS, c delta) feasible for every \
+             c > 1 (docs/paper.md): give a gain budget `theorem1.s_max` (||S||_2 <= s_max) or an \
+             input bound `theorem1.u_max`",
+        )
+    } else {
+        IfUnbounded::Bounded("the gain budget (or the input bound) bounds delta")
+    };
+    let solved = solve_or_explain(&p, settings, what, unbounded)?;
     if s_max.is_none() && u_max.is_none() {
         return Err(DesignError::Unbounded {
             reason: format!(
@@ -112,7 +116,7 @@ pub fn certify(
         &p,
         settings,
         "Theorem 1 certification (min lambda_max(R) with K fixed)",
-        || "the objective is bounded below by 0; this status should not occur".to_string(),
+        IfUnbounded::Bounded("the objective lambda_max(R) is bounded below by 0"),
     )?;
     let rv = r.value(&solved.x);
     Ok(Point {

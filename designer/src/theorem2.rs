@@ -7,7 +7,7 @@
 use crate::error::DesignError;
 use crate::linalg::{block_diag2, max_eigenvalue_sym};
 use crate::lmi::{MatExpr, Program, Scalar, Solved, SolverSettings};
-use crate::solve::solve_or_explain;
+use crate::solve::{IfUnbounded, solve_or_explain};
 pub use crate::spec::Target;
 use crate::theorem1::lmi14_expr;
 use nalgebra::DMatrix;
@@ -179,9 +179,12 @@ pub fn design(
         constrain_input(&mut prog, &r, &s, ys, None, data, il, settings.margin);
     }
     let what = format!("Theorem 2 at b = {b_param}");
-    let solved = solve_or_explain(&prog, settings, &what, || {
-        "R_r caps R, so this should not occur".to_string()
-    })?;
+    let solved = solve_or_explain(
+        &prog,
+        settings,
+        &what,
+        IfUnbounded::Bounded("the objective is bounded: R_r caps R and beta, gamma1, delta"),
+    )?;
     let x = &solved.x;
     let pt = Point {
         r: r.value(x),
@@ -331,9 +334,12 @@ pub fn certify(
         bp.input(&s, data, il, settings.margin);
     }
     let what = format!("Theorem 2 certification at b = {}", data.b);
-    let solved = solve_or_explain(&bp.prog, settings, &what, || {
-        "the objective is bounded below by 0; this should not occur".to_string()
-    })?;
+    let solved = solve_or_explain(
+        &bp.prog,
+        settings,
+        &what,
+        IfUnbounded::Bounded("the objective, the bound (38), is bounded below by 0"),
+    )?;
     Ok(bp.point(&s, solved))
 }
 
@@ -363,9 +369,12 @@ pub fn min_bound(
         bp.input(&s, data, il, settings.margin);
     }
     let what = format!("minimum-bound design at b = {}", data.b);
-    let solved = solve_or_explain(&bp.prog, settings, &what, || {
-        "the objective is bounded below by 0; this should not occur".to_string()
-    })?;
+    let solved = solve_or_explain(
+        &bp.prog,
+        settings,
+        &what,
+        IfUnbounded::Bounded("the objective, the bound (38), is bounded below by 0"),
+    )?;
     Ok(bp.point(&s, solved))
 }
 

@@ -157,8 +157,9 @@ fn usage_errors_exit_2_and_missing_files_are_named() {
 }
 
 /// Every subcommand and the options its `--help` must name.
-const SUBCOMMANDS: [(&str, &[&str]); 5] = [
+const SUBCOMMANDS: [(&str, &[&str]); 6] = [
     ("design", &["<SPEC>", "--output"]),
+    ("design-chain", &["<SPEC>", "--robots", "--output"]),
     ("certify", &["<SPEC>", "--gains", "--output"]),
     (
         "sweep-b",
@@ -476,8 +477,135 @@ fn design_chain_writes_one_link_per_follower_and_refuses_a_short_chain() {
     assert_eq!(links[1]["rho"], links[0]["u_max"]);
     assert!(links[1]["u_max"].is_null());
     assert_eq!(links[0]["result"]["actuators"]["holds"], true);
+    // A chain of one is a flag value outside its range: a usage error naming the flag.
     let out = designer(&["design-chain", &spec, "--robots", "1"]);
-    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("`robots` = 1"), "{err}");
+    assert!(
+        err.contains("'--robots <N>'") && err.contains("[2, 1000]"),
+        "{err}"
+    );
+}
+
+/// A spec file: Example 2's with `from` replaced by `to`.
+fn example2_with(name: &str, from: &str, to: &str) -> String {
+    let path = scratch(name);
+    let text = std::fs::read_to_string(model("example2.design.toml")).unwrap();
+    assert!(text.contains(from), "test bug: `{from}`");
+    std::fs::write(&path, text.replacen(from, to, 1)).unwrap();
+    path.display().to_string()
+}
+
+#[test]
+fn exit_codes_follow_one_table_and_flag_errors_name_the_flag() {
+    let good = model("example2.design.toml");
+    let gains = scratch("exit-codes.gains.json");
+    let out = designer(&["design", &good, "-o", gains.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(0));
+    let gains = gains.display().to_string();
+    // 1: refused, naming the file, the key and the value, before any solve.
+    let huge_rho = example2_with("rho1e300.toml", "rho = 0.04", "rho = 1e300");
+    let huge_b = example2_with("b1e12.toml", "b = 20.0", "b = 1e12");
+    let no_alpha = example2_with("no-alpha.toml", "alpha = 0.8\n", "");
+    let big_k = scratch("big-k.gains.json");
+    std::fs::write(&big_k, r#"{"K": [[1e300, 0, -20, 0], [0, -19.7, 0, -20]]}"#).unwrap();
+    let big_k = big_k.display().to_string();
+    for (args, parts) in [
+        (
+            vec!["design", huge_rho.as_str()],
+            vec!["rho1e300.toml", "`rho` = 1e300", "[0, 100] m/s^2"],
+        ),
+        (
+            vec!["design", huge_b.as_str()],
+            vec!["b1e12.toml", "`theorem2.b` = 1e12", "(0, 10000]"],
+        ),
+        (
+            vec!["sweep-b", huge_b.as_str()],
+            vec!["b1e12.toml", "`theorem2.b` = 1e12"],
+        ),
+        (
+            vec!["design", no_alpha.as_str()],
+            vec!["no-alpha.toml", "`alpha` = (absent)", "top level"],
+        ),
+        (
+            vec!["certify", good.as_str(), "--gains", big_k.as_str()],
+            vec!["big-k.gains.json", "`K[0][0]` = 1e300", "[-1e6, 1e6]"],
+        ),
+    ] {
+        let out = designer(&args);
+        assert_eq!(out.status.code(), Some(1), "designer {args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.starts_with("designer: error: "), "{err}");
+        assert!(!err.contains("line 1,"), "designer {args:?}: {err}");
+        for p in parts {
+            assert!(err.contains(p), "designer {args:?}: `{p}` not in {err}");
+        }
+    }
+    // 2: usage, naming the flag (never the spec file, which is fine).
+    for (args, parts) in [
+        (
+            vec!["sweep-b", good.as_str(), "--points", "0"],
+            vec!["'--points <N>'", "[2, 100000]"],
+        ),
+        (
+            vec!["sweep-b", good.as_str(), "--points", "-3"],
+            vec!["'--points <N>'"],
+        ),
+        (
+            vec!["sweep-b", good.as_str(), "--from", "0"],
+            vec!["'--from <X>'", "(0, 10000]"],
+        ),
+        (
+            vec!["sweep-b", good.as_str(), "--to", "nan"],
+            vec!["'--to <Y>'"],
+        ),
+        (
+            vec!["sweep-b", good.as_str(), "--from", "5", "--to", "3"],
+            vec!["--to 3 must be above --from 5"],
+        ),
+        (
+            vec!["sweep-b", good.as_str(), "--from", "50"],
+            vec!["--from 50", "last b, 40", "give --to"],
+        ),
+        (
+            vec![
+                "worst-case",
+                good.as_str(),
+                "--gains",
+                gains.as_str(),
+                "--box",
+                "0,2,0,1e-3",
+            ],
+            vec!["'--box <LO_P,HI_P,LO_V,HI_V>'", "HI_P = 2", "[0, 1] m"],
+        ),
+        (
+            vec!["design", good.as_str(), "--max-iter", "0"],
+            vec!["'--max-iter <N>'"],
+        ),
+        (vec![], vec!["Usage: designer <COMMAND>"]),
+    ] {
+        let out = designer(&args);
+        assert_eq!(out.status.code(), Some(2), "designer {args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            !err.contains("example2.design.toml"),
+            "designer {args:?}: {err}"
+        );
+        for p in parts {
+            assert!(err.contains(p), "designer {args:?}: `{p}` not in {err}");
+        }
+    }
+}
+
+#[test]
+fn a_closed_stderr_does_not_turn_a_refusal_into_a_panic() {
+    // `designer ... 2>&1 | head -c 1`: the message cannot be written; the exit stays 1.
+    let bad = example2_with("closed-stderr.toml", "rho = 0.04", "rho = -1.0");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_designer"))
+        .args(["design", &bad])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stderr.take());
+    assert_eq!(child.wait().unwrap().code(), Some(1));
 }

@@ -30,7 +30,7 @@ fn the_good_spec_is_accepted() {
 fn alpha_must_be_positive() {
     assert_names(
         &message(spec_with("alpha = 0.8", "alpha = 0.0")),
-        &["bad.toml", "`alpha` = 0", "> 0"],
+        &["bad.toml", "`alpha` = 0", "must lie in [1e-6, 100] 1/s"],
     );
     assert_names(
         &message(spec_with("alpha = 0.8", "alpha = -2.5")),
@@ -42,7 +42,7 @@ fn alpha_must_be_positive() {
 fn b_must_be_positive() {
     assert_names(
         &message(spec_with("b = 15.0", "b = -1.0")),
-        &["`theorem2.b` = -1", "> 0"],
+        &["`theorem2.b` = -1", "must lie in (0, 10000]"],
     );
     assert_names(
         &message(spec_with("b = 15.0", "b = 0.0")),
@@ -54,7 +54,7 @@ fn b_must_be_positive() {
 fn eps0_must_lie_below_min_alpha_two_lambda() {
     assert_names(
         &message(spec_with("eps0 = 1e-2", "eps0 = 0.9")),
-        &["`eps0` = 0.9", "(0, alpha) = (0, 0.8)"],
+        &["`eps0` = 0.9", "[1e-9, 0.8) 1/s: below alpha = 0.8"],
     );
     assert_names(
         &message(spec_with("eps0 = 1e-2", "eps0 = 0.0")),
@@ -63,7 +63,7 @@ fn eps0_must_lie_below_min_alpha_two_lambda() {
     // With lambda = 0.2, min(alpha, 2 lambda) = 0.4.
     assert_names(
         &message(spec_with("eps0 = 1e-2", "eps0 = 0.5\nlambda = 0.2")),
-        &["`eps0` = 0.5", "min(alpha, 2 lambda)", "0.4"],
+        &["`eps0` = 0.5", "below min(alpha, 2 lambda) = 0.4"],
     );
 }
 
@@ -215,4 +215,75 @@ fn destabilising_gains_cannot_be_certified() {
         "{err}"
     );
     assert_names(&err.to_string(), &["t1.toml", "LMI (14) infeasible"]);
+}
+
+#[test]
+fn values_no_robot_has_are_refused_before_any_solve() {
+    // Issue 18: rho = 1e300 was "certified" (e_p_sampled 5e298 m), b = 1e12 ended in an
+    // internal message. Each is refused at load, naming the key, the value and its range.
+    for (from, to, parts) in [
+        (
+            "rho = 0.04",
+            "rho = 1e300",
+            &["`rho` = 1e300", "[0, 100] m/s^2"][..],
+        ),
+        (
+            "b = 15.0",
+            "b = 1e12",
+            &["`theorem2.b` = 1e12", "(0, 10000]"],
+        ),
+        (
+            "pos_bound = 8e-4",
+            "pos_bound = 3.0",
+            &["`noise.pos_bound` = 3", "[0, 1] m"],
+        ),
+        (
+            "alpha = 0.8",
+            "alpha = 1e9",
+            &["`alpha` = 1e9", "[1e-6, 100] 1/s"],
+        ),
+        (
+            "omega = [-1.0, -1.0, 5.0, -5.0]",
+            "omega = [-1.0, -1e-9, 5.0, -5.0]",
+            &[
+                "`theorem2.omega[1]` = -1e-9",
+                "magnitude must lie in [1e-6, 1e6]",
+            ],
+        ),
+        (
+            "convention = \"norm2\"",
+            "convention = \"norm2\"\n[body]\nmass = 1e9",
+            &["`body.mass` = 1e9", "(0, 10000] kg"],
+        ),
+        (
+            "rho = 0.04",
+            "rho = 0.04\nA = [[0.0, 1.0], [0.0, 1e300]]\nB = [[0.0], [1.0]]",
+            &["`A[1][1]` = 1e300", "[-1e6, 1e6]"],
+        ),
+    ] {
+        assert_names(&message(spec_with(from, to)), parts);
+    }
+    // The edges are accepted: a range is inclusive where the table says so.
+    for (from, to) in [("rho = 0.04", "rho = 100.0"), ("rho = 0.04", "rho = 0.0")] {
+        spec_with(from, to).unwrap();
+    }
+}
+
+#[test]
+fn a_missing_required_key_is_named_with_its_place_not_line_1() {
+    for key in ["method", "alpha", "rho", "eps0"] {
+        let text: String = THEOREM2
+            .lines()
+            .filter(|l| !l.starts_with(&format!("{key} =")))
+            .map(|l| format!("{l}\n"))
+            .collect();
+        let msg = Spec::from_toml_str(&text, "bad.toml")
+            .unwrap_err()
+            .to_string();
+        assert_names(
+            &msg,
+            &["bad.toml", &format!("`{key}` = (absent)"), "top level"],
+        );
+        assert!(!msg.contains("line 1"), "{msg}");
+    }
 }
