@@ -381,3 +381,300 @@ fn the_binary_on_mutated_inputs_exits_cleanly_and_never_leaves_a_partial_output(
     println!("{runs} binary runs on mutated specs");
     assert!(runs >= 20);
 }
+
+// --- the seeded property test (issue 18) -----------------------------------------------------
+//
+// Random compositions of one to three mutations of every bundled spec: a value replaced (0,
+// negative, NaN-like strings and literals, huge, tiny, a random magnitude), a key removed,
+// renamed or retyped. Cases are drawn from a seed; DESIGNER_MUTATION_CASES (default 400) and
+// DESIGNER_MUTATION_SEED (default below) give more or other cases: `DESIGNER_MUTATION_CASES=20000
+// cargo test --release -p designer --test mutations -- --nocapture`. Every case runs in-process
+// (parse, then design or certify) and every 8th through the binary with random flags as well.
+
+mod rng;
+use rng::Rng;
+
+/// The property test's seed and count (environment overrides).
+fn seed_and_cases() -> (u64, usize) {
+    let seed = std::env::var("DESIGNER_MUTATION_SEED")
+        .ok()
+        .map(|s| {
+            let s = s.trim();
+            match s.strip_prefix("0x") {
+                Some(hex) => u64::from_str_radix(hex, 16),
+                None => s.parse(),
+            }
+            .expect("DESIGNER_MUTATION_SEED is a number")
+        })
+        .unwrap_or(0x18_d0c5_a11e);
+    let cases = std::env::var("DESIGNER_MUTATION_CASES")
+        .ok()
+        .map(|s| {
+            s.trim()
+                .parse()
+                .expect("DESIGNER_MUTATION_CASES is a count")
+        })
+        .unwrap_or(400);
+    (seed, cases)
+}
+
+/// One random replacement for a value: the hostile ones, and a random magnitude of either sign.
+fn random_value(rng: &mut Rng, old: &toml::Value) -> (String, toml::Value) {
+    use toml::Value as V;
+    let x = old.as_float().or(old.as_integer().map(|i| i as f64));
+    let magnitude = 10f64.powf(rng.range(-15.0, 15.0));
+    let choices: Vec<(String, V)> = vec![
+        ("0".into(), V::Float(0.0)),
+        ("-0".into(), V::Float(-0.0)),
+        ("integer 0".into(), V::Integer(0)),
+        (
+            "negative".into(),
+            V::Float(-x.unwrap_or(1.0).abs().max(1e-3)),
+        ),
+        ("NaN literal".into(), V::Float(f64::NAN)),
+        ("-inf literal".into(), V::Float(f64::NEG_INFINITY)),
+        ("inf literal".into(), V::Float(f64::INFINITY)),
+        ("\"NaN\"".into(), V::String("NaN".into())),
+        ("\"nan\"".into(), V::String("nan".into())),
+        ("\"inf\"".into(), V::String("inf".into())),
+        ("\"1e999\"".into(), V::String("1e999".into())),
+        ("\"\"".into(), V::String(String::new())),
+        ("1e300".into(), V::Float(1e300)),
+        ("-1e300".into(), V::Float(-1e300)),
+        ("1e-300".into(), V::Float(1e-300)),
+        ("i64::MAX".into(), V::Integer(i64::MAX)),
+        ("i64::MIN".into(), V::Integer(i64::MIN)),
+        (format!("{magnitude:e}"), V::Float(magnitude)),
+        (format!("-{magnitude:e}"), V::Float(-magnitude)),
+        // Near the old value (a tenth to ten times): mostly valid specs, so the solvers and the
+        // certificate see random data too, not only the refusals.
+        (
+            "perturbed".into(),
+            V::Float(x.unwrap_or(1.0) * 10f64.powf(rng.range(-1.0, 1.0))),
+        ),
+        (
+            "perturbed".into(),
+            V::Float(x.unwrap_or(1.0) * 10f64.powf(rng.range(-1.0, 1.0))),
+        ),
+        (
+            "perturbed".into(),
+            V::Float(x.unwrap_or(1.0) * 10f64.powf(rng.range(-1.0, 1.0))),
+        ),
+        ("times 1e6".into(), V::Float(x.unwrap_or(1.0) * 1e6)),
+        ("times 1e-6".into(), V::Float(x.unwrap_or(1.0) * 1e-6)),
+    ];
+    rng.pick(&choices).clone()
+}
+
+/// The same value as another TOML type (a number as a string, a float as an integer, an array
+/// as its first entry, a scalar as an array, a table as a number).
+fn retyped(rng: &mut Rng, old: &toml::Value) -> (String, toml::Value) {
+    use toml::Value as V;
+    let v = match old {
+        V::Float(x) if rng.below(2) == 0 => V::String(x.to_string()),
+        V::Float(x) => V::Integer(*x as i64),
+        V::Integer(i) if rng.below(2) == 0 => V::String(i.to_string()),
+        V::Integer(i) => V::Float(*i as f64 + 0.5),
+        V::String(s) => V::Array(vec![V::String(s.clone())]),
+        V::Array(a) if !a.is_empty() => a[0].clone(),
+        V::Table(_) => V::Float(1.0),
+        other => V::Array(vec![other.clone()]),
+    };
+    (format!("retyped to {}", v.type_str()), v)
+}
+
+/// One to three random mutations of a spec: the text, what was done, the keys it touched.
+fn random_mutation(rng: &mut Rng, doc: &toml::Table) -> (String, String, Vec<String>) {
+    let mut m = doc.clone();
+    let mut what = Vec::new();
+    let mut touched = Vec::new();
+    for _ in 0..1 + rng.below(3) {
+        let mut keys = Vec::new();
+        toml_keys(&m, &[], &mut keys);
+        if keys.is_empty() {
+            break;
+        }
+        let path = rng.pick(&keys).clone();
+        let (last, parent) = path.split_last().unwrap();
+        let table = toml_at(&mut m, parent);
+        let old = table[last].clone();
+        let name = path.join(".");
+        touched.push(last.clone());
+        match rng.below(10) {
+            0 => {
+                table.remove(last);
+                what.push(format!("removed `{name}`"));
+            }
+            1 => {
+                let renamed = match rng.below(3) {
+                    0 => format!("{last}s"),
+                    1 => last.to_uppercase(),
+                    _ => last.replace('_', "-"),
+                };
+                let v = table.remove(last).unwrap();
+                table.insert(renamed.clone(), v);
+                what.push(format!("renamed `{name}` to `{renamed}`"));
+                touched.push(renamed);
+            }
+            2 | 3 => {
+                let (w, v) = retyped(rng, &old);
+                table.insert(last.clone(), v);
+                what.push(format!("`{name}` {w}"));
+            }
+            _ => {
+                // A value of an array entry or a scalar.
+                let (w, v) = random_value(rng, &old);
+                match (old, rng.below(2)) {
+                    (toml::Value::Array(mut a), 0) if !a.is_empty() => {
+                        let i = rng.below(a.len());
+                        a[i] = v;
+                        table.insert(last.clone(), toml::Value::Array(a));
+                        what.push(format!("`{name}[{i}]` = {w}"));
+                    }
+                    _ => {
+                        table.insert(last.clone(), v);
+                        what.push(format!("`{name}` = {w}"));
+                    }
+                }
+            }
+        }
+    }
+    // A table emptied by removals stays (an empty [noise] is its own case).
+    (toml::to_string(&m).unwrap(), what.join(", "), touched)
+}
+
+/// A clear error: it names the file and, for an input error, a touched key (the new or old
+/// name, or a key the touched one decides, which the message then names too).
+fn clear_error(msg: &str, input_error: bool, origin: &str, touched: &[String]) -> bool {
+    msg.contains(origin) && (!input_error || touched.iter().any(|k| msg.contains(k.as_str())))
+}
+
+/// Random flags of the binary's subcommands: in range, out of range, not numbers.
+fn random_flags(rng: &mut Rng) -> Vec<String> {
+    let number = |rng: &mut Rng| -> String {
+        rng.pick(&[
+            "0", "-1", "1", "2", "20", "nan", "inf", "-inf", "1e12", "x", "", "3.5", "1e-300",
+            "100001",
+        ])
+        .to_string()
+    };
+    let mut flags = Vec::new();
+    for flag in ["--from", "--to", "--points", "--max-iter"] {
+        if rng.below(3) == 0 {
+            flags.push(flag.to_string());
+            flags.push(number(rng));
+        }
+    }
+    flags
+}
+
+#[test]
+fn seeded_random_mutations_of_every_bundled_spec_give_a_clear_error_or_a_result() {
+    let (seed, cases) = seed_and_cases();
+    let mut rng = Rng(seed);
+    let specs: Vec<(PathBuf, String, Option<String>)> = files("models", ".design.toml")
+        .into_iter()
+        .chain(files("tests/designer/specs", ".toml"))
+        .map(|p| {
+            let text = std::fs::read_to_string(&p).unwrap();
+            let gains = p.with_extension("gains.json");
+            let gains = gains.exists().then(|| gains.display().to_string());
+            (p, text, gains)
+        })
+        .collect();
+    let bin = env!("CARGO_BIN_EXE_designer");
+    let dir = tempfile::tempdir().unwrap();
+    let mut failures = Vec::new();
+    let (mut refused, mut solved, mut failed_solves, mut binary_runs) = (0, 0, 0, 0);
+    let mut exit_codes = std::collections::BTreeMap::new();
+    for case in 0..cases {
+        let (path, text, gains) = rng.pick(&specs).clone();
+        let doc: toml::Table = text.parse().unwrap();
+        let (mutated, what, touched) = random_mutation(&mut rng, &doc);
+        let origin = format!("case{case}.toml");
+        let label = format!("case {case} ({}: {what})", path.display());
+        match no_panic(&label, || Spec::from_toml_str(&mutated, &origin)) {
+            Err(p) => failures.push(p),
+            Ok(Err(e)) => {
+                refused += 1;
+                let msg = e.to_string();
+                if !clear_error(&msg, e.is_input_error(), &origin, &touched) {
+                    failures.push(format!("{label}: unclear error: {msg}"));
+                }
+            }
+            Ok(Ok(spec)) => {
+                let k = gains
+                    .as_deref()
+                    .map(|g| designer::read_gains(Path::new(g)).unwrap());
+                match no_panic(&label, || match &k {
+                    Some(k) => certify(&spec, k).map(|_| ()),
+                    None => design(&spec).map(|_| ()),
+                }) {
+                    Err(p) => failures.push(p),
+                    Ok(Ok(())) => solved += 1,
+                    Ok(Err(e)) => {
+                        failed_solves += 1;
+                        if !e.to_string().contains(&origin) {
+                            failures.push(format!("{label}: error without the file: {e}"));
+                        }
+                    }
+                }
+            }
+        }
+        if case % 8 != 0 {
+            continue;
+        }
+        // The binary: the same mutated spec, a random subcommand and random flags.
+        binary_runs += 1;
+        let spec_file = dir.path().join(&origin);
+        std::fs::write(&spec_file, &mutated).unwrap();
+        let spec_arg = spec_file.display().to_string();
+        let mut args: Vec<String> = match (rng.below(3), &gains) {
+            (0, Some(g)) => vec!["certify".into(), spec_arg, "--gains".into(), g.clone()],
+            (1, _) => vec!["sweep-b".into(), spec_arg],
+            _ => vec!["design".into(), spec_arg],
+        };
+        let flags = random_flags(&mut rng);
+        let sweep = args[0] == "sweep-b";
+        args.extend(
+            flags
+                .chunks(2)
+                .filter(|f| sweep || f[0] == "--max-iter")
+                .flat_map(|f| f.iter().cloned()),
+        );
+        let out = Command::new(bin).args(&args).output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        let code = out.status.code();
+        *exit_codes.entry(code).or_insert(0) += 1;
+        let ok = match code {
+            Some(0) => true,
+            Some(1) => stderr.starts_with("designer: error: ") && stderr.contains(&origin),
+            // A usage error (clap's), naming the flag it is about.
+            Some(2) => stderr.starts_with("error: ") && stderr.contains("--"),
+            _ => false,
+        };
+        if !ok {
+            failures.push(format!(
+                "{label}: `designer {}` exit {code:?}: {stderr}",
+                args.join(" ")
+            ));
+        }
+    }
+    println!(
+        "seed {seed:#x}: {cases} cases: {refused} refused at load, {solved} solved, \
+         {failed_solves} failed solves (a clear error); {binary_runs} binary runs, exits \
+         {exit_codes:?}; {} failures",
+        failures.len()
+    );
+    assert!(
+        failures.is_empty(),
+        "{} failures:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
+    // The draw reaches every outcome (a test that only ever refuses would prove little).
+    assert!(
+        refused > 0 && solved > 0,
+        "refused {refused}, solved {solved}"
+    );
+}

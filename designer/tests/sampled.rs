@@ -11,6 +11,9 @@ use designer::{Spec, design};
 use nalgebra::DMatrix;
 use std::path::Path;
 
+mod rng;
+use rng::Rng;
+
 fn model(name: &str) -> Spec {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../models")
@@ -35,22 +38,6 @@ const NO_NOISE: NoiseBox = NoiseBox {
     lo: [0.0; 4],
     hi: [0.0; 4],
 };
-
-/// A seeded generator (SplitMix64) for the random cases: reproducible without a dependency.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-}
 
 /// The bundled examples: (name, spec, K, noise box).
 fn examples() -> Vec<(&'static str, Spec, DMatrix<f64>, NoiseBox)> {
