@@ -53,7 +53,7 @@ readme-tables: fmu
 	$(PY) scripts/readme_tables.py --write
 
 # --- every test ----------------------------------------------------------------------------------
-test: setup lint fmu test-rust test-python test-memcheck
+test: setup lint fmu test-rust test-python test-memcheck test-docs
 
 lint: setup
 	$(CARGO) fmt --all --check
@@ -68,6 +68,11 @@ test-rust: world
 
 test-python: fmu world
 	WORLD_LIB=$(CURDIR)/$(WORLD_LIB) $(PY) -m pytest -q tests
+
+# Every shell block of README.md and docs/*.md, run in scratch folders (docs/architecture.md).
+.PHONY: test-docs
+test-docs: fmu world
+	DOC_RUNNER=1 $(PY) -m pytest -q tests/docs
 
 # --- benchmarks (not part of `make test`; the machines are shared and noisy) ----------------------
 bench: bench-designer bench-fmu bench-sim bench-cosim bench-world
