@@ -74,7 +74,8 @@ struct Cli {
 /// Where a result goes.
 #[derive(Args)]
 struct Output {
-    /// Write the JSON result to FILE (parent folders are created) instead of stdout.
+    /// Write the JSON result to FILE (parent folders are created) instead of stdout. FILE must
+    /// be a regular file or not exist (a folder, device, FIFO or symbolic link is refused).
     #[arg(short, long, value_name = "FILE")]
     output: Option<PathBuf>,
 }
@@ -179,33 +180,27 @@ enum Command {
     },
 }
 
-fn create_parent(path: &Path) -> Result<(), Failed> {
-    match path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        Some(dir) => std::fs::create_dir_all(dir)
-            .map_err(|e| Failed(format!("{}: cannot create the folder: {e}", dir.display()))),
-        None => Ok(()),
+impl From<output_guard::GuardError> for Failed {
+    fn from(e: output_guard::GuardError) -> Self {
+        Failed(e.to_string())
     }
+}
+
+/// The output-path rule (output-guard), checked before any work: an existing folder, device,
+/// FIFO, socket or symbolic link where the file goes is refused, naming the path and what it is.
+fn check_output(path: Option<&Path>) -> Result<(), Failed> {
+    Ok(path.map(output_guard::check_file).transpose().map(|_| ())?)
 }
 
 fn write_output<T: serde::Serialize>(value: &T, out: &Output) -> Result<(), Failed> {
     let json = serde_json::to_string_pretty(value)
         .map_err(|e| Failed(format!("cannot serialise the result: {e}")))?;
     match &out.output {
+        // A partial file in the destination's own folder, renamed over it only when whole (a
+        // failed or interrupted write leaves neither a partial result nor a touched older one),
+        // with the mode the umask gives; missing folders are created.
         Some(path) => {
-            create_parent(path)?;
-            // A temporary file beside the output, renamed over it only when whole: a failed or
-            // interrupted write never leaves a partial result (nor touches an older one).
-            let fail = |e: std::io::Error| Failed(format!("{}: cannot write: {e}", path.display()));
-            let dir = path
-                .parent()
-                .filter(|d| !d.as_os_str().is_empty())
-                .unwrap_or(Path::new("."));
-            let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(fail)?;
-            use std::io::Write;
-            tmp.write_all(format!("{json}\n").as_bytes())
-                .and_then(|()| tmp.as_file().sync_all())
-                .map_err(fail)?;
-            tmp.persist(path).map_err(|e| fail(e.error))?;
+            output_guard::write_file(path, format!("{json}\n").as_bytes())?;
             Ok(())
         }
         None => {
@@ -274,7 +269,20 @@ fn sweep_range(
     (f, t, points.unwrap_or(d_points))
 }
 
+/// The file a command writes, if any (checked before the work starts).
+fn output_of(command: &Command) -> Option<&Path> {
+    match command {
+        Command::Design { out, .. }
+        | Command::Certify { out, .. }
+        | Command::DesignChain { out, .. }
+        | Command::SweepB { out, .. }
+        | Command::WorstCase { out, .. } => out.output.as_deref(),
+        Command::ExportFmu { output, .. } => Some(output),
+    }
+}
+
 fn run(command: Command) -> Result<(), Failed> {
+    check_output(output_of(&command))?;
     match command {
         Command::Design { spec, out, solver } => {
             let spec = read_spec(&spec, &solver)?;
@@ -444,7 +452,7 @@ mod tightness {
 }
 
 mod export {
-    use super::{Failed, create_parent};
+    use super::Failed;
     use std::path::Path;
 
     /// The one escaper of every generated XML and HTML file (the packer's).
@@ -508,13 +516,20 @@ mod export {
                 base.display()
             )));
         }
-        create_parent(out)?;
-        fmu::pack::export_with_gains(base, rows, &note(&v, gains), out)
-            .map_err(|e| Failed(e.to_string()))
+        // The packer writes into the partial file's path (its own scratch file beside it is
+        // named after it, so a signal removes both); the commit renames it over `out`.
+        let mut partial = output_guard::PartialFile::create(out)?;
+        partial.close();
+        fmu::pack::export_with_gains(base, rows, &note(&v, gains), partial.path())
+            .map_err(|e| Failed(e.to_string()))?;
+        partial.commit()?;
+        Ok(())
     }
 }
 
 fn main() -> ExitCode {
+    // SIGINT / SIGTERM at any moment: the partial outputs are removed, one line, exit 130 / 143.
+    output_guard::install();
     // clap prints --help / --version (exit 0) and usage errors (exit 2) itself.
     let cli = Cli::parse();
     match run(cli.command) {
