@@ -14,13 +14,8 @@ pub fn read_gains(path: &Path) -> Result<DMatrix<f64>, DesignError> {
 /// Reads a gains file once: its `K` and the whole JSON document (a designer result's bounds,
 /// for the FMU's documentation).
 pub fn read_gains_file(path: &Path) -> Result<(DMatrix<f64>, serde_json::Value), DesignError> {
-    let origin = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| DesignError::Read {
-        origin: origin.clone(),
-        what: "gains",
-        source,
-    })?;
-    gains_and_json(&text, &origin)
+    let text = crate::input::read_input(path, "gains")?;
+    gains_and_json(&text, &path.display().to_string())
 }
 
 /// `K` from the text of a gains file; `origin` names it in errors. K must have at least one row,

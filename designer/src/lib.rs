@@ -14,6 +14,7 @@ pub mod chain;
 pub mod check;
 pub mod error;
 pub mod gains;
+pub mod input;
 pub mod linalg;
 pub mod lmi;
 pub mod ranges;

@@ -255,13 +255,8 @@ type Checker<'a> = crate::check::Checker<'a, DesignError>;
 impl Spec {
     /// Reads and validates a spec file.
     pub fn from_file(path: &Path) -> Result<Spec, DesignError> {
-        let origin = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| DesignError::Read {
-            origin: origin.clone(),
-            what: "spec",
-            source,
-        })?;
-        Spec::from_toml_str(&text, &origin)
+        let text = crate::input::read_input(path, "spec")?;
+        Spec::from_toml_str(&text, &path.display().to_string())
     }
 
     /// Parses and validates a spec given as TOML text; `origin` names it in errors.

@@ -609,3 +609,60 @@ fn a_closed_stderr_does_not_turn_a_refusal_into_a_panic() {
     drop(child.stderr.take());
     assert_eq!(child.wait().unwrap().code(), Some(1));
 }
+
+#[test]
+fn inputs_that_are_not_regular_files_are_refused_without_hanging() {
+    // A FIFO with no writer would block `open`, /dev/zero would fill the memory: both are
+    // refused before they are opened, naming the file and what it is.
+    let dir = std::env::temp_dir().join(format!("designer-inputs-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let fifo = dir.join("spec.fifo");
+    let _ = std::fs::remove_file(&fifo);
+    assert!(
+        Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap()
+            .success()
+    );
+    let good = model("example2.design.toml");
+    let f = fifo.to_str().unwrap();
+    let d = dir.to_str().unwrap();
+    for (args, what) in [
+        (vec!["design", f], "a FIFO"),
+        (vec!["certify", &good, "--gains", f], "a FIFO"),
+        (
+            vec!["certify", &good, "--gains", "/dev/zero"],
+            "a character device",
+        ),
+        (
+            vec!["export-fmu", "/dev/zero", "-o", "never.fmu"],
+            "a character device",
+        ),
+        (vec!["design", d], "a folder"),
+    ] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_designer"))
+            .args(&args)
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        let start = std::time::Instant::now();
+        while child.try_wait().unwrap().is_none() {
+            if start.elapsed().as_secs() > 20 {
+                let _ = child.kill();
+                panic!("designer {args:?} hangs on its input");
+            }
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "designer {args:?}: {err}");
+        assert!(
+            err.contains(&format!("it is {what}"))
+                && err.contains("an input must be a regular file"),
+            "designer {args:?}: {err}"
+        );
+    }
+    assert!(!Path::new("never.fmu").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -20,8 +20,8 @@ The rules (docs/architecture.md, "The doc runner"):
   outputs are the build's own (git-ignored target/ and run/), and only the targets of
   MAKE_TARGETS (the prerequisites, already built: quick); `make test` would run this runner
   again and is refused like `make demo`, the benchmarks and `make clean`.
-- The tree stays clean: the last test fails if the blocks left a new untracked file in the
-  repository.
+- The tree stays clean: the last test fails if a new untracked (not ignored) file appeared in
+  the repository while the blocks ran (a file created by hand during the run counts too).
 - A block that cannot run here is skipped by a comment on the line before its fence,
   `<!-- doc-runner: skip: REASON -->`, and the reason is required. Skips are for `make demo` /
   `make test` themselves, a cluster, or runs of minutes.
@@ -177,7 +177,9 @@ MAKE_TARGETS = ("setup", "build", "fmu", "world", "design")
 # The script's prelude: one line, so a block's line i is the script's line i + 1.
 PRELUDE = ("make() { local t; for t in \"$@\"; do case \" $DOC_RUNNER_MAKE \" in *\" $t \"*) ;; *) "
            "echo \"doc-runner: make $t is not run here (only: $DOC_RUNNER_MAKE): mark the block "
-           "<!-- doc-runner: skip: REASON -->\" >&2; return 1;; esac; done; "
+           "<!-- doc-runner: skip: REASON -->\" >&2; "
+           "echo \"doc-runner: exit 1 at block line $((BASH_LINENO[0] - 1)): make $*\" >&2; "
+           "exit 1;; esac; done; "
            "command make -C \"$DOC_RUNNER_ROOT\" \"$@\"; }; "
            "trap 'echo \"doc-runner: exit $? at block line $((LINENO - 1)): $BASH_COMMAND\" >&2' ERR")
 
@@ -285,6 +287,7 @@ true
 ```
 
 ```sh
+true
 make demo
 ```
 
@@ -301,7 +304,7 @@ def test_the_runner_on_a_synthetic_doc(tmp_path):
     found = blocks(doc)
     assert [(b.line, b.lang) for b in found] == [
         (5, "sh"), (10, "console"), (19, "bash"), (24, "sh"), (28, "toml"), (32, "sh"), (38, "sh"),
-        (42, "")]
+        (43, "")]
     ok, console, slurm, no_reason, _, failing, make_demo, unlabelled = found
     assert (slurm.skip, slurm.marker_line) == ("needs a Slurm cluster", 18)
     assert no_reason.skip == ""  # a marker without a reason: the test of the block fails
@@ -318,7 +321,7 @@ def test_the_runner_on_a_synthetic_doc(tmp_path):
     assert failing_command(failing, out) == (f"{doc}:34", "false")
     rc, out = run_block(make_demo, work)
     assert rc == 1 and "make demo is not run here" in out, out
-    assert failing_command(make_demo, out)[0] == f"{doc}:39"
+    assert failing_command(make_demo, out) == (f"{doc}:40", "make demo")
     # The unlabelled fence holds a command; a marker must stay next to its fence.
     assert unlabelled.lang == "" and COMMAND.match(unlabelled.lines[0])
     assert stray_markers(doc) == []
