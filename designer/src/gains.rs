@@ -3,7 +3,6 @@
 //! rows of u = K e (9).
 
 use crate::error::DesignError;
-use crate::linalg::from_rows;
 use nalgebra::DMatrix;
 use std::path::Path;
 
@@ -15,13 +14,8 @@ pub fn read_gains(path: &Path) -> Result<DMatrix<f64>, DesignError> {
 /// Reads a gains file once: its `K` and the whole JSON document (a designer result's bounds,
 /// for the FMU's documentation).
 pub fn read_gains_file(path: &Path) -> Result<(DMatrix<f64>, serde_json::Value), DesignError> {
-    let origin = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| DesignError::Read {
-        origin: origin.clone(),
-        what: "gains",
-        source,
-    })?;
-    gains_and_json(&text, &origin)
+    let text = crate::input::read_input(path, "gains")?;
+    gains_and_json(&text, &path.display().to_string())
 }
 
 /// `K` from the text of a gains file; `origin` names it in errors. K must have at least one row,
@@ -71,7 +65,13 @@ fn gains_and_json(
             "must have at least one row, all rows of the same non-zero length".to_string(),
         ));
     }
-    Ok((from_rows(&rows), v))
+    // Every entry inside the documented range of a gain (crate::ranges::GAIN_ENTRY).
+    let k = crate::check::Checker::<DesignError>::new(origin).matrix_in(
+        "K",
+        &rows,
+        Some(&crate::ranges::GAIN_ENTRY),
+    )?;
+    Ok((k, v))
 }
 
 #[cfg(test)]
@@ -98,6 +98,10 @@ mod tests {
             (r#"{"K": [["a"]]}"#, &["g.json", "`K`", "rows of numbers"]),
             (r#"{"K": []}"#, &["`K` = []", "at least one row"]),
             ("{", &["g.json", "not valid JSON"]),
+            (
+                r#"{"K": [[1, 2], [3, 1e300]]}"#,
+                &["g.json", "`K[1][1]` = 1e300", "[-1e6, 1e6]"],
+            ),
         ] {
             let msg = gains_from_json(text, "g.json").unwrap_err().to_string();
             for p in parts {
