@@ -12,7 +12,7 @@ RUN   := run
 WORLD := target/fmu/Example2.world.fmu
 WORLD_LIB := target/fmu/libformation_world.so
 
-.PHONY: setup build fmu world design demo readme-tables test test-rust test-python lint bench bench-designer bench-fmu bench-sim bench-cosim bench-world clean
+.PHONY: setup build fmu fmu-cross fmu-all world design demo readme-tables test test-rust test-python test-platforms lint bench bench-designer bench-fmu bench-sim bench-cosim bench-world clean
 
 setup:
 	@./scripts/setup.sh
@@ -26,6 +26,33 @@ fmu: build
 	@mkdir -p target/fmu
 	objcopy --strip-debug $(FOLLOWER_LIB) $(FMU_LIB)
 	$(CARGO) run --release --quiet -p fmu --bin pack-fmu -- --lib $(FMU_LIB) -o $(FMU)
+
+# --- the FMU for every desktop (docs/platforms.md) -------------------------------------------------
+# fmu-cross builds the follower's cdylib for x86_64/aarch64 Linux (glibc 2.17), x86_64 Windows and
+# x86_64/arm64 macOS in one cargo-zigbuild invocation, stripped, into $(PLATFORMS_DIR)/<tuple>/
+# (scripts/platforms.py holds the table); a machine without a target's standard library or a tool
+# is told which, before anything is built. fmu-all packs them: the FMI 2.0 FMU (linux64, win64,
+# darwin64: the universal dylib) and the FMI 3.0 one (every tuple), into a scratch folder first
+# and moved into $(ALL_DIR) only when both packed: no half-packed FMU.
+PLATFORMS_DIR := target/fmu/platforms
+ALL_DIR       := target/fmu/all-platforms
+# Flip to yes when the fmi3 branch (FMI 3.0 in the follower's binary, pack-fmu --fmi/--lib
+# PLATFORM=PATH) is merged: test-platforms then checks every fmi3* function of fmi3Functions.h in
+# every binary, and tests the binaries of the FMUs that fmu-all packed instead of the ones
+# fmu-cross laid out.
+FMI3_MERGED   := no
+
+fmu-cross: setup
+	$(PY) scripts/platforms.py build $(PLATFORMS_DIR)
+
+fmu-all: fmu fmu-cross
+	rm -rf $(ALL_DIR).partial && mkdir -p $(ALL_DIR).partial
+	$(CARGO) run --release --quiet -p fmu --bin pack-fmu -- --fmi 2 \
+	  $$($(PY) scripts/platforms.py pack-args 2 $(PLATFORMS_DIR)) -o $(ALL_DIR).partial/FormationFollower.fmu
+	$(CARGO) run --release --quiet -p fmu --bin pack-fmu -- --fmi 3 \
+	  $$($(PY) scripts/platforms.py pack-args 3 $(PLATFORMS_DIR)) -o $(ALL_DIR).partial/FormationFollower-fmi3.fmu
+	rm -rf $(ALL_DIR) && mv $(ALL_DIR).partial $(ALL_DIR)
+	@echo "fmu-all: $(ALL_DIR)/FormationFollower.fmu (FMI 2.0) and FormationFollower-fmi3.fmu (FMI 3.0)"
 
 # --- the world FMU (docs/world-fmu.md): Example 2's plant, reference and noise ------------------
 # The cdylibs go into the FMUs without their debug information (the release profile keeps it for
@@ -53,7 +80,7 @@ readme-tables: fmu
 	$(PY) scripts/readme_tables.py --write
 
 # --- every test ----------------------------------------------------------------------------------
-test: setup lint fmu test-rust test-python test-memcheck
+test: setup lint fmu test-rust test-python test-memcheck test-platforms
 
 lint: setup
 	$(CARGO) fmt --all --check
@@ -67,7 +94,18 @@ test-rust: world
 	$(CARGO) test --release --workspace
 
 test-python: fmu world
-	WORLD_LIB=$(CURDIR)/$(WORLD_LIB) $(PY) -m pytest -q tests
+	WORLD_LIB=$(CURDIR)/$(WORLD_LIB) $(PY) -m pytest -q tests --ignore=tests/platforms
+
+# Every platform's binary where it runs: glibc <= 2.17 of the Linux ones, the C importer under
+# wine64 (Windows) and qemu-aarch64 (Linux aarch64) with its trace bit for bit against the host's,
+# the Mach-O dylibs' architectures and exports (tests/platforms; docs/platforms.md).
+ifeq ($(FMI3_MERGED),yes)
+test-platforms: fmu fmu-all
+else
+test-platforms: fmu fmu-cross
+endif
+	FMI3_MERGED=$(FMI3_MERGED) PLATFORMS_DIR=$(CURDIR)/$(PLATFORMS_DIR) ALL_DIR=$(CURDIR)/$(ALL_DIR) \
+	  $(PY) -m pytest -q tests/platforms
 
 # --- benchmarks (not part of `make test`; the machines are shared and noisy) ----------------------
 bench: bench-designer bench-fmu bench-sim bench-cosim bench-world
@@ -123,7 +161,7 @@ fuzz-fmu:
 test-memcheck: fmu
 	rm -rf $(MEMCHECK_DIR)/fmu && mkdir -p $(MEMCHECK_DIR)/fmu
 	unzip -q -o $(FMU) -d $(MEMCHECK_DIR)/fmu
-	gcc -std=gnu11 -O1 -g -Wall -Wextra -Werror -o $(MEMCHECK_DIR)/importer fmu/tests/c/importer.c -ldl -lm
+	gcc -std=gnu11 -O1 -g -Wall -Wextra -Werror -ffp-contract=off -o $(MEMCHECK_DIR)/importer fmu/tests/c/importer.c -ldl -lm
 	$(VALGRIND) $(MEMCHECK_DIR)/importer "$(abspath $(MEMCHECK_DIR)/fmu)"
 
 # Every test binary of the fmu crate (unit tests, fmi_import with its threads and FMU states,
