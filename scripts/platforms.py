@@ -90,9 +90,12 @@ def llvm_tool(name: str) -> str | None:
 
 def tool_env() -> dict[str, str]:
     """The environment of the cross build: the venv's bin first, so cargo-zigbuild finds the
-    pinned zig (`python3 -m ziglang`) and not some other."""
+    pinned zig (`python3 -m ziglang`) and not some other; and the release profile without debug
+    information (the workspace keeps it for profiling the host build; the shipped binaries are
+    stripped of it anyway), which saves a fifth of the cross build's CPU time."""
     env = dict(os.environ)
     env["PATH"] = f"{VENV_BIN}{os.pathsep}{env.get('PATH', '')}"
+    env["CARGO_PROFILE_RELEASE_DEBUG"] = "false"
     return env
 
 

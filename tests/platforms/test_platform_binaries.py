@@ -94,3 +94,21 @@ def test_exports_every_fmi3_function(binaries, name):
     for arch in arch_of(name):
         found = bi.fmi_exports(binaries[name], "fmi3", arch)
         assert sorted(set(FMI3_FUNCTIONS) - found) == [], arch
+
+
+@pytest.mark.skipif(not ps.fmi3_merged(),
+                    reason="FMI3_MERGED=no in the Makefile: make fmu-all cannot pack yet")
+def test_packed_fmus_carry_every_platform():
+    """`unzip -l` of the two FMUs of make fmu-all: FMI 2.0 has linux64, win64 and darwin64 (and
+    nothing for aarch64 Linux, which FMI 2.0 has no folder for); FMI 3.0 has all five tuples."""
+    import zipfile
+
+    def binaries_in(fmu):
+        with zipfile.ZipFile(fmu) as z:
+            return sorted(n for n in z.namelist() if n.startswith("binaries/") and not n.endswith("/"))
+
+    assert binaries_in(ps.ALL_DIR / "FormationFollower.fmu") == sorted([
+        "binaries/linux64/FormationFollower.so", "binaries/win64/FormationFollower.dll",
+        "binaries/darwin64/FormationFollower.dylib"])
+    assert binaries_in(ps.ALL_DIR / "FormationFollower-fmi3.fmu") == sorted(
+        f"binaries/{p.tuple}/{p.file_name}" for p in ps.platforms.PLATFORMS)
