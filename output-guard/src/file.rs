@@ -30,18 +30,13 @@ impl PartialFile {
         let name = target.file_name().unwrap_or_default();
         clean_stale(&dir, name);
         let tmp = dir.join(partial_name(name));
-        let id = live::register(tmp.clone());
-        let file = std::fs::OpenOptions::new()
-            .write(true)
-            .create_new(true)
-            .open(&tmp);
-        let file = match file {
-            Ok(f) => f,
-            Err(e) => {
-                live::unregister(&mut live::lock(), id);
-                return Err(GuardError::io(&tmp, "create the partial file", e));
-            }
-        };
+        let (id, file) = live::register(tmp.clone(), |p| {
+            std::fs::OpenOptions::new()
+                .write(true)
+                .create_new(true)
+                .open(p)
+        })
+        .map_err(|e| GuardError::io(&tmp, "create the partial file", e))?;
         Ok(PartialFile {
             target: target.to_path_buf(),
             tmp,

@@ -19,13 +19,19 @@ pub(crate) fn lock() -> MutexGuard<'static, Vec<(u64, PathBuf)>> {
     LIVE.lock().unwrap_or_else(|e| e.into_inner())
 }
 
-/// Records `path` as a live partial output (and installs the signal watcher if it is not yet);
-/// the id unregisters it.
-pub(crate) fn register(path: PathBuf) -> u64 {
+/// Records `path` as a live partial output and makes it with `make`, both under the lock (so a
+/// signal either comes first, and the process exits before `make`, or finds `path` registered);
+/// installs the signal watcher if it is not yet. The id unregisters it.
+pub(crate) fn register<T>(
+    path: PathBuf,
+    make: impl FnOnce(&std::path::Path) -> std::io::Result<T>,
+) -> std::io::Result<(u64, T)> {
     install();
     let id = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    lock().push((id, path));
-    id
+    let mut live = lock();
+    let made = make(&path)?;
+    live.push((id, path));
+    Ok((id, made))
 }
 
 /// Forgets the entry `id` in the locked registry `live`.
@@ -109,8 +115,16 @@ fn on_signal(sig: i32) -> ! {
         "SIGTERM"
     };
     let live = lock();
-    for (_, p) in live.iter() {
-        remove(p);
+    // A second pass a moment later: a thread that was creating a partial output's folder
+    // (`create_dir_all`) when the first pass removed it may have made it again; it then waits
+    // for this lock, so nothing comes back after the second pass.
+    for pass in 0..2 {
+        if pass > 0 {
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        for (_, p) in live.iter() {
+            remove(p);
+        }
     }
     let removed: Vec<String> = live.iter().map(|(_, p)| p.display().to_string()).collect();
     let what = if removed.is_empty() {

@@ -23,13 +23,19 @@ fn kept(c: char) -> bool {
     c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.')
 }
 
-/// Why `text` cannot name anything, if it cannot: it is empty, or it has a control character (a
-/// newline, a NUL, a tab), which no file name, CSV header or report should carry.
+/// Why `text` cannot name anything, if it cannot: it is empty, or it has a character that no
+/// XML 1.0 document can hold (U+0000 to U+001F but tab, newline and carriage return; U+FFFE,
+/// U+FFFF), so it could not be written into an FMU's modelDescription.xml, an SSP's XML or a
+/// report. Tab, newline, quotes, commas, `/` and any other character are fine: file names use
+/// the [`slug`], CSV quotes what it must.
 pub fn name_problem(text: &str) -> Option<&'static str> {
+    let unwritable = |c: char| matches!(c, '\0'..='\u{8}' | '\u{b}' | '\u{c}' | '\u{e}'..='\u{1f}' | '\u{fffe}' | '\u{ffff}');
     if text.is_empty() {
         Some("it is empty")
-    } else if text.chars().any(char::is_control) {
-        Some("it has a control character (newline, tab, NUL, ...)")
+    } else if text.chars().any(unwritable) {
+        Some(
+            "it has a control character that XML cannot hold (NUL, U+0001 to U+001F but tab, newline, CR)",
+        )
     } else {
         None
     }
@@ -217,7 +223,8 @@ mod tests {
     #[test]
     fn names_with_control_characters_or_empty_are_refused() {
         assert!(check_name("bot #1").is_ok());
-        for bad in ["", "a\nb", "nul\0", "tab\t"] {
+        assert!(check_name("two\nlines\tand a tab").is_ok());
+        for bad in ["", "nul\0", "bell\u{7}", "esc\u{1b}"] {
             let e = check_name(bad).unwrap_err().to_string();
             assert!(e.contains("cannot be a file name"), "{e}");
         }

@@ -51,11 +51,8 @@ impl Staging {
         };
         clean_stale(&parent_of(&target), &name);
         let tmp = home.join(partial_name(&name));
-        let id = live::register(tmp.clone());
-        if let Err(e) = std::fs::create_dir(&tmp) {
-            live::unregister(&mut live::lock(), id);
-            return Err(GuardError::io(&tmp, "create the staging folder", e));
-        }
+        let (id, ()) = live::register(tmp.clone(), |p| std::fs::create_dir(p))
+            .map_err(|e| GuardError::io(&tmp, "create the staging folder", e))?;
         Ok(Staging {
             target,
             tmp,
@@ -167,12 +164,10 @@ impl Scratch {
         std::fs::create_dir_all(&parent)
             .map_err(|e| GuardError::io(&parent, "create the folder", e))?;
         let name = beside.file_name().unwrap_or(std::ffi::OsStr::new("out"));
+        clean_stale(&parent, name);
         let dir = parent.join(partial_name(name));
-        let id = live::register(dir.clone());
-        if let Err(e) = std::fs::create_dir(&dir) {
-            live::unregister(&mut live::lock(), id);
-            return Err(GuardError::io(&dir, "create the scratch folder", e));
-        }
+        let (id, ()) = live::register(dir.clone(), |p| std::fs::create_dir(p))
+            .map_err(|e| GuardError::io(&dir, "create the scratch folder", e))?;
         Ok(Scratch { dir, id })
     }
 
