@@ -102,8 +102,9 @@ pub fn bare_rapier(sc: &Scenario) -> f64 {
 
 /// Runs `sc` through the FMU with the CSV written to a scratch file and times the loop.
 pub fn measure(fmu: &Path, sc: &Scenario, label: &str) -> Result<BenchRow, SimError> {
-    let dir = std::env::temp_dir().join(format!("testbench-bench-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).map_err(|e| crate::error::output_error(&dir, e))?;
+    // A scratch folder output-guard removes at the end, on an error and on SIGINT / SIGTERM.
+    let scratch = output_guard::Scratch::beside(std::env::temp_dir().join("testbench-bench"))?;
+    let dir = scratch.dir();
     // Bare rapier before and after the testbench's run (the better of the two: the first call
     // also warms the allocator and caches), so both are timed in the same conditions.
     let bare_before = bare_rapier(sc);
@@ -113,7 +114,7 @@ pub fn measure(fmu: &Path, sc: &Scenario, label: &str) -> Result<BenchRow, SimEr
     let out = run(sc, &opt)?;
     let total = started.elapsed().as_secs_f64();
     let wall = out.summary.wall_seconds;
-    let _ = std::fs::remove_dir_all(&dir);
+    drop(scratch);
     let bare = bare_before.min(bare_rapier(sc));
     let robot_steps = sc.robots.len() as f64 * (sc.steps() * sc.substeps()) as f64;
     Ok(BenchRow {

@@ -106,11 +106,9 @@ impl FmuLibrary {
     pub fn load(path: &Path) -> Result<Rc<FmuLibrary>, SimError> {
         let p = path.display().to_string();
         if !path.is_file() {
-            return Err(SimError::fmu_message(
-                &p,
-                "no such file (build it with `make fmu`, or pass --fmu PATH)",
-            ));
+            return Err(crate::run::missing_fmu(path));
         }
+        crate::fmu_log::install();
         let import: Fmi2Import =
             fmi::import::from_path(path).map_err(|e| SimError::fmu(&p, "cannot import: ", e))?;
         let mut lib = FmuLibrary {
@@ -217,11 +215,13 @@ impl FmiController {
         params: Params,
         start_time: f64,
     ) -> Result<Self, SimError> {
+        // The FMU's log messages from here on are this instance's.
+        crate::fmu_log::clear();
         let fail = |what: &str, e: Source| {
             SimError::fmu(
                 &lib.path,
                 format!("{what} of instance `{instance_name}`: "),
-                e,
+                crate::fmu_log::Logged::new(e),
             )
         };
         let mut instance = lib
@@ -254,7 +254,11 @@ impl FmiController {
     }
 
     fn fail(&self, what: &str, e: impl Into<Source>) -> SimError {
-        SimError::fmu(&self.lib.path, format!("{what}: "), e)
+        SimError::fmu(
+            &self.lib.path,
+            format!("{what}: "),
+            crate::fmu_log::Logged::new(e),
+        )
     }
 }
 

@@ -34,6 +34,11 @@ pub enum SimError {
         #[source]
         source: Option<Source>,
     },
+    /// An output path breaks the output-path rule (a device, a FIFO, a symbolic link, a folder
+    /// where a file goes), a name cannot be a file name, or a staged write failed: output-guard's
+    /// message, which names the path and what it is.
+    #[error(transparent)]
+    Guard(#[from] output_guard::GuardError),
     /// Writing an output file failed.
     #[error("cannot write {path}: {context}{}", text(source))]
     Output {

@@ -15,6 +15,7 @@ pub mod bound;
 pub mod controller;
 pub mod csvio;
 pub mod error;
+pub mod fmu_log;
 pub mod metrics;
 pub mod noise;
 pub mod observers;

@@ -1,7 +1,8 @@
 //! `testbench`: run a scenario on the rapier (or unicycle) plant through the packed FMU, time
 //! the platoon benchmark, or run the sweep studies ([`physics_sim::sweep::cli`]). `testbench
 //! --help` and `testbench CMD --help` print the usage; the manuals are docs/testbench.md and
-//! docs/sweeps.md. Exit codes: 0 done, 2 a usage error, 1 a failed job.
+//! docs/sweeps.md. Exit codes (docs/testbench.md#exit-codes): 0 done, 1 refused or failed, 2 a
+//! usage error (clap's), 130 / 143 stopped by SIGINT / SIGTERM (its partial outputs removed).
 
 use clap::{Args, Parser, Subcommand};
 use physics_sim::staging::Staged;
@@ -52,7 +53,7 @@ struct ExportWorldArgs {
     /// The FMU to write
     #[arg(short, long, value_name = "FILE")]
     out: PathBuf,
-    /// The formation-world cdylib [default: libformation_world.so beside this executable]
+    /// The formation-world cdylib [default: target/fmu/libformation_world.so (make world), else the one beside this executable]
     #[arg(long, value_name = "PATH")]
     lib: Option<PathBuf>,
 }
@@ -77,7 +78,7 @@ struct ExportSspArgs {
     /// The controller FMU [default: target/fmu/FormationFollower.fmu]
     #[arg(long, value_name = "FILE")]
     fmu: Option<PathBuf>,
-    /// The formation-world cdylib [default: libformation_world.so beside this executable]
+    /// The formation-world cdylib [default: target/fmu/libformation_world.so (make world), else the one beside this executable]
     #[arg(long, value_name = "PATH")]
     lib: Option<PathBuf>,
     /// Also write the unpacked package into this folder (libcosim reads folders too)
@@ -148,20 +149,39 @@ const RUN_FILES: &[&str] = &["trajectory.csv", "summary.json", "report.html", "*
 
 fn cmd_run(a: RunArgs) -> Result<(), String> {
     let sc = Scenario::from_file(&a.scenario).map_err(|e| e.to_string())?;
-    let out = a.out.unwrap_or_else(|| PathBuf::from("run").join(&sc.name));
+    let out = a
+        .out
+        .unwrap_or_else(|| PathBuf::from("run").join(&sc.file_stem));
     let plots_on = !a.no_plots;
     let mut opt = RunOptions::new(a.sim.controller());
+    // Everything a user can get wrong is refused before the pre-flight and the run: the FMU,
+    // the output folder, the noise file.
+    opt.controller.check_exists().map_err(|e| e.to_string())?;
     opt.plant = a.sim.plant();
     opt.noise_in = a.noise_in;
     opt.progress = std::io::IsTerminal::is_terminal(&std::io::stderr());
     opt.series_points = if plots_on { 4000 } else { 0 };
     let stage = Staged::new(&out, RUN_FILES).map_err(|e| e.to_string())?;
     let dir = stage.dir();
-    // A noise file inside --out is staged with the rest (and moved into place with it).
-    opt.noise_out = a.noise_out.map(|p| match p.strip_prefix(&out) {
-        Ok(rel) => dir.join(rel),
-        Err(_) => p,
-    });
+    // A noise file inside --out is staged with the rest (and moved into place with it); one
+    // elsewhere is a partial file beside its destination until the run is done.
+    let mut noise_file = None;
+    opt.noise_out = match a.noise_out {
+        None => None,
+        Some(p) => match p.strip_prefix(&out) {
+            Ok(rel) => {
+                let rel = output_guard::relative_inside(rel).map_err(|e| e.to_string())?;
+                Some(dir.join(rel))
+            }
+            Err(_) => {
+                let mut f = output_guard::PartialFile::create(&p).map_err(|e| e.to_string())?;
+                f.close();
+                let path = f.path().to_path_buf();
+                noise_file = Some(f);
+                Some(path)
+            }
+        },
+    };
     opt.trajectory = Some(dir.join("trajectory.csv"));
     // Certify and check the actuators once, before the run, and say what to expect.
     let certs = physics_sim::bound::Certificates::of(&sc);
@@ -187,6 +207,9 @@ fn cmd_run(a: RunArgs) -> Result<(), String> {
             .map_err(|e| e.to_string())?;
     }
     let out = stage.commit().map_err(|e| e.to_string())?;
+    if let Some(f) = noise_file {
+        f.commit().map_err(|e| e.to_string())?;
+    }
     print!("{}", report::text_table(&result.summary));
     println!("wrote {}", out.display());
     Ok(())
@@ -200,6 +223,8 @@ fn cmd_bench(a: BenchArgs) -> Result<(), String> {
 }
 
 fn main() -> ExitCode {
+    // SIGINT / SIGTERM from here on: partial outputs removed, exit 130 / 143.
+    output_guard::install();
     match Cli::parse().cmd {
         Cmd::Run(a) => exit_code("run", cmd_run(a), false),
         Cmd::Bench(a) => exit_code("bench", cmd_bench(a), false),

@@ -282,8 +282,11 @@ pub fn write_all(sc: &Scenario, r: &RunOutput, out: &Path) -> Result<Vec<Figure>
             continue;
         };
         let s = &r.series[i];
-        let file = format!("{}_relative_position.png", f.name);
-        let p = out.join(&file);
+        // Named after the robot's file stem (a slug, never a path), and checked to stay in `out`.
+        let stem = &sc.robots[i].file_stem;
+        let inside = |file: &str| output_guard::join_inside(out, file);
+        let file = format!("{stem}_relative_position.png");
+        let p = inside(&file)?;
         relative_position(&p, &f.name, s).map_err(|e| plot_error(&p, e))?;
         figures.push(Figure {
             file,
@@ -292,15 +295,15 @@ pub fn write_all(sc: &Scenario, r: &RunOutput, out: &Path) -> Result<Vec<Figure>
                 f.name, f.leader
             ),
         });
-        let file = format!("{}_velocity_error.png", f.name);
-        let p = out.join(&file);
+        let file = format!("{stem}_velocity_error.png");
+        let p = inside(&file)?;
         velocity_error(&p, &f.name, s).map_err(|e| plot_error(&p, e))?;
         figures.push(Figure {
             file,
             caption: format!("{}: velocity error e_v (cf. Figs. 4, 7).", f.name),
         });
-        let file = format!("{}_error_norm.png", f.name);
-        let p = out.join(&file);
+        let file = format!("{stem}_error_norm.png");
+        let p = inside(&file)?;
         error_norm(&p, f, s).map_err(|e| plot_error(&p, e))?;
         figures.push(Figure {
             file,

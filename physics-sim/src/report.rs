@@ -176,13 +176,27 @@ fn figures_and_data(h: &mut String, figures: &[Figure]) {
         let _ = writeln!(
             h,
             "<figure><img src=\"{}\" alt=\"{}\"><figcaption>{}</figcaption></figure>",
-            esc(&f.file),
+            esc(&url_path(&f.file)),
             esc(&f.caption),
             esc(&f.caption)
         );
     }
     *h += "<p><small>Data: <a href=\"trajectory.csv\">trajectory.csv</a>, \
           <a href=\"summary.json\">summary.json</a>.</small></p>\n</body></html>\n";
+}
+
+/// `path` as a relative URL: every byte outside RFC 3986's unreserved set (`A-Z a-z 0-9 - . _
+/// ~`) and `/` percent-encoded, so a `#`, `?`, space or `%` in a file name is part of the name,
+/// not of the URL's syntax.
+pub fn url_path(path: &str) -> String {
+    path.bytes()
+        .map(|b| match b {
+            b'A'..=b'Z' | b'a'..=b'z' | b'0'..=b'9' | b'-' | b'.' | b'_' | b'~' | b'/' => {
+                (b as char).to_string()
+            }
+            _ => format!("%{b:02X}"),
+        })
+        .collect()
 }
 
 fn opt(v: Option<f64>) -> String {

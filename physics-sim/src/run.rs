@@ -43,6 +43,15 @@ impl ControllerKind {
         }
     }
 
+    /// Refuses an FMU controller whose file does not exist: what every simulating command
+    /// checks before its pre-flight and its runs (not after them).
+    pub fn check_exists(&self) -> Result<(), SimError> {
+        match self {
+            ControllerKind::Fmi(fmu) if !fmu.is_file() => Err(missing_fmu(fmu)),
+            _ => Ok(()),
+        }
+    }
+
     /// `fmi` or `law`, as summaries and sweeps name the controller.
     pub fn name(&self) -> &'static str {
         match self {
@@ -50,6 +59,14 @@ impl ControllerKind {
             ControllerKind::Law => "law",
         }
     }
+}
+
+/// The error of a controller FMU that is not there.
+pub fn missing_fmu(fmu: &std::path::Path) -> SimError {
+    SimError::fmu_message(
+        fmu.display().to_string(),
+        "no such file (build it with `make fmu`, or give --fmu PATH)",
+    )
 }
 
 /// How to run a scenario.

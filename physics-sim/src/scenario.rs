@@ -96,6 +96,9 @@ impl Body {
 #[derive(Debug, Clone)]
 pub struct Robot {
     pub name: String,
+    /// The robot's name as a file name (output-guard's slug, unique within the scenario by its
+    /// collision rule): what its figures are called (`STEM_error_norm.png`). Never a path.
+    pub file_stem: String,
     /// Index of the robot it follows; None: it tracks the scenario's reference (a leader).
     pub leader: Option<usize>,
     pub init: InitialState,
@@ -133,6 +136,9 @@ pub struct Scenario {
     pub file: String,
     pub dir: PathBuf,
     pub name: String,
+    /// The scenario's name as a file name (output-guard's slug): the default output folders
+    /// `run/STEM`, `sweep/STEM`, ... Never a path.
+    pub file_stem: String,
     pub description: String,
     pub seed: u64,
     pub duration: f64,
@@ -294,6 +300,8 @@ trait PhysicalRange {
     fn position(&self, key: &str, v: f64) -> Result<f64, SimError>;
     fn position_pair(&self, key: &str, v: [f64; 2]) -> Result<[f64; 2], SimError>;
     fn speed(&self, key: &str, v: f64) -> Result<f64, SimError>;
+    fn accel(&self, key: &str, v: f64) -> Result<f64, SimError>;
+    fn within(&self, key: &str, v: f64, lo: f64, hi: f64, what: &str) -> Result<f64, SimError>;
 }
 
 impl PhysicalRange for Checker<'_> {
@@ -313,6 +321,30 @@ impl PhysicalRange for Checker<'_> {
         self.position(&format!("{key}[0]"), v[0])?;
         self.position(&format!("{key}[1]"), v[1])?;
         Ok(v)
+    }
+    /// An acceleration bound (m/s^2): finite, > 0 and <= [`MAX_ACCEL`].
+    fn accel(&self, key: &str, v: f64) -> Result<f64, SimError> {
+        if self.positive(key, v)? <= MAX_ACCEL {
+            Ok(v)
+        } else {
+            Err(self.err(
+                key,
+                format!("{v:?}"),
+                &format!("is not a robot's acceleration: it must be <= {MAX_ACCEL:e} m/s^2"),
+            ))
+        }
+    }
+    /// `v` finite and in `[lo, hi]`; `what` says what the range is (with its unit).
+    fn within(&self, key: &str, v: f64, lo: f64, hi: f64, what: &str) -> Result<f64, SimError> {
+        if (lo..=hi).contains(&self.finite(key, v)?) {
+            Ok(v)
+        } else {
+            Err(self.err(
+                key,
+                format!("{v:?}"),
+                &format!("must lie in [{lo:e}, {hi:e}] {what}"),
+            ))
+        }
     }
     /// A speed (m/s): finite and |v| <= [`MAX_SPEED`].
     fn speed(&self, key: &str, v: f64) -> Result<f64, SimError> {
@@ -335,6 +367,22 @@ pub const MAX_POSITION: f64 = 1e6;
 /// Largest |speed| a scenario may give (m/s): 1 km/s is far beyond a wheeled robot, and keeps a
 /// run's travel (speed x duration) within [`MAX_POSITION`] for runs up to 1000 s.
 pub const MAX_SPEED: f64 = 1e3;
+/// Largest acceleration bound a scenario may give or imply (m/s^2: `u_max`, `accel_limit`, the
+/// `rho` a leader's u_max comes from): 100 g, the designer's top of u_max and accel_limit.
+pub const MAX_ACCEL: f64 = 1e3;
+/// The physics step's range (s): below 1e-5 s a run of minutes is 10^7 rapier steps per robot;
+/// above 0.1 s the inner servo loops and the contacts are not resolved.
+pub const PHYSICS_STEP: (f64, f64) = (1e-5, 0.1);
+/// Largest control period (s), the designer's: the FMU samples at 1 Hz or faster.
+pub const MAX_CONTROL_PERIOD: f64 = 1.0;
+/// Largest |heading| (rad): beyond 1e6 rad an f64 angle keeps less than 1e-10 rad of precision.
+pub const MAX_ANGLE: f64 = 1e6;
+/// Largest formation-offset rate lambda_d (1/s), the designer's top of lambda.
+pub const MAX_RATE: f64 = 1e3;
+/// Largest measurement noise (its bound, sigma, clip or constant): 10 m on a position, 100 m/s
+/// on a velocity; a sensor that errs by more measures nothing.
+pub const MAX_NOISE: (f64, f64) = (10.0, 100.0);
+
 /// Most control periods a run may have (duration / control_period): a run keeps a few f64
 /// per robot and period (metrics, series), so 1e8 periods (11.6 days at h = 0.01 s) is the
 /// most that fits in memory; more is refused at load, not found out by an allocation failure.
@@ -364,14 +412,28 @@ impl Scenario {
 
     /// Parses and validates scenario TOML; `file` names it in errors, `dir` anchors paths.
     pub fn from_toml_str(text: &str, file: &str, dir: &Path) -> Result<Scenario, SimError> {
-        let raw: RawScenario = toml::from_str(text).map_err(|e| SimError::parse(file, "", e))?;
         let c = Checker::new(file);
+        let raw: RawScenario = toml::from_str(text).map_err(|e| parse_error(&c, e))?;
         if raw.seed < 0 {
             return Err(c.err("seed", raw.seed, "must be a non-negative integer"));
         }
         let duration = c.positive("duration", raw.duration)?;
-        let physics_step = c.positive("physics_step", raw.physics_step.unwrap_or(1e-3))?;
+        let (lo, hi) = PHYSICS_STEP;
+        let physics_step = c.within(
+            "physics_step",
+            raw.physics_step.unwrap_or(1e-3),
+            lo,
+            hi,
+            "s",
+        )?;
         let control_period = c.positive("control_period", raw.control_period.unwrap_or(1e-2))?;
+        if control_period > MAX_CONTROL_PERIOD {
+            return Err(c.err(
+                "control_period",
+                control_period,
+                &format!("must be <= {MAX_CONTROL_PERIOD} s (the FMU samples at 1 Hz or faster)"),
+            ));
+        }
         let ratio = control_period / physics_step;
         if ratio < 1.0 - 1e-9 || (ratio - ratio.round()).abs() > 1e-9 * ratio {
             return Err(c.err(
@@ -413,19 +475,31 @@ impl Scenario {
                 &format!("must be before the end of the run (duration = {duration})"),
             ));
         }
-        let proximity = c.positive("proximity", raw.proximity.unwrap_or(1.0))?;
+        let proximity = c.position(
+            "proximity",
+            c.positive("proximity", raw.proximity.unwrap_or(1.0))?,
+        )?;
         let reference = reference(&c, &raw_reference(&c, &raw.reference)?)?;
         let robots = robots(&c, &raw, control_period, dir)?;
         let content_sha256 = content_hash(&c, text, &raw, dir)?;
+        let name = raw.name.clone().unwrap_or_else(|| {
+            Path::new(file)
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "scenario".into())
+        });
+        if let Some(why) = output_guard::name_problem(&name) {
+            return Err(c.err(
+                "name",
+                format!("{name:?}"),
+                &format!("cannot be a name: {why}"),
+            ));
+        }
         Ok(Scenario {
             file: file.to_string(),
             dir: dir.to_path_buf(),
-            name: raw.name.unwrap_or_else(|| {
-                Path::new(file)
-                    .file_stem()
-                    .map(|s| s.to_string_lossy().into_owned())
-                    .unwrap_or_else(|| "scenario".into())
-            }),
+            file_stem: output_guard::slug(&name),
+            name,
             description: raw.description.unwrap_or_default(),
             seed: raw.seed as u64,
             duration,
@@ -439,6 +513,25 @@ impl Scenario {
             paper: raw.paper,
             content_sha256,
         })
+    }
+}
+
+/// A TOML error of the whole scenario. A required top-level key that is missing is the whole
+/// document's error, which TOML shows at line 1 (often a comment): it is named as the key
+/// instead, with where it goes. Every other error keeps TOML's message, line and excerpt.
+fn parse_error(c: &Checker, e: toml::de::Error) -> SimError {
+    let top_level = e.span().is_none_or(|s| s.start == 0);
+    let field = e
+        .message()
+        .strip_prefix("missing field `")
+        .and_then(|m| m.strip_suffix('`'));
+    match field {
+        Some(key) if top_level => c.err(
+            key,
+            "(absent)",
+            "a required top-level key: write it above the first [table]",
+        ),
+        _ => SimError::parse(c.origin(), "", e),
     }
 }
 
@@ -513,7 +606,6 @@ fn tagged<T: serde::de::DeserializeOwned>(
 
 /// The reference with its values checked (finite, positive where a length or speed).
 fn reference(c: &Checker, r: &RawReference) -> Result<Reference, SimError> {
-    let num = |key: &str, v: f64| c.finite(&format!("reference.{key}"), v);
     let pair = |key: &str, v: [f64; 2]| c.position_pair(&format!("reference.{key}"), v);
     Ok(match r {
         RawReference::Circle {
@@ -521,12 +613,16 @@ fn reference(c: &Checker, r: &RawReference) -> Result<Reference, SimError> {
             radius,
             rate,
             phase,
-        } => Reference::Circle {
-            center: pair("center", *center)?,
-            radius: c.position("reference.radius", c.positive("reference.radius", *radius)?)?,
-            rate: num("rate", *rate)?,
-            phase: num("phase", *phase)?,
-        },
+        } => {
+            let radius =
+                c.position("reference.radius", c.positive("reference.radius", *radius)?)?;
+            Reference::Circle {
+                center: pair("center", *center)?,
+                radius,
+                rate: rate_for_speed(c, *rate, radius)?,
+                phase: c.within("reference.phase", *phase, -MAX_ANGLE, MAX_ANGLE, "rad")?,
+            }
+        }
         RawReference::Ramp { start, velocity } => Reference::Ramp {
             start: pair("start", *start)?,
             velocity: [
@@ -534,12 +630,16 @@ fn reference(c: &Checker, r: &RawReference) -> Result<Reference, SimError> {
                 c.speed("reference.velocity[1]", velocity[1])?,
             ],
         },
-        RawReference::FigureEight { center, a, b, rate } => Reference::FigureEight {
-            center: pair("center", *center)?,
-            a: c.position("reference.a", c.positive("reference.a", *a)?)?,
-            b: c.position("reference.b", c.positive("reference.b", *b)?)?,
-            rate: num("rate", *rate)?,
-        },
+        RawReference::FigureEight { center, a, b, rate } => {
+            let a = c.position("reference.a", c.positive("reference.a", *a)?)?;
+            let b = c.position("reference.b", c.positive("reference.b", *b)?)?;
+            Reference::FigureEight {
+                center: pair("center", *center)?,
+                a,
+                b,
+                rate: rate_for_speed(c, *rate, a.hypot(b))?,
+            }
+        }
         RawReference::Waypoints { points, speed } => {
             if points.len() < 2 {
                 return Err(c.err(
@@ -559,6 +659,24 @@ fn reference(c: &Checker, r: &RawReference) -> Result<Reference, SimError> {
     })
 }
 
+/// `reference.rate` (rad/s) of a path whose speed is at most |rate| * `reach` (m): finite, and
+/// the speed within [`MAX_SPEED`].
+fn rate_for_speed(c: &Checker, rate: f64, reach: f64) -> Result<f64, SimError> {
+    if c.finite("reference.rate", rate)?.abs() * reach <= MAX_SPEED {
+        Ok(rate)
+    } else {
+        Err(c.err(
+            "reference.rate",
+            format!("{rate:?}"),
+            &format!(
+                "the reference would move at up to {:e} m/s (|rate| x {reach} m), more than \
+                 {MAX_SPEED:e} m/s",
+                rate.abs() * reach
+            ),
+        ))
+    }
+}
+
 /// A channel's noise model with its values checked (finite; hi >= lo; bounds >= 0).
 fn noise_model(c: &Checker, key: &str, t: Option<&toml::Table>) -> Result<NoiseModel, SimError> {
     let Some(t) = t else {
@@ -567,12 +685,12 @@ fn noise_model(c: &Checker, key: &str, t: Option<&toml::Table>) -> Result<NoiseM
     let n: NoiseModel = tagged::<RawNoise>(c, key, t)?.into();
     // An error of a position (m) or of a velocity (m/s): the same physical limits as they.
     let num = |k: &str, v: f64| {
-        let k = format!("{key}.{k}");
-        if key.ends_with(".vel") {
-            c.speed(&k, v)
+        let (max, unit) = if key.ends_with(".vel") {
+            (MAX_NOISE.1, "m/s (MAX_NOISE)")
         } else {
-            c.position(&k, v)
-        }
+            (MAX_NOISE.0, "m (MAX_NOISE)")
+        };
+        c.within(&format!("{key}.{k}"), v, -max, max, unit)
     };
     let non_negative = |k: &str, v: f64| {
         num(k, v)?;
@@ -637,18 +755,26 @@ fn robots(
     // Certify specs first: a leader's u_max is the rho its followers assume.
     let certify = certify_specs(c, raw, &leaders, control_period)?;
     let mut out = Vec::with_capacity(leaders.len());
+    let mut stems = output_guard::Slugs::new();
     for (i, r) in raw.robots.iter().enumerate() {
         let key = |k: &str| format!("robots[{i}].{k}");
         let init = InitialState {
             x: c.position(&key("x"), r.x)?,
             y: c.position(&key("y"), r.y)?,
-            theta: c.finite(&key("theta"), r.theta)?,
+            theta: c.within(&key("theta"), r.theta, -MAX_ANGLE, MAX_ANGLE, "rad")?,
             v: c.speed(&key("v"), r.v)?,
         };
         let k = robot_gain(c, i, r, dir)?;
         let d0 = c.position_pair(&key("d0"), r.d0.unwrap_or([0.0, 0.0]))?;
         let df = c.position_pair(&key("df"), r.df.unwrap_or(d0))?;
         let lambda_d = c.positive(&key("lambda_d"), r.lambda_d.unwrap_or(1.0))?;
+        if lambda_d > MAX_RATE {
+            return Err(c.err(
+                &key("lambda_d"),
+                lambda_d,
+                &format!("must be <= {MAX_RATE} 1/s"),
+            ));
+        }
         if leaders[i].is_none() && (r.d0.is_some() || r.df.is_some()) {
             return Err(c.err(
                 &key("d0"),
@@ -666,6 +792,7 @@ fn robots(
         }
         out.push(Robot {
             name: r.name.clone(),
+            file_stem: stems.unique(&r.name),
             leader: leaders[i],
             init,
             params: formation_law::Params {
@@ -694,8 +821,13 @@ fn leader_indices(c: &Checker, raw: &RawScenario) -> Result<Vec<Option<usize>>, 
     }
     let names: Vec<&str> = raw.robots.iter().map(|r| r.name.as_str()).collect();
     for (i, n) in names.iter().enumerate() {
-        if n.is_empty() {
-            return Err(c.err(&format!("robots[{i}].name"), "\"\"", "must not be empty"));
+        // A name becomes part of file names, CSV headers and FMI variable names.
+        if let Some(why) = output_guard::name_problem(n) {
+            return Err(c.err(
+                &format!("robots[{i}].name"),
+                format!("{n:?}"),
+                &format!("cannot be a name: {why}"),
+            ));
         }
         if names[..i].contains(n) {
             return Err(c.err(
@@ -824,7 +956,7 @@ fn leader_u_max(
     let key = format!("robots[{i}].u_max");
     Ok(match (raw.robots[i].u_max, followers_rho) {
         (Some(u), Some((j, rho))) => {
-            let u = c.positive(&key, u)?;
+            let u = c.accel(&key, u)?;
             if !certify[j]
                 .as_ref()
                 .is_some_and(|spec| spec.covers_leader_input(u))
@@ -840,10 +972,19 @@ fn leader_u_max(
             }
             u
         }
-        (Some(u), None) => c.positive(&key, u)?,
-        (None, Some((_, rho))) => rho,
+        (Some(u), None) => c.accel(&key, u)?,
+        // The leader's u_max (and, without a body limit, its wheels) come from this rho.
+        (None, Some((j, rho))) => c.accel(&rho_key(raw, j), rho)?,
         (None, None) => formation_law::Params::default().u_max,
     })
+}
+
+/// The key a follower's rho is read from: its own `certify.rho`, else the scenario's.
+fn rho_key(raw: &RawScenario, j: usize) -> String {
+    match &raw.robots[j].certify {
+        Some(t) if t.contains_key("rho") => format!("robots[{j}].certify.rho"),
+        _ => "certify.rho".into(),
+    }
 }
 
 /// A robot's body with the law parameters that come from the `body` table.
@@ -963,7 +1104,7 @@ fn torque_limit(
             (t, a, LimitSource::FromTorque)
         }
         (None, Some(a)) => {
-            let a = c.positive(&bkey("accel_limit"), a)?;
+            let a = c.accel(&bkey("accel_limit"), a)?;
             (
                 tau_max_for_accel(a, mass, wheel_radius),
                 a,

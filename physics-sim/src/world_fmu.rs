@@ -282,7 +282,8 @@ fn gains_paths(text: &str, file: &str) -> Result<Vec<String>, SimError> {
 
 /// The `resources/` entries of a world FMU for the scenario file `path`: the TOML as
 /// [`SCENARIO_FILE`] and each gains file at the path it names (which must stay inside the
-/// scenario's folder: no absolute path, no `..`).
+/// scenario's folder: no absolute path, no `..`), once per distinct file: robots that share a
+/// gains file (`f.json`, `./f.json`) share one entry.
 pub fn resources(path: &Path) -> Result<Vec<(String, Vec<u8>)>, SimError> {
     let file = path.display().to_string();
     let read = |p: &Path| {
@@ -291,22 +292,23 @@ pub fn resources(path: &Path) -> Result<Vec<(String, Vec<u8>)>, SimError> {
     let text = read(path)?;
     let mut out = vec![(format!("resources/{SCENARIO_FILE}"), text.clone())];
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let mut seen = std::collections::BTreeSet::new();
     for (i, g) in gains_paths(&String::from_utf8_lossy(&text), &file)?
         .iter()
         .enumerate()
     {
-        let p = PathBuf::from(g);
-        if p.is_absolute() || p.components().any(|c| c == std::path::Component::ParentDir) {
-            return Err(SimError::Invalid {
-                file: file.clone(),
-                key: format!("robots[{i}].gains"),
-                value: format!("\"{g}\""),
-                reason: "a world FMU embeds the gains files under resources/: give a path \
-                         inside the scenario's folder (no absolute path, no ..)"
-                    .into(),
-            });
+        let rel = output_guard::relative_inside(Path::new(g)).map_err(|_| SimError::Invalid {
+            file: file.clone(),
+            key: format!("robots[{i}].gains"),
+            value: format!("\"{g}\""),
+            reason: "a world FMU embeds the gains files under resources/: give a path \
+                     inside the scenario's folder (no absolute path, no ..)"
+                .into(),
+        })?;
+        let entry = format!("resources/{}", rel.display());
+        if seen.insert(entry.clone()) {
+            out.push((entry, read(&dir.join(&rel))?));
         }
-        out.push((format!("resources/{g}"), read(&dir.join(&p))?));
     }
     Ok(out)
 }
@@ -370,16 +372,44 @@ pub fn model_description(sc: &Scenario) -> String {
     fmi2pack::model_description(&info, |vr| start_value(sc, vr))
 }
 
-/// The default world library: `libformation_world.so` beside the running executable.
+/// The default world library, as [`crate::controller::default_fmu`] finds the FMU: the stripped
+/// `target/fmu/libformation_world.so` that `make world` writes (2 MB), under the working
+/// directory or beside the executable's target folder; else the cargo build's
+/// `libformation_world.so` beside the executable (with its debug info, about 19 MB).
 pub fn default_library() -> PathBuf {
-    std::env::current_exe()
+    const LIB: &str = "libformation_world.so";
+    let here = Path::new("target/fmu").join(LIB);
+    if here.is_file() {
+        return here;
+    }
+    let exe_dir = std::env::current_exe()
         .ok()
-        .and_then(|exe| exe.parent().map(|d| d.join("libformation_world.so")))
-        .unwrap_or_else(|| PathBuf::from("libformation_world.so"))
+        .and_then(|exe| exe.parent().map(Path::to_path_buf));
+    let stripped = exe_dir
+        .as_deref()
+        .and_then(Path::parent)
+        .map(|t| t.join("fmu").join(LIB))
+        .filter(|p| p.is_file());
+    stripped
+        .or_else(|| exe_dir.map(|d| d.join(LIB)))
+        .unwrap_or_else(|| PathBuf::from(LIB))
 }
 
-/// Writes the world FMU of the scenario file `scenario` to `out` with the cdylib `lib`.
+/// Writes the world FMU of the scenario file `scenario` to `out` with the cdylib `lib`: `out`
+/// is checked by the output-path rule before anything is read, and written atomically
+/// (output-guard's partial file beside it, renamed into place).
 pub fn export(scenario: &Path, lib: &Path, out: &Path) -> Result<(), SimError> {
+    output_guard::check_file(out)?;
+    let entries = entries(scenario, lib)?;
+    let mut partial = output_guard::PartialFile::create(out)?;
+    partial.close();
+    fmi2pack::write_archive(partial.path(), &entries).map_err(|e| output_error(out, e))?;
+    partial.commit()?;
+    Ok(())
+}
+
+/// The entries of the world FMU of `scenario` with the cdylib `lib` (path inside, bytes).
+fn entries(scenario: &Path, lib: &Path) -> Result<Vec<(String, Vec<u8>)>, SimError> {
     let sc = Scenario::from_file(scenario)?;
     if i32::try_from(sc.seed).is_err() {
         return Err(SimError::Invalid {
@@ -405,7 +435,7 @@ pub fn export(scenario: &Path, lib: &Path, out: &Path) -> Result<(), SimError> {
         (format!("binaries/linux64/{MODEL_IDENTIFIER}.so"), binary),
     ];
     entries.extend(resources(scenario)?);
-    fmi2pack::write_archive(out, &entries).map_err(|e| output_error(out, e))
+    Ok(entries)
 }
 
 pub mod ssp;

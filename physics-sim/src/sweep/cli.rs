@@ -302,16 +302,20 @@ pub fn sweep(a: SweepArgs) -> Result<(), SweepError> {
     let sc = Scenario::from_file(&a.scenario)?;
     let plan = Plan::new(sc.seed, a.seeds, a.shard)?;
     let opt = sweep_options(&a.sim, a.jobs);
+    opt.controller.check_exists()?;
     let out = a.out.unwrap_or_else(|| {
-        let base = PathBuf::from("sweep").join(&sc.name);
+        let base = PathBuf::from("sweep").join(&sc.file_stem);
         match a.shard {
             Some(s) => base.join(format!("shard-{}-of-{}", s.k, s.m)),
             None => base,
         }
     });
+    // The output folder and the journal beside it are checked (and the folder staged) before
+    // any run.
+    output_guard::check_file(journal::path_for(&out))?;
+    let stage = Staged::new(&out, SWEEP_FILES)?;
     let meta = output::SweepMeta::new(&sc, opt.plant.unwrap_or(sc.plant), &opt.controller, plan)?;
     let (runs, journal) = run_journaled(&sc, &meta, &out, a.resume, &opt)?;
-    let stage = Staged::new(&out, SWEEP_FILES)?;
     let json = output::write(stage.dir(), &meta, &runs.records)?;
     eprintln!(
         "{} runs in {:.2} s on {} threads: {:.2} runs/s",
@@ -431,10 +435,10 @@ pub fn merge_main(args: &[String]) -> ExitCode {
 }
 
 pub fn merge_cmd(a: MergeArgs) -> Result<(), SweepError> {
+    let stage = Staged::new(&a.out, SWEEP_FILES)?;
     let (meta, records) = merge::merge(&a.dirs)?;
     let scenario = merge_scenario(&a, &meta)?;
     let (controller, plant) = swept_kinds(&a, &meta)?;
-    let stage = Staged::new(&a.out, SWEEP_FILES)?;
     let json = output::write(stage.dir(), &meta, &records)?;
     let histogram_only = |why: Option<String>| -> Result<String, SweepError> {
         let h = figures::histogram(stage.dir(), &meta.run.scenario, &records)?;
@@ -543,16 +547,12 @@ pub fn worst_cmd(a: WorstArgs) -> Result<(), SweepError> {
     let sc = Scenario::from_file(&a.scenario)?;
     let out = a
         .out
-        .unwrap_or_else(|| PathBuf::from("worst").join(&sc.name));
+        .unwrap_or_else(|| PathBuf::from("worst").join(&sc.file_stem));
+    let controller = a.sim.controller();
+    controller.check_exists()?;
     let stage = Staged::new(&out, &[worst::NOISE_FILE, "worst.json"])?;
     let target = stage.target().to_path_buf();
-    let study = worst::study_in(
-        &sc,
-        &a.sim.controller(),
-        a.sim.plant(),
-        stage.dir(),
-        &target,
-    )?;
+    let study = worst::study_in(&sc, &controller, a.sim.plant(), stage.dir(), &target)?;
     let out = stage.commit()?;
     print!("{}", worst::text_table(&study));
     println!("wrote {}", out.display());
@@ -566,6 +566,11 @@ pub fn sweep_gains_main(args: &[String]) -> ExitCode {
 
 pub fn sweep_gains(a: SweepGainsArgs) -> Result<(), SweepError> {
     let sc = Scenario::from_file(&a.scenario)?;
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("sweep-gains").join(&sc.file_stem));
+    let stage = Staged::new(&out, &[gains::CSV, gains::JSON, gains::PLOT])?;
     let design = a
         .design
         .as_deref()
@@ -582,6 +587,7 @@ pub fn sweep_gains(a: SweepGainsArgs) -> Result<(), SweepError> {
         (None, d) => gains::file_points(&a.gains, d.as_ref(), h)?,
     };
     let opt = sweep_options(&a.sim, a.jobs);
+    opt.controller.check_exists()?;
     let results = gains::simulate(&sc, &points, a.seeds, &opt)?;
     let sweep = gains::GainsSweep {
         meta: RunMeta::new(&sc, opt.plant, &opt.controller),
@@ -593,10 +599,6 @@ pub fn sweep_gains(a: SweepGainsArgs) -> Result<(), SweepError> {
             .count(),
         points: results,
     };
-    let out = a
-        .out
-        .unwrap_or_else(|| PathBuf::from("sweep-gains").join(&sc.name));
-    let stage = Staged::new(&out, &[gains::CSV, gains::JSON, gains::PLOT])?;
     gains::write(stage.dir(), &sweep)?;
     let out = stage.commit()?;
     print!("{}", gains::text_table(&sweep));
@@ -617,15 +619,17 @@ pub fn platoon_main(args: &[String]) -> ExitCode {
 
 pub fn platoon_cmd(a: PlatoonArgs) -> Result<(), SweepError> {
     let sc = Scenario::from_file(&a.scenario)?;
+    let out = a
+        .out
+        .unwrap_or_else(|| PathBuf::from("platoon").join(&sc.file_stem));
+    let opt = sweep_options(&a.sim, a.jobs);
+    opt.controller.check_exists()?;
+    let stage = Staged::new(&out, &[platoon::CSV, platoon::JSON, platoon::PLOT])?;
     let over = platoon::NoiseOverride {
         pos: a.noise_pos,
         vel: a.noise_vel,
     };
-    let study = platoon::study(&sc, over, a.seeds, &sweep_options(&a.sim, a.jobs))?;
-    let out = a
-        .out
-        .unwrap_or_else(|| PathBuf::from("platoon").join(&sc.name));
-    let stage = Staged::new(&out, &[platoon::CSV, platoon::JSON, platoon::PLOT])?;
+    let study = platoon::study(&sc, over, a.seeds, &opt)?;
     platoon::write(stage.dir(), &study)?;
     let out = stage.commit()?;
     print!("{}", platoon::text_table(&study));

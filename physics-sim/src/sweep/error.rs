@@ -6,9 +6,13 @@ use std::fmt;
 /// Why a sweep, a merge or a worst-case study could not complete.
 #[derive(Debug, thiserror::Error)]
 pub enum SweepError {
-    /// A command-line argument is missing or malformed.
+    /// A command-line argument is missing or malformed (exit 2).
     #[error("{0}")]
     Usage(String),
+    /// Well-formed inputs that do not make a whole, e.g. shards that miss some runs (exit 1:
+    /// refused, not a usage error).
+    #[error("{0}")]
+    Refused(String),
     /// Loading the scenario, reading or writing a file failed (the error names the file).
     #[error(transparent)]
     Sim(#[from] SimError),
@@ -26,6 +30,13 @@ pub enum SweepError {
     /// TOML parser's error (which names the spec file, the key and the value) is the source.
     #[error("{point}: {}", crate::error::trimmed(&**.source))]
     Spec { point: String, source: Source },
+}
+
+/// An output path refused by the output-path rule, or a staged write that failed.
+impl From<output_guard::GuardError> for SweepError {
+    fn from(e: output_guard::GuardError) -> Self {
+        SweepError::Sim(e.into())
+    }
 }
 
 /// An `Invalid` error on `file`: `key` = `value`: `reason`.

@@ -26,7 +26,7 @@ pub fn merge(dirs: &[PathBuf]) -> Result<(SweepMeta, Vec<RunRecord>), SweepError
     let missing: Vec<usize> = (0..total).filter(|&i| slots[i].is_none()).collect();
     if !missing.is_empty() {
         let shown: Vec<String> = missing.iter().take(10).map(|i| i.to_string()).collect();
-        return Err(SweepError::Usage(format!(
+        return Err(SweepError::Refused(format!(
             "the shards hold {} of the sweep's {total} runs; missing indices {}{}",
             total - missing.len(),
             shown.join(", "),

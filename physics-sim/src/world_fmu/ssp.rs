@@ -103,7 +103,10 @@ fn container_outputs(sc: &Scenario) -> Vec<ContainerOutput> {
 
 /// Writes the SSP package of the scenario file `scenario` to `out`: the world FMU (exported
 /// here from the cdylib `world_lib`), the controller FMU `controller_fmu`, the SSD and one SSV
-/// per component; and the extras asked for.
+/// per component; and the extras asked for. Every output is checked by the output-path rule
+/// before any work, and written atomically (output-guard: the archive and the container files
+/// as partial files renamed into place, the folder staged); the world FMU is built in a scratch
+/// folder beside `out`, removed at the end (or by SIGINT / SIGTERM).
 pub fn export(
     scenario: &Path,
     world_lib: &Path,
@@ -111,65 +114,82 @@ pub fn export(
     out: &Path,
     extras: &Extras,
 ) -> Result<(), SimError> {
+    output_guard::check_file(out)?;
+    if let Some(dir) = &extras.folder {
+        output_guard::check_folder(dir)?;
+    }
     let sc = Scenario::from_file(scenario)?;
     let sys = system(&sc)?;
-    if !controller_fmu.is_file() {
-        return Err(SimError::Parse {
-            file: controller_fmu.display().to_string(),
-            context: "the controller FMU does not exist (build it with `make fmu`, or give --fmu)"
-                .into(),
-            source: None,
-        });
+    if let Some(json) = &extras.container {
+        for file in container_files(json) {
+            output_guard::check_file(&file)?;
+        }
     }
-    let staging = tempfile_dir(out)?;
-    let world_fmu = staging.join(format!("{MODEL_IDENTIFIER}.fmu"));
+    if !controller_fmu.is_file() {
+        return Err(crate::run::missing_fmu(controller_fmu));
+    }
+    let scratch = output_guard::Scratch::beside(out)?;
+    let world_fmu = scratch.dir().join(format!("{MODEL_IDENTIFIER}.fmu"));
     super::export(scenario, world_lib, &world_fmu)?;
     let fmus = BTreeMap::from([
         (WORLD_SOURCE.to_string(), world_fmu.clone()),
         (CONTROLLER_SOURCE.to_string(), controller_fmu.to_path_buf()),
     ]);
-    let result = (|| {
-        ssp_pack::write_ssp(&sys, &fmus, out).map_err(|e| output_error(out, e))?;
-        if let Some(dir) = &extras.folder {
-            ssp_pack::write_folder(&sys, &fmus, dir).map_err(|e| output_error(dir, e))?;
+    let mut partial = output_guard::PartialFile::create(out)?;
+    partial.close();
+    ssp_pack::write_ssp(&sys, &fmus, partial.path()).map_err(|e| output_error(out, e))?;
+    let folder = match &extras.folder {
+        Some(dir) => {
+            let stage = output_guard::Staging::new(dir, FOLDER_FILES)?;
+            ssp_pack::write_folder(&sys, &fmus, stage.dir()).map_err(|e| output_error(dir, e))?;
+            Some(stage)
         }
-        if let Some(json) = &extras.container {
-            write_container(&sc, &sys, &fmus, json)?;
-        }
-        Ok(())
-    })();
-    let _ = std::fs::remove_dir_all(&staging);
-    result
+        None => None,
+    };
+    if let Some(json) = &extras.container {
+        write_container(&sc, &sys, &fmus, json)?;
+    }
+    partial.commit()?;
+    if let Some(stage) = folder {
+        stage.commit()?;
+    }
+    Ok(())
 }
 
-/// The container JSON and, beside it, the FMU files it names (their package file names).
+/// What an unpacked package folder holds (a re-export replaces these).
+const FOLDER_FILES: &[&str] = &["SystemStructure.ssd", "resources"];
+
+/// The files `--container-json JSON` writes: JSON and, beside it, each FMU of the package under
+/// its file name.
+fn container_files(json: &Path) -> Vec<PathBuf> {
+    let mut files = vec![json.to_path_buf()];
+    files.extend([WORLD_SOURCE, CONTROLLER_SOURCE].map(|s| beside_json(json, s)));
+    files
+}
+
+/// Where the FMU of package source `source` goes beside the container JSON `json`.
+fn beside_json(json: &Path, source: &str) -> PathBuf {
+    let dir = json.parent().unwrap_or(Path::new(""));
+    dir.join(Path::new(source).file_name().unwrap_or_default())
+}
+
+/// The container JSON and, beside it, the FMU files it names (their package file names), each
+/// written atomically.
 fn write_container(
     sc: &Scenario,
     sys: &System,
     fmus: &BTreeMap<String, PathBuf>,
     json: &Path,
 ) -> Result<(), SimError> {
-    let name = format!("{}.fmu", sc.name);
+    let name = format!("{}.fmu", sc.file_stem);
     let text = ssp_pack::container_json(sys, &name, &container_outputs(sc), true)
         .map_err(|e| output_error(json, e))?;
-    let dir = json.parent().filter(|d| !d.as_os_str().is_empty());
-    let dir = dir.unwrap_or(Path::new("."));
-    std::fs::create_dir_all(dir).map_err(|e| output_error(dir, e))?;
     for (source, file) in fmus {
-        let base = Path::new(source).file_name().unwrap_or_default();
-        std::fs::copy(file, dir.join(base)).map_err(|e| output_error(&dir.join(base), e))?;
+        let bytes = std::fs::read(file).map_err(|e| output_error(file, e))?;
+        output_guard::write_file(beside_json(json, source), &bytes)?;
     }
-    std::fs::write(json, text).map_err(|e| output_error(json, e))
-}
-
-/// A scratch folder beside `out` (same file system, removed by the caller).
-fn tempfile_dir(out: &Path) -> Result<PathBuf, SimError> {
-    let parent = out.parent().filter(|d| !d.as_os_str().is_empty());
-    let parent = parent.unwrap_or(Path::new("."));
-    std::fs::create_dir_all(parent).map_err(|e| output_error(parent, e))?;
-    let dir = parent.join(format!(".export-ssp-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).map_err(|e| output_error(&dir, e))?;
-    Ok(dir)
+    output_guard::write_file(json, text.as_bytes())?;
+    Ok(())
 }
 
 #[cfg(test)]

@@ -60,7 +60,16 @@ impl WorldFmu {
 
     /// An instance initialized with `plant` (0 unicycle, 1 rapier) at t = 0.
     pub fn instance(&self, name: &str, plant: i32) -> Result<InstanceCS, String> {
-        let fail = |what: &str, e: &dyn std::fmt::Display| format!("world {what}: {e}");
+        // The world FMU's own log messages (a bad scenario, a GUID of another one) go with the
+        // error of the call they explain.
+        physics_sim::fmu_log::install();
+        physics_sim::fmu_log::clear();
+        let fail = |what: &str, e: &dyn std::fmt::Display| {
+            format!(
+                "world {what}: {}",
+                physics_sim::fmu_log::Logged::new(e.to_string())
+            )
+        };
         let mut w = self
             .import
             .instantiate_cs(name, false, true)

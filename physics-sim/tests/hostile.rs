@@ -1,0 +1,783 @@
+//! Hostile input through the binary, with real files and processes (issue 18): robot names that
+//! are paths, outputs that are FIFOs, devices, symbolic links or a mount point, SIGINT and
+//! SIGTERM at a random moment (seeded, printed), a gains file two robots share, absurd values,
+//! and a seeded property test that mutates every bundled scenario (names, values, keys). What is
+//! asserted: a clean exit (0 with the outputs, 1 with a message naming the cause, 130 / 143 on a
+//! signal), never a panic, never a file outside the output folder, never a partial file left.
+
+mod common;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+fn testbench() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_testbench"))
+}
+
+/// A fresh folder for one test.
+fn fresh(name: &str) -> PathBuf {
+    let d = common::scratch(name);
+    std::fs::remove_dir_all(&d).unwrap();
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Every path under `dir` (relative, `/`-separated, folders too), symbolic links not followed.
+fn tree(dir: &Path) -> BTreeSet<String> {
+    fn walk(base: &Path, dir: &Path, out: &mut BTreeSet<String>) {
+        let Ok(entries) = std::fs::read_dir(dir) else {
+            return;
+        };
+        for e in entries.flatten() {
+            let p = e.path();
+            out.insert(p.strip_prefix(base).unwrap().display().to_string());
+            if e.file_type().is_ok_and(|t| t.is_dir()) {
+                walk(base, &p, out);
+            }
+        }
+    }
+    let mut out = BTreeSet::new();
+    walk(dir, dir, &mut out);
+    out
+}
+
+/// The partial outputs (`.NAME.partial-...`) anywhere under `dir`.
+fn partials(dir: &Path) -> Vec<String> {
+    tree(dir)
+        .into_iter()
+        .filter(|p| p.contains(".partial-"))
+        .collect()
+}
+
+/// A bundled scenario's text with a short run (`duration`, steady from half of it).
+fn short(name: &str, duration: f64) -> String {
+    let text = std::fs::read_to_string(common::root().join("models").join(name)).unwrap();
+    let body: Vec<&str> = text
+        .lines()
+        .filter(|l| !l.starts_with("duration") && !l.starts_with("steady_from"))
+        .collect();
+    format!(
+        "duration = {duration}\nsteady_from = {}\n{}\n",
+        duration / 2.0,
+        body.join("\n")
+    )
+}
+
+fn text_of(o: &Output) -> (String, String) {
+    (
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+fn is_root() -> bool {
+    Command::new("id")
+        .arg("-u")
+        .output()
+        .is_ok_and(|o| String::from_utf8_lossy(&o.stdout).trim() == "0")
+}
+
+#[test]
+fn a_hostile_name_scenario_writes_nothing_outside_out_and_the_report_links_its_figures() {
+    let base = fresh("hostile-names");
+    let long = "n".repeat(300);
+    let text = short("example2.toml", 0.5)
+        .replace("\"follower1\"", "\"../../escape\"")
+        .replace("\"follower2\"", "\"bot #1 <b>&\\\"x\\\"/y\"")
+        .replace("\"leader\"", &format!("\"{long}\""));
+    let scenario = base.join("s.toml");
+    std::fs::write(&scenario, &text).unwrap();
+    let out = base.join("p/q/o");
+    let before = tree(&base);
+    let o = testbench()
+        .arg("run")
+        .arg(&scenario)
+        .arg("--fmu")
+        .arg(common::fmu())
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let (stdout, stderr) = text_of(&o);
+    assert_eq!(o.status.code(), Some(0), "{stdout}{stderr}");
+    let after = tree(&base);
+    let added: Vec<&String> = after.difference(&before).collect();
+    for p in &added {
+        assert!(
+            p.starts_with("p/q/o/") || ["p", "p/q", "p/q/o"].contains(&p.as_str()),
+            "{p} was written outside --out"
+        );
+        assert!(!p.contains(".partial-"), "{p} left behind");
+    }
+    let names: BTreeSet<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    for want in [
+        "_._.._escape_error_norm.png",
+        "bot__1__b___x__y_relative_position.png",
+        "paths.png",
+        "report.html",
+    ] {
+        assert!(names.contains(want), "{want} in {names:?}");
+    }
+    // The report: every figure's src is a percent-encoded name of a file in the folder, and the
+    // names appear only escaped.
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    let srcs: Vec<&str> = html
+        .split("src=\"")
+        .skip(1)
+        .map(|s| &s[..s.find('"').unwrap()])
+        .collect();
+    assert_eq!(srcs.len(), 7, "paths + 3 per follower");
+    for src in srcs {
+        assert!(
+            src.bytes()
+                .all(|b| b.is_ascii_alphanumeric() || b"-._~/%".contains(&b)),
+            "{src}"
+        );
+        assert!(out.join(src).is_file(), "{src} names a file of the folder");
+    }
+    assert!(!html.contains("<b>&"), "a name is escaped in the report");
+    assert!(html.contains("bot #1 &lt;b&gt;&amp;&quot;x&quot;/y"));
+    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    assert!(summary.contains("../../escape"), "the name itself is kept");
+}
+
+#[test]
+fn names_that_no_file_or_xml_can_hold_are_refused_at_load_with_key_and_value() {
+    let base = fresh("hostile-unwritable");
+    for (name, shown) in [
+        ("", "\"\""),
+        ("a\\u0000b", "\\0"),
+        ("bell\\u0007", "\\u{7}"),
+    ] {
+        let text = short("example2.toml", 0.5)
+            .replacen("\"follower1\"\n", &format!("\"{name}\"\n"), 1)
+            .replace("leader = \"follower1\"", &format!("leader = \"{name}\""));
+        let scenario = base.join("s.toml");
+        std::fs::write(&scenario, &text).unwrap();
+        let o = testbench()
+            .arg("run")
+            .arg(&scenario)
+            .arg("--out")
+            .arg(base.join("o"))
+            .output()
+            .unwrap();
+        let (stdout, stderr) = text_of(&o);
+        assert_eq!(o.status.code(), Some(1), "{name:?}: {stdout}{stderr}");
+        assert!(stderr.contains("`robots[1].name`"), "{stderr}");
+        assert!(stderr.contains(shown), "{shown} in {stderr}");
+        assert!(!stdout.contains("pre-flight"), "refused at load");
+        assert!(!base.join("o").exists());
+    }
+}
+
+/// The special files an output path may be: (what the message calls it, path); the character
+/// device only as root (mknod).
+fn special_files(dir: &Path) -> Vec<(&'static str, PathBuf)> {
+    let mut v = Vec::new();
+    let fifo = dir.join("fifo");
+    assert!(
+        Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap()
+            .success()
+    );
+    v.push(("a FIFO", fifo));
+    let dev = dir.join("mydev");
+    if is_root()
+        && Command::new("mknod")
+            .arg(&dev)
+            .args(["c", "1", "3"])
+            .status()
+            .is_ok_and(|s| s.success())
+    {
+        v.push(("a character device", dev));
+    } else {
+        println!("the character device case skipped: mknod needs root");
+    }
+    std::fs::write(dir.join("target.txt"), "keep").unwrap();
+    std::os::unix::fs::symlink("target.txt", dir.join("link")).unwrap();
+    v.push(("a symbolic link", dir.join("link")));
+    std::os::unix::fs::symlink("nowhere", dir.join("dangling")).unwrap();
+    v.push(("a symbolic link", dir.join("dangling")));
+    v
+}
+
+#[test]
+fn fifos_devices_and_symbolic_links_are_refused_as_outputs_before_any_work() {
+    let base = fresh("hostile-special");
+    let scenario = base.join("s.toml");
+    std::fs::write(&scenario, short("example2.toml", 0.5)).unwrap();
+    let fmu = common::fmu();
+    for (what, path) in special_files(&base) {
+        let before = tree(&base);
+        let cmds: Vec<Vec<&std::ffi::OsStr>> = vec![
+            vec![
+                "run".as_ref(),
+                scenario.as_ref(),
+                "--out".as_ref(),
+                path.as_ref(),
+            ],
+            vec![
+                "sweep".as_ref(),
+                scenario.as_ref(),
+                "--seeds".as_ref(),
+                "2".as_ref(),
+                "--out".as_ref(),
+                path.as_ref(),
+            ],
+            vec![
+                "export-world".as_ref(),
+                scenario.as_ref(),
+                "-o".as_ref(),
+                path.as_ref(),
+            ],
+            vec![
+                "export-ssp".as_ref(),
+                scenario.as_ref(),
+                "-o".as_ref(),
+                path.as_ref(),
+            ],
+        ];
+        for args in cmds {
+            let started = Instant::now();
+            let mut cmd = testbench();
+            cmd.args(&args);
+            if args[0] != "export-world" {
+                cmd.arg("--fmu").arg(fmu);
+            }
+            let o = cmd.output().unwrap();
+            let (stdout, stderr) = text_of(&o);
+            let shown = format!("{args:?} on {what}");
+            assert_eq!(o.status.code(), Some(1), "{shown}: {stdout}{stderr}");
+            assert!(
+                stderr.contains(&path.display().to_string()) && stderr.contains(what),
+                "{shown}: the message names the path and what it is: {stderr}"
+            );
+            assert!(!stdout.contains("pre-flight"), "{shown}: refused first");
+            assert!(
+                started.elapsed() < Duration::from_secs(5),
+                "{shown}: before work"
+            );
+            assert_eq!(tree(&base), before, "{shown}: nothing changed");
+        }
+    }
+    use std::os::unix::fs::FileTypeExt;
+    assert!(
+        std::fs::symlink_metadata(base.join("fifo"))
+            .unwrap()
+            .file_type()
+            .is_fifo()
+    );
+    assert_eq!(
+        std::fs::read_to_string(base.join("target.txt")).unwrap(),
+        "keep"
+    );
+}
+
+#[test]
+fn an_out_that_is_an_existing_file_and_a_missing_fmu_are_refused_before_the_preflight() {
+    let base = fresh("hostile-early");
+    let scenario = base.join("s.toml");
+    std::fs::write(&scenario, short("example2.toml", 0.5)).unwrap();
+    std::fs::write(base.join("afile"), "x").unwrap();
+    let o = testbench()
+        .arg("run")
+        .arg(&scenario)
+        .arg("--out")
+        .arg(base.join("afile"))
+        .output()
+        .unwrap();
+    let (stdout, stderr) = text_of(&o);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr.contains("afile: is a regular file"), "{stderr}");
+    assert!(!stdout.contains("pre-flight"), "{stdout}");
+    let o = testbench()
+        .arg("run")
+        .arg(&scenario)
+        .args(["--fmu", "no/such.fmu", "--out"])
+        .arg(base.join("o"))
+        .output()
+        .unwrap();
+    let (stdout, stderr) = text_of(&o);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr.contains("no/such.fmu: no such file"), "{stderr}");
+    assert!(!stdout.contains("pre-flight"), "{stdout}");
+    assert!(!base.join("o").exists());
+}
+
+#[test]
+fn a_tmpfs_mount_point_works_as_out_and_as_the_folder_of_an_archive() {
+    let base = fresh("hostile-mount");
+    let vol = base.join("vol");
+    std::fs::create_dir(&vol).unwrap();
+    let mounted = Command::new("mount")
+        .args(["-t", "tmpfs", "tmpfs"])
+        .arg(&vol)
+        .output()
+        .unwrap();
+    if !mounted.status.success() {
+        println!(
+            "skipped: cannot mount a tmpfs here ({})",
+            String::from_utf8_lossy(&mounted.stderr).trim()
+        );
+        return;
+    }
+    let scenario = base.join("s.toml");
+    std::fs::write(&scenario, short("example2.toml", 0.5)).unwrap();
+    let run = |args: &[&std::ffi::OsStr]| {
+        testbench()
+            .args(args)
+            .arg("--fmu")
+            .arg(common::fmu())
+            .output()
+            .unwrap()
+    };
+    let results = [
+        run(&[
+            "run".as_ref(),
+            scenario.as_ref(),
+            "--out".as_ref(),
+            vol.as_ref(),
+        ]),
+        run(&[
+            "export-ssp".as_ref(),
+            scenario.as_ref(),
+            "-o".as_ref(),
+            vol.join("x.ssp").as_ref(),
+        ]),
+    ];
+    let listing = tree(&vol);
+    let umounted = Command::new("umount").arg(&vol).status().unwrap();
+    assert!(umounted.success());
+    for o in &results {
+        let (stdout, stderr) = text_of(o);
+        assert_eq!(o.status.code(), Some(0), "{stdout}{stderr}");
+    }
+    for want in ["summary.json", "report.html", "trajectory.csv", "x.ssp"] {
+        assert!(listing.contains(want), "{want} in {listing:?}");
+    }
+    assert!(
+        listing.iter().all(|p| !p.contains(".partial-")),
+        "{listing:?}"
+    );
+}
+
+#[test]
+fn robots_sharing_one_gains_file_export_as_a_world_fmu_and_an_ssp() {
+    let base = fresh("hostile-shared-gains");
+    let gains = r#"{"K": [[-8.6539, 0.0, -6.1034, 0.0], [0.0, -8.6539, 0.0, -6.1034]]}"#;
+    std::fs::write(base.join("f2.gains.json"), gains).unwrap();
+    let k = "K = [[-8.6539, 0.0, -6.1034, 0.0], [0.0, -8.6539, 0.0, -6.1034]]";
+    let text = short("example2.toml", 0.5);
+    let mut parts: Vec<String> = text.split("[[robots]]").map(str::to_string).collect();
+    assert_eq!(parts.len(), 4);
+    parts[2] = parts[2].replacen(k, "gains = \"f2.gains.json\"", 1);
+    parts[3] = parts[3].replacen(k, "gains = \"./f2.gains.json\"", 1);
+    let scenario = base.join("s.toml");
+    std::fs::write(&scenario, parts.join("[[robots]]")).unwrap();
+    let fmu = common::fmu().display().to_string();
+    for args in [
+        vec!["export-world", "-o", "w.fmu"],
+        vec!["export-ssp", "-o", "x.ssp", "--fmu", &fmu],
+    ] {
+        let o = testbench()
+            .current_dir(&base)
+            .arg(args[0])
+            .arg("s.toml")
+            .args(&args[1..])
+            .output()
+            .unwrap();
+        let (stdout, stderr) = text_of(&o);
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {stdout}{stderr}");
+    }
+    let zip = zip::ZipArchive::new(std::fs::File::open(base.join("w.fmu")).unwrap()).unwrap();
+    let resources: Vec<&str> = zip
+        .file_names()
+        .filter(|n| n.starts_with("resources/"))
+        .collect();
+    let mut resources = resources;
+    resources.sort();
+    assert_eq!(
+        resources,
+        ["resources/f2.gains.json", "resources/scenario.toml"],
+        "one entry per distinct file"
+    );
+    assert_eq!(partials(&base), Vec::<String>::new());
+}
+
+#[test]
+fn absurd_values_are_refused_at_load_naming_the_key() {
+    let base = fresh("hostile-absurd");
+    for (from, to, key, value) in [
+        ("\nrho = 0.04", "\nrho = 1e300", "rho", "1e300"),
+        (
+            "physics_step = 0.001",
+            "physics_step = 1e-9",
+            "physics_step",
+            "1e-9",
+        ),
+        (
+            "lambda_d = 1.0",
+            "lambda_d = 1e9",
+            "robots[1].lambda_d",
+            "1000000000",
+        ),
+        (
+            "theta = 0.7853981633974483",
+            "theta = 1e300",
+            "robots[0].theta",
+            "1e300",
+        ),
+        ("hi = 8e-4", "hi = 1e5", "robots[1].noise.pos.hi", "100000"),
+    ] {
+        let text = short("example2.toml", 0.5);
+        assert!(text.contains(from), "{from}");
+        let scenario = base.join("s.toml");
+        std::fs::write(&scenario, text.replacen(from, to, 1)).unwrap();
+        let o = testbench()
+            .arg("run")
+            .arg(&scenario)
+            .arg("--out")
+            .arg(base.join("o"))
+            .output()
+            .unwrap();
+        let (stdout, stderr) = text_of(&o);
+        assert_eq!(o.status.code(), Some(1), "{to}: {stdout}{stderr}");
+        assert!(
+            stderr.contains(key) && stderr.contains(value),
+            "{to}: {stderr}"
+        );
+        assert!(!stderr.contains("should not occur"), "{stderr}");
+        assert!(!stdout.contains("pre-flight"), "{to}: refused at load");
+    }
+}
+
+#[test]
+fn a_missing_required_key_is_named_not_shown_at_line_1() {
+    let base = fresh("hostile-missing");
+    let text = short("example2.toml", 0.5);
+    let scenario = base.join("s.toml");
+    let no_seed: Vec<&str> = text.lines().filter(|l| !l.starts_with("seed")).collect();
+    std::fs::write(&scenario, no_seed.join("\n")).unwrap();
+    let o = testbench().arg("run").arg(&scenario).output().unwrap();
+    let (_, stderr) = text_of(&o);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr.contains("`seed` = (absent)"), "{stderr}");
+    assert!(!stderr.contains("line 1,"), "{stderr}");
+}
+
+#[test]
+fn merge_with_a_missing_shard_is_refused_with_exit_1() {
+    let base = fresh("hostile-merge");
+    let scenario = base.join("s.toml");
+    std::fs::write(&scenario, short("example2.toml", 0.3)).unwrap();
+    let o = testbench()
+        .arg("sweep")
+        .arg(&scenario)
+        .args([
+            "--seeds", "3", "--shard", "1/3", "--plant", "unicycle", "--fmu",
+        ])
+        .arg(common::fmu())
+        .arg("--out")
+        .arg(base.join("s1"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{:?}", text_of(&o));
+    let o = testbench()
+        .arg("merge")
+        .arg(base.join("s1"))
+        .arg("--out")
+        .arg(base.join("all"))
+        .output()
+        .unwrap();
+    let (_, stderr) = text_of(&o);
+    assert_eq!(o.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("missing indices"), "{stderr}");
+    assert!(!base.join("all").exists());
+}
+
+/// One command to interrupt: its arguments (after `testbench`), the output it writes, and the
+/// longest it may take before the signal is sent (the random moment is drawn below it).
+struct Target {
+    args: Vec<String>,
+    out: PathBuf,
+    within: Duration,
+}
+
+#[test]
+fn sigint_and_sigterm_at_a_random_moment_leave_no_partial_output_and_exit_130_or_143() {
+    let seed: u64 = std::env::var("HOSTILE_SEED")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(18);
+    println!("signal moments from seed {seed} (HOSTILE_SEED)");
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let base = fresh("hostile-signals");
+    let long = base.join("long.toml");
+    std::fs::write(&long, short("example2.toml", 3000.0)).unwrap();
+    let mid = base.join("mid.toml");
+    std::fs::write(&mid, short("example2.toml", 60.0)).unwrap();
+    let fmu = common::fmu().display().to_string();
+    let s = |p: &Path| p.display().to_string();
+    let targets = [
+        Target {
+            args: vec![
+                "run".into(),
+                s(&long),
+                "--fmu".into(),
+                fmu.clone(),
+                "--out".into(),
+            ],
+            out: base.join("run-out"),
+            within: Duration::from_millis(2000),
+        },
+        Target {
+            args: vec![
+                "sweep".into(),
+                s(&mid),
+                "--seeds".into(),
+                "200".into(),
+                "--fmu".into(),
+                fmu.clone(),
+                "--out".into(),
+            ],
+            out: base.join("sweep-out"),
+            within: Duration::from_millis(2000),
+        },
+        Target {
+            args: vec![
+                "export-ssp".into(),
+                s(&mid),
+                "--fmu".into(),
+                fmu.clone(),
+                "-o".into(),
+            ],
+            out: base.join("x.ssp"),
+            within: Duration::from_millis(1500),
+        },
+        Target {
+            args: vec!["export-world".into(), s(&mid), "-o".into()],
+            out: base.join("w.fmu"),
+            within: Duration::from_millis(1500),
+        },
+    ];
+    let mut interrupted = 0;
+    for t in &targets {
+        for (sig, code) in [("INT", 130), ("TERM", 143)] {
+            // After the binary's start-up (its handler is installed first thing in main).
+            let ms = rng.random_range(30..t.within.as_millis() as u64);
+            let child = testbench()
+                .args(&t.args)
+                .arg(&t.out)
+                .stdout(Stdio::null())
+                .stderr(Stdio::piped())
+                .spawn()
+                .unwrap();
+            std::thread::sleep(Duration::from_millis(ms));
+            let killed = Command::new("kill")
+                .arg(format!("-{sig}"))
+                .arg(child.id().to_string())
+                .status()
+                .unwrap();
+            assert!(killed.success());
+            let o = child.wait_with_output().unwrap();
+            let stderr = String::from_utf8_lossy(&o.stderr);
+            let what = format!("{} with SIG{sig} after {ms} ms", t.args[0]);
+            println!("{what}: exit {:?}", o.status.code());
+            match o.status.code() {
+                Some(c) if c == code => {
+                    interrupted += 1;
+                    let line = stderr
+                        .lines()
+                        .find(|l| l.contains("interrupted by"))
+                        .unwrap_or_else(|| panic!("{what}: no message: {stderr}"));
+                    assert!(line.starts_with("testbench: interrupted by SIG"), "{line}");
+                    assert!(!t.out.exists(), "{what}: {} half-written", t.out.display());
+                }
+                Some(0) => assert!(t.out.exists(), "{what}: done before the signal"),
+                c => panic!("{what}: exit {c:?}: {stderr}"),
+            }
+            assert_eq!(partials(&base), Vec::<String>::new(), "{what}");
+            let _ = std::fs::remove_dir_all(&t.out);
+            let _ = std::fs::remove_file(&t.out);
+        }
+    }
+    // The run and the sweep take far longer than their moments: both signals hit them mid-work.
+    assert!(interrupted >= 4, "{interrupted} of 8 interrupted");
+}
+
+/// Hostile names a mutation gives a robot.
+const NAMES: &[&str] = &[
+    "../../escape",
+    "/etc/passwd",
+    "a/b",
+    ".",
+    "..",
+    ".hidden",
+    "bot #1",
+    "50% <b>&amp;</b>",
+    "x\ny",
+    "é漢字",
+    "C:\\\\win",
+    "-rf",
+];
+
+/// The numbers a mutation puts into a numeric key.
+const VALUES: &[f64] = &[0.0, -1.0, 1e300, -1e300, 1e-300, 1e12, 0.5, 3.0, 1e6];
+
+/// Every numeric key of `doc` as a path of table keys and array indices.
+fn numeric_paths(v: &toml::Value, at: &mut Vec<String>, out: &mut Vec<Vec<String>>) {
+    match v {
+        toml::Value::Table(t) => {
+            for (k, sub) in t {
+                at.push(k.clone());
+                numeric_paths(sub, at, out);
+                at.pop();
+            }
+        }
+        toml::Value::Array(a) => {
+            for (i, sub) in a.iter().enumerate() {
+                at.push(i.to_string());
+                numeric_paths(sub, at, out);
+                at.pop();
+            }
+        }
+        toml::Value::Float(_) | toml::Value::Integer(_) => out.push(at.clone()),
+        _ => {}
+    }
+}
+
+fn at_mut<'a>(v: &'a mut toml::Value, path: &[String]) -> Option<&'a mut toml::Value> {
+    path.iter().try_fold(v, |v, k| match v {
+        toml::Value::Table(t) => t.get_mut(k),
+        toml::Value::Array(a) => a.get_mut(k.parse::<usize>().ok()?),
+        _ => None,
+    })
+}
+
+/// One random mutation of the scenario `doc`, described.
+fn mutate(doc: &mut toml::Value, rng: &mut ChaCha8Rng) -> String {
+    match rng.random_range(0..3) {
+        0 => {
+            // A robot's name, and every leader that names it.
+            let robots = doc["robots"].as_array().map_or(0, Vec::len);
+            let i = rng.random_range(0..robots);
+            let new = NAMES[rng.random_range(0..NAMES.len())].to_string();
+            let old = doc["robots"][i]["name"].as_str().unwrap_or("").to_string();
+            for r in doc["robots"].as_array_mut().into_iter().flatten() {
+                if r.get("leader").and_then(|l| l.as_str()) == Some(old.as_str()) {
+                    r["leader"] = toml::Value::String(new.clone());
+                }
+            }
+            doc["robots"][i]["name"] = toml::Value::String(new.clone());
+            format!("robots[{i}].name = {new:?}")
+        }
+        1 => {
+            let mut paths = Vec::new();
+            numeric_paths(doc, &mut Vec::new(), &mut paths);
+            let p = &paths[rng.random_range(0..paths.len())];
+            let v = VALUES[rng.random_range(0..VALUES.len())];
+            if let Some(slot) = at_mut(doc, p) {
+                *slot = match slot {
+                    toml::Value::Integer(_) => toml::Value::Integer(v as i64),
+                    _ => toml::Value::Float(v),
+                };
+            }
+            format!("{} = {v:e}", p.join("."))
+        }
+        _ => {
+            let mut paths = Vec::new();
+            numeric_paths(doc, &mut Vec::new(), &mut paths);
+            let p = paths[rng.random_range(0..paths.len())].clone();
+            let (last, parent) = p.split_last().unwrap();
+            if let Some(toml::Value::Table(t)) = at_mut(doc, parent) {
+                t.remove(last);
+            }
+            format!("dropped {}", p.join("."))
+        }
+    }
+}
+
+#[test]
+fn mutated_bundled_scenarios_give_a_clear_error_or_a_run_never_a_panic_or_a_file_outside_out() {
+    let cases: usize = std::env::var("HOSTILE_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(16);
+    let seed: u64 = std::env::var("HOSTILE_SEED")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(18);
+    println!("{cases} mutated scenarios from seed {seed} (HOSTILE_CASES, HOSTILE_SEED)");
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut files: Vec<PathBuf> = std::fs::read_dir(common::root().join("models"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| {
+            let n = p.to_string_lossy();
+            n.ends_with(".toml") && !n.ends_with(".design.toml")
+        })
+        .collect();
+    files.sort();
+    let base = fresh("hostile-property");
+    let (mut ran, mut refused) = (0, 0);
+    for case in 0..cases {
+        let file = &files[case % files.len()];
+        let name = file.file_name().unwrap().to_string_lossy().into_owned();
+        let mut doc: toml::Value = toml::from_str(&short(&name, 0.2)).unwrap();
+        let what: Vec<String> = (0..rng.random_range(1..4))
+            .map(|_| mutate(&mut doc, &mut rng))
+            .collect();
+        let dir = base.join(format!("case{case}"));
+        std::fs::create_dir_all(&dir).unwrap();
+        let scenario = dir.join("s.toml");
+        std::fs::write(&scenario, toml::to_string(&doc).unwrap()).unwrap();
+        let before = tree(&base);
+        let out = dir.join("o");
+        let o = testbench()
+            .arg("run")
+            .arg(&scenario)
+            .args(["--plant", "unicycle", "--fmu"])
+            .arg(common::fmu())
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        let (stdout, stderr) = text_of(&o);
+        let shown = format!("case {case} ({name}: {})", what.join(", "));
+        println!("{shown}: exit {:?}", o.status.code());
+        match o.status.code() {
+            Some(0) => {
+                ran += 1;
+                assert!(out.join("summary.json").is_file(), "{shown}");
+            }
+            Some(1) => {
+                refused += 1;
+                assert!(
+                    stderr.contains(&scenario.display().to_string()),
+                    "{shown}: the error names the file: {stderr}"
+                );
+                assert!(!stderr.contains("should not occur"), "{shown}: {stderr}");
+                assert!(!out.exists(), "{shown}: a refused run left its folder");
+            }
+            c => panic!("{shown}: exit {c:?}: {stdout}{stderr}"),
+        }
+        for p in tree(&base).difference(&before) {
+            assert!(
+                p.starts_with(&format!("case{case}/o")),
+                "{shown}: {p} written outside --out"
+            );
+            assert!(!p.contains(".partial-"), "{shown}: {p} left behind");
+        }
+    }
+    println!("{ran} ran, {refused} refused");
+    assert!(ran + refused == cases);
+}
