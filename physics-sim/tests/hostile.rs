@@ -781,3 +781,62 @@ fn mutated_bundled_scenarios_give_a_clear_error_or_a_run_never_a_panic_or_a_file
     println!("{ran} ran, {refused} refused");
     assert!(ran + refused == cases);
 }
+
+/// The packed FMU with its modelDescription.xml's GUID changed (the binary's GUID is its own).
+fn with_other_guid(fmu: &Path, to: &Path) {
+    use std::io::{Read, Write};
+    let mut zin = zip::ZipArchive::new(std::fs::File::open(fmu).unwrap()).unwrap();
+    let mut zout = zip::ZipWriter::new(std::fs::File::create(to).unwrap());
+    let opt = zip::write::SimpleFileOptions::default();
+    let mut changed = false;
+    for i in 0..zin.len() {
+        let mut f = zin.by_index(i).unwrap();
+        let name = f.name().to_string();
+        if f.is_dir() {
+            zout.add_directory(name, opt).unwrap();
+            continue;
+        }
+        let mut bytes = Vec::new();
+        f.read_to_end(&mut bytes).unwrap();
+        if name == "modelDescription.xml" {
+            let text = String::from_utf8(bytes).unwrap();
+            let at = text.find("guid=\"{").expect("a guid attribute") + 7;
+            let mut t = text.clone();
+            // The GUID's first hex digit changed: still a well-formed GUID, not this binary's.
+            let first = &text[at..at + 1];
+            t.replace_range(at..at + 1, if first == "0" { "1" } else { "0" });
+            bytes = t.into_bytes();
+            changed = true;
+        }
+        zout.start_file(name, opt).unwrap();
+        zout.write_all(&bytes).unwrap();
+    }
+    zout.finish().unwrap();
+    assert!(changed);
+}
+
+#[test]
+fn an_fmu_refusing_to_instantiate_is_reported_with_its_own_log_message() {
+    let base = fresh("hostile-guid");
+    let fmu = base.join("other-guid.fmu");
+    with_other_guid(common::fmu(), &fmu);
+    let scenario = base.join("s.toml");
+    std::fs::write(&scenario, short("example2.toml", 0.5)).unwrap();
+    let o = testbench()
+        .arg("run")
+        .arg(&scenario)
+        .arg("--fmu")
+        .arg(&fmu)
+        .arg("--out")
+        .arg(base.join("o"))
+        .output()
+        .unwrap();
+    let (_, stderr) = text_of(&o);
+    assert_eq!(o.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("fmi2Instantiate"), "{stderr}");
+    assert!(
+        stderr.contains("the FMU logged:") && stderr.contains("does not match this binary's GUID"),
+        "the FMU's own reason: {stderr}"
+    );
+    assert!(!base.join("o").exists());
+}
