@@ -711,7 +711,7 @@ fn mutated_bundled_scenarios_give_a_clear_error_or_a_run_never_a_panic_or_a_file
     let cases: usize = std::env::var("HOSTILE_CASES")
         .ok()
         .and_then(|s| s.parse().ok())
-        .unwrap_or(16);
+        .unwrap_or(32);
     let seed: u64 = std::env::var("HOSTILE_SEED")
         .ok()
         .and_then(|s| s.parse().ok())
