@@ -527,6 +527,16 @@ fn sigint_and_sigterm_at_a_random_moment_leave_no_partial_output_and_exit_130_or
     std::fs::write(&mid, short("example2.toml", 60.0)).unwrap();
     let fmu = common::fmu().display().to_string();
     let s = |p: &Path| p.display().to_string();
+    // The cargo build's world library, with its debug information (19 MB): an export then takes
+    // a few seconds, so that the moments below fall inside its work (with the stripped library
+    // of `make world` it is done in a fraction of a second).
+    let lib = common::root().join("target/release/libformation_world.so");
+    assert!(
+        lib.is_file(),
+        "{} is missing: run `make world` (cargo test builds the rlib, not the cdylib)",
+        lib.display()
+    );
+    let lib = s(&lib);
     let targets = [
         Target {
             args: vec![
@@ -558,20 +568,28 @@ fn sigint_and_sigterm_at_a_random_moment_leave_no_partial_output_and_exit_130_or
                 s(&mid),
                 "--fmu".into(),
                 fmu.clone(),
+                "--lib".into(),
+                lib.clone(),
                 "-o".into(),
             ],
             out: base.join("x.ssp"),
-            within: Duration::from_millis(1500),
+            within: Duration::from_millis(1000),
         },
         Target {
-            args: vec!["export-world".into(), s(&mid), "-o".into()],
+            args: vec![
+                "export-world".into(),
+                s(&mid),
+                "--lib".into(),
+                lib.clone(),
+                "-o".into(),
+            ],
             out: base.join("w.fmu"),
-            within: Duration::from_millis(1500),
+            within: Duration::from_millis(1000),
         },
     ];
     let mut interrupted = 0;
     for t in &targets {
-        for (sig, code) in [("INT", 130), ("TERM", 143)] {
+        for (sig, signal, code) in [("INT", libc::SIGINT, 130), ("TERM", libc::SIGTERM, 143)] {
             // After the binary's start-up (its handler is installed first thing in main).
             let ms = rng.random_range(30..t.within.as_millis() as u64);
             let child = testbench()
@@ -582,12 +600,8 @@ fn sigint_and_sigterm_at_a_random_moment_leave_no_partial_output_and_exit_130_or
                 .spawn()
                 .unwrap();
             std::thread::sleep(Duration::from_millis(ms));
-            let killed = Command::new("kill")
-                .arg(format!("-{sig}"))
-                .arg(child.id().to_string())
-                .status()
-                .unwrap();
-            assert!(killed.success());
+            // SAFETY: kill(2) sends a signal to the child this test spawned.
+            assert_eq!(unsafe { libc::kill(child.id() as i32, signal) }, 0);
             let o = child.wait_with_output().unwrap();
             let stderr = String::from_utf8_lossy(&o.stderr);
             let what = format!("{} with SIG{sig} after {ms} ms", t.args[0]);
@@ -610,8 +624,8 @@ fn sigint_and_sigterm_at_a_random_moment_leave_no_partial_output_and_exit_130_or
             let _ = std::fs::remove_file(&t.out);
         }
     }
-    // The run and the sweep take far longer than their moments: both signals hit them mid-work.
-    assert!(interrupted >= 4, "{interrupted} of 8 interrupted");
+    // Each command takes longer than its moments: every signal hits it mid-work.
+    assert_eq!(interrupted, 8, "{interrupted} of 8 interrupted");
 }
 
 /// Hostile names a mutation gives a robot.
