@@ -40,7 +40,7 @@ FMI3_FUNCTIONS = [
     "fmi3SetBoolean", "fmi3SetString", "fmi3SetBinary", "fmi3SetClock",
     "fmi3GetNumberOfVariableDependencies", "fmi3GetVariableDependencies",
     "fmi3GetFMUState", "fmi3SetFMUState", "fmi3FreeFMUState",
-    "fmi3SerializedFMUStateSize", "fmi3SerializeFMUState", "fmi3DeSerializeFMUState",
+    "fmi3SerializedFMUStateSize", "fmi3SerializeFMUState", "fmi3DeserializeFMUState",
     "fmi3GetDirectionalDerivative", "fmi3GetAdjointDerivative",
     "fmi3EnterConfigurationMode", "fmi3ExitConfigurationMode",
     "fmi3GetIntervalDecimal", "fmi3GetIntervalFraction", "fmi3GetShiftDecimal",
