@@ -105,6 +105,15 @@ pub fn initial_dependencies(vr: Vr) -> Vec<Vr> {
             .copied()
             .chain([Vr::VMin, Vr::UMax, Vr::AMax, Vr::OmegaMax])
             .collect(),
+        // The verdict reads every limit (its bits), the offset (e_p) and the envelope's own
+        // parameters.
+        Out::InEnvelope | Out::EnvelopeFlags => k
+            .iter()
+            .chain(&d)
+            .copied()
+            .chain([Vr::VMin, Vr::UMax, Vr::AMax, Vr::OmegaMax])
+            .chain(crate::vars::ENVELOPE_PARAMETERS)
+            .collect(),
     };
     deps.extend_from_slice(vr.output_dependencies().unwrap_or(&[]));
     deps.sort_by_key(|v| *v as usize);
@@ -155,9 +164,19 @@ pub fn start_value(start: &Model, vr: u32) -> Option<f64> {
     Vr::from_raw(vr).and_then(|v| start.get(v))
 }
 
+/// [`info`] for the start values of `start`: the DefaultExperiment's stepSize is the certified
+/// period `h` when the FMU carries one (else [`DEFAULT_STEP_SIZE`]).
+pub fn info_for(start: &Model) -> fmi2pack::ModelInfo<'static> {
+    let mut info = info();
+    if start.envelope.h > 0.0 {
+        info.default_experiment.step_size = start.envelope.h;
+    }
+    info
+}
+
 /// The complete `modelDescription.xml` with the start values of `start` (parameters and inputs).
 pub fn model_description(start: &Model) -> String {
-    fmi2pack::model_description(&info(), |vr| start_value(start, vr))
+    fmi2pack::model_description(&info_for(start), |vr| start_value(start, vr))
 }
 
 /// What the FMI 3.0 description adds to [`info`]: the instantiation token, the K array, the
@@ -177,7 +196,7 @@ pub fn model_description3(start: &Model) -> Result<String, String> {
     let token = instantiation_token();
     let info = fmi2pack::ModelInfo {
         log_categories: &crate::vars::LOG_CATEGORIES3,
-        ..info()
+        ..info_for(start)
     };
     fmi2pack::model_description3(&info, &fmi3_info(&token), |vr| start_value(start, vr))
 }

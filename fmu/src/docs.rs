@@ -28,6 +28,32 @@ is logged in category <code>logEvents</code>);</li>
 active at this evaluation, as a bit set: <code>1</code> = u bounded (<code>||K e||_2 &gt; u_max</code>,
 u scaled onto the circle), <code>2</code> = a clipped to a_max, <code>4</code> = omega clipped to
 omega_max, <code>8</code> = v guard (<code>|v| &lt; v_min</code>, Remark 2); <code>0</code> = none.</p>
+<h2>The envelope</h2>
+<p>A certificate of the designer holds under conditions: the control period <code>h</code>, the
+speed range <code>[speed_min, speed_max]</code>, no command limit engaged, a leader within rho and
+noise inside its box. The FMU carries them as parameters and watches them at every
+<code>{do_step}</code> (with the inputs of the step's start and the step's size). The Boolean output
+<code>in_envelope</code> is true while every condition holds and the measured error has entered its
+set <code>||e_p|| &lt;= e_p_bound + noise_p</code>; the {integer} output <code>envelope_flags</code>
+has one bit per condition, set once it failed at any step since initialization:</p>
+<table>
+<tr><th>bit</th><th>condition failed</th></tr>
+<tr><td>1</td><td>a communication step differed from h (relative 1e-9)</td></tr>
+<tr><td>2</td><td>the speed v was outside [speed_min, speed_max]</td></tr>
+<tr><td>4</td><td>u was bounded by u_max</td></tr>
+<tr><td>8</td><td>a was clipped to a_max</td></tr>
+<tr><td>16</td><td>omega was clipped to omega_max</td></tr>
+<tr><td>32</td><td>the measured error left its set after entering it (noise beyond its box, a leader
+beyond rho, a collision)</td></tr>
+</table>
+<p>The certificate covers the steady state: the speed, limit and error conditions are watched from
+the first instant the measured error is inside its set (a transient is not a violation); the step
+size is watched from the first step. The first failure of each condition is logged once in category
+<code>logEnvelope</code> with its time and values; FMU states, serialization and reset cover the
+flags. A parameter at 0 switches its condition off: <code>h = 0</code> (the step is not watched),
+<code>speed_max = 0</code> (no speed range), <code>e_p_bound = 0</code> (no bound: the error set is
+the plane); the defaults are all 0 (no certificate). An FMU exported with a certificate has
+DefaultExperiment stepSize = h.</p>
 <p>Importer protocol: set the inputs measured at t, read <code>a</code> and <code>omega</code>,
 apply them over [t, t + h], call <code>{do_step}(t, h)</code>. Outputs are direct feedthrough of the
 inputs. Exact partial derivatives are available through {derivatives}.

@@ -3,6 +3,7 @@
 //! [`Model`] (parameters, inputs, time), the once-per-instance report of the v_min guard
 //! (Remark 2), and the outputs of the law (9), (6) evaluated once per change of the inputs.
 
+use crate::law::envelope::{self, Monitor, Verdict};
 use crate::law::{self, Outputs};
 use crate::model::{self, Model};
 use crate::snapshot::Snapshot;
@@ -16,6 +17,8 @@ pub struct FollowerModel {
     pub model: Model,
     /// Whether the first engagement of the v_min guard was logged (kept in the FMU state).
     pub guard_reported: bool,
+    /// The envelope's monitor since initialization (kept in the FMU state).
+    pub monitor: Monitor,
     /// The outputs at the current inputs and time; `None` after a change.
     cache: Option<Outputs>,
 }
@@ -26,8 +29,16 @@ impl FollowerModel {
         FollowerModel {
             model,
             guard_reported: false,
+            monitor: Monitor::new(),
             cache: None,
         }
+    }
+
+    /// The envelope's answer at the current inputs and time (`in_envelope`, `envelope_flags`).
+    pub fn verdict(&mut self, log: &Log) -> Verdict {
+        let out = self.outputs(log);
+        self.monitor
+            .verdict(&self.model.envelope, &self.model.inputs, &out)
     }
 
     /// The outputs at the current inputs and time, evaluated once per change. Reports the first
@@ -144,12 +155,35 @@ impl fmi2cs::Model for FollowerModel {
 
     fn get_integer(&mut self, vr: u32, log: &Log) -> Result<i32, String> {
         let v = vr_of(vr)?;
+        if v == Vr::EnvelopeFlags {
+            return Ok(self.verdict(log).flags);
+        }
         // Every Integer variable is an output (checked by the table's tests).
         model::output_integer(&self.outputs(log), v)
             .ok_or_else(|| format!("`{}` is not an Integer output", v.variable().name))
     }
 
-    fn do_step(&mut self, t: f64, h: f64, _log: &Log) -> Result<(), String> {
+    fn get_boolean(&mut self, vr: u32, log: &Log) -> Result<bool, String> {
+        match vr_of(vr)? {
+            Vr::InEnvelope => Ok(self.verdict(log).in_envelope),
+            v => Err(format!("`{}` is not a Boolean output", v.variable().name)),
+        }
+    }
+
+    fn do_step(&mut self, t: f64, h: f64, log: &Log) -> Result<(), String> {
+        // The commands applied over the step are those of its start: the monitor records that
+        // instant and the step's size, and logs each condition's first failure once.
+        let out = self.outputs(log);
+        let env = self.model.envelope;
+        let new = self.monitor.commit(&env, &self.model.inputs, &out, h);
+        for (bit, _) in envelope::flag::ALL.iter().filter(|(b, _)| new & b != 0) {
+            log.envelope(&format!(
+                "left the envelope at t = {t} s: {} (first failure of this condition; \
+                 envelope_flags = {})",
+                envelope::reason(*bit, &env, &self.model.params, &self.model.inputs, &out, h),
+                self.monitor.flags
+            ));
+        }
         // The law is static: a step only advances the time on which d(t) is evaluated.
         self.model.time = t + h;
         self.cache = None;
@@ -160,12 +194,14 @@ impl fmi2cs::Model for FollowerModel {
         Snapshot {
             model: self.model,
             guard_reported: self.guard_reported,
+            monitor: self.monitor,
         }
     }
 
     fn restore(&mut self, s: &Snapshot) {
         self.model = s.model;
         self.guard_reported = s.guard_reported;
+        self.monitor = s.monitor;
         self.cache = None;
     }
 

@@ -2,6 +2,7 @@
 //! written by value reference. Every write is validated against the variable's [`Rule`], so an
 //! instance never holds a value the law cannot use (NaN, Inf, v_min <= 0, negative bounds).
 
+use crate::law::envelope::Envelope;
 use crate::law::{self, Inputs, Outputs, Params};
 use crate::vars::{Causality, Out, Rule, Vr};
 
@@ -9,6 +10,8 @@ use crate::vars::{Causality, Out, Rule, Vr};
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Model {
     pub params: Params,
+    /// The certificate's envelope (parameters `h` ... `noise_p`; default: no certificate).
+    pub envelope: Envelope,
     pub inputs: Inputs,
     /// The FMU's own time: the start time plus the h of every completed step (docs/fmu.md).
     pub time: f64,
@@ -34,7 +37,7 @@ impl Model {
     /// Where parameter or input `vr` is stored; `None` for an output. The one place that maps a
     /// value reference to its field (adding a parameter or input adds one arm here).
     fn slot_mut(&mut self, vr: Vr) -> Option<&mut f64> {
-        let (p, x) = (&mut self.params, &mut self.inputs);
+        let (p, x, env) = (&mut self.params, &mut self.inputs, &mut self.envelope);
         Some(match vr {
             Vr::K11 => &mut p.k[0][0],
             Vr::K12 => &mut p.k[0][1],
@@ -59,6 +62,11 @@ impl Model {
             Vr::RelVy => &mut x.rel_vy,
             Vr::Theta => &mut x.theta,
             Vr::V => &mut x.v,
+            Vr::H => &mut env.h,
+            Vr::SpeedMin => &mut env.speed_min,
+            Vr::SpeedMax => &mut env.speed_max,
+            Vr::EPBound => &mut env.e_p_bound,
+            Vr::NoiseP => &mut env.noise_p,
             // Outputs have no slot: they are computed by the law.
             Vr::A
             | Vr::Omega
@@ -68,7 +76,9 @@ impl Model {
             | Vr::EVy
             | Vr::U1
             | Vr::U2
-            | Vr::Limited => return None,
+            | Vr::Limited
+            | Vr::InEnvelope
+            | Vr::EnvelopeFlags => return None,
         })
     }
 
@@ -141,16 +151,26 @@ pub fn output(out: &Outputs, vr: Vr) -> Option<f64> {
         Out::EVy => out.e[3],
         Out::U1 => out.u[0],
         Out::U2 => out.u[1],
-        Out::Limited => return None,
+        Out::Limited | Out::InEnvelope | Out::EnvelopeFlags => return None,
     })
 }
 
 /// The value of Integer output `vr` in `out` (`limited`: the law's [`law::Active::bits`]);
-/// `None` if `vr` is not an Integer output.
+/// `None` if `vr` is not an Integer output of the law (`envelope_flags` is the monitor's:
+/// [`crate::follower::FollowerModel::verdict`]).
 pub fn output_integer(out: &Outputs, vr: Vr) -> Option<i32> {
     match vr.out()? {
         Out::Limited => Some(out.active.bits()),
-        Out::A | Out::Omega | Out::EPx | Out::EPy | Out::EVx | Out::EVy | Out::U1 | Out::U2 => None,
+        Out::A
+        | Out::Omega
+        | Out::EPx
+        | Out::EPy
+        | Out::EVx
+        | Out::EVy
+        | Out::U1
+        | Out::U2
+        | Out::InEnvelope
+        | Out::EnvelopeFlags => None,
     }
 }
 
@@ -166,7 +186,7 @@ pub fn jacobian_row(jac: &law::Jacobian, vr: Vr) -> Option<&[f64; law::N_INPUTS]
         Out::U1 => &jac.u[0],
         Out::U2 => &jac.u[1],
         // `limited` is piecewise constant: it has no row (no directional derivative).
-        Out::Limited => return None,
+        Out::Limited | Out::InEnvelope | Out::EnvelopeFlags => return None,
     })
 }
 
@@ -234,8 +254,12 @@ mod tests {
             vec![y.a, y.omega, y.e[0], y.e[1], y.e[2], y.e[3], y.u[0], y.u[1]]
         );
         assert_eq!(output_integer(&y, Vr::Limited), Some(y.active.bits()));
-        // Each output has exactly one getter of its type.
-        for vr in crate::vars::OUTPUTS {
+        // Each output of the law has exactly one getter of its type (the envelope's are the
+        // monitor's).
+        for vr in crate::vars::OUTPUTS
+            .into_iter()
+            .filter(|v| !matches!(v.out(), Some(Out::InEnvelope | Out::EnvelopeFlags)))
+        {
             assert!(
                 output(&y, vr).is_some() != output_integer(&y, vr).is_some(),
                 "{vr:?}"

@@ -1,7 +1,7 @@
 //! The FMU state of `fmi2GetFMUstate` and its serialized form.
 //!
 //! The state is the instance's [`Model`] (parameters, inputs, time) plus whether the v_min guard
-//! was already reported. The serialized form is position-independent (no pointers, fixed
+//! was already reported and the envelope's [`Monitor`]. The serialized form is position-independent (no pointers, fixed
 //! little-endian layout) and versioned, so it can be restored in another instance or process:
 //!
 //! | bytes | content |
@@ -12,13 +12,17 @@
 //! | 4 | number n of stored values, u32 |
 //! | 8 | time, f64 |
 //! | 8 n | the parameters and inputs in value-reference order, f64 |
-//! | 1 | flags: bit 0 = guard already reported |
+//! | 1 | flags: bit 0 = guard already reported, bit 1 = the error has entered its set, bit 2 = the last step had the certified size |
+//! | 4 | `envelope_flags` of the committed steps, i32 (bits of `formation_law::envelope::flag`) |
+//!
+//! Version 2 added the monitor (bits 1-2 and `envelope_flags`); version 1 states are refused.
 
+use crate::law::envelope::{Monitor, flag};
 use crate::model::{InvalidValue, Model};
 use crate::vars::{Causality, VARIABLES};
 
 /// The serialized format's version.
-pub const VERSION: u32 = 1;
+pub const VERSION: u32 = 2;
 const MAGIC: &[u8; 8] = b"FFSTATE\0";
 const GUID_LEN: usize = 38;
 
@@ -27,6 +31,7 @@ const GUID_LEN: usize = 38;
 pub struct Snapshot {
     pub model: Model,
     pub guard_reported: bool,
+    pub monitor: Monitor,
 }
 
 /// Why a byte string is not a state of this FMU.
@@ -48,7 +53,7 @@ fn stored() -> impl Iterator<Item = &'static crate::vars::Variable> {
 
 /// The size of the serialized form.
 pub fn serialized_size() -> usize {
-    MAGIC.len() + 4 + GUID_LEN + 4 + 8 + 8 * stored().count() + 1
+    MAGIC.len() + 4 + GUID_LEN + 4 + 8 + 8 * stored().count() + 1 + 4
 }
 
 impl Snapshot {
@@ -64,7 +69,13 @@ impl Snapshot {
             let value = self.model.get(v.vr).unwrap_or(f64::NAN);
             out.extend_from_slice(&value.to_le_bytes());
         }
-        out.push(u8::from(self.guard_reported));
+        let m = self.monitor;
+        out.push(
+            u8::from(self.guard_reported)
+                | (u8::from(m.entered) << 1)
+                | (u8::from(m.last_step_held) << 2),
+        );
+        out.extend_from_slice(&m.flags.to_le_bytes());
         debug_assert_eq!(out.len(), serialized_size());
         out
     }
@@ -114,12 +125,24 @@ impl Snapshot {
         }
         model.validate()?;
         let flags = r.take::<1>()[0];
-        if flags > 1 {
+        if flags > 7 {
             return bad(format!("unknown flags {flags:#04x}"));
+        }
+        let envelope_flags = i32::from_le_bytes(r.take::<4>());
+        let known = flag::ALL.iter().fold(0, |acc, (b, _)| acc | b);
+        if envelope_flags & !known != 0 {
+            return bad(format!(
+                "envelope_flags {envelope_flags:#x} has bits outside the conditions {known:#x}"
+            ));
         }
         Ok(Snapshot {
             model,
             guard_reported: flags & 1 == 1,
+            monitor: Monitor {
+                flags: envelope_flags,
+                entered: flags & 2 == 2,
+                last_step_held: flags & 4 == 4,
+            },
         })
     }
 }
@@ -154,6 +177,11 @@ mod tests {
         Snapshot {
             model,
             guard_reported: true,
+            monitor: Monitor {
+                flags: flag::STEP | flag::ERROR,
+                entered: true,
+                last_step_held: false,
+            },
         }
     }
 
@@ -171,9 +199,13 @@ mod tests {
         let reason = |b: &[u8]| Snapshot::decode(b).unwrap_err().to_string();
         assert!(reason(&bytes[..bytes.len() - 1]).contains("bytes"));
         assert!(reason(b"garbage").contains("magic"));
-        let mut v2 = bytes.clone();
-        v2[8] = 2;
-        assert!(reason(&v2).contains("format version 2"));
+        let mut v1 = bytes.clone();
+        v1[8] = 1;
+        assert!(reason(&v1).contains("format version 1"));
+        let mut unknown_bit = bytes.clone();
+        let n = unknown_bit.len();
+        unknown_bit[n - 4..].copy_from_slice(&64i32.to_le_bytes());
+        assert!(reason(&unknown_bit).contains("envelope_flags 0x40"));
         let mut g = bytes.clone();
         g[13] ^= 1;
         assert!(reason(&g).contains("GUID"));

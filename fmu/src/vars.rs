@@ -39,10 +39,20 @@ pub enum Vr {
     U2,
     /// The Integer output `limited`: the bit set [`crate::law::Active::bits`].
     Limited,
+    // The envelope (`formation_law::envelope`), appended so the value references above stay.
+    H,
+    SpeedMin,
+    SpeedMax,
+    EPBound,
+    NoiseP,
+    /// The Boolean output `in_envelope`.
+    InEnvelope,
+    /// The Integer output `envelope_flags`.
+    EnvelopeFlags,
 }
 
 /// The outputs, one variant each (the Real outputs in value-reference order, then the Integer
-/// `limited`); [`Vr::out`] maps a value reference to one.
+/// `limited`, then the envelope's); [`Vr::out`] maps a value reference to one.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Out {
     A,
@@ -54,6 +64,8 @@ pub enum Out {
     U1,
     U2,
     Limited,
+    InEnvelope,
+    EnvelopeFlags,
 }
 
 /// The gain K of (9) row by row: `K[i][j]` is the value reference of `K[i+1,j+1]`.
@@ -157,7 +169,7 @@ impl Variable {
         let variability = match (self.causality, self.ty) {
             (Causality::Parameter, _) => fmi2cs::Variability::Fixed,
             (_, VarType::Real) => fmi2cs::Variability::Continuous,
-            (_, VarType::Integer) => fmi2cs::Variability::Discrete,
+            (_, VarType::Integer | VarType::Boolean) => fmi2cs::Variability::Discrete,
         };
         let min = match self.causality {
             Causality::Parameter => self.rule.xml_min(),
@@ -188,7 +200,8 @@ pub static SCALARS: [fmi2cs::Variable; N_VARIABLES] = {
 };
 
 /// The SI units used, with their base-unit exponents (kg, m, s, rad) for `UnitDefinitions`.
-pub const UNITS: [(&str, [i32; 4]); 7] = [
+pub const UNITS: [(&str, [i32; 4]); 8] = [
+    ("s", [0, 0, 1, 0]),
     ("m", [0, 1, 0, 0]),
     ("m/s", [0, 1, -1, 0]),
     ("m/s2", [0, 1, -2, 0]),
@@ -222,7 +235,7 @@ use Causality::{Input, Output, Parameter};
 use Rule::{Finite, NonNegative, Positive};
 
 /// Number of variables.
-pub const N_VARIABLES: usize = 32;
+pub const N_VARIABLES: usize = 39;
 
 /// The variables, indexed by value reference. Start values are not here: they are the defaults
 /// of [`crate::law::Params`] and [`crate::law::Inputs`], read through [`crate::model::Model`].
@@ -486,13 +499,75 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
                       u scaled onto the circle), 2 = a clipped to a_max, 4 = omega clipped to omega_max, \
                       8 = v guard (|v| < v_min, Remark 2); 0 = none",
     },
+    var(
+        Vr::H,
+        names::H,
+        Parameter,
+        "s",
+        NonNegative,
+        "Envelope: the control period h the sampled-loop certificate holds for; a doStep of another size sets envelope_flags bit 1 (default 0: no certified period, the step is not watched)",
+    ),
+    var(
+        Vr::SpeedMin,
+        names::SPEED_MIN,
+        Parameter,
+        "m/s",
+        Finite,
+        "Envelope: the lowest speed v the certificate assumed (the actuator check's speed_min; v_min stays the law's own floor); v below it sets bit 2 (default 0)",
+    ),
+    var(
+        Vr::SpeedMax,
+        names::SPEED_MAX,
+        Parameter,
+        "m/s",
+        NonNegative,
+        "Envelope: the highest speed v the certificate assumed; v above it sets bit 2 (default 0: no speed range is watched)",
+    ),
+    var(
+        Vr::EPBound,
+        names::E_P_BOUND,
+        Parameter,
+        "m",
+        NonNegative,
+        "Envelope: the certified bound on the true steady-state ||e_p|| (the sampled-loop bound at h, else the continuous one); the measured error leaving ||e_p|| <= e_p_bound + noise_p after entering it sets bit 32 (default 0: no bound, the error set is the plane)",
+    ),
+    var(
+        Vr::NoiseP,
+        names::NOISE_P,
+        Parameter,
+        "m",
+        NonNegative,
+        "Envelope: the largest ||n_p|| of the position-noise box (its corner), widening the error set (default 0)",
+    ),
+    Variable {
+        vr: Vr::InEnvelope,
+        name: names::IN_ENVELOPE,
+        causality: Output,
+        ty: VarType::Boolean,
+        unit: "",
+        rule: Finite,
+        description: "Every condition of the envelope holds at this instant and the measured error has entered its set (false during the transient); see envelope_flags",
+    },
+    Variable {
+        vr: Vr::EnvelopeFlags,
+        name: names::ENVELOPE_FLAGS,
+        causality: Output,
+        ty: VarType::Integer,
+        unit: "",
+        rule: Finite,
+        description: "Bit set of the envelope's conditions that failed at any step since initialization: 1 = step size != h, 2 = speed outside [speed_min, speed_max], 4 = u bounded by u_max, 8 = a clipped to a_max, 16 = omega clipped to omega_max, 32 = measured error left its set; speed, limits and error are watched from the first instant the error is inside its set, the step from the first step; 0 = none",
+    },
 ];
 
 /// The inputs in the order of [`crate::law::Jacobian`]'s rows.
 pub const INPUTS: [Vr; 6] = [Vr::RelX, Vr::RelY, Vr::RelVx, Vr::RelVy, Vr::Theta, Vr::V];
 
-/// Every output (Real and Integer) in the order of [`VARIABLES`].
-pub const OUTPUTS: [Vr; 9] = [
+/// The envelope's parameters, in the order of [`crate::law::envelope::Envelope`]'s fields.
+pub const ENVELOPE_PARAMETERS: [Vr; 5] =
+    [Vr::H, Vr::SpeedMin, Vr::SpeedMax, Vr::EPBound, Vr::NoiseP];
+
+/// Every output (Real, Integer and Boolean) in the order of [`VARIABLES`].
+pub const OUTPUTS: [Vr; 11] = [
     Vr::A,
     Vr::Omega,
     Vr::EPx,
@@ -502,6 +577,8 @@ pub const OUTPUTS: [Vr; 9] = [
     Vr::U1,
     Vr::U2,
     Vr::Limited,
+    Vr::InEnvelope,
+    Vr::EnvelopeFlags,
 ];
 
 /// The Real outputs (read with `fmi2GetReal`) in the order of [`VARIABLES`].
@@ -548,6 +625,8 @@ impl Vr {
             // u bounded through the measurements, a clipped also through theta, omega clipped
             // and the v guard through theta and v.
             Out::Omega | Out::Limited => &INPUTS,
+            // The envelope's verdict reads v (speed), the limits (all inputs) and e_p.
+            Out::InEnvelope | Out::EnvelopeFlags => &INPUTS,
         })
     }
 
@@ -565,6 +644,8 @@ impl Vr {
             Vr::U1 => Out::U1,
             Vr::U2 => Out::U2,
             Vr::Limited => Out::Limited,
+            Vr::InEnvelope => Out::InEnvelope,
+            Vr::EnvelopeFlags => Out::EnvelopeFlags,
             // Parameters and inputs.
             Vr::K11
             | Vr::K12
@@ -588,7 +669,12 @@ impl Vr {
             | Vr::RelVx
             | Vr::RelVy
             | Vr::Theta
-            | Vr::V => return None,
+            | Vr::V
+            | Vr::H
+            | Vr::SpeedMin
+            | Vr::SpeedMax
+            | Vr::EPBound
+            | Vr::NoiseP => return None,
         })
     }
 }
@@ -602,7 +688,7 @@ pub fn by_name(name: &str) -> Option<&'static Variable> {
 pub use fmi2cs::LogCategory;
 
 /// Names and descriptions of [`LogCategory`], in its order.
-pub const LOG_CATEGORIES: [(&str, &str); 3] = [
+pub const LOG_CATEGORIES: [(&str, &str); 4] = [
     (
         "logEvents",
         "Mode changes, the resource location, the first engagement of the v_min guard (Remark 2)",
@@ -615,11 +701,15 @@ pub const LOG_CATEGORIES: [(&str, &str); 3] = [
         "logStatusError",
         "Messages of calls that return fmi2Error: illegal call sequences, bad arguments, rejected values",
     ),
+    (
+        "logEnvelope",
+        "The first failure of each condition of the envelope (envelope_flags), once each, with its time and values",
+    ),
 ];
 
 /// [`LOG_CATEGORIES`] as the FMI 3.0 description declares them (the same names; the statuses
 /// are FMI 3.0's).
-pub const LOG_CATEGORIES3: [(&str, &str); 3] = [
+pub const LOG_CATEGORIES3: [(&str, &str); 4] = [
     LOG_CATEGORIES[0],
     (
         "logStatusWarning",
@@ -629,6 +719,7 @@ pub const LOG_CATEGORIES3: [(&str, &str); 3] = [
         "logStatusError",
         "Messages of calls that return fmi3Error: illegal call sequences, bad arguments, rejected values",
     ),
+    LOG_CATEGORIES[3],
 ];
 
 #[cfg(test)]
@@ -659,7 +750,7 @@ mod tests {
                     v.name,
                     v.unit
                 ),
-                VarType::Integer => assert_eq!(v.unit, "", "{}", v.name),
+                VarType::Integer | VarType::Boolean => assert_eq!(v.unit, "", "{}", v.name),
             }
             assert_eq!(by_name(v.name).map(|w| w.vr), Some(v.vr));
         }
@@ -681,6 +772,7 @@ mod tests {
                 .filter(|v| v.variable().ty == VarType::Real)
                 .eq(REAL_OUTPUTS)
         );
+        assert!(of(Causality::Parameter).skip(17).eq(ENVELOPE_PARAMETERS));
         // Inputs and parameters are Real: the model stores them as f64.
         for v in VARIABLES {
             if v.causality != Causality::Output {
@@ -693,7 +785,7 @@ mod tests {
                 v.causality == Causality::Output
             );
             // Vr::out and the table's causality tell the outputs the same way; the Integer
-            // output is `limited` and only it.
+            // outputs are `limited` and `envelope_flags`, the Boolean one `in_envelope`.
             assert_eq!(
                 v.vr.out().is_some(),
                 v.causality == Causality::Output,
@@ -701,8 +793,14 @@ mod tests {
                 v.name
             );
             assert_eq!(
-                v.vr.out() == Some(Out::Limited),
+                matches!(v.vr.out(), Some(Out::Limited | Out::EnvelopeFlags)),
                 v.ty == VarType::Integer,
+                "{}",
+                v.name
+            );
+            assert_eq!(
+                v.vr.out() == Some(Out::InEnvelope),
+                v.ty == VarType::Boolean,
                 "{}",
                 v.name
             );
@@ -715,9 +813,15 @@ mod tests {
         // which constant goes with which causality, so the SSP writer and the testbench, which
         // use the arrays, wire the same variables as the model description declares.
         let of = |c| with_causality(c).map(|v| v.name);
-        assert!(of(Causality::Parameter).eq(names::PARAMETERS));
+        assert!(
+            of(Causality::Parameter).eq(names::PARAMETERS
+                .into_iter()
+                .chain(names::ENVELOPE_PARAMETERS))
+        );
         assert!(of(Causality::Input).eq(names::INPUTS));
-        assert!(of(Causality::Output).eq(names::OUTPUTS));
+        assert!(
+            of(Causality::Output).eq(names::OUTPUTS.into_iter().chain(names::ENVELOPE_OUTPUTS))
+        );
         assert!(
             REAL_OUTPUTS
                 .iter()

@@ -175,8 +175,8 @@ struct InstantiateArgs {
     logging_on: bool,
 }
 
-/// `fmi2Get/SetBoolean`, `fmi2Get/SetString`: types this FMU has no variables of.
-#[derive(Debug, Clone, Copy)]
+/// `fmi2Get/SetBoolean` (the one Boolean, `in_envelope`, is an output), `fmi2Get/SetString` (no variables).
+#[derive(Debug, Clone, Copy, PartialEq)]
 enum Absent {
     GetBoolean,
     SetBoolean,
@@ -450,7 +450,7 @@ fn corrupt() -> impl Strategy<Value = Corrupt> {
 
 fn categories() -> impl Strategy<Value = Result<Vec<Option<&'static str>>, usize>> {
     let name = prop_oneof![
-        12 => prop::sample::select(vec!["logEvents", "logStatusWarning", "logStatusError"]).prop_map(Some),
+        12 => prop::sample::select(vec!["logEvents", "logStatusWarning", "logStatusError", "logEnvelope"]).prop_map(Some),
         1 => Just(Some("logAll")),
         1 => Just(None),
     ];
@@ -555,7 +555,7 @@ mod allowed {
 }
 
 /// The number of variables: value references 0..N_VARS (docs/fmu.md's table).
-const N_VARS: u32 = 32;
+const N_VARS: u32 = 39;
 
 fn variable(vr: u32) -> Option<&'static fmu::vars::Variable> {
     VARIABLES.get(vr as usize)
@@ -567,6 +567,7 @@ fn value_ok(name: &str, x: f64) -> bool {
         && match name {
             "v_min" => x > 0.0,
             "lambda_d" | "u_max" | "a_max" | "omega_max" => x >= 0.0,
+            "h" | "speed_max" | "e_p_bound" | "noise_p" => x >= 0.0,
             _ => true,
         }
 }
@@ -582,7 +583,8 @@ fn stored(vr: u32) -> bool {
     variable(vr).is_some_and(|v| v.causality != Causality::Output)
 }
 
-/// The serialized layout of docs/fmu.md: magic 8, version 4, GUID 38, count 4, time 8, values.
+/// The serialized layout of docs/fmu.md: magic 8, version 4, GUID 38, count 4, time 8, values,
+/// flags 1, envelope_flags 4.
 const TIME_AT: usize = 8 + 4 + 38 + 4;
 const VALUES_AT: usize = TIME_AT + 8;
 
@@ -591,7 +593,7 @@ fn n_stored() -> usize {
 }
 
 fn serialized_len() -> usize {
-    VALUES_AT + 8 * n_stored() + 1
+    VALUES_AT + 8 * n_stored() + 1 + 4
 }
 
 /// The model's view of one live instance.
@@ -602,8 +604,8 @@ struct Model {
     mode: Mode,
     now: Snap,
     stop: Option<f64>,
-    /// logEvents, logStatusWarning, logStatusError.
-    enabled: [bool; 3],
+    /// logEvents, logStatusWarning, logStatusError, logEnvelope.
+    enabled: [bool; 4],
     states: BTreeMap<usize, Snap>,
 }
 
@@ -831,7 +833,12 @@ impl<'a> World<'a> {
             }
         }
         for m in &log {
-            let declared = ["logEvents", "logStatusWarning", "logStatusError"];
+            let declared = [
+                "logEvents",
+                "logStatusWarning",
+                "logStatusError",
+                "logEnvelope",
+            ];
             expect!(
                 declared.contains(&m.category.as_str()),
                 "undeclared category in {m:?}"
@@ -904,7 +911,12 @@ impl<'a> World<'a> {
                     let Ok(names) = categories else {
                         return Ok(ERROR);
                     };
-                    let declared = ["logEvents", "logStatusWarning", "logStatusError"];
+                    let declared = [
+                        "logEvents",
+                        "logStatusWarning",
+                        "logStatusError",
+                        "logEnvelope",
+                    ];
                     let mut picked = Vec::new();
                     for name in names {
                         match name.and_then(|n| declared.iter().position(|&d| d == n)) {
@@ -913,7 +925,7 @@ impl<'a> World<'a> {
                         }
                     }
                     if picked.is_empty() {
-                        m.enabled = [*on; 3];
+                        m.enabled = [*on; 4];
                     }
                     for i in picked {
                         m.enabled[i] = *on;
@@ -1097,8 +1109,17 @@ impl<'a> World<'a> {
                         return Ok(ERROR);
                     }
                     if got == OK {
-                        for &x in &out {
-                            expect!((0..16).contains(&x), "limited = {x} is not a 4-bit set");
+                        for (&vr, &x) in vrs.iter().zip(&out) {
+                            // limited: 4 bits; envelope_flags: the envelope's 6.
+                            let n = if vr == fmu::vars::Vr::Limited.raw() {
+                                4
+                            } else {
+                                6
+                            };
+                            expect!(
+                                (0..1 << n).contains(&x),
+                                "vr {vr} = {x} is not a {n}-bit set"
+                            );
                         }
                     }
                     Ok(OK)
@@ -1159,7 +1180,16 @@ impl<'a> World<'a> {
                         ),
                     }
                 };
-                let expect = self.check(comp, modes, |_| Ok(if n == 0 { OK } else { ERROR }))?;
+                // The one Boolean variable, in_envelope, is an output: it can be read, never set.
+                let readable = *which == Absent::GetBoolean
+                    && !*null_vr
+                    && !*null_value
+                    && vrs
+                        .iter()
+                        .all(|&vr| variable(vr).is_some_and(|v| v.ty == VarType::Boolean));
+                let expect = self.check(comp, modes, |_| {
+                    Ok(if n == 0 || readable { OK } else { ERROR })
+                })?;
                 (function, got, expect)
             }
             Call::GetFmuState { c, slot } => {
@@ -1600,7 +1630,7 @@ impl<'a> World<'a> {
                     mode: Instantiated,
                     now: start_snap(),
                     stop: None,
-                    enabled: [a.logging_on, true, true],
+                    enabled: [a.logging_on, true, true, a.logging_on],
                     states: BTreeMap::new(),
                 },
             );

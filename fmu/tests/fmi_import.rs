@@ -164,6 +164,13 @@ fn model_description_agrees_with_the_table() {
                     Some(fmi::fmi2::schema::Variability::Discrete)
                 );
             }
+            (fmi::fmi2::schema::ScalarVariableElement::Boolean(b), VarType::Boolean) => {
+                assert_eq!(b.start, None, "{}", v.name);
+                assert_eq!(
+                    sv.variability,
+                    Some(fmi::fmi2::schema::Variability::Discrete)
+                );
+            }
             (elem, ty) => panic!("{}: element {elem:?}, table says {ty:?}", v.name),
         }
         // Found by name, as physics-sim does.

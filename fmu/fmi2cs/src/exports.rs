@@ -477,7 +477,7 @@ pub unsafe fn set_integer<M: Model>(
     })
 }
 
-/// Get/set of a type the layer hosts no variables of (Boolean, String): fine for nvr = 0, an
+/// Get/set of a type the layer hosts no variables of (String): fine for nvr = 0, an
 /// error naming the first value reference otherwise. Only the pointers' nullness is looked at.
 ///
 /// # Safety
@@ -519,17 +519,40 @@ unsafe fn no_variables_of_type<M: Model, T>(
 }
 
 /// # Safety
-/// See the module's safety contract: `vr` and `value` point to `nvr` elements each.
+/// See the module's safety contract: `vr` points to `nvr` value references, `value` to `nvr`
+/// writable `fmi2Boolean`s.
 pub unsafe fn get_boolean<M: Model>(
     c: Component,
     vr: *const ValueReference,
     nvr: usize,
     value: *mut Boolean,
 ) -> Status {
-    // SAFETY: forwarded with this function's contract.
-    unsafe {
-        no_variables_of_type::<M, _>(c, "fmi2GetBoolean", mask::GET, "Boolean", vr, nvr, value)
-    }
+    const F: &str = "fmi2GetBoolean";
+    with_instance::<M>(c, F, mask::GET, |inst| {
+        // SAFETY: vr points to nvr value references (this function's contract).
+        let Some(vrs) = (unsafe { slice(vr, nvr) }) else {
+            return null(inst, F, "vr[]");
+        };
+        // SAFETY: value points to nvr writable booleans (this function's contract).
+        let Some(values) = (unsafe { slice_mut(value, nvr) }) else {
+            return null(inst, F, "value[]");
+        };
+        // Check every value reference first: a rejected call writes nothing.
+        for (i, &raw) in vrs.iter().enumerate() {
+            if let Err(status) = resolve(inst, F, i, raw, VarType::Boolean) {
+                return status;
+            }
+        }
+        let mut got = Vec::with_capacity(nvr);
+        for (i, &raw) in vrs.iter().enumerate() {
+            match inst.model.get_boolean(raw, &inst.log) {
+                Ok(x) => got.push(if x { TRUE } else { FALSE }),
+                Err(e) => return inst.error(&format!("{F}: vr[{i}] = {raw}: {e}")),
+            }
+        }
+        values.copy_from_slice(&got);
+        OK
+    })
 }
 
 /// # Safety
@@ -552,18 +575,31 @@ pub unsafe fn set_boolean<M: Model>(
     nvr: usize,
     value: *const Boolean,
 ) -> Status {
-    // SAFETY: forwarded with this function's contract.
-    unsafe {
-        no_variables_of_type::<M, _>(
-            c,
-            "fmi2SetBoolean",
-            mask::SET_OTHER,
-            "Boolean",
-            vr,
-            nvr,
-            value,
-        )
-    }
+    const F: &str = "fmi2SetBoolean";
+    with_instance::<M>(c, F, mask::SET_OTHER, |inst| {
+        // SAFETY: vr points to nvr value references (this function's contract).
+        let Some(vrs) = (unsafe { slice(vr, nvr) }) else {
+            return null(inst, F, "vr[]");
+        };
+        // Every value reference is checked before a value is read (as fmi2SetInteger does).
+        for (i, &raw) in vrs.iter().enumerate() {
+            let var = match resolve(inst, F, i, raw, VarType::Boolean) {
+                Ok(var) => var,
+                Err(status) => return status,
+            };
+            if let Err(status) = settable(inst, F, var) {
+                return status;
+            }
+        }
+        // SAFETY: value points to nvr booleans (this function's contract).
+        let Some(values) = (unsafe { slice(value, nvr) }) else {
+            return null(inst, F, "value[]");
+        };
+        for (&raw, &x) in vrs.iter().zip(values) {
+            inst.model.set_boolean(raw, x != FALSE);
+        }
+        OK
+    })
 }
 
 /// # Safety

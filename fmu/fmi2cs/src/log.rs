@@ -13,13 +13,17 @@ pub enum LogCategory {
     Warning = 1,
     /// fmi2Error messages: illegal call sequences, bad arguments, rejected values.
     Error = 2,
+    /// The first failure of each condition of the certificate's envelope
+    /// (`formation_law::envelope`), logged once per condition with its time and values.
+    Envelope = 3,
 }
 
 impl LogCategory {
-    pub const ALL: [LogCategory; 3] = [
+    pub const ALL: [LogCategory; 4] = [
         LogCategory::Events,
         LogCategory::Warning,
         LogCategory::Error,
+        LogCategory::Envelope,
     ];
 
     /// The category's name in the model description.
@@ -28,6 +32,7 @@ impl LogCategory {
             LogCategory::Events => "logEvents",
             LogCategory::Warning => "logStatusWarning",
             LogCategory::Error => "logStatusError",
+            LogCategory::Envelope => "logEnvelope",
         }
     }
 
@@ -64,7 +69,7 @@ pub struct Log {
     sink: Sink,
     env: *mut c_void,
     /// Per [`LogCategory`]: whether its messages reach the logger.
-    enabled: [bool; 3],
+    enabled: [bool; 4],
 }
 
 impl Log {
@@ -75,7 +80,7 @@ impl Log {
             name,
             sink: Sink::Fmi2(logger),
             env,
-            enabled: [logging_on, true, true],
+            enabled: [logging_on, true, true, logging_on],
         }
     }
 
@@ -85,7 +90,7 @@ impl Log {
             name,
             sink: Sink::Fmi3(callback),
             env,
-            enabled: [logging_on, true, true],
+            enabled: [logging_on, true, true, logging_on],
         }
     }
 
@@ -125,6 +130,12 @@ impl Log {
         self.log(OK, LogCategory::Events, message);
     }
 
+    /// Logs `message` in category logEnvelope (status OK: leaving the envelope is a fact about
+    /// the run, not an error of the call).
+    pub fn envelope(&self, message: &str) {
+        self.log(OK, LogCategory::Envelope, message);
+    }
+
     /// Enables or disables categories (all when `names` is empty). Unknown names are rejected
     /// before anything changes.
     pub fn set_debug_logging(&mut self, on: bool, names: &[&str]) -> Result<(), String> {
@@ -142,7 +153,7 @@ impl Log {
             }
         }
         if picked.is_empty() {
-            self.enabled = [on; 3];
+            self.enabled = [on; 4];
         } else {
             for c in picked {
                 self.enabled[c as usize] = on;

@@ -50,12 +50,13 @@ impl Variability {
 }
 
 /// The FMI 2.0 type of a variable (its element in `ModelVariables`, its `fmi2Get*` function).
-/// The layer hosts Real and Integer variables; `fmi2Get/SetBoolean` and `fmi2Get/SetString`
-/// reject every value reference.
+/// The layer hosts Real, Integer and Boolean variables; `fmi2Get/SetString` reject every value
+/// reference.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum VarType {
     Real,
     Integer,
+    Boolean,
 }
 
 impl VarType {
@@ -64,6 +65,7 @@ impl VarType {
         match self {
             VarType::Real => "Real",
             VarType::Integer => "Integer",
+            VarType::Boolean => "Boolean",
         }
     }
 }
@@ -204,6 +206,15 @@ pub trait Model: Clone + Sized + 'static {
 
     /// Stores a value [`Model::check_integer`] accepted.
     fn set_integer(&mut self, _vr: u32, _value: i32) {}
+
+    /// The value of Boolean variable `vr`.
+    fn get_boolean(&mut self, vr: u32, _log: &Log) -> Result<bool, String> {
+        Err(format!("Boolean variable {vr} has no value"))
+    }
+
+    /// Stores a value for the Boolean parameter or input `vr` (default: nothing to store; a
+    /// model with settable Booleans overrides it).
+    fn set_boolean(&mut self, _vr: u32, _value: bool) {}
 
     /// Whether a communication step of `h` (finite, > 0) is one this model can take; e.g. a
     /// model with an inner fixed step refuses an `h` that is not a whole multiple of it. A

@@ -625,8 +625,85 @@ pub unsafe fn set_int32<M: Model>(
     })
 }
 
+/// # Safety
+/// See the module's safety contract: `vr` points to `nvr` value references, `values` to
+/// `n_values` writable `bool`s.
+pub unsafe fn get_boolean<M: Model>(
+    c: Instance,
+    vr: *const ValueReference,
+    nvr: usize,
+    values: *mut Boolean,
+    n_values: usize,
+) -> Status {
+    const F: &str = "fmi3GetBoolean";
+    with_instance::<M>(c, F, mask::GET, |inst| {
+        // SAFETY: as this function's contract says.
+        let vrs = match unsafe { value_references(inst, F, vr, nvr) } {
+            Ok(v) => v,
+            Err(s) => return s,
+        };
+        // SAFETY: values points to n_values writable booleans (this function's contract).
+        let Some(out) = (unsafe { slice_mut(values, n_values) }) else {
+            return null(inst, F, "values[]");
+        };
+        let vars: Vec<Variable3> = match resolve_all(inst, F, vrs, VarType::Boolean, n_values) {
+            Ok(v) => v.into_iter().cloned().collect(),
+            Err(s) => return s,
+        };
+        // `time` is a Float64: resolve_all has refused it here.
+        get_values(
+            inst,
+            F,
+            &vars,
+            out,
+            |m, e, log| m.get_boolean(e, log),
+            |_| false,
+        )
+    })
+}
+
+/// # Safety
+/// See the module's safety contract: `vr` points to `nvr` value references, `values` to
+/// `n_values` `bool`s.
+pub unsafe fn set_boolean<M: Model>(
+    c: Instance,
+    vr: *const ValueReference,
+    nvr: usize,
+    values: *const Boolean,
+    n_values: usize,
+) -> Status {
+    const F: &str = "fmi3SetBoolean";
+    with_instance::<M>(c, F, mask::SET, |inst| {
+        // SAFETY: as this function's contract says.
+        let vrs = match unsafe { value_references(inst, F, vr, nvr) } {
+            Ok(v) => v,
+            Err(s) => return s,
+        };
+        let vars = match resolve_all(inst, F, vrs, VarType::Boolean, n_values) {
+            Ok(v) => v,
+            Err(s) => return s,
+        };
+        if let Err(s) = settable_all(inst, F, &vars) {
+            return s;
+        }
+        let vars: Vec<Variable3> = vars.into_iter().cloned().collect();
+        // SAFETY: values points to n_values booleans (this function's contract).
+        let Some(values) = (unsafe { slice(values, n_values) }) else {
+            return null(inst, F, "values[]");
+        };
+        set_values(
+            inst,
+            F,
+            &vars,
+            values,
+            |_, _, _| Ok(()),
+            |m, e, x| m.set_boolean(e, x),
+        )
+    })
+}
+
 /// Get/set of a type the layer hosts no variables of (Float32, the other integer types,
-/// Boolean, String, Binary): fine for `nvr = 0` and `n_values = 0`, an error naming the first
+/// String, Binary): fine for `nvr = 0` and `n_values = 0`, an error naming the first
 /// value reference otherwise. Only the pointers' nullness is looked at.
 ///
 /// # Safety

@@ -336,6 +336,50 @@ macro_rules! export_fmi3 {
             }
         }
 
+        /// # Safety
+        /// See the safety contract of `fmi3cs::exports`.
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi3GetBoolean(
+            instance: __Instance,
+            value_references: *const __Vr,
+            n_value_references: usize,
+            values: *mut __Boolean,
+            n_values: usize,
+        ) -> __Status {
+            // SAFETY: forwarded with this function's contract.
+            unsafe {
+                $crate::exports::get_boolean::<$model>(
+                    instance,
+                    value_references,
+                    n_value_references,
+                    values,
+                    n_values,
+                )
+            }
+        }
+
+        /// # Safety
+        /// See the safety contract of `fmi3cs::exports`.
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi3SetBoolean(
+            instance: __Instance,
+            value_references: *const __Vr,
+            n_value_references: usize,
+            values: *const __Boolean,
+            n_values: usize,
+        ) -> __Status {
+            // SAFETY: forwarded with this function's contract.
+            unsafe {
+                $crate::exports::set_boolean::<$model>(
+                    instance,
+                    value_references,
+                    n_value_references,
+                    values,
+                    n_values,
+                )
+            }
+        }
+
         $crate::export_fmi3!(@none $model, fmi3GetFloat32, GET, "Float32", *mut f32);
         $crate::export_fmi3!(@none $model, fmi3GetInt8, GET, "Int8", *mut i8);
         $crate::export_fmi3!(@none $model, fmi3GetUInt8, GET, "UInt8", *mut u8);
@@ -344,7 +388,6 @@ macro_rules! export_fmi3 {
         $crate::export_fmi3!(@none $model, fmi3GetUInt32, GET, "UInt32", *mut u32);
         $crate::export_fmi3!(@none $model, fmi3GetInt64, GET, "Int64", *mut i64);
         $crate::export_fmi3!(@none $model, fmi3GetUInt64, GET, "UInt64", *mut u64);
-        $crate::export_fmi3!(@none $model, fmi3GetBoolean, GET, "Boolean", *mut __Boolean);
         $crate::export_fmi3!(@none $model, fmi3GetString, GET, "String", *mut __String);
         $crate::export_fmi3!(@none $model, fmi3SetFloat32, SET, "Float32", *const f32);
         $crate::export_fmi3!(@none $model, fmi3SetInt8, SET, "Int8", *const i8);
@@ -354,7 +397,6 @@ macro_rules! export_fmi3 {
         $crate::export_fmi3!(@none $model, fmi3SetUInt32, SET, "UInt32", *const u32);
         $crate::export_fmi3!(@none $model, fmi3SetInt64, SET, "Int64", *const i64);
         $crate::export_fmi3!(@none $model, fmi3SetUInt64, SET, "UInt64", *const u64);
-        $crate::export_fmi3!(@none $model, fmi3SetBoolean, SET, "Boolean", *const __Boolean);
         $crate::export_fmi3!(@none $model, fmi3SetString, SET, "String", *const __String);
 
         /// # Safety

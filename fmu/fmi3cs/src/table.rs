@@ -32,6 +32,7 @@ pub const fn type_name(ty: VarType) -> &'static str {
     match ty {
         VarType::Real => "Float64",
         VarType::Integer => "Int32",
+        VarType::Boolean => "Boolean",
     }
 }
 

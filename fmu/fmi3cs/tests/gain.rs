@@ -26,7 +26,7 @@ const fn var(vr: u32, name: &'static str, causality: Causality, ty: VarType) -> 
         variability: match (causality, ty) {
             (Causality::Parameter, _) => Variability::Fixed,
             (_, VarType::Real) => Variability::Continuous,
-            (_, VarType::Integer) => Variability::Discrete,
+            (_, VarType::Integer | VarType::Boolean) => Variability::Discrete,
         },
         ty,
         unit: "",

@@ -28,31 +28,39 @@ use crate::{Active, Inputs, Outputs};
 
 /// The conditions of one certificate (the FMU's envelope parameters).
 ///
-/// A condition whose parameters are not set is not part of the certificate and never fails:
-/// `h = 0` (no certified period), `speed_min = -inf` / `speed_max = +inf`, `e_p_bound = +inf`.
-/// [`Envelope::UNCERTIFIED`] is all of them.
+/// A condition whose parameters are 0 is not part of the certificate and never fails (finite
+/// sentinels, so every start value is a plain number in the model description): `h = 0` (no
+/// certified period: the step is not watched), `speed_max = 0` (no speed range), `e_p_bound = 0`
+/// (no certified bound: the error set is the whole plane). [`Envelope::UNCERTIFIED`] is all of
+/// them, the FMU's defaults.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Envelope {
     /// The certified control period h (s) of the sampled-loop certificate; 0: not watched.
     pub h: f64,
     /// The lowest speed v the certificate assumed (m/s), the actuator check's `speed_min`.
     pub speed_min: f64,
-    /// The highest speed v the certificate assumed (m/s).
+    /// The highest speed v the certificate assumed (m/s); 0: no speed range is watched.
     pub speed_max: f64,
     /// The certified bound on the true steady-state ||e_p|| (m): the sampled-loop bound, or the
-    /// continuous one where no period is certified.
+    /// continuous one where no period is certified; 0: no bound (the error set is the plane).
     pub e_p_bound: f64,
     /// The largest ||n_p|| of the position noise box (m): the corner of the box.
     pub noise_p: f64,
 }
 
+impl Default for Envelope {
+    fn default() -> Self {
+        Envelope::UNCERTIFIED
+    }
+}
+
 impl Envelope {
-    /// No certificate: no condition is watched, the error set is the whole plane.
+    /// No certificate: no condition's parameters are set, the error set is the whole plane.
     pub const UNCERTIFIED: Envelope = Envelope {
         h: 0.0,
-        speed_min: f64::NEG_INFINITY,
-        speed_max: f64::INFINITY,
-        e_p_bound: f64::INFINITY,
+        speed_min: 0.0,
+        speed_max: 0.0,
+        e_p_bound: 0.0,
         noise_p: 0.0,
     };
 
@@ -60,9 +68,18 @@ impl Envelope {
     /// `|h_step - h| <= STEP_TOLERANCE * h`.
     pub const STEP_TOLERANCE: f64 = 1e-9;
 
-    /// The radius of the measured-error set: `e_p_bound + noise_p`.
+    /// The radius of the measured-error set: `e_p_bound + noise_p` (infinite without a bound).
     pub fn radius(&self) -> f64 {
-        self.e_p_bound + self.noise_p
+        if self.e_p_bound > 0.0 {
+            self.e_p_bound + self.noise_p
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// Whether speed `v` is inside the certified range (always, where no range is certified).
+    pub fn speed_holds(&self, v: f64) -> bool {
+        self.speed_max <= 0.0 || (self.speed_min..=self.speed_max).contains(&v)
     }
 
     /// Whether a communication step of size `h_step` is the certified period (always, where no
@@ -88,13 +105,18 @@ impl Envelope {
         if !(h.is_finite() && h >= 0.0) {
             return Some(format!("h = {h} is not a period >= 0 s"));
         }
-        if speed_min.is_nan() || speed_max.is_nan() || speed_min > speed_max {
+        if !(speed_min.is_finite() && speed_max.is_finite()) {
+            return Some(format!(
+                "speed range [speed_min, speed_max] = [{speed_min}, {speed_max}] is not finite"
+            ));
+        }
+        if speed_max > 0.0 && speed_min > speed_max {
             return Some(format!(
                 "speed range [speed_min, speed_max] = [{speed_min}, {speed_max}] is empty"
             ));
         }
-        if e_p_bound.is_nan() || e_p_bound <= 0.0 {
-            return Some(format!("e_p_bound = {e_p_bound} is not a bound > 0 m"));
+        if !(e_p_bound.is_finite() && e_p_bound >= 0.0) {
+            return Some(format!("e_p_bound = {e_p_bound} is not a bound >= 0 m"));
         }
         if !(noise_p.is_finite() && noise_p >= 0.0) {
             return Some(format!("noise_p = {noise_p} is not a noise norm >= 0 m"));
@@ -184,7 +206,7 @@ impl Monitor {
                 omega_saturated,
                 ..
             } = out.active;
-            failing |= bit(!(env.speed_min..=env.speed_max).contains(&x.v), flag::SPEED)
+            failing |= bit(!env.speed_holds(x.v), flag::SPEED)
                 | bit(u_bounded, flag::U_BOUNDED)
                 | bit(a_saturated, flag::A_SATURATED)
                 | bit(omega_saturated, flag::OMEGA_SATURATED)
@@ -215,6 +237,46 @@ impl Monitor {
         self.last_step_held = step == 0;
         new
     }
+}
+
+/// Why condition `bit` (one bit of [`flag`]) failed at a committed step of size `h_step` from
+/// the instant (`x`, `out`) under `p`: the condition's name and the values that decided it, for
+/// the FMU's `logEnvelope` message and the testbench's reasons (units in SI).
+pub fn reason(
+    bit: i32,
+    env: &Envelope,
+    p: &crate::Params,
+    x: &Inputs,
+    out: &Outputs,
+    h_step: f64,
+) -> String {
+    let name = flag::ALL
+        .iter()
+        .find(|(b, _)| *b == bit)
+        .map_or("unknown", |(_, n)| n);
+    let detail = match bit {
+        flag::STEP => format!("step {h_step} s differs from the certified h = {} s", env.h),
+        flag::SPEED => format!(
+            "v = {} m/s outside [speed_min, speed_max] = [{}, {}] m/s",
+            x.v, env.speed_min, env.speed_max
+        ),
+        flag::U_BOUNDED => format!(
+            "||K e|| > u_max = {} m/s2 (u scaled to ({}, {}) m/s2)",
+            p.u_max, out.u[0], out.u[1]
+        ),
+        flag::A_SATURATED => format!("a clipped to {} m/s2 (a_max = {} m/s2)", out.a, p.a_max),
+        flag::OMEGA_SATURATED => format!(
+            "omega clipped to {} rad/s (omega_max = {} rad/s)",
+            out.omega, p.omega_max
+        ),
+        flag::ERROR => format!(
+            "||e_p|| = {} m > e_p_bound + noise_p = {} m",
+            out.e[0].hypot(out.e[1]),
+            env.radius()
+        ),
+        _ => format!("bit {bit} is not a condition of the envelope"),
+    };
+    format!("{name} (bit {bit}): {detail}")
 }
 
 #[cfg(test)]
@@ -281,6 +343,17 @@ mod tests {
         let (far, out_far) = at([0.02, 0.0], 0.1);
         assert_eq!(m.commit(&ENV, &far, &out_far, 0.01), flag::ERROR);
         assert_eq!(m.flags, flag::SPEED | flag::STEP | flag::ERROR);
+        let why = reason(flag::ERROR, &ENV, &Params::default(), &far, &out_far, 0.01);
+        assert!(why.starts_with("error (bit 32): ||e_p|| = 0.02"), "{why}");
+        assert!(
+            why.ends_with(" m > e_p_bound + noise_p = 0.01038 m"),
+            "{why}"
+        );
+        let why = reason(flag::STEP, &ENV, &Params::default(), &x, &out, 0.02);
+        assert_eq!(
+            why,
+            "step (bit 1): step 0.02 s differs from the certified h = 0.01 s"
+        );
     }
 
     #[test]
@@ -338,7 +411,7 @@ mod tests {
         );
         assert!(
             bad(Envelope {
-                e_p_bound: 0.0,
+                e_p_bound: -1.0,
                 ..ENV
             })
             .starts_with("e_p_bound")
@@ -351,5 +424,24 @@ mod tests {
             .starts_with("noise_p")
         );
         assert_eq!(ENV.invalid(), None);
+    }
+
+    #[test]
+    fn zero_sentinels_switch_their_condition_off() {
+        let no_speed = Envelope {
+            speed_min: 0.3,
+            speed_max: 0.0,
+            ..ENV
+        };
+        assert!(no_speed.speed_holds(-5.0));
+        assert_eq!(no_speed.invalid(), None, "speed_max = 0: no range");
+        assert!(!ENV.speed_holds(0.3));
+        let no_bound = Envelope {
+            e_p_bound: 0.0,
+            ..ENV
+        };
+        assert!(no_bound.error_inside([1e9, 0.0]));
+        assert!(!ENV.error_inside([ENV.radius() * 1.000001, 0.0]));
+        assert!(ENV.error_inside([ENV.radius(), 0.0]));
     }
 }

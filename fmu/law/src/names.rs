@@ -84,3 +84,6 @@ pub const IN_ENVELOPE: &str = "in_envelope";
 /// The Integer output: the bits of [`crate::envelope::flag`] of every condition that failed since
 /// initialization ([`crate::envelope::Verdict::flags`]).
 pub const ENVELOPE_FLAGS: &str = "envelope_flags";
+/// The envelope's outputs, in value-reference order (after [`OUTPUTS`] and the envelope's
+/// parameters): `in_envelope` (Boolean), `envelope_flags` (Integer).
+pub const ENVELOPE_OUTPUTS: [&str; 2] = [IN_ENVELOPE, ENVELOPE_FLAGS];

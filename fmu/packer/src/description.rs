@@ -230,14 +230,20 @@ fn scalar_variable<N: AsRef<str>>(
     x.push_str("    </ScalarVariable>\n");
 }
 
-/// The `Integer` or `Real` element of a variable: Real with its unit and `min`; the start value
-/// if there is one (an Integer start as an integer).
+/// The `Integer`, `Boolean` or `Real` element of a variable: Real with its unit and `min`; the
+/// start value if there is one (an Integer start as an integer, a Boolean as `true`/`false`).
 fn type_element<N: AsRef<str>>(x: &mut String, v: &Variable<N>, start: Option<f64>) {
     match v.ty {
         VarType::Integer => {
             x.push_str("      <Integer");
             if let Some(s) = start {
                 let _ = write!(x, " start=\"{}\"", s as i64);
+            }
+        }
+        VarType::Boolean => {
+            x.push_str("      <Boolean");
+            if let Some(s) = start {
+                let _ = write!(x, " start=\"{}\"", boolean(s));
             }
         }
         VarType::Real => {
@@ -251,6 +257,11 @@ fn type_element<N: AsRef<str>>(x: &mut String, v: &Variable<N>, start: Option<f6
         }
     }
     x.push_str("/>\n");
+}
+
+/// A Boolean start value as the model description writes it (nonzero is true).
+pub(crate) fn boolean(start: f64) -> &'static str {
+    if start != 0.0 { "true" } else { "false" }
 }
 
 #[cfg(test)]

@@ -131,6 +131,7 @@ fn variable(x: &mut String, v: &Variable3, start: &impl Fn(u32) -> Option<f64>) 
             .map(|&e| {
                 start(e).map(|s| match v.ty {
                     VarType::Integer => (s as i64).to_string(),
+                    VarType::Boolean => crate::description::boolean(s).to_string(),
                     VarType::Real => number(s),
                 })
             })

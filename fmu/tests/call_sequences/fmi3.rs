@@ -419,8 +419,8 @@ struct Model {
     mode: Mode,
     now: Snap,
     stop: Option<f64>,
-    /// logEvents, logStatusWarning, logStatusError.
-    enabled: [bool; 3],
+    /// logEvents, logStatusWarning, logStatusError, logEnvelope.
+    enabled: [bool; 4],
     states: BTreeMap<usize, Snap>,
 }
 
@@ -569,7 +569,12 @@ impl World<'_> {
                 let want = match self.allowed(c, allowed::ANY) {
                     Err(s) => s,
                     Ok(_) => {
-                        let known = ["logEvents", "logStatusWarning", "logStatusError"];
+                        let known = [
+                            "logEvents",
+                            "logStatusWarning",
+                            "logStatusError",
+                            "logEnvelope",
+                        ];
                         if categories
                             .iter()
                             .all(|n| n.is_some_and(|n| known.contains(&n)))
@@ -584,13 +589,18 @@ impl World<'_> {
                 if want == OK {
                     let m = self.live.get_mut(&c.addr()).unwrap();
                     if categories.is_empty() {
-                        m.enabled = [*on; 3];
+                        m.enabled = [*on; 4];
                     }
                     for n in categories.iter().flatten() {
-                        let i = ["logEvents", "logStatusWarning", "logStatusError"]
-                            .iter()
-                            .position(|k| k == n)
-                            .unwrap();
+                        let i = [
+                            "logEvents",
+                            "logStatusWarning",
+                            "logStatusError",
+                            "logEnvelope",
+                        ]
+                        .iter()
+                        .position(|k| k == n)
+                        .unwrap();
                         m.enabled[i] = *on;
                     }
                 }
@@ -746,7 +756,7 @@ impl World<'_> {
                 mode: Instantiated,
                 now: start_snap(),
                 stop: None,
-                enabled: [logging_on, true, true],
+                enabled: [logging_on, true, true, logging_on],
                 states: BTreeMap::new(),
             },
         );
@@ -940,18 +950,25 @@ impl World<'_> {
             }
             Ok(_) if n != total => ERROR,
             Ok(m) => {
+                // `limited` is the law's; `envelope_flags` the monitor's (not modelled here:
+                // only its range is checked; tests/fmi3.rs checks its bits).
                 let bits = crate_model(&m.now).outputs().active.bits();
-                expected = Some(vec![bits; vrs.len()]);
+                let want = |&v: &u32| (v == Vr::Limited.raw()).then_some(bits);
+                expected = Some(vrs.iter().map(want).collect::<Vec<_>>());
                 OK
             }
         };
         self.check("fmi3GetInt32", c, status, want)?;
         if let Some(v) = expected {
-            expect!(
-                buf[..n] == v[..],
-                "fmi3GetInt32 = {:?}, want {v:?}",
-                &buf[..n]
-            );
+            for (got, want) in buf[..n].iter().zip(&v) {
+                match want {
+                    Some(w) => expect!(got == w, "fmi3GetInt32 = {:?}, want {v:?}", &buf[..n]),
+                    None => expect!(
+                        (0..64).contains(got),
+                        "envelope_flags = {got} is not a 6-bit set"
+                    ),
+                }
+            }
         }
         Ok(())
     }
