@@ -1,5 +1,7 @@
 //! The `fmuResourceLocation` of `fmi2Instantiate`: a `file:` URI, percent-encoded (a space is
 //! `%20`). Accepted forms: `file:///abs/path`, `file://localhost/abs/path`, `file:/abs/path`.
+//! On Windows the path of `file:///C:/dir` is `C:/dir` (RFC 8089, appendix E.2): the slash
+//! before the drive letter is dropped there, and only there.
 
 use std::path::PathBuf;
 
@@ -28,7 +30,22 @@ pub fn file_uri_to_path(uri: &str) -> Result<PathBuf, String> {
         .ok_or_else(|| format!("resource location `{uri}` has a malformed percent escape"))?;
     let text = String::from_utf8(bytes)
         .map_err(|_| format!("resource location `{uri}` does not decode to UTF-8"))?;
+    if cfg!(windows)
+        && let Some(drive) = without_slash_before_drive(&text)
+    {
+        return Ok(PathBuf::from(drive));
+    }
     Ok(PathBuf::from(text))
+}
+
+/// `C:/dir` for the decoded URI path `/C:/dir` (a slash, one ASCII letter, a colon, then a slash
+/// or the end): the Windows path of a `file:` URI with a drive letter (RFC 8089, appendix E.2).
+/// `None` for every other path.
+fn without_slash_before_drive(path: &str) -> Option<&str> {
+    let rest = path.strip_prefix('/')?;
+    let b = rest.as_bytes();
+    let drive = b.len() >= 2 && b[0].is_ascii_alphabetic() && b[1] == b':';
+    (drive && (b.len() == 2 || b[2] == b'/' || b[2] == b'\\')).then_some(rest)
 }
 
 /// The value of one hexadecimal digit (RFC 3986 HEXDIG: 0-9, A-F, a-f), nothing else.
@@ -59,6 +76,27 @@ fn percent_decode(s: &str) -> Option<Vec<u8>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn drive_letter_paths_lose_the_leading_slash() {
+        assert_eq!(
+            without_slash_before_drive("/C:/dir/resources"),
+            Some("C:/dir/resources")
+        );
+        assert_eq!(without_slash_before_drive("/c:"), Some("c:"));
+        assert_eq!(without_slash_before_drive("/C:\\dir"), Some("C:\\dir"));
+        assert_eq!(without_slash_before_drive("/tmp/C:/x"), None);
+        assert_eq!(without_slash_before_drive("/CD:/x"), None);
+        assert_eq!(without_slash_before_drive("/1:/x"), None);
+        assert_eq!(without_slash_before_drive("C:/x"), None);
+        // On this host (not Windows) the URI's path is kept as it is.
+        if !cfg!(windows) {
+            assert_eq!(
+                file_uri_to_path("file:///C:/dir/resources"),
+                Ok(PathBuf::from("/C:/dir/resources"))
+            );
+        }
+    }
 
     #[test]
     fn decodes_spaces_and_forms() {
