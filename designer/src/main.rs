@@ -163,10 +163,19 @@ enum Command {
         #[command(flatten)]
         solver: SolverArgs,
     },
-    /// Write an FMU whose K start values are the designed gains.
+    /// Write an FMU with the whole design: K, the limits and the envelope its certificate holds
+    /// under (refused when K does not certify under the spec, unless --uncertified).
     ExportFmu {
         /// The gains: a designer result or any JSON with "K" as 2 rows of 4.
         gains: PathBuf,
+        /// The design spec the gains certify under (its `control_period`, `[body]`, `u_max`,
+        /// `rho` and noise become the FMU's limits and envelope).
+        #[arg(long, value_name = "SPEC")]
+        spec: Option<PathBuf>,
+        /// Export K even if it does not certify (labelled NOT CERTIFIED in the FMU's
+        /// description and documentation, without an envelope).
+        #[arg(long)]
+        uncertified: bool,
         /// The FMU to write.
         #[arg(short, long, value_name = "OUT.fmu")]
         output: PathBuf,
@@ -333,9 +342,11 @@ fn run(command: Command) -> Result<(), Failed> {
         }
         Command::ExportFmu {
             gains,
+            spec,
+            uncertified,
             output,
             base,
-        } => export::export_fmu(&gains, &base, &output),
+        } => export::export_fmu(&gains, spec.as_deref(), uncertified, &base, &output),
     }
 }
 
@@ -453,34 +464,228 @@ mod tightness {
 
 mod export {
     use super::Failed;
+    use designer::{DesignResult, Spec};
+    use fmu::vars::Vr;
+    use sha2::{Digest, Sha256};
     use std::path::Path;
 
     /// The one escaper of every generated XML and HTML file (the packer's).
     use fmu::description::escape;
 
-    /// The documentation note: the certified bounds and the assumptions behind them.
-    fn note(v: &serde_json::Value, gains: &Path) -> String {
+    /// What `export-fmu` writes for one design: the start values the design fixed beside K, the
+    /// certificate they come with (as JSON, hashed), and whether it certified.
+    struct Design {
+        values: Vec<(Vr, f64)>,
+        certificate: serde_json::Value,
+        certified: bool,
+    }
+
+    /// The largest ||n_p|| of the spec's noise box: its corner (the envelope's `noise_p`).
+    fn noise_corner(spec: &Spec) -> f64 {
+        let bx = designer::spec_noise_box(spec);
+        let m = |i: usize| bx.lo[i].abs().max(bx.hi[i].abs());
+        m(0).hypot(m(1))
+    }
+
+    /// The command limits the spec assumed: `u_max` (the spec's key), and from `[body]`
+    /// `a_max` = 2 tau_max / (m r_w), `omega_max`, the guard `v_min`.
+    fn limits(spec: &Spec) -> Vec<(Vr, f64)> {
+        let mut out = Vec::new();
+        if let Some(u) = spec.u_limit {
+            out.push((Vr::UMax, u));
+        }
+        if let Some(body) = spec.body {
+            if let Some(tau) = body.tau_max {
+                let a = designer::actuators::accel_for_tau_max(tau, body.mass, body.wheel_radius);
+                out.push((Vr::AMax, a));
+            }
+            out.push((Vr::OmegaMax, body.omega_max));
+            out.push((Vr::VMin, body.v_min));
+        }
+        out
+    }
+
+    /// The envelope of a certificate `res` of `spec` (docs/fmu.md): h, the speed range of
+    /// `[body]` (none without one), the sampled-loop bound where the spec has a period (else the
+    /// continuous one), the noise box's corner.
+    fn envelope(spec: &Spec, res: &DesignResult) -> Result<[(Vr, f64); 5], Failed> {
+        let e_p_bound = match &res.sampled {
+            Some(s) => s.e_p_sampled,
+            None => res.bounds.e_p_bar.or(res.bounds.r).ok_or_else(|| {
+                Failed(format!(
+                    "the certificate under {} has no bound on ||e_p|| to watch",
+                    spec.origin
+                ))
+            })?,
+        };
+        let (speed_min, speed_max) = match spec.body {
+            Some(b) => (b.speed_min, b.speed_max.unwrap_or(0.0)),
+            None => (0.0, 0.0),
+        };
+        Ok([
+            (Vr::H, spec.control_period.unwrap_or(0.0)),
+            (Vr::SpeedMin, speed_min),
+            (Vr::SpeedMax, speed_max),
+            (Vr::EPBound, e_p_bound),
+            (Vr::NoiseP, noise_corner(spec)),
+        ])
+    }
+
+    /// The design of K under `spec`: certified (every start value) or, with `uncertified`, the
+    /// reason it does not certify (K and the spec's limits, no envelope); else the refusal.
+    fn design(
+        spec_path: &Path,
+        spec: &Spec,
+        k: &nalgebra::DMatrix<f64>,
+        gains: &Path,
+        uncertified: bool,
+    ) -> Result<Design, Failed> {
+        let mut values = limits(spec);
+        let name = |vr: Vr| vr.variable().name;
+        let limits_json: serde_json::Map<String, serde_json::Value> = values
+            .iter()
+            .map(|&(vr, x)| (name(vr).to_string(), x.into()))
+            .collect();
+        let mut certificate = serde_json::json!({
+            "spec": spec_path.display().to_string(),
+            "gains": gains.display().to_string(),
+            "K": designer::linalg::rows(k),
+            "limits": limits_json,
+            "rho": spec.rho,
+            "noise_box": {
+                "lo": designer::spec_noise_box(spec).lo,
+                "hi": designer::spec_noise_box(spec).hi,
+            },
+        });
+        match designer::certify(spec, k) {
+            Ok(res) => {
+                let env = envelope(spec, &res)?;
+                values.extend(env);
+                let c = certificate.as_object_mut().expect("an object");
+                c.insert(
+                    "method".into(),
+                    serde_json::to_value(&res.method).unwrap_or_default(),
+                );
+                c.insert(
+                    "continuous".into(),
+                    serde_json::to_value(&res.bounds).unwrap_or_default(),
+                );
+                c.insert(
+                    "sampled".into(),
+                    serde_json::to_value(&res.sampled).unwrap_or_default(),
+                );
+                c.insert(
+                    "actuators".into(),
+                    serde_json::to_value(&res.actuators).unwrap_or_default(),
+                );
+                c.insert(
+                    "envelope".into(),
+                    env.iter()
+                        .map(|&(vr, x)| (name(vr).to_string(), x.into()))
+                        .collect::<serde_json::Map<_, _>>()
+                        .into(),
+                );
+                c.insert("assumptions".into(), res.assumptions.clone().into());
+                Ok(Design {
+                    values,
+                    certificate,
+                    certified: true,
+                })
+            }
+            Err(e) if uncertified => {
+                let c = certificate.as_object_mut().expect("an object");
+                c.insert("not_certified".into(), e.to_string().into());
+                Ok(Design {
+                    values,
+                    certificate,
+                    certified: false,
+                })
+            }
+            Err(e) => Err(Failed(format!(
+                "refusing to export {}: K does not certify under {}: {e} (--uncertified exports \
+                 it anyway, labelled)",
+                gains.display(),
+                spec_path.display()
+            ))),
+        }
+    }
+
+    /// The sha256 of the certificate's JSON (compact, keys in order), in hex.
+    fn content_hash(certificate: &serde_json::Value) -> String {
+        let digest = Sha256::digest(certificate.to_string().as_bytes());
+        digest.iter().map(|b| format!("{b:02x}")).collect()
+    }
+
+    /// The documentation note: the certificate (or why there is none), the assumptions, the
+    /// spec, the content hash.
+    fn note(d: &Design, hash: &str) -> String {
+        let c = &d.certificate;
+        let text = |key: &str| c.get(key).and_then(|v| v.as_str()).unwrap_or("");
         let mut rows = String::new();
-        let bounds = v.get("bounds").and_then(|b| b.as_object());
+        let mut row = |label: &str, value: String| {
+            rows.push_str(&format!(
+                "<tr><td>{}</td><td>{}</td></tr>\n",
+                escape(label),
+                escape(&value)
+            ));
+        };
+        let num = |v: Option<&serde_json::Value>| v.and_then(|x| x.as_f64());
+        let cont = c.get("continuous");
         for (key, label) in [
-            ("r", "radius r of (15) on ||e|| (m)"),
-            ("e_p_bar", "bound e_p_bar of (38) on ||e_p|| (m)"),
-            ("e_v_bar", "velocity bound, Remark 5 with xi (m/s)"),
-            ("b", "Theorem 2's b"),
+            ("r", "continuous: radius r of (15) on ||e|| (m)"),
+            (
+                "e_p_bar",
+                "continuous: bound e_p_bar of (38) on ||e_p|| (m)",
+            ),
+            (
+                "e_v_bar",
+                "continuous: velocity bound, Remark 5 with xi (m/s)",
+            ),
+            ("b", "continuous: Theorem 2's b"),
         ] {
-            if let Some(x) = bounds.and_then(|b| b.get(key)).and_then(|x| x.as_f64()) {
-                rows.push_str(&format!("<tr><td>{label}</td><td>{x:.6e}</td></tr>\n"));
+            if let Some(x) = num(cont.and_then(|b| b.get(key))) {
+                row(label, format!("{x:.6e}"));
             }
         }
-        let method = v
-            .get("method")
-            .and_then(|m| m.as_str())
-            .unwrap_or("(not a designer result)");
-        let certified = v
-            .get("certified")
-            .and_then(|c| c.as_bool())
-            .unwrap_or(false);
-        let assumptions: String = v
+        if let Some(x) = num(c.get("sampled").and_then(|s| s.get("e_p_sampled"))) {
+            row(
+                "sampled loop at h: bound on sup ||e_p|| (m)",
+                format!("{x:.6e}"),
+            );
+        }
+        if let Some(a) = c.get("actuators").filter(|a| !a.is_null()) {
+            let holds = a.get("holds").and_then(|h| h.as_bool()) == Some(true);
+            row(
+                "actuators ([body])",
+                if holds {
+                    "every limit holds"
+                } else {
+                    "a limit binds"
+                }
+                .into(),
+            );
+        }
+        if let Some(env) = c.get("envelope").and_then(|e| e.as_object()) {
+            for (k, v) in env {
+                row(&format!("envelope: {k}"), v.to_string());
+            }
+        }
+        if let Some(l) = c.get("limits").and_then(|e| e.as_object()) {
+            for (k, v) in l {
+                row(&format!("limit: {k}"), v.to_string());
+            }
+        }
+        row(
+            "rho (m/s2)",
+            c.get("rho").map(|v| v.to_string()).unwrap_or_default(),
+        );
+        row(
+            "noise box (lo, hi per e_px, e_py, e_vx, e_vy)",
+            c.get("noise_box")
+                .map(|v| v.to_string())
+                .unwrap_or_default(),
+        );
+        let assumptions: String = c
             .get("assumptions")
             .and_then(|a| a.as_array())
             .map(|a| {
@@ -490,38 +695,83 @@ mod export {
                     .collect()
             })
             .unwrap_or_default();
+        let verdict = if d.certified {
+            "<b>certified</b>: the figures below hold under the assumptions listed (the FMU \
+             watches them: <code>in_envelope</code>, <code>envelope_flags</code>)"
+                .to_string()
+        } else {
+            format!(
+                "<b>NOT certified</b> (exported with --uncertified): {}",
+                escape(text("not_certified"))
+            )
+        };
         format!(
-            "<h2>Designed gains</h2>\n<p>K from <code>{}</code> (designer method <code>{}</code>); \
-             certified: <b>{}</b>.</p>\n<table>\n{rows}</table>\n<ul>{assumptions}</ul>\n",
-            escape(&gains.display().to_string()),
-            escape(method),
-            if certified {
-                "yes"
-            } else {
-                "no (see the assumptions)"
-            }
+            "<h2>Certificate</h2>\n<p>K from <code>{}</code> under the spec <code>{}</code>: \
+             {verdict}.</p>\n<table>\n{rows}</table>\n<ul>{assumptions}</ul>\n\
+             <p>Content hash (sha256 of the certificate's JSON): <code>{hash}</code></p>\n",
+            escape(text("gains")),
+            escape(text("spec")),
         )
     }
 
-    /// Writes a copy of the base FMU whose K start values are the gains of `gains` (a designer
-    /// result, or any JSON with `K` as 2 rows of 4) and whose documentation records the bounds.
-    pub fn export_fmu(gains: &Path, base: &Path, out: &Path) -> Result<(), Failed> {
-        let (k, v) = designer::gains::read_gains_file(gains)?;
+    /// Writes a copy of the base FMU with every start value the design fixed under `spec`
+    /// (K, the limits, the envelope) and the certificate in its documentation; a K that does
+    /// not certify is refused unless `uncertified` (then labelled in the description attribute
+    /// and the documentation, without an envelope).
+    pub fn export_fmu(
+        gains: &Path,
+        spec_path: Option<&Path>,
+        uncertified: bool,
+        base: &Path,
+        out: &Path,
+    ) -> Result<(), Failed> {
+        let (k, _) = designer::gains::read_gains_file(gains)?;
         let origin = gains.display().to_string();
         let rows = designer::check::Checker::<designer::DesignError>::new(&origin)
             .follower_gain("K", &designer::linalg::rows(&k))?;
+        let d = match spec_path {
+            Some(path) => {
+                let spec = Spec::from_file(path)?;
+                design(path, &spec, &k, gains, uncertified)?
+            }
+            None if uncertified => Design {
+                values: vec![],
+                certificate: serde_json::json!({
+                    "gains": origin,
+                    "spec": "",
+                    "not_certified": "no --spec: no certificate was checked",
+                }),
+                certified: false,
+            },
+            None => {
+                return Err(Failed(format!(
+                    "export-fmu {origin}: give --spec SPEC (the design spec the gains certify \
+                     under), or --uncertified to export K without a certificate"
+                )));
+            }
+        };
         if !base.exists() {
             return Err(Failed(format!(
                 "base FMU {} does not exist: run `make fmu` first or pass --base",
                 base.display()
             )));
         }
+        let hash = content_hash(&d.certificate);
+        let label = (!d.certified)
+            .then_some("NOT CERTIFIED: K was exported with --uncertified (see the documentation)");
         // The packer writes into the partial file's path (its own scratch file beside it is
         // named after it, so a signal removes both); the commit renames it over `out`.
         let mut partial = output_guard::PartialFile::create(out)?;
         partial.close();
-        fmu::pack::export_with_gains(base, rows, &note(&v, gains), partial.path())
-            .map_err(|e| Failed(e.to_string()))?;
+        fmu::pack::export_design(
+            base,
+            rows,
+            &d.values,
+            &note(&d, &hash),
+            label,
+            partial.path(),
+        )
+        .map_err(|e| Failed(e.to_string()))?;
         partial.commit()?;
         Ok(())
     }

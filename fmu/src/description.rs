@@ -176,7 +176,27 @@ pub fn info_for(start: &Model) -> fmi2pack::ModelInfo<'static> {
 
 /// The complete `modelDescription.xml` with the start values of `start` (parameters and inputs).
 pub fn model_description(start: &Model) -> String {
-    fmi2pack::model_description(&info_for(start), |vr| start_value(start, vr))
+    model_description_labelled(start, None)
+}
+
+/// The model's `description` attribute, followed by `label` if any (e.g. that the exported K
+/// is not certified).
+fn described(label: Option<&str>) -> String {
+    let base = info().description;
+    match label {
+        Some(l) => format!("{base}. {l}"),
+        None => base.to_string(),
+    }
+}
+
+/// [`model_description`] with `label` appended to the model's description attribute.
+pub fn model_description_labelled(start: &Model, label: Option<&str>) -> String {
+    let description = described(label);
+    let info = fmi2pack::ModelInfo {
+        description: &description,
+        ..info_for(start)
+    };
+    fmi2pack::model_description(&info, |vr| start_value(start, vr))
 }
 
 /// What the FMI 3.0 description adds to [`info`]: the instantiation token, the K array, the
@@ -193,9 +213,16 @@ pub fn fmi3_info(token: &str) -> fmi2pack::Fmi3Info<'_> {
 /// [`info`] as [`model_description`]. An `Err` says why the K array cannot be declared (pinned
 /// by the tests: never for this table).
 pub fn model_description3(start: &Model) -> Result<String, String> {
+    model_description3_labelled(start, None)
+}
+
+/// [`model_description3`] with `label` appended to the model's description attribute.
+pub fn model_description3_labelled(start: &Model, label: Option<&str>) -> Result<String, String> {
     let token = instantiation_token();
+    let description = described(label);
     let info = fmi2pack::ModelInfo {
         log_categories: &crate::vars::LOG_CATEGORIES3,
+        description: &description,
         ..info_for(start)
     };
     fmi2pack::model_description3(&info, &fmi3_info(&token), |vr| start_value(start, vr))

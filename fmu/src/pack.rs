@@ -4,7 +4,7 @@
 //! `resources/start-values.txt` and `documentation/index.html`, all but the binaries generated
 //! from the variable table and one [`Model`] of start values.
 
-use crate::description::{MODEL_IDENTIFIER, model_description, model_description3};
+use crate::description::MODEL_IDENTIFIER;
 use crate::model::Model;
 pub use fmi2pack::ArchiveError;
 use std::path::{Path, PathBuf};
@@ -167,6 +167,9 @@ pub enum PackError {
     /// A gain is not a finite number.
     #[error("K[{},{}] = {value} is not a finite number", row + 1, col + 1)]
     BadGain { row: usize, col: usize, value: f64 },
+    /// A start value of an exported design breaks its variable's rule.
+    #[error("start value {0}")]
+    BadStart(crate::model::InvalidValue),
     /// `--fmi` is neither 2 nor 3.
     #[error("--fmi {0}: the FMI version must be 2 or 3")]
     BadVersion(String),
@@ -204,14 +207,16 @@ fn generated_entries(
     version: FmiVersion,
     start: &Model,
     note_html: &str,
+    label: Option<&str>,
 ) -> Result<Vec<(String, Vec<u8>)>, PackError> {
     let (xml, html) = match version {
         FmiVersion::V2 => (
-            model_description(start),
+            crate::description::model_description_labelled(start, label),
             crate::docs::index_html(start, note_html),
         ),
         FmiVersion::V3 => (
-            model_description3(start).map_err(PackError::Description)?,
+            crate::description::model_description3_labelled(start, label)
+                .map_err(PackError::Description)?,
             crate::docs::index_html3(start, note_html).map_err(PackError::Description)?,
         ),
     };
@@ -232,9 +237,10 @@ fn write_fmu(
     binaries: Vec<(String, Vec<u8>)>,
     start: &Model,
     note_html: &str,
+    label: Option<&str>,
     out: &Path,
 ) -> Result<(), PackError> {
-    let mut generated = generated_entries(version, start, note_html)?.into_iter();
+    let mut generated = generated_entries(version, start, note_html, label)?.into_iter();
     let mut entries: Vec<(String, Vec<u8>)> = generated.next().into_iter().collect();
     entries.extend(binaries);
     entries.extend(generated);
@@ -267,7 +273,7 @@ fn binaries(version: FmiVersion, libs: &[Lib]) -> Result<Vec<(String, Vec<u8>)>,
 /// `formation-follower`, renamed to `FormationFollower.*` inside the archive).
 pub fn pack_fmu(version: FmiVersion, libs: &[Lib], out: &Path) -> Result<(), PackError> {
     let bins = binaries(version, libs)?;
-    write_fmu(version, bins, &Model::default(), "", out)
+    write_fmu(version, bins, &Model::default(), "", None, out)
 }
 
 /// Packs the FMI 2.0 FMU for the host (x86_64 Linux) from the cdylib `lib`.
@@ -316,6 +322,20 @@ pub fn export_with_gains(
     doc_note_html: &str,
     out: &Path,
 ) -> Result<(), PackError> {
+    export_design(base_fmu, k, &[], doc_note_html, None, out)
+}
+
+/// [`export_with_gains`] that also sets the start values `values` (each checked by its
+/// variable's rule: e.g. the limits and the envelope of a certificate) and appends `label` to
+/// the model's description attribute (e.g. that K is not certified).
+pub fn export_design(
+    base_fmu: &Path,
+    k: [[f64; 4]; 2],
+    values: &[(crate::vars::Vr, f64)],
+    doc_note_html: &str,
+    label: Option<&str>,
+    out: &Path,
+) -> Result<(), PackError> {
     for (row, r) in k.iter().enumerate() {
         for (col, &value) in r.iter().enumerate() {
             if !value.is_finite() {
@@ -353,7 +373,10 @@ pub fn export_with_gains(
             let _ = start.set(vr, value);
         }
     }
-    write_fmu(version, bins, &start, doc_note_html, out)
+    for &(vr, value) in values {
+        start.set(vr, value).map_err(PackError::BadStart)?;
+    }
+    write_fmu(version, bins, &start, doc_note_html, label, out)
 }
 
 #[cfg(test)]
