@@ -166,7 +166,10 @@ const SUBCOMMANDS: [(&str, &[&str]); 6] = [
         &["<SPEC>", "--from", "--to", "--points", "--output"],
     ),
     ("worst-case", &["<SPEC>", "--gains", "--box", "--output"]),
-    ("export-fmu", &["<GAINS>", "--output", "--base"]),
+    (
+        "export-fmu",
+        &["<GAINS>", "--spec", "--uncertified", "--output", "--base"],
+    ),
 ];
 
 #[test]
@@ -247,59 +250,180 @@ fn a_failed_job_exits_1_with_the_message_on_stderr() {
     );
 }
 
-#[test]
-fn export_fmu_writes_the_designed_gains_as_start_values() {
+/// The packed FMU `make fmu` builds (the base of export-fmu).
+fn base_fmu() -> PathBuf {
     let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/fmu/FormationFollower.fmu");
+    assert!(
+        base.exists(),
+        "{} is missing: run `make fmu` (`make test` does it before cargo test)",
+        base.display()
+    );
+    base
+}
+
+/// The start value of variable `name` in a modelDescription.xml.
+fn xml_start(xml: &str, name: &str) -> f64 {
+    let at = xml
+        .find(&format!("name=\"{name}\""))
+        .unwrap_or_else(|| panic!("no {name}"));
+    let rest = &xml[at..];
+    let s = rest.find("start=\"").unwrap() + 7;
+    rest[s..s + rest[s..].find('"').unwrap()].parse().unwrap()
+}
+
+/// The value of `name` in the start-value resource's `name = value` lines.
+fn resource_start(text: &str, name: &str) -> f64 {
+    text.lines()
+        .find_map(|l| l.strip_prefix(&format!("{name} = ")))
+        .unwrap_or_else(|| panic!("no {name} in the start values"))
+        .parse()
+        .unwrap()
+}
+
+fn entry(fmu: &Path, name: &str) -> String {
+    String::from_utf8(fmu::pack::read_entry(fmu, name).unwrap()).unwrap()
+}
+
+#[test]
+fn export_fmu_writes_the_whole_certified_design_as_start_values() {
+    let spec = model("example2_body.design.toml");
     let gains = scratch("export-gains.json");
-    let out = designer(&[
-        "design",
-        &model("example2.design.toml"),
-        "-o",
-        gains.to_str().unwrap(),
-    ]);
-    assert!(out.status.success());
+    let out = designer(&["design", &spec, "-o", gains.to_str().unwrap()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let fmu_path = scratch("exported.fmu");
+    let base = base_fmu();
     let out = designer(&[
         "export-fmu",
         gains.to_str().unwrap(),
+        "--spec",
+        &spec,
         "-o",
         fmu_path.to_str().unwrap(),
         "--base",
         base.to_str().unwrap(),
     ]);
     assert!(
-        base.exists(),
-        "{} is missing: run `make fmu` (`make test` does it before cargo test)",
-        base.display()
-    );
-    assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
     let designed: Value = serde_json::from_str(&std::fs::read_to_string(&gains).unwrap()).unwrap();
-    let xml = String::from_utf8(fmu::pack::read_entry(&fmu_path, "modelDescription.xml").unwrap())
-        .unwrap();
-    let kp = designed["K"][0][0].as_f64().unwrap();
-    let start_of = |name: &str| -> f64 {
-        let at = xml
-            .find(&format!("name=\"{name}\""))
-            .unwrap_or_else(|| panic!("no {name}"));
-        let rest = &xml[at..];
-        let s = rest.find("start=\"").unwrap() + 7;
-        rest[s..s + rest[s..].find('"').unwrap()].parse().unwrap()
-    };
-    assert_eq!(start_of("K[1,1]"), kp);
-    assert_eq!(start_of("K[2,4]"), designed["K"][1][3].as_f64().unwrap());
-    let doc =
-        String::from_utf8(fmu::pack::read_entry(&fmu_path, "documentation/index.html").unwrap())
-            .unwrap();
+    let xml = entry(&fmu_path, "modelDescription.xml");
+    let res = entry(&fmu_path, "resources/start-values.txt");
+    let sampled = designed["sampled"]["e_p_sampled"].as_f64().unwrap();
+    // The spec's body: tau_max 0.6 N m, mass 1 kg, wheel radius 0.03 m (the default body):
+    // a_max = 2 * 0.6 / (1 * 0.03) = 40 m/s2; omega_max and v_min are the default body's.
+    let want = [
+        ("K[1,1]", designed["K"][0][0].as_f64().unwrap()),
+        ("K[2,4]", designed["K"][1][3].as_f64().unwrap()),
+        ("a_max", 40.0),
+        ("h", 0.01),
+        ("speed_min", 0.6),
+        ("speed_max", 1.0),
+        ("e_p_bound", sampled),
+        // The corner of the box |n_p,i| <= 8e-4 m: 8e-4 sqrt(2).
+        ("noise_p", 8e-4 * 2f64.sqrt()),
+    ];
+    for (name, value) in want {
+        assert!(
+            (xml_start(&xml, name) - value).abs() <= 1e-12 * value.abs(),
+            "{name} in the XML"
+        );
+        assert!(
+            (resource_start(&res, name) - value).abs() <= 1e-12 * value.abs(),
+            "{name} in the start values"
+        );
+    }
     assert!(
-        doc.contains("e_p_bar")
-            && doc.contains(&format!(
-                "{:.6e}",
-                designed["bounds"]["e_p_bar"].as_f64().unwrap()
-            ))
+        xml.contains(r#"<DefaultExperiment startTime="0.0" stopTime="60.0" stepSize="0.01"/>"#)
+    );
+    assert!(!xml.contains("NOT CERTIFIED"));
+    let doc = entry(&fmu_path, "documentation/index.html");
+    assert!(doc.contains("<b>certified</b>"), "{doc}");
+    assert!(doc.contains(&format!("{sampled:.6e}")) && doc.contains("every limit holds"));
+    assert!(doc.contains("example2_body.design.toml"));
+    let hash = doc
+        .split("sha256 of the certificate's JSON): <code>")
+        .nth(1)
+        .unwrap();
+    assert!(hash[..64].chars().all(|c| c.is_ascii_hexdigit()), "{hash}");
+}
+
+#[test]
+fn export_fmu_refuses_a_k_that_does_not_certify_unless_uncertified() {
+    let spec = model("example2_body.design.toml");
+    let base = base_fmu();
+    let unstable = scratch("unstable.json");
+    // u = +e: the closed loop is unstable.
+    std::fs::write(&unstable, r#"{"K": [[1, 0, 1, 0], [0, 1, 0, 1]]}"#).unwrap();
+    let fmu_path = scratch("refused.fmu");
+    let args = |extra: &[&'static str]| {
+        let mut a: Vec<String> = [
+            "export-fmu",
+            unstable.to_str().unwrap(),
+            "--spec",
+            &spec,
+            "-o",
+            fmu_path.to_str().unwrap(),
+            "--base",
+            base.to_str().unwrap(),
+        ]
+        .map(String::from)
+        .to_vec();
+        a.extend(extra.iter().map(|s| s.to_string()));
+        a
+    };
+    let run = |a: Vec<String>| designer(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    let out = run(args(&[]));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("refusing to export") && err.contains("not Hurwitz"),
+        "{err}"
+    );
+    assert!(!fmu_path.exists(), "nothing written");
+    let out = run(args(&["--uncertified"]));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let xml = entry(&fmu_path, "modelDescription.xml");
+    assert!(
+        xml.contains("NOT CERTIFIED: K was exported with --uncertified"),
+        "{xml}"
+    );
+    assert_eq!(xml_start(&xml, "K[1,1]"), 1.0);
+    // No envelope for a K without a certificate; the spec's limits still apply.
+    assert_eq!(xml_start(&xml, "e_p_bound"), 0.0);
+    assert_eq!(xml_start(&xml, "a_max"), 40.0);
+    let doc = entry(&fmu_path, "documentation/index.html");
+    assert!(doc.contains("<b>NOT certified</b> (exported with --uncertified)"));
+    // K = 1e308 is refused by the gain's range before any certification.
+    let huge = scratch("huge.json");
+    std::fs::write(&huge, r#"{"K": [[1e308, 0, 1, 0], [0, 1, 0, 1]]}"#).unwrap();
+    let out = designer(&[
+        "export-fmu",
+        huge.to_str().unwrap(),
+        "--spec",
+        &spec,
+        "-o",
+        "never.fmu",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("1e308"), "{err}");
+    // Without a spec there is no certificate to check.
+    let out = designer(&["export-fmu", unstable.to_str().unwrap(), "-o", "never.fmu"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("--spec SPEC") && err.contains("--uncertified"),
+        "{err}"
     );
 }
 

@@ -32,7 +32,16 @@ fn writers<'a>(out: &'a str, gains: &'a str, spec: &'a str) -> Vec<Vec<&'a str>>
         vec!["certify", spec, "--gains", gains, "-o", out],
         vec!["sweep-b", spec, "--points", "3", "-o", out],
         vec!["worst-case", spec, "--gains", gains, "-o", out],
-        vec!["export-fmu", gains, "-o", out, "--base", spec],
+        vec![
+            "export-fmu",
+            gains,
+            "--spec",
+            spec,
+            "-o",
+            out,
+            "--base",
+            spec,
+        ],
     ]
 }
 
@@ -188,6 +197,8 @@ fn output_files_follow_the_umask() {
             let args = [
                 "export-fmu",
                 &gains,
+                "--spec",
+                &spec,
                 "-o",
                 f,
                 "--base",
