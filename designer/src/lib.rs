@@ -63,11 +63,28 @@ pub fn certify(spec: &Spec, k: &DMatrix<f64>) -> Result<DesignResult, DesignErro
     check_gain(spec, k)?;
     match spec.method {
         Method::Theorem1 => assemble::theorem1_certify(spec, k),
-        Method::Theorem2 | Method::MinBound => sweep::best_over_b(spec, Some(k)),
+        Method::Theorem2 | Method::MinBound => sweep::best_over_b(spec, Some(k)).map(|mut res| {
+            res.assumptions.push(b_used(spec, res.bounds.b));
+            res
+        }),
     }
     .and_then(|res| with_sampled(spec, res))
     .and_then(|res| with_actuators(spec, res))
     .map_err(|e| e.in_spec(&spec.origin))
+}
+
+/// Which b a certification of given gains used: the spec's fixed b, or the best of its b range
+/// (a scenario's `[certify]` may fix another b, so two reports of the same gains can differ).
+fn b_used(spec: &Spec, b: Option<f64>) -> String {
+    let b = b.map_or("none".to_string(), |b| format!("{b}"));
+    match spec.b_choice {
+        Some(spec::BChoice::One(_)) => format!("b used: {b}, the spec's fixed b (theorem2.b)"),
+        Some(spec::BChoice::Range { from, to, points }) => format!(
+            "b used: {b}, the best of the spec's b range [{from}, {to}] ({points} points; \
+             theorem2.b_from, b_to, b_points)"
+        ),
+        None => format!("b used: {b}"),
+    }
 }
 
 /// The noise box a spec's sampled-loop figure ranges over: the one its Deltas enclose

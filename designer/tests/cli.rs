@@ -790,3 +790,45 @@ fn inputs_that_are_not_regular_files_are_refused_without_hanging() {
     assert!(!Path::new("never.fmu").exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn certify_says_which_b_it_used() {
+    let gains = scratch("b-used-gains.json");
+    let spec = model("example2.design.toml");
+    assert!(
+        designer(&["design", &spec, "-o", gains.to_str().unwrap()])
+            .status
+            .success()
+    );
+    let said = |spec: &str| -> Vec<String> {
+        let v = json(&designer(&[
+            "certify",
+            spec,
+            "--gains",
+            gains.to_str().unwrap(),
+        ]));
+        v["assumptions"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter_map(|a| a.as_str())
+            .filter(|a| a.starts_with("b used: "))
+            .map(String::from)
+            .collect()
+    };
+    assert_eq!(said(&spec), ["b used: 20, the spec's fixed b (theorem2.b)"]);
+    // The same gains over a b range: the best b of the range, said so.
+    let ranged = scratch("b-range.design.toml");
+    let text = std::fs::read_to_string(&spec)
+        .unwrap()
+        .replace("b = 20.0", "b_from = 10.0\nb_to = 30.0\nb_points = 3");
+    std::fs::write(&ranged, text).unwrap();
+    let got = said(ranged.to_str().unwrap());
+    assert_eq!(got.len(), 1, "{got:?}");
+    assert!(
+        got[0].ends_with(
+            "the best of the spec's b range [10, 30] (3 points; theorem2.b_from, b_to, b_points)"
+        ),
+        "{got:?}"
+    );
+}

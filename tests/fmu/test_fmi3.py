@@ -71,7 +71,8 @@ def test_model_description_declares_the_k_array_and_time(fmu3_path, fmu_path):
         v3 = by[v2.name]
         assert (v3.valueReference, v3.causality, v3.variability, v3.unit, v3.start) == (
             v2.valueReference, v2.causality, v2.variability, v2.unit, v2.start), v2.name
-    assert {u.variable.name for u in md3.outputs} == set(OUTPUTS) | {"limited"}
+    assert {u.variable.name for u in md3.outputs} == set(OUTPUTS) | {"limited", "in_envelope",
+                                                                    "envelope_flags"}
 
 
 def random_inputs(n, seed):
