@@ -160,7 +160,11 @@ def test_value_reference_of_a_type_it_does_not_have(live):
     expect(h, ERROR, h.fmi2SetInteger(c, vrs(lim), 1, ints), "`limited`",
            "is an output and cannot be set")
     assert h.get(c, "rel_x") == [1.1]  # nothing stored
-    expect(h, ERROR, h.fmi2SetBoolean(c, vrs(3), 1, ints), "no Boolean variables")
+    expect(h, ERROR, h.fmi2SetBoolean(c, vrs(3), 1, ints),
+           "is the Real variable `K[1,4]`, not of type Boolean")
+    # The one Boolean, in_envelope, is an output.
+    expect(h, ERROR, h.fmi2SetBoolean(c, vrs(h.vr["in_envelope"]), 1, ints), "`in_envelope`",
+           "is an output and cannot be set")
     strs = (C.c_char_p * 1)()
     expect(h, ERROR, h.fmi2GetString(c, vrs(3), 1, strs), "no String variables")
     assert h.fmi2GetInteger(c, None, 0, None) == OK

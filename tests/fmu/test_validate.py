@@ -36,11 +36,20 @@ def test_model_description_contract(fmu_path):
     assert md.modelExchange is None
     de = md.defaultExperiment
     assert (float(de.startTime), float(de.stopTime), float(de.stepSize)) == (0.0, 60.0, 0.01)
-    assert {c.name for c in md.logCategories} == {"logEvents", "logStatusWarning", "logStatusError"}
+    assert {c.name for c in md.logCategories} == {"logEvents", "logStatusWarning", "logStatusError",
+                                                  "logEnvelope"}
     by = {v.name: v for v in md.modelVariables}
     params = K_NAMES + ["d_x0", "d_xf", "d_y0", "d_yf", "lambda_d", "v_min", "u_max", "a_max",
                         "omega_max"]
-    assert [v.name for v in md.modelVariables] == params + INPUTS + OUTPUTS + INTEGER_OUTPUTS
+    # The envelope (docs/fmu.md), appended after `limited` so no value reference moved.
+    envelope = ["h", "speed_min", "speed_max", "e_p_bound", "noise_p"]
+    assert [v.name for v in md.modelVariables] == (params + INPUTS + OUTPUTS + INTEGER_OUTPUTS
+                                                   + envelope + ["in_envelope", "envelope_flags"])
+    for n in envelope:
+        assert (by[n].causality, by[n].variability, by[n].initial) == ("parameter", "fixed", "exact")
+        assert float(by[n].start) == 0.0, n  # the defaults: no certificate
+    assert (by["in_envelope"].type, by["in_envelope"].variability) == ("Boolean", "discrete")
+    assert (by["envelope_flags"].type, by["envelope_flags"].variability) == ("Integer", "discrete")
     for n in params:
         assert (by[n].causality, by[n].variability, by[n].initial) == ("parameter", "fixed", "exact")
     for n in INPUTS:
@@ -68,7 +77,9 @@ def test_model_description_contract(fmu_path):
     assert deps["u1"] == sorted(["rel_x", "rel_y", "rel_vx", "rel_vy"])
     assert deps["a"] == sorted(INPUTS[:5]) and deps["omega"] == sorted(INPUTS)
     assert deps["limited"] == sorted(INPUTS)
-    assert {u.variable.name for u in md.initialUnknowns} == set(OUTPUTS + INTEGER_OUTPUTS)
+    assert deps["in_envelope"] == deps["envelope_flags"] == sorted(INPUTS)
+    assert {u.variable.name for u in md.initialUnknowns} == set(
+        OUTPUTS + INTEGER_OUTPUTS + ["in_envelope", "envelope_flags"])
     # Defaults stated: K1 and Example 1's d(t).
     assert float(by["K[1,1]"].start) == -19.7203 and float(by["K[2,4]"].start) == -47.1743
     assert (float(by["d_x0"].start), float(by["d_xf"].start)) == (0.4, 1.4)
