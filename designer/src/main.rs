@@ -564,7 +564,7 @@ mod export {
                 let c = certificate.as_object_mut().expect("an object");
                 c.insert(
                     "method".into(),
-                    serde_json::to_value(&res.method).unwrap_or_default(),
+                    serde_json::to_value(res.method).unwrap_or_default(),
                 );
                 c.insert(
                     "continuous".into(),
