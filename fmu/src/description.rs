@@ -105,6 +105,15 @@ pub fn initial_dependencies(vr: Vr) -> Vec<Vr> {
             .copied()
             .chain([Vr::VMin, Vr::UMax, Vr::AMax, Vr::OmegaMax])
             .collect(),
+        // The verdict reads every limit (its bits), the offset (e_p) and the envelope's own
+        // parameters.
+        Out::InEnvelope | Out::EnvelopeFlags => k
+            .iter()
+            .chain(&d)
+            .copied()
+            .chain([Vr::VMin, Vr::UMax, Vr::AMax, Vr::OmegaMax])
+            .chain(crate::vars::ENVELOPE_PARAMETERS)
+            .collect(),
     };
     deps.extend_from_slice(vr.output_dependencies().unwrap_or(&[]));
     deps.sort_by_key(|v| *v as usize);
@@ -155,9 +164,39 @@ pub fn start_value(start: &Model, vr: u32) -> Option<f64> {
     Vr::from_raw(vr).and_then(|v| start.get(v))
 }
 
+/// [`info`] for the start values of `start`: the DefaultExperiment's stepSize is the certified
+/// period `h` when the FMU carries one (else [`DEFAULT_STEP_SIZE`]).
+pub fn info_for(start: &Model) -> fmi2pack::ModelInfo<'static> {
+    let mut info = info();
+    if start.envelope.h > 0.0 {
+        info.default_experiment.step_size = start.envelope.h;
+    }
+    info
+}
+
 /// The complete `modelDescription.xml` with the start values of `start` (parameters and inputs).
 pub fn model_description(start: &Model) -> String {
-    fmi2pack::model_description(&info(), |vr| start_value(start, vr))
+    model_description_labelled(start, None)
+}
+
+/// The model's `description` attribute, followed by `label` if any (e.g. that the exported K
+/// is not certified).
+fn described(label: Option<&str>) -> String {
+    let base = info().description;
+    match label {
+        Some(l) => format!("{base}. {l}"),
+        None => base.to_string(),
+    }
+}
+
+/// [`model_description`] with `label` appended to the model's description attribute.
+pub fn model_description_labelled(start: &Model, label: Option<&str>) -> String {
+    let description = described(label);
+    let info = fmi2pack::ModelInfo {
+        description: &description,
+        ..info_for(start)
+    };
+    fmi2pack::model_description(&info, |vr| start_value(start, vr))
 }
 
 /// What the FMI 3.0 description adds to [`info`]: the instantiation token, the K array, the
@@ -174,10 +213,17 @@ pub fn fmi3_info(token: &str) -> fmi2pack::Fmi3Info<'_> {
 /// [`info`] as [`model_description`]. An `Err` says why the K array cannot be declared (pinned
 /// by the tests: never for this table).
 pub fn model_description3(start: &Model) -> Result<String, String> {
+    model_description3_labelled(start, None)
+}
+
+/// [`model_description3`] with `label` appended to the model's description attribute.
+pub fn model_description3_labelled(start: &Model, label: Option<&str>) -> Result<String, String> {
     let token = instantiation_token();
+    let description = described(label);
     let info = fmi2pack::ModelInfo {
         log_categories: &crate::vars::LOG_CATEGORIES3,
-        ..info()
+        description: &description,
+        ..info_for(start)
     };
     fmi2pack::model_description3(&info, &fmi3_info(&token), |vr| start_value(start, vr))
 }
