@@ -64,7 +64,7 @@ design: fmu
 	target/release/designer design models/example1.design.toml -o $(RUN)/design/example1.gains.json
 	target/release/designer design models/example2.design.toml -o $(RUN)/design/example2.gains.json
 	target/release/designer sweep-b models/example2.design.toml -o $(RUN)/design/example2.sweep.json
-	target/release/designer export-fmu $(RUN)/design/example2.gains.json -o $(RUN)/design/FormationFollower-example2.fmu
+	target/release/designer export-fmu $(RUN)/design/example2.gains.json --spec models/example2.design.toml -o $(RUN)/design/FormationFollower-example2.fmu
 	@echo "designer: gains, sweep and an FMU with the designed K in $(RUN)/design/"
 
 # --- the main job: designs, FMU, testbench runs ---------------------------------------------------

@@ -149,7 +149,7 @@ fn var(
 ) -> Variable<String> {
     let variability = match (causality, ty) {
         (Causality::Parameter, _) => Variability::Fixed,
-        (_, VarType::Integer) => Variability::Discrete,
+        (_, VarType::Integer | VarType::Boolean) => Variability::Discrete,
         (_, VarType::Real) => Variability::Continuous,
     };
     Variable {

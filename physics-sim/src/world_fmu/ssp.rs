@@ -214,6 +214,7 @@ mod tests {
             let ty = match v.ty {
                 fmi2cs::VarType::Real => VarType::Real,
                 fmi2cs::VarType::Integer => VarType::Integer,
+                fmi2cs::VarType::Boolean => panic!("{}: the world FMU has no Boolean", c.name),
             };
             assert_eq!(ty, c.ty, "{}", c.name);
         }
