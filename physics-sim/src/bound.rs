@@ -82,11 +82,9 @@ pub fn sampled(spec: &designer::Spec, k: &[[f64; 4]; 2], h: f64) -> SampledCerti
             figure: Some(s),
             error: None,
         },
-        Ok(Err(e)) => error(format!(
-            "designer::sampled::sampled_bound at h = {h} s: {e}"
-        )),
+        Ok(Err(e)) => error(format!("the sampled-loop bound at h = {h} s: {e}")),
         Err(_) => error(format!(
-            "designer::sampled::sampled_bound at h = {h} s panicked"
+            "the sampled-loop bound at h = {h} s failed (a panic in the designer)"
         )),
     }
 }
@@ -100,10 +98,14 @@ pub fn sampled(spec: &designer::Spec, k: &[[f64; 4]; 2], h: f64) -> SampledCerti
 pub struct Preflight {
     /// Every actuator limit holds (false also when the check could not be made).
     pub certified: bool,
-    /// `certified`, or the binding limits with value and limit and the smallest remedies.
+    /// One line of at most [`crate::verdict::MAX_LEN`] characters: `certified`, or every
+    /// binding limit with value and limit and every remedy ([`crate::verdict::line`]).
     pub verdict: String,
-    /// The binding limit's name (`u_max`, `a_max`, `omega_max`, `delta_omega`, `tau_max`).
+    /// The first binding limit's name (`u_max`, `a_max`, `omega_max`, `delta_omega`,
+    /// `tau_max`).
     pub binding: Option<&'static str>,
+    /// Every binding limit's name, in the check's order.
+    pub bindings: Vec<&'static str>,
     /// The ||u|| limit checked (its followers' rho); null when it leads none.
     pub u_limit: Option<f64>,
     /// The designer's figures; null when the check failed (see `verdict`).
@@ -141,24 +143,30 @@ pub fn preflight(sc: &crate::scenario::Scenario, i: usize) -> Option<Preflight> 
     Some(match outcome {
         Ok(Ok(check)) => Preflight {
             certified: check.holds,
-            verdict: check
-                .refusal()
-                .map_or_else(|| "certified".into(), |r| format!("not certified: {r}")),
+            verdict: crate::verdict::line(&check),
             binding: check.binding().map(|v| v.limit_name),
+            bindings: check
+                .verdicts
+                .iter()
+                .filter(|v| !v.holds)
+                .map(|v| v.limit_name)
+                .collect(),
             u_limit,
             check: Some(check),
         },
         Ok(Err(e)) => Preflight {
             certified: false,
-            verdict: format!("not checked: designer::actuators::check: {e}"),
+            verdict: format!("not checked: the actuator check failed: {e}"),
             binding: None,
+            bindings: Vec::new(),
             u_limit,
             check: None,
         },
         Err(_) => Preflight {
             certified: false,
-            verdict: "not checked: designer::actuators::check panicked".into(),
+            verdict: "not checked: the actuator check failed (a panic in the designer)".into(),
             binding: None,
+            bindings: Vec::new(),
             u_limit,
             check: None,
         },
@@ -293,9 +301,9 @@ pub fn certify(spec: &designer::Spec, k: &[[f64; 4]; 2]) -> CertifiedBound {
                 .cloned()
                 .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
                 .unwrap_or_else(|| "panic".into());
-            empty(format!("designer::certify panicked: {msg}"))
+            empty(format!("the designer's certify failed (a panic: {msg})"))
         }
-        Ok(Err(e)) => empty(format!("designer::certify: {e}")),
+        Ok(Err(e)) => empty(format!("the designer's certify: {e}")),
         Ok(Ok(r)) => {
             let bound = match spec.method {
                 Method::Theorem1 => r.bounds.r,

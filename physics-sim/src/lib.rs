@@ -14,6 +14,7 @@ pub mod bench;
 pub mod bound;
 pub mod controller;
 pub mod csvio;
+pub mod envelope;
 pub mod error;
 pub mod fmu_log;
 pub mod metrics;
@@ -29,6 +30,7 @@ pub mod staging;
 pub mod summary;
 pub mod sweep;
 pub mod trajectory;
+pub mod verdict;
 pub mod world;
 pub mod world_fmu;
 

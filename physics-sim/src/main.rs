@@ -211,6 +211,7 @@ fn cmd_run(a: RunArgs) -> Result<(), String> {
         f.commit().map_err(|e| e.to_string())?;
     }
     print!("{}", report::text_table(&result.summary));
+    print!("{}", report::envelope_lines(&result.summary));
     println!("wrote {}", out.display());
     Ok(())
 }

@@ -242,3 +242,25 @@ pub fn text_table(s: &Summary) -> String {
     );
     out
 }
+
+/// One line per follower after the run: the pre-flight verdict (its binding limits named) and
+/// whether the run stayed inside the certificate's envelope, or the first condition it left and
+/// when (`follower1: certified; left the envelope at t = 12.34 s (speed 0.056 m/s < speed_min
+/// 0.1098 m/s)`).
+pub fn envelope_lines(s: &Summary) -> String {
+    let mut out = String::new();
+    for f in &s.followers {
+        let (Some(p), Some(e)) = (&f.actuators, &f.envelope) else {
+            continue;
+        };
+        let verdict = if p.certified {
+            "certified".to_string()
+        } else if p.bindings.is_empty() {
+            "not checked".to_string()
+        } else {
+            format!("not certified ({} binds)", p.bindings.join(", "))
+        };
+        out += &format!("{}: {verdict}; {}\n", f.name, e.clause());
+    }
+    out
+}

@@ -215,6 +215,13 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunOutput, SimError> {
     let mut metrics = Metrics::new(sc, plant_kind);
     let mut series = Series::new(n, steps, opt.series_points);
     let mut progress = Progress::new(steps, opt.progress, &sc.name);
+    // Certified once per scenario: the prepared certificates, else made here (one solve per
+    // distinct spec and K, not one per follower).
+    let certs = match &opt.certificates {
+        Some(c) => c.clone(),
+        None => std::sync::Arc::new(bound::Certificates::of(sc)),
+    };
+    let mut envelopes = crate::envelope::Watcher::new(sc, &certs);
 
     let mut commands = vec![Command::default(); n];
     let mut outputs = Vec::with_capacity(n);
@@ -257,6 +264,7 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunOutput, SimError> {
             o.observe(&step)?;
         }
         series.observe(&step)?;
+        envelopes.observe(&step)?;
         for c in controllers.iter_mut() {
             c.do_step(controller_time, h)?;
         }
@@ -271,7 +279,11 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunOutput, SimError> {
             plant_kind,
             opt,
             fmu_path,
-            &metrics.stats,
+            Certified {
+                stats: &metrics.stats,
+                certs: &certs,
+                envelopes: &envelopes,
+            },
             world.plant(),
             wall,
         ),
@@ -280,18 +292,28 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunOutput, SimError> {
     })
 }
 
+/// What a run measured of its robots against their certificates: the per-robot statistics,
+/// the certificates and their envelopes as watched over the run.
+#[derive(Clone, Copy)]
+struct Certified<'a> {
+    stats: &'a [RobotStats],
+    certs: &'a bound::Certificates,
+    envelopes: &'a crate::envelope::Watcher,
+}
+
 fn summarize(
     sc: &Scenario,
     plant_kind: PlantKind,
     opt: &RunOptions,
     fmu: Option<String>,
-    stats: &[RobotStats],
+    certified: Certified,
     plant: &dyn Plant,
     wall: f64,
 ) -> Summary {
     let steps = sc.steps();
     let names: Vec<&str> = sc.robots.iter().map(|r| r.name.as_str()).collect();
-    let followers = follower_summaries(sc, opt, stats);
+    let stats = certified.stats;
+    let followers = follower_summaries(sc, certified);
     // Every robot that tracks the reference (no leader), in scenario order; `leader` is the
     // first (the summary's contract), `leaders` all of them.
     let leader_of = |root: usize| LeaderSummary {
@@ -348,22 +370,15 @@ fn summarize(
 /// Each certified follower's steady-state error against its bound.
 fn follower_summaries(
     sc: &Scenario,
-    opt: &RunOptions,
-    stats: &[RobotStats],
+    Certified {
+        stats,
+        certs,
+        envelopes,
+    }: Certified,
 ) -> Vec<FollowerSummary> {
     let steps = sc.steps();
     let names: Vec<&str> = sc.robots.iter().map(|r| r.name.as_str()).collect();
     let frac = |x: usize, of: usize| if of == 0 { 0.0 } else { x as f64 / of as f64 };
-    // Certified once per scenario: the prepared certificates, else made here (one solve per
-    // distinct spec and K, not one per follower).
-    let local;
-    let certs: &bound::Certificates = match &opt.certificates {
-        Some(c) => c,
-        None => {
-            local = bound::Certificates::of(sc);
-            &local
-        }
-    };
     sc.robots
         .iter()
         .enumerate()
@@ -415,6 +430,7 @@ fn follower_summaries(
                     .preflight(i, spec, &r.params.k)
                     .cloned()
                     .or_else(|| bound::preflight(sc, i)),
+                envelope: envelopes.summary(i),
             })
         })
         .collect()

@@ -3,7 +3,9 @@
 //! `followers[]`: `name`, `e_p_ss`, `e_v_ss`, `bound`, `holds` (the continuous-time bound of
 //! Theorem 1 or 2), `sampled_bound`, `sampled_holds`, `sampled` (the sampled-loop bound at the
 //! scenario's control period, its parts), `saturated_fraction`,
-//! `actuators` (the pre-flight verdict: `certified`, `verdict`, `binding`, the figures);
+//! `actuators` (the pre-flight verdict: `certified`, `verdict`, `binding`, `bindings`, the
+//! figures), `envelope` (`held`, `left_at`, `flags`, `reasons`, `entered`, `conditions`: the
+//! certificate's envelope watched over the run);
 //! `leader`: `name`, `max_accel`, `rho` (the first robot tracking the reference); `leaders[]`:
 //! the same for every robot tracking the reference; `collisions[]`: `time`, `pair`, `impulse`;
 //! `min_distance`; `real_time_factor`.
@@ -82,6 +84,9 @@ pub struct FollowerSummary {
     /// The pre-flight actuator verdict ([`crate::bound::Preflight`]): whether the wheels are
     /// expected to deliver the commands, or which limit binds.
     pub actuators: Option<crate::bound::Preflight>,
+    /// The certificate's envelope over the run ([`crate::envelope::EnvelopeSummary`]):
+    /// `held`, `left_at`, `flags`, `reasons`, `entered` and its `conditions`.
+    pub envelope: Option<crate::envelope::EnvelopeSummary>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]

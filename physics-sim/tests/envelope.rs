@@ -1,0 +1,157 @@
+//! The certificate's envelope over a run and the readable pre-flight verdict (issue 20
+//! section 3): summary.json's `followers[].envelope`, the after-run console line, and the
+//! verdict line's format.
+
+mod common;
+
+use physics_sim::bound::Certificates;
+use physics_sim::report::envelope_lines;
+use physics_sim::run::ControllerKind;
+use physics_sim::verdict::{MAX_LEN, line, remedies};
+
+/// The verdict line names every binding limit and every remedy, in at most 120 characters,
+/// with values in plain decimals and units, and shows no Rust path and no exponent.
+#[test]
+fn the_verdict_line_is_short_readable_and_complete() {
+    let sc = common::scenario("example2");
+    let certs = Certificates::of(&sc);
+    let r = &sc.robots[1];
+    let p = certs
+        .preflight(1, r.certify.as_ref().unwrap(), &r.params.k)
+        .expect("follower1 has a verdict");
+    let check = p.check.clone().expect("the check ran");
+    let binding: Vec<_> = check.verdicts.iter().filter(|v| !v.holds).collect();
+    assert!(
+        binding.len() >= 2,
+        "example2 binds several limits: {check:?}"
+    );
+    let fixes = remedies(check.remedy.as_ref().expect("a remedy"));
+    assert!(!fixes.is_empty());
+    let readable = |s: &str| {
+        assert!(
+            s.chars().count() <= MAX_LEN,
+            "{} chars: {s}",
+            s.chars().count()
+        );
+        assert!(!s.contains("::"), "a Rust path: {s}");
+        // No float in exponent notation (`9.221495e0`, `1e-3`).
+        let exp = s.as_bytes().windows(3).any(|w| {
+            w[0].is_ascii_digit() && w[1] == b'e' && (w[2].is_ascii_digit() || w[2] == b'-')
+        });
+        assert!(!exp, "an exponent: {s}");
+    };
+    // The scenario's line: every binding limit and every remedy named.
+    readable(&p.verdict);
+    assert!(p.verdict.starts_with("not certified: "), "{}", p.verdict);
+    for v in &binding {
+        assert!(
+            p.verdict.contains(v.limit_name),
+            "{} missing: {}",
+            v.limit_name,
+            p.verdict
+        );
+    }
+    assert!(
+        p.verdict
+            .contains(&format!("any one of: {}", fixes.join(", "))),
+        "{}",
+        p.verdict
+    );
+    assert_eq!(
+        p.bindings,
+        binding.iter().map(|v| v.limit_name).collect::<Vec<_>>()
+    );
+    // With one binding limit the line gives its value and limit with units.
+    let mut one = check.clone();
+    for v in one
+        .verdicts
+        .iter_mut()
+        .filter(|v| v.limit_name != "omega_max")
+    {
+        v.holds = true;
+    }
+    let omega = one
+        .verdicts
+        .iter()
+        .find(|v| v.limit_name == "omega_max")
+        .unwrap();
+    let l = line(&one);
+    readable(&l);
+    let expected = format!(
+        "not certified: |omega| {} rad/s > {} rad/s; any one of:",
+        physics_sim::verdict::num(omega.value),
+        physics_sim::verdict::num(omega.limit.unwrap())
+    );
+    assert!(l.starts_with(&expected), "{l}\nexpected {expected}");
+    // Every figure holding: certified.
+    for v in one.verdicts.iter_mut() {
+        v.holds = true;
+    }
+    assert_eq!(line(&one), "certified");
+}
+
+/// Example 2 with `speed_min = 0.1098` (the pre-flight remedy): certified before the run, yet
+/// the followers drive at about 0.057 m/s, so the run leaves the envelope on the speed condition
+/// at its first step, in summary.json and on the console line.
+#[test]
+fn example2_with_the_speed_remedy_is_certified_and_leaves_on_speed() {
+    let sc = common::scenario_with("example2", &[("[body]", "[body]\nspeed_min = 0.1098")]);
+    let out = common::run_with(&sc, ControllerKind::Law, None, None);
+    let lines = envelope_lines(&out.summary);
+    assert_eq!(out.summary.followers.len(), 2);
+    for f in &out.summary.followers {
+        let p = f.actuators.as_ref().unwrap();
+        assert!(p.certified, "{}: {}", f.name, p.verdict);
+        let e = f.envelope.as_ref().expect("an envelope");
+        assert!(!e.held);
+        assert_eq!(
+            e.flags & formation_law::envelope::flag::SPEED,
+            formation_law::envelope::flag::SPEED
+        );
+        assert_eq!(e.conditions.speed_min, Some(0.1098));
+        let t = e.left_at.expect("left");
+        assert!(e.reasons[0].starts_with("speed at t = "), "{:?}", e.reasons);
+        assert!(
+            e.reasons[0].contains("< speed_min 0.1098 m/s"),
+            "{:?}",
+            e.reasons
+        );
+        let console = format!(
+            "{}: certified; left the envelope at t = {t:.2} s (speed ",
+            f.name
+        );
+        assert!(
+            lines.lines().any(|l| l.starts_with(&format!(
+                "{}: certified; left the envelope at t = {t:.2} s (speed ",
+                f.name
+            ))),
+            "{lines}\n{console}"
+        );
+    }
+}
+
+/// The envelope's conditions come from the scenario and the certificate: h is the control
+/// period, e_p_bound the sampled-loop bound, noise_p the corner of the noise box.
+#[test]
+fn the_envelope_is_the_certificates_conditions() {
+    let sc = common::scenario("example2");
+    let out = common::run_with(&sc, ControllerKind::Law, None, None);
+    for f in &out.summary.followers {
+        let e = f.envelope.as_ref().unwrap();
+        assert_eq!(e.conditions.h, sc.control_period);
+        assert_eq!(e.conditions.e_p_bound, f.sampled_bound);
+        let noise = sc.robots.iter().find(|r| r.name == f.name).unwrap();
+        let bx = designer::spec_noise_box(noise.certify.as_ref().unwrap());
+        let corner = |c: usize| bx.lo[c].abs().max(bx.hi[c].abs());
+        assert!((e.conditions.noise_p - corner(0).hypot(corner(1))).abs() < 1e-15);
+        assert!(e.conditions.noise_p > 0.0, "example2 certifies noise");
+        assert_eq!(e.held, e.flags == 0);
+        assert_eq!(e.held, e.left_at.is_none());
+        assert_eq!(
+            e.reasons.len(),
+            e.flags.count_ones() as usize,
+            "{:?}",
+            e.reasons
+        );
+    }
+}
