@@ -258,7 +258,12 @@ pub fn envelope_lines(s: &Summary) -> String {
         } else if p.bindings.is_empty() {
             "not checked".to_string()
         } else {
-            format!("not certified ({} binds)", p.bindings.join(", "))
+            let verb = if p.bindings.len() == 1 {
+                "binds"
+            } else {
+                "bind"
+            };
+            format!("not certified ({} {verb})", p.bindings.join(", "))
         };
         out += &format!("{}: {verdict}; {}\n", f.name, e.clause());
     }

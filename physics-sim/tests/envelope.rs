@@ -61,28 +61,21 @@ fn the_verdict_line_is_short_readable_and_complete() {
         p.bindings,
         binding.iter().map(|v| v.limit_name).collect::<Vec<_>>()
     );
-    // With one binding limit the line gives its value and limit with units.
+    // With one binding limit the line gives its value and limit with units: the issue's
+    // `|omega| 9.22 rad/s > 3 rad/s` (Example 2 at the law's floor v_min = 0.01 m/s).
     let mut one = check.clone();
-    for v in one
-        .verdicts
-        .iter_mut()
-        .filter(|v| v.limit_name != "omega_max")
-    {
-        v.holds = true;
+    for v in one.verdicts.iter_mut() {
+        v.holds = v.limit_name != "omega_max";
+        if v.limit_name == "omega_max" {
+            (v.value, v.limit) = (9.221495e0, Some(3.0));
+        }
     }
-    let omega = one
-        .verdicts
-        .iter()
-        .find(|v| v.limit_name == "omega_max")
-        .unwrap();
     let l = line(&one);
     readable(&l);
-    let expected = format!(
-        "not certified: |omega| {} rad/s > {} rad/s; any one of:",
-        physics_sim::verdict::num(omega.value),
-        physics_sim::verdict::num(omega.limit.unwrap())
+    assert!(
+        l.starts_with("not certified: |omega| 9.221 rad/s > 3 rad/s; any one of: "),
+        "{l}"
     );
-    assert!(l.starts_with(&expected), "{l}\nexpected {expected}");
     // Every figure holding: certified.
     for v in one.verdicts.iter_mut() {
         v.holds = true;
@@ -95,7 +88,7 @@ fn the_verdict_line_is_short_readable_and_complete() {
 /// at its first step, in summary.json and on the console line.
 #[test]
 fn example2_with_the_speed_remedy_is_certified_and_leaves_on_speed() {
-    let sc = common::scenario_with("example2", &[("[body]", "[body]\nspeed_min = 0.1098")]);
+    let sc = common::scenario_with("example2", &[("speed_min = 0.05", "speed_min = 0.1098")]);
     let out = common::run_with(&sc, ControllerKind::Law, None, None);
     let lines = envelope_lines(&out.summary);
     assert_eq!(out.summary.followers.len(), 2);
@@ -154,4 +147,36 @@ fn the_envelope_is_the_certificates_conditions() {
             e.reasons
         );
     }
+}
+
+/// Every bundled scenario's pre-flight verdict agrees with its run: a follower certified before
+/// the run stays inside its envelope (every condition held), and one that is not certified
+/// names its binding limits. The bundled `[body]` tables state the speed range the runs use.
+#[test]
+fn on_every_bundled_scenario_certified_implies_the_envelope_held() {
+    let mut certified = 0;
+    for name in [
+        "example1",
+        "example1_designed",
+        "example2",
+        "example2_theorem2",
+        "crossing",
+        "platoon",
+        "platoon_designed",
+    ] {
+        let sc = common::scenario(name);
+        let out = common::run_with(&sc, ControllerKind::Law, None, None);
+        for f in &out.summary.followers {
+            let p = f.actuators.as_ref().expect("a verdict");
+            let e = f.envelope.as_ref().expect("an envelope");
+            if p.certified {
+                certified += 1;
+                assert!(e.held, "{name} {}: certified but {:?}", f.name, e.reasons);
+                assert!(e.entered, "{name} {}: never entered", f.name);
+            } else {
+                assert!(!p.bindings.is_empty(), "{name} {}: {}", f.name, p.verdict);
+            }
+        }
+    }
+    assert!(certified > 0, "some bundled follower is certified");
 }
