@@ -14,6 +14,7 @@ for f in "$TESTBENCH" "$FMU"; do
     [[ -f $f ]] || { echo "demo: $f is missing (run \`make fmu\`)" >&2; exit 1; }
 done
 
+echo "Pre-flight verdict: \"certified\" = the gains' guarantee holds for this robot at its stated speeds, else it names the limit that breaks it; after each run a line per follower says if it stayed inside."
 for name in $SCENARIOS; do
     echo "== $name"
     "$TESTBENCH" run "models/$name.toml" --fmu "$FMU" --out "$RUN/$name"

@@ -114,10 +114,23 @@ def one_or_all(values):
     return values[0] if len(set(values)) == 1 else " / ".join(values)
 
 
+def envelope_cell(f):
+    """A follower's pre-flight verdict (its binding limits) and its envelope over the run
+    (summary.json's `actuators` and `envelope`): `certified; held`, or `not certified
+    (tau_max); left at t = 0.09 s (error)`."""
+    a, e = f["actuators"], f["envelope"]
+    verdict = "certified" if a["certified"] else f"not certified ({', '.join(a['bindings'])})"
+    if e["held"]:
+        return f"{verdict}; held"
+    first = e["reasons"][0].split(" at t = ")[0]
+    return f"{verdict}; left at t = {e['left_at']:.2f} s ({first})"
+
+
 def table_measured(t):
     rows = ["| scenario | follower | steady \\|\\|e_p\\|\\| [m] | certified bound, continuous time [m] | "
-            "sampled-loop bound [m] | leader's largest \\|\\|s\\|\\| [m/s^2] (rho) | collisions | paper |",
-            "|---|---|---:|---:|---:|---:|---:|---|"]
+            "sampled-loop bound [m] | leader's largest \\|\\|s\\|\\| [m/s^2] (rho) | collisions | "
+            "pre-flight; envelope over the run | paper |",
+            "|---|---|---:|---:|---:|---:|---:|---|---|"]
     for name, label, paper in MEASURED:
         s = t.testbench_json("run", MODELS / f"{name}.toml", f"run_{name}", "summary.json", "--no-plots")
         fs = s["followers"]
@@ -125,10 +138,12 @@ def table_measured(t):
         # The designer's e_p_sampled at the scenario's control period (summary.json's
         # sampled_bound): the loop the FMU closes, between the samples included.
         sampled = [f"e_p_sampled = {sci(f['sampled_bound'], 3)}" for f in fs]
+        envelope = [envelope_cell(f) for f in fs]
         rows.append(f"| {label} | {' / '.join(f['name'] for f in fs)} | "
                     f"{' / '.join(sci(f['e_p_ss'], 3) for f in fs)} | {one_or_all(bounds)} | "
                     f"{one_or_all(sampled)} | "
-                    f"{s['leader']['max_accel']:.4f} ({s['leader']['rho']:g}) | {len(s['collisions'])} | {paper} |")
+                    f"{s['leader']['max_accel']:.4f} ({s['leader']['rho']:g}) | {len(s['collisions'])} | "
+                    f"{one_or_all(envelope)} | {paper} |")
     return rows
 
 
