@@ -133,5 +133,11 @@ fn on_signal(sig: i32) -> ! {
         format!("; removed the partial output {}", removed.join(", "))
     };
     eprintln!("{}: interrupted by {name}{what}", program());
-    std::process::exit(128 + sig)
+    // `_exit`, not `std::process::exit`: the other threads are still running, and the exit
+    // handlers of the libraries they are inside (OpenBLAS's, under the designer's solver) crash
+    // when they run beside them ("BLAS : Bad memory unallocation", then SIGSEGV: exit status 139
+    // instead of 143, seen on `designer sweep-b` interrupted by SIGTERM). stderr is unbuffered, so
+    // the message is out; the partial outputs are already removed.
+    // SAFETY: `_exit` ends the process at once; it takes no pointer and touches no Rust state.
+    unsafe { libc::_exit(128 + sig) }
 }
