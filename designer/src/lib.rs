@@ -73,17 +73,20 @@ pub fn certify(spec: &Spec, k: &DMatrix<f64>) -> Result<DesignResult, DesignErro
     .map_err(|e| e.in_spec(&spec.origin))
 }
 
+/// The start of the assumption that says which b a Theorem 2 certification used ([`b_used`]).
+pub const B_USED: &str = "b used:";
+
 /// Which b a certification of given gains used: the spec's fixed b, or the best of its b range
 /// (a scenario's `[certify]` may fix another b, so two reports of the same gains can differ).
 fn b_used(spec: &Spec, b: Option<f64>) -> String {
     let b = b.map_or("none".to_string(), |b| format!("{b}"));
     match spec.b_choice {
-        Some(spec::BChoice::One(_)) => format!("b used: {b}, the spec's fixed b (theorem2.b)"),
+        Some(spec::BChoice::One(_)) => format!("{B_USED} {b}, the spec's fixed b (theorem2.b)"),
         Some(spec::BChoice::Range { from, to, points }) => format!(
-            "b used: {b}, the best of the spec's b range [{from}, {to}] ({points} points; \
+            "{B_USED} {b}, the best of the spec's b range [{from}, {to}] ({points} points; \
              theorem2.b_from, b_to, b_points)"
         ),
-        None => format!("b used: {b}"),
+        None => format!("{B_USED} {b}"),
     }
 }
 

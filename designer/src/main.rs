@@ -518,10 +518,10 @@ mod export {
                 ))
             })?,
         };
-        let (speed_min, speed_max) = match spec.body {
-            Some(b) => (b.speed_min, b.speed_max.unwrap_or(0.0)),
-            None => (0.0, 0.0),
-        };
+        let (speed_min, speed_max) = formation_law::envelope::Envelope::speed_parameters(
+            spec.body.map(|b| b.speed_min),
+            spec.body.and_then(|b| b.speed_max),
+        );
         Ok([
             (Vr::H, spec.control_period.unwrap_or(0.0)),
             (Vr::SpeedMin, speed_min),

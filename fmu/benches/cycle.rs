@@ -53,6 +53,8 @@ fn monitor(c: &mut Criterion) {
         b.iter(|| {
             m.commit(
                 black_box(&ENV),
+                black_box(&p),
+                black_box(3.0),
                 black_box(&x),
                 black_box(&out),
                 black_box(0.01),

@@ -33,8 +33,7 @@ omega_max, <code>8</code> = v guard (<code>|v| &lt; v_min</code>, Remark 2); <co
 speed range <code>[speed_min, speed_max]</code>, no command limit engaged, a leader within rho and
 noise inside its box. The FMU carries them as parameters and watches them at every
 <code>{do_step}</code> (with the inputs of the step's start and the step's size). The Boolean output
-<code>in_envelope</code> is true while every condition holds and the measured error has entered its
-set <code>||e_p|| &lt;= e_p_bound + noise_p</code>; the {integer} output <code>envelope_flags</code>
+<code>in_envelope</code> is true while every condition holds and entry happened (below); the {integer} output <code>envelope_flags</code>
 has one bit per condition, set once it failed at any step since initialization:</p>
 <table>
 <tr><th>bit</th><th>condition failed</th></tr>
@@ -47,12 +46,14 @@ has one bit per condition, set once it failed at any step since initialization:<
 beyond rho, a collision)</td></tr>
 </table>
 <p>The certificate covers the steady state: the speed, limit and error conditions are watched from
-the first instant the measured error is inside its set (a transient is not a violation); the step
-size is watched from the first step. The first failure of each condition is logged once in category
+entry, the first instant at which the measured error is inside its set
+<code>||e_p|| &lt;= e_p_bound + noise_p</code> and the desired offset has settled,
+<code>||d(t) - d_f|| &lt;= 0.01 e_p_bound</code> (while d(t) moves, its rate d'(t) drives the error: a
+transient, not a violation); the step size is watched from the first step. The first failure of each condition is logged once in category
 <code>logEnvelope</code> with its time and values; FMU states, serialization and reset cover the
 flags. A parameter at 0 switches its condition off: <code>h = 0</code> (the step is not watched),
-<code>speed_max = 0</code> (no speed range), <code>e_p_bound = 0</code> (no bound: the error set is
-the plane); the defaults are all 0 (no certificate). An FMU exported with a certificate has
+<code>speed_max = 0</code> (no speed range; the largest double leaves the upper side open),
+<code>e_p_bound = 0</code> (no bound: the error set is the plane, the offset is not waited for); the defaults are all 0 (no certificate). An FMU exported with a certificate has
 DefaultExperiment stepSize = h.</p>
 <p>Importer protocol: set the inputs measured at t, read <code>a</code> and <code>omega</code>,
 apply them over [t, t + h], call <code>{do_step}(t, h)</code>. Outputs are direct feedthrough of the

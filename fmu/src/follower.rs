@@ -37,8 +37,9 @@ impl FollowerModel {
     /// The envelope's answer at the current inputs and time (`in_envelope`, `envelope_flags`).
     pub fn verdict(&mut self, log: &Log) -> Verdict {
         let out = self.outputs(log);
+        let m = &self.model;
         self.monitor
-            .verdict(&self.model.envelope, &self.model.inputs, &out)
+            .verdict(&m.envelope, &m.params, m.time, &m.inputs, &out)
     }
 
     /// The outputs at the current inputs and time, evaluated once per change. Reports the first
@@ -175,7 +176,10 @@ impl fmi2cs::Model for FollowerModel {
         // instant and the step's size, and logs each condition's first failure once.
         let out = self.outputs(log);
         let env = self.model.envelope;
-        let new = self.monitor.commit(&env, &self.model.inputs, &out, h);
+        let m = &self.model;
+        let new = self
+            .monitor
+            .commit(&env, &m.params, m.time, &m.inputs, &out, h);
         for (bit, _) in envelope::flag::ALL.iter().filter(|(b, _)| new & b != 0) {
             log.envelope(&format!(
                 "left the envelope at t = {t} s: {} (first failure of this condition; \

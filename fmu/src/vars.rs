@@ -521,7 +521,7 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
         Parameter,
         "m/s",
         NonNegative,
-        "Envelope: the highest speed v the certificate assumed; v above it sets bit 2 (default 0: no speed range is watched)",
+        "Envelope: the highest speed v the certificate assumed; v above it sets bit 2 (default 0: no speed range is watched; 1.7976931348623157e308, the largest double, leaves the upper side open)",
     ),
     var(
         Vr::EPBound,
@@ -546,7 +546,7 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
         ty: VarType::Boolean,
         unit: "",
         rule: Finite,
-        description: "Every condition of the envelope holds at this instant and the measured error has entered its set (false during the transient); see envelope_flags",
+        description: "Every condition of the envelope holds at this instant and entry happened: the measured error was inside its set with the offset settled, ||d(t) - d_f|| <= 0.01 e_p_bound (false during the transient); see envelope_flags",
     },
     Variable {
         vr: Vr::EnvelopeFlags,
@@ -555,7 +555,7 @@ pub const VARIABLES: [Variable; N_VARIABLES] = [
         ty: VarType::Integer,
         unit: "",
         rule: Finite,
-        description: "Bit set of the envelope's conditions that failed at any step since initialization: 1 = step size != h, 2 = speed outside [speed_min, speed_max], 4 = u bounded by u_max, 8 = a clipped to a_max, 16 = omega clipped to omega_max, 32 = measured error left its set; speed, limits and error are watched from the first instant the error is inside its set, the step from the first step; 0 = none",
+        description: "Bit set of the envelope's conditions that failed at any step since initialization: 1 = step size != h, 2 = speed outside [speed_min, speed_max], 4 = u bounded by u_max, 8 = a clipped to a_max, 16 = omega clipped to omega_max, 32 = measured error left its set; speed, limits and error are watched from entry (the error inside its set with the offset settled, ||d(t) - d_f|| <= 0.01 e_p_bound), the step from the first step; 0 = none",
     },
 ];
 

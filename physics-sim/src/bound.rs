@@ -23,6 +23,10 @@ pub struct CertifiedBound {
     /// of the zero-order-hold closed loop there (< 1: the FMU's sampling keeps it stable).
     pub control_period: Option<f64>,
     pub discrete_spectral_radius: Option<f64>,
+    /// Which b Theorem 2's certification used, as the designer says it (`b used: 20, the
+    /// spec's fixed b (theorem2.b)` or the best of a b range): `designer certify` of the same
+    /// gains under a spec with a b range may report another bound. Null for Theorem 1.
+    pub b_used: Option<String>,
     /// Why there is no bound, if there is none.
     pub error: Option<String>,
 }
@@ -292,6 +296,7 @@ pub fn certify(spec: &designer::Spec, k: &[[f64; 4]; 2]) -> CertifiedBound {
         certified: None,
         control_period: spec.control_period,
         discrete_spectral_radius: None,
+        b_used: None,
         error: Some(error),
     };
     match outcome {
@@ -319,6 +324,11 @@ pub fn certify(spec: &designer::Spec, k: &[[f64; 4]; 2]) -> CertifiedBound {
                 certified: Some(r.certified),
                 control_period: r.certificate.control_period,
                 discrete_spectral_radius: r.certificate.discrete_spectral_radius,
+                b_used: r
+                    .assumptions
+                    .iter()
+                    .find(|a| a.starts_with(designer::B_USED))
+                    .cloned(),
                 error: if bound.is_none() {
                     Some(format!("the designer's result has no {kind}"))
                 } else {

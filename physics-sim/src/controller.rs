@@ -10,6 +10,7 @@ use crate::error::{SimError, Source};
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
 use fmi::traits::FmiImport;
+use formation_law::envelope::Envelope;
 use formation_law::{Active, Inputs, Outputs, Params, names};
 use std::path::{Path, PathBuf};
 use std::rc::Rc;
@@ -38,6 +39,11 @@ pub trait Controller {
     fn evaluate(&mut self, inputs: &Inputs) -> Result<Outputs, SimError>;
     /// Completes the communication step [t, t + h].
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), SimError>;
+    /// The controller's own envelope outputs at the last evaluation (`in_envelope`,
+    /// `envelope_flags`), when it watches an envelope (the FMU given one); None: it watches none.
+    fn envelope(&self) -> Option<(bool, i32)> {
+        None
+    }
 }
 
 /// The testbench's reading of the law's [`Active`] flags (the flags themselves and their bit
@@ -200,19 +206,38 @@ pub fn parameter_values(params: &Params) -> Vec<(String, f64)> {
         .collect()
 }
 
+/// The FMU's envelope parameters for `env`, by name ([`names::ENVELOPE_PARAMETERS`]' order).
+pub fn envelope_values(env: &Envelope) -> [(&'static str, f64); 5] {
+    let Envelope {
+        h,
+        speed_min,
+        speed_max,
+        e_p_bound,
+        noise_p,
+    } = *env;
+    let values = [h, speed_min, speed_max, e_p_bound, noise_p];
+    std::array::from_fn(|i| (names::ENVELOPE_PARAMETERS[i], values[i]))
+}
+
 /// One FMU instance (a robot's controller) driven through the `fmi` crate.
 pub struct FmiController {
     lib: Rc<FmuLibrary>,
     instance: InstanceCS,
     inputs_buf: [f64; 6],
+    /// The value references of `in_envelope` and `envelope_flags` when the instance was given
+    /// an envelope, and their values at the last evaluation.
+    envelope_vrs: Option<(u32, u32)>,
+    envelope: Option<(bool, i32)>,
 }
 
 impl FmiController {
-    /// Instantiates, sets the parameters and initialises at `start_time`.
+    /// Instantiates, sets the parameters (and the envelope's, when given) and initialises at
+    /// `start_time`.
     pub fn new(
         lib: Rc<FmuLibrary>,
         instance_name: &str,
         params: Params,
+        envelope: Option<Envelope>,
         start_time: f64,
     ) -> Result<Self, SimError> {
         // The FMU's log messages from here on are this instance's.
@@ -231,8 +256,11 @@ impl FmiController {
         instance
             .setup_experiment(None, start_time, None)
             .map_err(|e| fail("fmi2SetupExperiment", e.into()))?;
-        let (names, values): (Vec<String>, Vec<f64>) =
-            parameter_values(&params).into_iter().unzip();
+        let mut parameters = parameter_values(&params);
+        if let Some(env) = &envelope {
+            parameters.extend(envelope_values(env).map(|(n, v)| (n.to_string(), v)));
+        }
+        let (names, values): (Vec<String>, Vec<f64>) = parameters.into_iter().unzip();
         let vrs = names
             .iter()
             .map(|n| lib.vr(n))
@@ -246,10 +274,16 @@ impl FmiController {
         instance
             .exit_initialization_mode()
             .map_err(|e| fail("fmi2ExitInitializationMode", e.into()))?;
+        let envelope_vrs = match envelope {
+            Some(_) => Some((lib.vr(names::IN_ENVELOPE)?, lib.vr(names::ENVELOPE_FLAGS)?)),
+            None => None,
+        };
         Ok(FmiController {
             lib,
             instance,
             inputs_buf: [0.0; 6],
+            envelope_vrs,
+            envelope: None,
         })
     }
 
@@ -276,6 +310,16 @@ impl Controller for FmiController {
         self.instance
             .get_integer(&[self.lib.limited], &mut limited)
             .map_err(|e| self.fail("fmi2GetInteger (limited)", e))?;
+        if let Some((in_envelope, flags)) = self.envelope_vrs {
+            let (mut b, mut f) = ([0], [0]);
+            self.instance
+                .get_boolean(&[in_envelope], &mut b)
+                .map_err(|e| self.fail("fmi2GetBoolean (in_envelope)", e))?;
+            self.instance
+                .get_integer(&[flags], &mut f)
+                .map_err(|e| self.fail("fmi2GetInteger (envelope_flags)", e))?;
+            self.envelope = Some((b[0] != 0, f[0]));
+        }
         Ok(Outputs {
             a: out[0],
             omega: out[1],
@@ -290,6 +334,10 @@ impl Controller for FmiController {
             .do_step(t, h, true)
             .map_err(|e| self.fail(&format!("fmi2DoStep(t = {t}, h = {h})"), e))?;
         Ok(())
+    }
+
+    fn envelope(&self) -> Option<(bool, i32)> {
+        self.envelope
     }
 }
 

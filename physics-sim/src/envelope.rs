@@ -2,14 +2,18 @@
 //! conditions its certificate assumed ([`formation_law::envelope::Envelope`]: the scenario's
 //! control period h, the operating speed range of its `[body]`, the certified bound on ||e_p||
 //! and the corner of its noise box), checked at every control step by the same
-//! [`Monitor`] the FMU runs, on the measured inputs and the controller's outputs.
+//! [`Monitor`] the FMU runs, on the measured inputs and the controller's outputs. When the
+//! controllers are the FMU, each carries the same envelope as parameters and the testbench reads
+//! its `in_envelope` and `envelope_flags` at every step: [`Watcher::check_fmu`] refuses a run
+//! where the two monitors disagree, so summary.json's envelope is the FMU's.
 
 use crate::bound::Certificates;
+use crate::error::SimError;
 use crate::observers::{Step, StepObserver};
 use crate::scenario::Scenario;
 use crate::verdict::num;
-use formation_law::envelope::{Envelope, Monitor, flag};
-use formation_law::{Inputs, Outputs};
+use formation_law::envelope::{Envelope, Monitor, Verdict, flag};
+use formation_law::{Inputs, Outputs, Params};
 use serde::Serialize;
 
 /// The conditions of one follower's envelope, as summary.json states them.
@@ -39,9 +43,11 @@ pub struct EnvelopeSummary {
     pub flags: i32,
     /// Per bit set, in the order they first failed: its name, when and the values then.
     pub reasons: Vec<String>,
-    /// The measured error entered its certified set at some step (the speed, limit and error
-    /// conditions are watched from then on).
+    /// Entry happened at some step: the measured error inside its certified set with the offset
+    /// settled (the speed, limit and error conditions are watched from then on).
     pub entered: bool,
+    /// The time of entry (s); null if it never happened.
+    pub entered_at: Option<f64>,
     pub conditions: Conditions,
 }
 
@@ -55,7 +61,7 @@ impl EnvelopeSummary {
                 self.reasons.first().map_or("", |r| first_values(r))
             ),
             None if !self.entered => format!(
-                "never entered the envelope (||e_p|| never within {} m)",
+                "never entered the envelope (||e_p|| never within {} m once the offset settled)",
                 self.conditions
                     .e_p_bound
                     .map_or("inf".into(), |b| num(b + self.conditions.noise_p))
@@ -90,13 +96,15 @@ pub fn of(sc: &Scenario, certs: &Certificates, i: usize) -> Option<Conditions> {
 }
 
 impl Conditions {
-    /// The monitor's envelope (an absent side or bound is never failed).
+    /// The monitor's envelope, in the FMU's parameters (an absent side or bound is never
+    /// failed: [`Envelope::speed_parameters`], `e_p_bound = 0`).
     pub fn envelope(&self) -> Envelope {
+        let (speed_min, speed_max) = Envelope::speed_parameters(self.speed_min, self.speed_max);
         Envelope {
             h: self.h,
-            speed_min: self.speed_min.unwrap_or(f64::NEG_INFINITY),
-            speed_max: self.speed_max.unwrap_or(f64::INFINITY),
-            e_p_bound: self.e_p_bound.unwrap_or(f64::INFINITY),
+            speed_min,
+            speed_max,
+            e_p_bound: self.e_p_bound.unwrap_or(0.0),
             noise_p: self.noise_p,
         }
     }
@@ -141,7 +149,13 @@ pub fn reason(bit: i32, t: f64, env: &Envelope, x: &Inputs, out: &Outputs, h_ste
 struct Watch {
     conditions: Conditions,
     env: Envelope,
+    /// The follower's law parameters (the offset d(t) decides entry).
+    params: Params,
     monitor: Monitor,
+    /// The monitor's answer at the instant the last step started (before its commit): what the
+    /// FMU's outputs read there must equal.
+    last: Verdict,
+    entered_at: Option<f64>,
     left_at: Option<f64>,
     /// (bit, reason) in the order they first failed.
     reasons: Vec<(i32, String)>,
@@ -150,6 +164,9 @@ struct Watch {
 /// Every follower's envelope over a run (an observer of the run loop).
 pub struct Watcher {
     h: f64,
+    /// The controllers' clock: their start time plus the completed steps, summed as the run
+    /// loop sums it (the time the law evaluates d(t) at).
+    time: f64,
     per_robot: Vec<Option<Watch>>,
 }
 
@@ -157,18 +174,49 @@ impl Watcher {
     pub fn new(sc: &Scenario, certs: &Certificates) -> Watcher {
         Watcher {
             h: sc.control_period,
+            time: 0.0,
             per_robot: (0..sc.robots.len())
                 .map(|i| {
                     of(sc, certs, i).map(|c| Watch {
                         conditions: c,
                         env: c.envelope(),
+                        params: sc.robots[i].params,
                         monitor: Monitor::new(),
+                        last: Verdict {
+                            in_envelope: false,
+                            failing: 0,
+                            flags: 0,
+                        },
+                        entered_at: None,
                         left_at: None,
                         reasons: Vec::new(),
                     })
                 })
                 .collect(),
         }
+    }
+
+    /// Robot `i`'s envelope (None: it has no envelope): the parameters its FMU instance gets.
+    pub fn envelope(&self, i: usize) -> Option<Envelope> {
+        Some(self.per_robot.get(i)?.as_ref()?.env)
+    }
+
+    /// Checks robot `i`'s FMU outputs `(in_envelope, envelope_flags)`, read at the instant `t`
+    /// the last [`StepObserver::observe`] watched (the inputs set, before the step), against the
+    /// testbench's monitor there: the two run the same rule on the same values, so a difference
+    /// is an error of the FMU or of its parameters, not a verdict.
+    pub fn check_fmu(&self, i: usize, t: f64, fmu: (bool, i32)) -> Result<(), String> {
+        let Some(Some(w)) = self.per_robot.get(i) else {
+            return Ok(());
+        };
+        let ours = (w.last.in_envelope, w.last.flags);
+        if ours == fmu {
+            return Ok(());
+        }
+        Err(format!(
+            "(in_envelope, envelope_flags) = {fmu:?} of robot {i} at t = {t} s differ from the \
+             testbench's monitor {ours:?} on the same inputs and outputs"
+        ))
     }
 
     /// Robot `i`'s `envelope` of summary.json (None: it has no envelope).
@@ -180,17 +228,24 @@ impl Watcher {
             flags: w.monitor.flags,
             reasons: w.reasons.iter().map(|(_, r)| r.clone()).collect(),
             entered: w.monitor.entered,
+            entered_at: w.entered_at,
             conditions: w.conditions,
         })
     }
 }
 
 impl StepObserver for Watcher {
-    fn observe(&mut self, s: &Step) -> Result<(), crate::error::SimError> {
+    fn observe(&mut self, s: &Step) -> Result<(), SimError> {
         for (i, w) in self.per_robot.iter_mut().enumerate() {
             let Some(w) = w else { continue };
             let (x, out) = (&s.measurement[i].inputs, &s.outputs[i]);
-            let new = w.monitor.commit(&w.env, x, out, self.h);
+            w.last = w.monitor.verdict(&w.env, &w.params, self.time, x, out);
+            let new = w
+                .monitor
+                .commit(&w.env, &w.params, self.time, x, out, self.h);
+            if w.monitor.entered {
+                w.entered_at.get_or_insert(s.t);
+            }
             if new == 0 {
                 continue;
             }
@@ -200,6 +255,7 @@ impl StepObserver for Watcher {
                     .push((*bit, reason(*bit, s.t, &w.env, x, out, self.h)));
             }
         }
+        self.time += self.h;
         Ok(())
     }
 }

@@ -135,7 +135,11 @@ pub struct RunOutput {
 type Controllers = (Vec<Box<dyn Controller>>, Option<String>);
 
 /// The controllers of a run: one per robot, and the FMU's path when they are the FMU's.
-fn controllers(sc: &Scenario, opt: &RunOptions) -> Result<Controllers, SimError> {
+fn controllers(
+    sc: &Scenario,
+    opt: &RunOptions,
+    envelopes: &crate::envelope::Watcher,
+) -> Result<Controllers, SimError> {
     match &opt.controller {
         ControllerKind::Law => Ok((
             sc.robots
@@ -151,11 +155,12 @@ fn controllers(sc: &Scenario, opt: &RunOptions) -> Result<Controllers, SimError>
                 FmuLibrary::load(path)?
             };
             let mut v: Vec<Box<dyn Controller>> = Vec::with_capacity(sc.robots.len());
-            for r in &sc.robots {
+            for (i, r) in sc.robots.iter().enumerate() {
                 v.push(Box::new(FmiController::new(
                     lib.clone(),
                     &r.name,
                     r.params,
+                    envelopes.envelope(i),
                     0.0,
                 )?));
             }
@@ -205,7 +210,6 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunOutput, SimError> {
     let steps = sc.steps();
     let h = sc.control_period;
     let plant_kind = opt.plant.unwrap_or(sc.plant);
-    let (mut controllers, fmu_path) = controllers(sc, opt)?;
     let noise = match &opt.noise_in {
         Some(p) => NoiseSource::replay(p, n, steps)?,
         None => NoiseSource::seeded(sc.seed, sc.robots.iter().map(|r| r.noise).collect()),
@@ -222,6 +226,7 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunOutput, SimError> {
         None => std::sync::Arc::new(bound::Certificates::of(sc)),
     };
     let mut envelopes = crate::envelope::Watcher::new(sc, &certs);
+    let (mut controllers, fmu_path) = controllers(sc, opt, &envelopes)?;
 
     let mut commands = vec![Command::default(); n];
     let mut outputs = Vec::with_capacity(n);
@@ -265,7 +270,12 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunOutput, SimError> {
         }
         series.observe(&step)?;
         envelopes.observe(&step)?;
-        for c in controllers.iter_mut() {
+        for (i, c) in controllers.iter_mut().enumerate() {
+            if let Some(fmu) = c.envelope() {
+                envelopes.check_fmu(i, t, fmu).map_err(|m| {
+                    SimError::fmu_message(fmu_path.as_deref().unwrap_or("(FMU)"), m)
+                })?;
+            }
             c.do_step(controller_time, h)?;
         }
         controller_time += h;

@@ -195,7 +195,15 @@ struct RawScenario {
     steady_from: Option<f64>,
     proximity: Option<f64>,
     reference: toml::Table,
+    /// `certify` as written: a table of designer keys, or the path of a `*.design.toml`.
+    #[serde(rename = "certify")]
+    certify_given: Option<toml::Value>,
+    /// `certify` as a table (read from its file when it is a path): [`resolve_certify`].
+    #[serde(skip)]
     certify: Option<toml::Table>,
+    /// The spec file `certify` names, when it is a path (errors name it).
+    #[serde(skip)]
+    certify_file: Option<String>,
     body: Option<RawBody>,
     paper: Option<PaperFigures>,
     robots: Vec<RawRobot>,
@@ -254,7 +262,14 @@ struct RawRobot {
     u_max: Option<f64>,
     body: Option<RawBody>,
     noise: Option<RawChannels>,
+    /// As [`RawScenario::certify_given`]: the robot's keys over the scenario's, or its own spec
+    /// file.
+    #[serde(rename = "certify")]
+    certify_given: Option<toml::Value>,
+    #[serde(skip)]
     certify: Option<toml::Table>,
+    #[serde(skip)]
+    certify_file: Option<String>,
 }
 
 /// A robot's `noise`: each channel a table whose `kind` selects a [`RawNoise`] (read as the
@@ -413,7 +428,7 @@ impl Scenario {
     /// Parses and validates scenario TOML; `file` names it in errors, `dir` anchors paths.
     pub fn from_toml_str(text: &str, file: &str, dir: &Path) -> Result<Scenario, SimError> {
         let c = Checker::new(file);
-        let raw: RawScenario = toml::from_str(text).map_err(|e| parse_error(&c, e))?;
+        let mut raw: RawScenario = toml::from_str(text).map_err(|e| parse_error(&c, e))?;
         if raw.seed < 0 {
             return Err(c.err("seed", raw.seed, "must be a non-negative integer"));
         }
@@ -480,8 +495,9 @@ impl Scenario {
             c.positive("proximity", raw.proximity.unwrap_or(1.0))?,
         )?;
         let reference = reference(&c, &raw_reference(&c, &raw.reference)?)?;
+        let spec_files = resolve_certify(&c, &mut raw, control_period, dir)?;
         let robots = robots(&c, &raw, control_period, dir)?;
-        let content_sha256 = content_hash(&c, text, &raw, dir)?;
+        let content_sha256 = content_hash(&c, text, &raw, &spec_files, dir)?;
         let name = raw.name.clone().unwrap_or_else(|| {
             Path::new(file)
                 .file_stem()
@@ -544,12 +560,82 @@ pub fn sha256_hex(bytes: &[u8]) -> String {
         .collect()
 }
 
+/// A design spec a `certify` names by path: the path as written and the file's text.
+struct SpecFile {
+    given: String,
+    text: String,
+}
+
+/// Every `certify` that is a path (the scenario's, then each robot's) read into its table, so
+/// that the certificate policy sees tables only. A path is relative to the scenario; the file is
+/// a design spec ([`designer::input::read_input`]: a regular file of bounded size) whose
+/// `control_period`, when it names one, must be the scenario's (the certificate holds at one
+/// period). A value that is neither a table nor a string is refused.
+fn resolve_certify(
+    c: &Checker,
+    raw: &mut RawScenario,
+    control_period: f64,
+    dir: &Path,
+) -> Result<Vec<SpecFile>, SimError> {
+    let mut files = Vec::new();
+    let mut one = |key: &str, given: Option<toml::Value>| -> Result<_, SimError> {
+        let Some(given) = given else {
+            return Ok((None, None));
+        };
+        let path = match given {
+            toml::Value::Table(t) => return Ok((Some(t), None)),
+            toml::Value::String(path) => path,
+            other => {
+                return Err(c.err(
+                    key,
+                    other,
+                    "must be a table of designer keys or the path of a *.design.toml",
+                ));
+            }
+        };
+        let file = dir.join(&path);
+        let shown = format!("\"{path}\"");
+        let text = designer::input::read_input(&file, "design spec")
+            .map_err(|e| c.err(key, &shown, &e.to_string()))?;
+        let table: toml::Table = text
+            .parse()
+            .map_err(|e| SimError::parse(file.display().to_string(), "", e))?;
+        let spec_period = table.get("control_period").and_then(|v| match v {
+            toml::Value::Float(x) => Some(*x),
+            toml::Value::Integer(n) => Some(*n as f64),
+            _ => None,
+        });
+        if let Some(h) = spec_period
+            && (h - control_period).abs() > 1e-9 * control_period
+        {
+            return Err(c.err(
+                key,
+                &shown,
+                &format!(
+                    "the spec's control_period = {h} s differs from the scenario's \
+                     control_period = {control_period} s: the certificate holds at the spec's \
+                     period only, so run at it (or design for this one)"
+                ),
+            ));
+        }
+        files.push(SpecFile { given: path, text });
+        Ok((Some(table), Some(file.display().to_string())))
+    };
+    (raw.certify, raw.certify_file) = one("certify", raw.certify_given.take())?;
+    for (i, r) in raw.robots.iter_mut().enumerate() {
+        (r.certify, r.certify_file) = one(&format!("robots[{i}].certify"), r.certify_given.take())?;
+    }
+    Ok(files)
+}
+
 /// [`Scenario::content_sha256`]: the text, then per robot with a gains file its path as written
-/// and the file's bytes (each length-prefixed, so no two inputs hash alike by concatenation).
+/// and the file's bytes, then each design spec a `certify` names by path (each length-prefixed,
+/// so no two inputs hash alike by concatenation).
 fn content_hash(
     c: &Checker,
     text: &str,
     raw: &RawScenario,
+    spec_files: &[SpecFile],
     dir: &Path,
 ) -> Result<String, SimError> {
     let mut all = Vec::new();
@@ -558,6 +644,10 @@ fn content_hash(
         all.extend_from_slice(bytes);
     };
     part(text.as_bytes());
+    for f in spec_files {
+        part(f.given.as_bytes());
+        part(f.text.as_bytes());
+    }
     for (i, r) in raw.robots.iter().enumerate() {
         if let Some(g) = &r.gains {
             let bytes = std::fs::read(dir.join(g)).map_err(|e| {
@@ -1154,17 +1244,23 @@ fn certify_spec(
     r: &RawRobot,
     control_period: f64,
 ) -> Result<designer::Spec, SimError> {
-    let mut table = raw.certify.clone().ok_or_else(|| {
-        c.err(
-            "certify",
-            "(absent)",
-            &format!(
-                "follower \"{}\" needs the designer keys of its bound (a [certify] table)",
-                r.name
-            ),
-        )
-    })?;
-    if let Some(over) = &r.certify {
+    // A robot's own spec file is its whole spec; its keys go over the scenario's otherwise.
+    let own_file = r.certify_file.is_some();
+    let mut table = match &r.certify {
+        Some(own) if own_file => own.clone(),
+        _ => raw.certify.clone().ok_or_else(|| {
+            c.err(
+                "certify",
+                "(absent)",
+                &format!(
+                    "follower \"{}\" needs the designer keys of its bound (a [certify] table, \
+                     or certify = \"its.design.toml\")",
+                    r.name
+                ),
+            )
+        })?,
+    };
+    if let (Some(over), false) = (&r.certify, own_file) {
         for (k, v) in over {
             table.insert(k.clone(), v.clone());
         }
@@ -1173,7 +1269,19 @@ fn certify_spec(
         table.insert("control_period".into(), toml::Value::Float(control_period));
     }
     // The merged table is validated as it is (no round trip through text).
-    let origin = format!("{} [certify] of robots[{i}] (\"{}\")", c.origin(), r.name);
+    let origin = match (&r.certify_file, &raw.certify_file) {
+        (Some(f), _) => format!(
+            "{f} (certify of robots[{i}] (\"{}\") in {})",
+            r.name,
+            c.origin()
+        ),
+        (None, Some(f)) => format!(
+            "{f} ([certify] of {}, for robots[{i}] (\"{}\"))",
+            c.origin(),
+            r.name
+        ),
+        (None, None) => format!("{} [certify] of robots[{i}] (\"{}\")", c.origin(), r.name),
+    };
     designer::Spec::from_table(&table, &origin).map_err(|e| SimError::Invalid {
         file: c.origin().to_string(),
         key: if r.certify.is_some() {
@@ -1518,6 +1626,82 @@ body = { accel_limit = 0.5 }
             e.contains("`robots[1].gains`") && e.contains("cannot read"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn certify_may_name_a_design_spec_relative_to_the_scenario() {
+        let dir = std::env::temp_dir().join(format!("scenario-certify-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let keys = "method = \"theorem1\"\nalpha = 0.8\nrho = 0.04\nlambda = 1.0\neps0 = 1e-3\n";
+        let spec = |period: &str| format!("description = \"f\"\n{keys}control_period = {period}\n");
+        std::fs::write(dir.join("f.design.toml"), spec("0.01")).unwrap();
+        let inline = load(MINIMAL).unwrap();
+        let without = MINIMAL.replace(&format!("[certify]\n{keys}"), "");
+        assert_ne!(without, MINIMAL);
+        let load_in = |text: &str| Scenario::from_toml_str(text, "test.toml", &dir);
+        // The scenario's certify as a path: the same spec as the inline keys.
+        let top = without.replacen(
+            "duration = 2.0\n",
+            "duration = 2.0\ncertify = \"f.design.toml\"\n",
+            1,
+        );
+        let by_path = load_in(&top).unwrap();
+        let (a, b) = (
+            inline.robots[1].certify.as_ref().unwrap(),
+            by_path.robots[1].certify.as_ref().unwrap(),
+        );
+        assert_eq!(
+            (a.method, a.alpha, a.rho, a.eps0),
+            (b.method, b.alpha, b.rho, b.eps0)
+        );
+        assert_eq!(
+            (a.control_period, b.control_period),
+            (Some(0.01), Some(0.01))
+        );
+        assert!(b.origin.contains("f.design.toml"), "{}", b.origin);
+        // A robot's own spec file, with no [certify] in the scenario.
+        let own = without.replacen(
+            "d0 = [-0.4, 0.0]",
+            "d0 = [-0.4, 0.0]\ncertify = \"f.design.toml\"",
+            1,
+        );
+        let s = load_in(&own).unwrap();
+        assert_eq!(s.robots[1].certify.as_ref().unwrap().rho, 0.04);
+        // The content hash covers the spec file.
+        std::fs::write(dir.join("f.design.toml"), spec("0.01") + "# edited\n").unwrap();
+        assert_ne!(
+            load_in(&top).unwrap().content_sha256,
+            by_path.content_sha256
+        );
+        // Another period than the scenario's is refused, naming both.
+        std::fs::write(dir.join("f.design.toml"), spec("0.02")).unwrap();
+        let e = load_in(&top).unwrap_err().to_string();
+        assert!(
+            e.starts_with("test.toml: `certify` = \"f.design.toml\": the spec's control_period = 0.02 s differs from the scenario's control_period = 0.01 s"),
+            "{e}"
+        );
+        let e = load_in(&own).unwrap_err().to_string();
+        assert!(e.contains("`robots[1].certify` = \"f.design.toml\""), "{e}");
+        // A missing file, a folder and a number are named.
+        let e = load_in(&top.replace("f.design.toml", "nope.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("`certify` = \"nope.toml\"") && e.contains("nope.toml"),
+            "{e}"
+        );
+        let e = load_in(&top.replace("f.design.toml", "."))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("regular file"), "{e}");
+        let e = load_in(&top.replace("\"f.design.toml\"", "3"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("`certify` = 3: must be a table of designer keys or the path"),
+            "{e}"
+        );
+        std::fs::remove_dir_all(&dir).ok();
     }
 
     #[test]

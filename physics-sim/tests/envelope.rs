@@ -180,3 +180,74 @@ fn on_every_bundled_scenario_certified_implies_the_envelope_held() {
     }
     assert!(certified > 0, "some bundled follower is certified");
 }
+
+/// The FMU watches the same envelope: the testbench gives each instance its follower's envelope
+/// as parameters, reads `in_envelope` and `envelope_flags` at every step (after setting its
+/// inputs) and refuses the run where they differ
+/// from its own monitor (so a run that ends is a step-by-step equality); the summaries of the
+/// FMU's run and of the in-process law's are the same. Example 2 as bundled and with the speed
+/// remedy (bit 2 set at a later step than t = 0, once the offset has settled).
+#[test]
+fn the_fmu_reports_the_envelope_the_testbench_computes() {
+    for sc in [
+        common::scenario("example2"),
+        common::scenario_with("example2", &[("speed_min = 0.05", "speed_min = 0.1098")]),
+    ] {
+        let law = common::run_with(&sc, ControllerKind::Law, None, None);
+        let fmi = common::run_with(
+            &sc,
+            ControllerKind::Fmi(common::fmu().to_path_buf()),
+            None,
+            None,
+        );
+        for (a, b) in law.summary.followers.iter().zip(&fmi.summary.followers) {
+            assert_eq!(a.envelope, b.envelope, "{}", a.name);
+        }
+    }
+    // A disagreement is an error that names both values.
+    let sc = common::scenario("example2");
+    let certs = Certificates::of(&sc);
+    let w = physics_sim::envelope::Watcher::new(&sc, &certs);
+    let e = w.check_fmu(1, 0.5, (false, 2)).unwrap_err();
+    assert!(
+        e.contains("(in_envelope, envelope_flags) = (false, 2) of robot 1 at t = 0.5 s differ")
+            && e.contains("monitor (false, 0)"),
+        "{e}"
+    );
+    assert_eq!(w.check_fmu(1, 0.5, (false, 0)), Ok(()));
+    assert_eq!(
+        w.check_fmu(0, 0.5, (true, 2)),
+        Ok(()),
+        "the leader has no envelope"
+    );
+}
+
+/// Entry waits for the offset: Example 2's followers start on d_0 with a tiny error, but the
+/// offset travels 0.1 m (side 0.5 -> 0.4 m, lambda_d = 1 /s), so entry is no earlier than
+/// ||d(t) - d_f|| <= 0.01 e_p_bound, t = ln(0.1 / (0.01 e_p_bound)) = 7.3 s; the run then holds
+/// its envelope (the former false alarm "left at t = 0.09 s (error)" was the ramp's transient).
+#[test]
+fn entry_waits_for_the_offset_to_settle() {
+    let sc = common::scenario("example2");
+    let out = common::run_with(&sc, ControllerKind::Law, None, None);
+    for f in &out.summary.followers {
+        let e = f.envelope.as_ref().unwrap();
+        let r = sc.robots.iter().find(|r| r.name == f.name).unwrap();
+        let travel = (r.params.d0[0] - r.params.df[0]).hypot(r.params.d0[1] - r.params.df[1]);
+        let bound = e.conditions.e_p_bound.unwrap();
+        let tolerance = formation_law::envelope::Envelope::OFFSET_TOLERANCE;
+        let settle = (travel / (tolerance * bound)).ln() / r.params.lambda_d;
+        let at = e.entered_at.expect("entered");
+        assert!(
+            at >= settle - sc.control_period,
+            "{}: entry at {at} s, settled at {settle} s",
+            f.name
+        );
+        assert!(
+            at < settle + 1.0,
+            "{}: entry at {at} s, settled at {settle} s",
+            f.name
+        );
+        assert!(e.held, "{}: {:?}", f.name, e.reasons);
+    }
+}

@@ -31,7 +31,7 @@ fn flags_agree(sc: &Scenario, tag: &str) -> Counts {
     let h = sc.control_period;
     let mut n = Counts::default();
     for r in &sc.robots {
-        let mut fmi = FmiController::new(lib.clone(), &r.name, r.params, 0.0)
+        let mut fmi = FmiController::new(lib.clone(), &r.name, r.params, None, 0.0)
             .unwrap_or_else(|e| panic!("{e}"));
         let mut law = LawController::new(r.params, 0.0);
         let d_applies = r.leader.is_some();

@@ -15,16 +15,34 @@
 //! ```
 //!
 //! The certificate is for the steady state, so the speed, limit and error conditions are watched
-//! from the first instant at which the measured error is inside that set (a transient is not a
-//! violation); the step size is watched from the first step. [`Verdict::in_envelope`] is false
-//! until the error has entered the set.
+//! from the first instant ("entry") at which the measured error is inside that set *and* the
+//! desired offset has settled (a transient is not a violation); the step size is watched from the
+//! first step. [`Verdict::in_envelope`] is false until entry.
+//!
+//! Why the offset: the error of (2)-(4) is `e_p = p_rel - d(t)`, `e_v = v_rel` (not
+//! `v_rel - d'(t)`), so while d(t) moves the error obeys `e_p' = e_v - d'(t)`: the offset's motion
+//! is a disturbance the steady-state bound does not cover. With d(t) = d_f + (d_0 - d_f)
+//! exp(-lambda_d t) it decays with the offset's remaining travel, `||d'(t)|| = lambda_d
+//! ||d(t) - d_f||`, and the loop's forced response to it is a fixed multiple of that travel
+//! (`e = -(A_cl + lambda_d I)^-1 [-d'; 0]`: 1.44 times the travel for K2, 1.75 times for K1, at
+//! lambda_d = 1 /s). The offset counts as settled once its travel is a small fraction of the
+//! certified bound ([`Envelope::OFFSET_TOLERANCE`], 1 %),
+//!
+//! ```text
+//! ||d(t) - d_f|| <= 0.01 e_p_bound
+//! ```
+//!
+//! (always, without a bound), so what it still adds to the error is a few percent of the bound.
+//! An error that is small at t = 0 while the offset still travels (Example 2's followers start
+//! on d_0) is then not mistaken for the steady state. (At a travel equal to the bound, the
+//! forced 1.44 e_p_bound takes Example 2's error out of its set again at t = 2.9 s.)
 //!
 //! The monitor is pure: [`Monitor::verdict`] is a function of the monitor's state, the envelope,
 //! the inputs and the law's outputs at one instant, so an FMU can answer `in_envelope` and
 //! `envelope_flags` after any `SetReal`; [`Monitor::commit`] records one communication step
 //! (the instant whose commands are applied over the step, and the step's size).
 
-use crate::{Active, Inputs, Outputs};
+use crate::{Active, Inputs, Outputs, Params};
 
 /// The conditions of one certificate (the FMU's envelope parameters).
 ///
@@ -64,6 +82,16 @@ impl Envelope {
         noise_p: 0.0,
     };
 
+    /// The `(speed_min, speed_max)` parameters of a range whose sides may be open: (0, 0) for no
+    /// range, `f64::MAX` for an open upper side, 0 for an open lower side (the same parameters in
+    /// the FMU and in the testbench's monitor: one rule).
+    pub fn speed_parameters(speed_min: Option<f64>, speed_max: Option<f64>) -> (f64, f64) {
+        match (speed_min, speed_max) {
+            (None, None) => (0.0, 0.0),
+            (lo, hi) => (lo.unwrap_or(0.0), hi.unwrap_or(f64::MAX)),
+        }
+    }
+
     /// The relative tolerance on the step size: a step `h_step` is the certified one when
     /// `|h_step - h| <= STEP_TOLERANCE * h`.
     pub const STEP_TOLERANCE: f64 = 1e-9;
@@ -91,6 +119,26 @@ impl Envelope {
     /// Whether the measured position error `e_p` is inside the set the certificate allows.
     pub fn error_inside(&self, e_p: [f64; 2]) -> bool {
         e_p[0].hypot(e_p[1]) <= self.radius()
+    }
+
+    /// The fraction of `e_p_bound` the offset's remaining travel must be within for the offset
+    /// to count as settled (module docs).
+    pub const OFFSET_TOLERANCE: f64 = 0.01;
+
+    /// Whether the desired offset of `p` has settled at time `t`: its remaining travel
+    /// `||d(t) - d_f||` is within [`Envelope::OFFSET_TOLERANCE`] `e_p_bound` (always, without a
+    /// bound; module docs).
+    pub fn offset_settled(&self, p: &Params, t: f64) -> bool {
+        if self.e_p_bound <= 0.0 {
+            return true;
+        }
+        let d = crate::offset(p, t);
+        (d[0] - p.df[0]).hypot(d[1] - p.df[1]) <= Self::OFFSET_TOLERANCE * self.e_p_bound
+    }
+
+    /// Entry: the measured error is inside its set and the offset has settled, at time `t`.
+    pub fn entered(&self, p: &Params, t: f64, out: &Outputs) -> bool {
+        self.error_inside([out.e[0], out.e[1]]) && self.offset_settled(p, t)
     }
 
     /// Why the parameters do not describe an envelope, naming the parameter; `None` when they do.
@@ -164,13 +212,15 @@ pub struct Verdict {
     pub flags: i32,
 }
 
-/// The monitor's state since initialization: the flags of the committed steps, whether the error
-/// has entered its set, and whether the last step had the certified size.
+/// The monitor's state since initialization: the flags of the committed steps, whether entry
+/// happened (the error inside its set with the offset settled), and whether the last step had the
+/// certified size.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Monitor {
     /// Bits of [`flag`] set at any committed step.
     pub flags: i32,
-    /// The measured error has been inside its set at a committed step.
+    /// Entry happened at a committed step: the measured error was inside its set and the offset
+    /// had settled ([`Envelope::entered`]).
     pub entered: bool,
     /// The last committed step had the certified size (true before the first step).
     pub last_step_held: bool,
@@ -192,11 +242,18 @@ impl Monitor {
         }
     }
 
-    /// The conditions at one instant, from the inputs `x` and the law's outputs `out` there
-    /// (not recorded: see [`Monitor::commit`]).
-    pub fn verdict(&self, env: &Envelope, x: &Inputs, out: &Outputs) -> Verdict {
+    /// The conditions at time `t` under the law's parameters `p`, from the inputs `x` and the
+    /// law's outputs `out` there (not recorded: see [`Monitor::commit`]).
+    pub fn verdict(
+        &self,
+        env: &Envelope,
+        p: &Params,
+        t: f64,
+        x: &Inputs,
+        out: &Outputs,
+    ) -> Verdict {
         let inside = env.error_inside([out.e[0], out.e[1]]);
-        let watched = self.entered || inside;
+        let watched = self.entered || (inside && env.offset_settled(p, t));
         let mut failing = if self.last_step_held { 0 } else { flag::STEP };
         if watched {
             let bit = |on: bool, bit: i32| if on { bit } else { 0 };
@@ -220,10 +277,18 @@ impl Monitor {
     }
 
     /// Records one communication step of size `h_step` whose commands came from the instant
-    /// (`x`, `out`); returns the bits this step set for the first time (each condition's first
-    /// failure, to be logged once).
-    pub fn commit(&mut self, env: &Envelope, x: &Inputs, out: &Outputs, h_step: f64) -> i32 {
-        let now = self.verdict(env, x, out);
+    /// (`t`, `x`, `out`) under `p`; returns the bits this step set for the first time (each
+    /// condition's first failure, to be logged once).
+    pub fn commit(
+        &mut self,
+        env: &Envelope,
+        p: &Params,
+        t: f64,
+        x: &Inputs,
+        out: &Outputs,
+        h_step: f64,
+    ) -> i32 {
+        let now = self.verdict(env, p, t, x, out);
         let step = if env.step_holds(h_step) {
             0
         } else {
@@ -233,7 +298,7 @@ impl Monitor {
         let failing = (now.failing & !flag::STEP) | step;
         let new = failing & !self.flags;
         self.flags |= failing;
-        self.entered |= env.error_inside([out.e[0], out.e[1]]);
+        self.entered |= env.entered(p, t, out);
         self.last_step_held = step == 0;
         new
     }
@@ -245,7 +310,7 @@ impl Monitor {
 pub fn reason(
     bit: i32,
     env: &Envelope,
-    p: &crate::Params,
+    p: &Params,
     x: &Inputs,
     out: &Outputs,
     h_step: f64,
@@ -293,9 +358,14 @@ mod tests {
         noise_p: 1.28e-3,
     };
 
-    /// Inputs whose error is `e_p` at t = 100 s (the offset has settled to d_f).
+    /// Example 1's parameters (offset d_0 = (0.4, 0.5) -> d_f = (1.4, 0.4), lambda_d = 1 /s).
+    const P: Params = Params::EXAMPLE1;
+    /// A time at which that offset has settled (remaining travel 1.005 e^-100 m).
+    const T: f64 = 100.0;
+
+    /// Inputs whose error is `e_p` at t = T (the offset has settled to d_f).
     fn at(e_p: [f64; 2], v: f64) -> (Inputs, Outputs) {
-        let p = Params::default();
+        let p = P;
         let x = Inputs {
             rel_x: p.df[0] + e_p[0],
             rel_y: p.df[1] + e_p[1],
@@ -304,7 +374,7 @@ mod tests {
             theta: 0.0,
             v,
         };
-        (x, evaluate(&p, 100.0, &x))
+        (x, evaluate(&p, T, &x))
     }
 
     #[test]
@@ -312,44 +382,94 @@ mod tests {
         let mut m = Monitor::new();
         // Far outside the set, slow and saturated-free: nothing watched but the step.
         let (x, out) = at([0.5, 0.0], 0.01);
-        let v = m.verdict(&ENV, &x, &out);
+        let v = m.verdict(&ENV, &P, T, &x, &out);
         assert_eq!((v.in_envelope, v.failing, v.flags), (false, 0, 0));
-        assert_eq!(m.commit(&ENV, &x, &out, 0.01), 0);
+        assert_eq!(m.commit(&ENV, &P, T, &x, &out, 0.01), 0);
         assert!(!m.entered);
         // Inside: in the envelope from this instant.
         let (x, out) = at([1e-3, 1e-3], 0.1);
-        assert!(m.verdict(&ENV, &x, &out).in_envelope);
-        assert_eq!(m.commit(&ENV, &x, &out, 0.01), 0);
+        assert!(m.verdict(&ENV, &P, T, &x, &out).in_envelope);
+        assert_eq!(m.commit(&ENV, &P, T, &x, &out, 0.01), 0);
         assert!(m.entered);
+    }
+
+    #[test]
+    fn a_small_error_while_the_offset_travels_is_not_entry() {
+        // Example 1's offset travels ||d_0 - d_f|| = 1.005 m; it is settled (within 1 % of
+        // e_p_bound = 9.1e-3 m) from t = ln(1.005 / 9.1e-5) = 9.309 s.
+        let travel = (P.d0[0] - P.df[0]).hypot(P.d0[1] - P.df[1]);
+        let settle = (travel / (Envelope::OFFSET_TOLERANCE * ENV.e_p_bound)).ln();
+        assert!((settle - 9.3098).abs() < 1e-3, "{settle}");
+        assert!(!ENV.offset_settled(&P, settle - 1e-6));
+        assert!(ENV.offset_settled(&P, settle + 1e-6));
+        // At t = 0 the follower sits on d_0 exactly: the error is 0, inside its set, yet the
+        // offset still travels, so nothing but the step is watched and in_envelope is false.
+        let x = Inputs {
+            rel_x: P.d0[0],
+            rel_y: P.d0[1],
+            v: 0.01,
+            ..Inputs::default()
+        };
+        let out = evaluate(&P, 0.0, &x);
+        assert_eq!(out.e[0].hypot(out.e[1]), 0.0);
+        let mut m = Monitor::new();
+        let v = m.verdict(&ENV, &P, 0.0, &x, &out);
+        assert_eq!(
+            (v.in_envelope, v.failing),
+            (false, 0),
+            "speed 0.01 < 0.05 not watched yet"
+        );
+        assert_eq!(m.commit(&ENV, &P, 0.0, &x, &out, 0.01), 0);
+        assert!(!m.entered);
+        // Once settled, the same small error is entry, and the slow speed now fails.
+        let (x, out) = at([0.0, 0.0], 0.01);
+        assert_eq!(
+            m.commit(&ENV, &P, settle + 1e-6, &x, &out, 0.01),
+            flag::SPEED
+        );
+        assert!(m.entered);
+        // Without a bound the offset is not waited for (the error set is the plane).
+        let no_bound = Envelope {
+            e_p_bound: 0.0,
+            ..ENV
+        };
+        assert!(no_bound.offset_settled(&P, 0.0));
     }
 
     #[test]
     fn each_condition_sets_its_own_bit_once() {
         let mut m = Monitor::new();
         let (x, out) = at([1e-3, 0.0], 0.1);
-        m.commit(&ENV, &x, &out, 0.01);
+        m.commit(&ENV, &P, T, &x, &out, 0.01);
         // Speed below speed_min.
         let (slow, out_slow) = at([1e-3, 0.0], 0.02);
-        assert_eq!(m.verdict(&ENV, &slow, &out_slow).failing, flag::SPEED);
-        assert_eq!(m.commit(&ENV, &slow, &out_slow, 0.01), flag::SPEED);
-        assert_eq!(m.commit(&ENV, &slow, &out_slow, 0.01), 0, "logged once");
+        assert_eq!(
+            m.verdict(&ENV, &P, T, &slow, &out_slow).failing,
+            flag::SPEED
+        );
+        assert_eq!(m.commit(&ENV, &P, T, &slow, &out_slow, 0.01), flag::SPEED);
+        assert_eq!(
+            m.commit(&ENV, &P, T, &slow, &out_slow, 0.01),
+            0,
+            "logged once"
+        );
         // A step twice the period: STEP, set by the commit, seen by the next instant.
-        assert_eq!(m.commit(&ENV, &x, &out, 0.02), flag::STEP);
-        let v = m.verdict(&ENV, &x, &out);
+        assert_eq!(m.commit(&ENV, &P, T, &x, &out, 0.02), flag::STEP);
+        let v = m.verdict(&ENV, &P, T, &x, &out);
         assert_eq!((v.in_envelope, v.failing), (false, flag::STEP));
-        m.commit(&ENV, &x, &out, 0.01);
-        assert!(m.verdict(&ENV, &x, &out).in_envelope, "back inside");
+        m.commit(&ENV, &P, T, &x, &out, 0.01);
+        assert!(m.verdict(&ENV, &P, T, &x, &out).in_envelope, "back inside");
         // The error leaves the set after it had entered.
         let (far, out_far) = at([0.02, 0.0], 0.1);
-        assert_eq!(m.commit(&ENV, &far, &out_far, 0.01), flag::ERROR);
+        assert_eq!(m.commit(&ENV, &P, T, &far, &out_far, 0.01), flag::ERROR);
         assert_eq!(m.flags, flag::SPEED | flag::STEP | flag::ERROR);
-        let why = reason(flag::ERROR, &ENV, &Params::default(), &far, &out_far, 0.01);
+        let why = reason(flag::ERROR, &ENV, &P, &far, &out_far, 0.01);
         assert!(why.starts_with("error (bit 32): ||e_p|| = 0.02"), "{why}");
         assert!(
             why.ends_with(" m > e_p_bound + noise_p = 0.01038 m"),
             "{why}"
         );
-        let why = reason(flag::STEP, &ENV, &Params::default(), &x, &out, 0.02);
+        let why = reason(flag::STEP, &ENV, &P, &x, &out, 0.02);
         assert_eq!(
             why,
             "step (bit 1): step 0.02 s differs from the certified h = 0.01 s"
@@ -372,7 +492,7 @@ mod tests {
         };
         let out = evaluate(&p, 100.0, &x);
         let mut m = Monitor::new();
-        let new = m.commit(&ENV, &x, &out, 0.01);
+        let new = m.commit(&ENV, &P, T, &x, &out, 0.01);
         assert_eq!(
             new,
             flag::U_BOUNDED | flag::A_SATURATED | flag::OMEGA_SATURATED
@@ -390,9 +510,10 @@ mod tests {
     fn uncertified_watches_nothing_but_is_in_envelope() {
         let mut m = Monitor::new();
         let (x, out) = at([10.0, 0.0], -3.0);
-        assert_eq!(m.commit(&Envelope::UNCERTIFIED, &x, &out, 0.7), 0);
+        assert_eq!(m.commit(&Envelope::UNCERTIFIED, &P, T, &x, &out, 0.7), 0);
         assert!(
-            m.verdict(&Envelope::UNCERTIFIED, &x, &out).in_envelope,
+            m.verdict(&Envelope::UNCERTIFIED, &P, T, &x, &out)
+                .in_envelope,
             "no condition can fail"
         );
         assert_eq!(Envelope::UNCERTIFIED.invalid(), None);
@@ -424,6 +545,24 @@ mod tests {
             .starts_with("noise_p")
         );
         assert_eq!(ENV.invalid(), None);
+    }
+
+    #[test]
+    fn an_open_side_of_the_speed_range_is_never_failed() {
+        let env = |lo, hi| {
+            let (speed_min, speed_max) = Envelope::speed_parameters(lo, hi);
+            Envelope {
+                speed_min,
+                speed_max,
+                ..ENV
+            }
+        };
+        let above_only = env(Some(0.05), None);
+        assert!(above_only.speed_holds(1e300) && !above_only.speed_holds(0.049));
+        let below_only = env(None, Some(0.2));
+        assert!(below_only.speed_holds(0.0) && !below_only.speed_holds(0.21));
+        assert!(env(None, None).speed_holds(-1e300));
+        assert_eq!(above_only.invalid(), None);
     }
 
     #[test]

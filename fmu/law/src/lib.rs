@@ -42,20 +42,25 @@ pub const K1: [[f64; 4]; 2] = [
     [0.0, -19.7203, 0.0, -47.1743],
 ];
 
-impl Default for Params {
+impl Params {
     /// K1 and Example 1's offset d(t) = (0.4 + (1 - e^-t), 0.5 - 0.1 (1 - e^-t)); limits that never
-    /// engage in the paper's examples.
+    /// engage in the paper's examples (the FMU's start values, [`Params::default`]).
+    pub const EXAMPLE1: Params = Params {
+        k: K1,
+        d0: [0.4, 0.5],
+        df: [1.4, 0.4],
+        lambda_d: 1.0,
+        v_min: 0.01,
+        u_max: 1.0e6,
+        a_max: 1.0e6,
+        omega_max: 1.0e6,
+    };
+}
+
+impl Default for Params {
+    /// [`Params::EXAMPLE1`].
     fn default() -> Self {
-        Params {
-            k: K1,
-            d0: [0.4, 0.5],
-            df: [1.4, 0.4],
-            lambda_d: 1.0,
-            v_min: 0.01,
-            u_max: 1.0e6,
-            a_max: 1.0e6,
-            omega_max: 1.0e6,
-        }
+        Params::EXAMPLE1
     }
 }
 

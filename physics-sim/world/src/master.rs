@@ -115,7 +115,15 @@ pub fn run(
     let mut ctrls: Vec<FmiController> = sc
         .robots
         .iter()
-        .map(|r| FmiController::new(lib.clone(), &format!("ctrl_{}", r.name), r.params, 0.0))
+        .map(|r| {
+            FmiController::new(
+                lib.clone(),
+                &format!("ctrl_{}", r.name),
+                r.params,
+                None,
+                0.0,
+            )
+        })
         .collect::<Result<_, _>>()
         .map_err(|e| e.to_string())?;
     let robots: Vec<&str> = sc.robots.iter().map(|r| r.name.as_str()).collect();
