@@ -117,7 +117,7 @@ def one_or_all(values):
 def envelope_cell(f):
     """A follower's pre-flight verdict (its binding limits) and its envelope over the run
     (summary.json's `actuators` and `envelope`): `certified; held`, or `not certified
-    (tau_max); left at t = 0.09 s (error)`."""
+    (tau_max); left at t = 7.30 s (speed)`."""
     a, e = f["actuators"], f["envelope"]
     verdict = "certified" if a["certified"] else f"not certified ({', '.join(a['bindings'])})"
     if e["held"]:

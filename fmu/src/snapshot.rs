@@ -12,7 +12,7 @@
 //! | 4 | number n of stored values, u32 |
 //! | 8 | time, f64 |
 //! | 8 n | the parameters and inputs in value-reference order, f64 |
-//! | 1 | flags: bit 0 = guard already reported, bit 1 = the error has entered its set, bit 2 = the last step had the certified size |
+//! | 1 | flags: bit 0 = guard already reported, bit 1 = entry happened (error inside its set, offset settled), bit 2 = the last step had the certified size |
 //! | 4 | `envelope_flags` of the committed steps, i32 (bits of `formation_law::envelope::flag`) |
 //!
 //! Version 2 added the monitor (bits 1-2 and `envelope_flags`); version 1 states are refused.

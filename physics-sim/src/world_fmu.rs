@@ -15,8 +15,8 @@ pub const MODEL_IDENTIFIER: &str = "FormationWorld";
 /// The version of the world's variable layout and state format (in the GUID).
 pub const FORMAT_VERSION: u32 = 1;
 
-/// The embedded scenario's path inside `resources/`; its gains files sit beside it at the
-/// paths it names.
+/// The embedded scenario's path inside `resources/`; the files it names (gains, design specs)
+/// sit beside it at the paths it names.
 pub const SCENARIO_FILE: &str = "scenario.toml";
 
 /// A robot's outputs, in value-reference order after its two inputs (the commands of
@@ -265,25 +265,30 @@ pub fn guid(sc: &Scenario) -> String {
     )
 }
 
-/// The gains files `text` (a scenario's TOML) names, as written.
-fn gains_paths(text: &str, file: &str) -> Result<Vec<String>, SimError> {
+/// The files `text` (a scenario's TOML) names beside it, as written, with the key that names
+/// each: every robot's `gains`, and a `certify` (the scenario's or a robot's) that is the path of
+/// a design spec.
+fn named_files(text: &str, file: &str) -> Result<Vec<(String, String)>, SimError> {
     let raw: toml::Value = toml::from_str(text).map_err(|e| SimError::parse(file, "", e))?;
-    Ok(raw
-        .get("robots")
-        .and_then(|r| r.as_array())
-        .map(|robots| {
-            robots
-                .iter()
-                .filter_map(|r| r.get("gains")?.as_str().map(str::to_string))
-                .collect()
-        })
-        .unwrap_or_default())
+    let mut out = Vec::new();
+    if let Some(spec) = raw.get("certify").and_then(|c| c.as_str()) {
+        out.push(("certify".to_string(), spec.to_string()));
+    }
+    let robots = raw.get("robots").and_then(|r| r.as_array());
+    for (i, r) in robots.into_iter().flatten().enumerate() {
+        for key in ["gains", "certify"] {
+            if let Some(p) = r.get(key).and_then(|g| g.as_str()) {
+                out.push((format!("robots[{i}].{key}"), p.to_string()));
+            }
+        }
+    }
+    Ok(out)
 }
 
 /// The `resources/` entries of a world FMU for the scenario file `path`: the TOML as
-/// [`SCENARIO_FILE`] and each gains file at the path it names (which must stay inside the
-/// scenario's folder: no absolute path, no `..`), once per distinct file: robots that share a
-/// gains file (`f.json`, `./f.json`) share one entry.
+/// [`SCENARIO_FILE`] and each file it names (gains files, design specs a `certify` names) at the
+/// path it names (which must stay inside the scenario's folder: no absolute path, no `..`), once
+/// per distinct file: robots that share a gains file (`f.json`, `./f.json`) share one entry.
 pub fn resources(path: &Path) -> Result<Vec<(String, Vec<u8>)>, SimError> {
     let file = path.display().to_string();
     let read = |p: &Path| {
@@ -293,16 +298,13 @@ pub fn resources(path: &Path) -> Result<Vec<(String, Vec<u8>)>, SimError> {
     let mut out = vec![(format!("resources/{SCENARIO_FILE}"), text.clone())];
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let mut seen = std::collections::BTreeSet::new();
-    for (i, g) in gains_paths(&String::from_utf8_lossy(&text), &file)?
-        .iter()
-        .enumerate()
-    {
-        let rel = output_guard::relative_inside(Path::new(g)).map_err(|_| SimError::Invalid {
+    for (key, g) in named_files(&String::from_utf8_lossy(&text), &file)? {
+        let rel = output_guard::relative_inside(Path::new(&g)).map_err(|_| SimError::Invalid {
             file: file.clone(),
-            key: format!("robots[{i}].gains"),
+            key,
             value: format!("\"{g}\""),
-            reason: "a world FMU embeds the gains files under resources/: give a path \
-                     inside the scenario's folder (no absolute path, no ..)"
+            reason: "a world FMU embeds the files a scenario names under resources/: give a \
+                     path inside the scenario's folder (no absolute path, no ..)"
                 .into(),
         })?;
         let entry = format!("resources/{}", rel.display());
@@ -439,3 +441,53 @@ fn entries(scenario: &Path, lib: &Path) -> Result<Vec<(String, Vec<u8>)>, SimErr
 }
 
 pub mod ssp;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A world FMU embeds every file its scenario names: Example 2 with its design spec named by
+    /// path (`certify = "example2.design.toml"` for its inline `[certify]`) embeds the spec beside
+    /// the scenario, byte for byte; a named file outside the scenario's folder is refused with
+    /// the key that names it.
+    #[test]
+    fn resources_embed_the_files_the_scenario_names() {
+        let models = Path::new(env!("CARGO_MANIFEST_DIR")).join("../models");
+        let dir = std::env::temp_dir().join(format!("world-resources-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let spec = std::fs::read(models.join("example2.design.toml")).unwrap();
+        std::fs::write(dir.join("example2.design.toml"), &spec).unwrap();
+        let text = std::fs::read_to_string(models.join("example2.toml")).unwrap();
+        let (a, b) = (
+            text.find("[certify]").unwrap(),
+            text.find("[body]").unwrap(),
+        );
+        let text = format!("{}{}", &text[..a], &text[b..]).replacen(
+            "seed = 2\n",
+            "seed = 2\ncertify = \"example2.design.toml\"\n",
+            1,
+        );
+        std::fs::write(dir.join("s.toml"), &text).unwrap();
+        let entries = resources(&dir.join("s.toml")).unwrap();
+        let names: Vec<&str> = entries.iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(
+            names,
+            ["resources/scenario.toml", "resources/example2.design.toml"]
+        );
+        assert_eq!(entries[1].1, spec);
+        // The scenario loads from its folder as the world FMU's loader reads it.
+        Scenario::from_file(&dir.join("s.toml")).unwrap();
+        let bad = text.replacen(
+            "name = \"follower2\"",
+            "name = \"follower2\"\ncertify = \"../elsewhere.design.toml\"",
+            1,
+        );
+        std::fs::write(dir.join("s.toml"), bad).unwrap();
+        let e = resources(&dir.join("s.toml")).unwrap_err().to_string();
+        std::fs::remove_dir_all(&dir).ok();
+        assert!(
+            e.contains("`robots[2].certify` = \"../elsewhere.design.toml\""),
+            "{e}"
+        );
+    }
+}

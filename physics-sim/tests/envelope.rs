@@ -225,7 +225,7 @@ fn the_fmu_reports_the_envelope_the_testbench_computes() {
 /// Entry waits for the offset: Example 2's followers start on d_0 with a tiny error, but the
 /// offset travels 0.1 m (side 0.5 -> 0.4 m, lambda_d = 1 /s), so entry is no earlier than
 /// ||d(t) - d_f|| <= 0.01 e_p_bound, t = ln(0.1 / (0.01 e_p_bound)) = 7.3 s; the run then holds
-/// its envelope (the former false alarm "left at t = 0.09 s (error)" was the ramp's transient).
+/// its envelope (under an error-only entry rule the ramp's transient was flagged at t = 0.09 s).
 #[test]
 fn entry_waits_for_the_offset_to_settle() {
     let sc = common::scenario("example2");

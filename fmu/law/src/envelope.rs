@@ -204,7 +204,7 @@ pub mod flag {
 /// The envelope's answer at one instant.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Verdict {
-    /// Every condition holds at this instant, and the error has entered its set.
+    /// Every condition holds at this instant, and entry happened ([`Envelope::entered`]).
     pub in_envelope: bool,
     /// The conditions failing at this instant (bits of [`flag`]), among those watched now.
     pub failing: i32,
