@@ -1,6 +1,6 @@
 //! Writing and reading the `.fmu` zip archive.
 
-use std::io::{Read, Write};
+use std::io::{Read, Seek, Write};
 use std::path::{Path, PathBuf};
 
 /// Why writing or reading an archive failed; names the file and entry.
@@ -39,7 +39,9 @@ fn zip_err(path: &Path) -> impl Fn(zip::result::ZipError) -> ArchiveError + '_ {
 
 /// Writes the archive `out` with `entries` (name inside the archive, bytes), deflated, in this
 /// order. The archive is written beside `out` and renamed, so a failed write never leaves a
-/// half-written FMU; missing parent folders are created.
+/// half-written FMU; missing parent folders are created. This does not apply the output-path
+/// rule (a folder, device or FIFO at `out` is not refused): a caller that takes `out` from the
+/// user writes into a partial file it checked (output-guard's), or calls [`write_zip`] on one.
 pub fn write_archive(out: &Path, entries: &[(String, Vec<u8>)]) -> Result<(), ArchiveError> {
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(io(dir))?;
@@ -49,17 +51,28 @@ pub fn write_archive(out: &Path, entries: &[(String, Vec<u8>)]) -> Result<(), Ar
         .map_or(String::new(), |e| e.to_string_lossy().into_owned());
     let tmp = out.with_extension(format!("{ext}.partial"));
     let file = std::fs::File::create(&tmp).map_err(io(&tmp))?;
-    let mut zip = zip::ZipWriter::new(file);
+    write_zip(file, &tmp, entries)?;
+    std::fs::rename(&tmp, out).map_err(io(out))
+}
+
+/// Writes the zip archive of `entries` (name inside the archive, bytes), deflated, in this order,
+/// into `w` from its current position (an open file: e.g. `&mut File` of a partial output), and
+/// gives `w` back. `path` is the file the errors name. The bytes are those of [`write_archive`].
+pub fn write_zip<W: Write + Seek>(
+    w: W,
+    path: &Path,
+    entries: &[(String, Vec<u8>)],
+) -> Result<W, ArchiveError> {
+    let mut zip = zip::ZipWriter::new(w);
     let options = zip::write::SimpleFileOptions::default()
         .compression_method(zip::CompressionMethod::Deflated)
         .unix_permissions(0o644);
     for (name, bytes) in entries {
         zip.start_file(name.as_str(), options)
-            .map_err(zip_err(&tmp))?;
-        zip.write_all(bytes).map_err(io(&tmp))?;
+            .map_err(zip_err(path))?;
+        zip.write_all(bytes).map_err(io(path))?;
     }
-    zip.finish().map_err(zip_err(&tmp))?;
-    std::fs::rename(&tmp, out).map_err(io(out))
+    zip.finish().map_err(zip_err(path))
 }
 
 /// Reads one entry of an FMU archive.
@@ -118,5 +131,24 @@ mod tests {
         assert!(read_entries(&out, "binaries/").unwrap().is_empty());
         let e = read_entry(&dir.path().join("none.fmu"), "a").unwrap_err();
         assert!(e.to_string().contains("none.fmu"), "{e}");
+    }
+
+    #[test]
+    fn write_zip_into_an_open_file_writes_the_bytes_of_write_archive() {
+        let dir = tempfile::tempdir().unwrap();
+        let entries = vec![
+            ("modelDescription.xml".to_string(), b"<a/>".to_vec()),
+            ("binaries/linux64/m.so".to_string(), vec![7; 3000]),
+        ];
+        let by_path = dir.path().join("a.fmu");
+        write_archive(&by_path, &entries).unwrap();
+        let by_file = dir.path().join("b.fmu");
+        let mut file = std::fs::File::create(&by_file).unwrap();
+        write_zip(&mut file, &by_file, &entries).unwrap();
+        drop(file);
+        assert_eq!(
+            std::fs::read(&by_path).unwrap(),
+            std::fs::read(&by_file).unwrap()
+        );
     }
 }

@@ -3,7 +3,8 @@
 //! [`model_description`]; FMI 3.0: [`model_description3`], from the same table and metadata
 //! through `fmi3cs`'s table, so the two cannot drift), the documentation page
 //! ([`documentation_html`], [`documentation_html3`]), and the archive itself
-//! ([`write_archive`], [`read_entry`], [`read_entries`]). Nothing here knows a particular model.
+//! ([`write_archive`], [`write_zip`], [`read_entry`], [`read_entries`]). Nothing here knows a
+//! particular model.
 
 pub mod archive;
 pub mod description;
@@ -11,7 +12,7 @@ pub mod description3;
 pub mod docs;
 pub mod text;
 
-pub use archive::{ArchiveError, read_entries, read_entry, write_archive};
+pub use archive::{ArchiveError, read_entries, read_entry, write_archive, write_zip};
 pub use description::{CoSimulation, DefaultExperiment, ModelInfo, Unknown, model_description};
 pub use description3::{Fmi3Info, model_description3};
 pub use docs::{documentation_html, documentation_html3};
