@@ -12,14 +12,21 @@
 //! - [`abi`]: the layer's `types`, `registry` and `instance` (the `fmi2*` exports, one
 //!   `fmi2cs::export_fmi2!` call, are the cdylib crate `formation-follower` in `fmu/cdylib`);
 //! - [`pack`]: writes the `.fmu` archive, and re-exports it with designed gains.
+//!
+//! `pack` and `docs` (and the binary `pack-fmu`) are the default feature `pack`, which brings
+//! `clap` and `fmi2pack`'s zip writing; the FMU's cdylib `formation-follower` depends on this
+//! crate with `default-features = false` and gets the model, the table, the start-value file,
+//! the FMU state and the GUID only.
 // Every unsafe block states why it is sound (checked by clippy with -D warnings).
 #![warn(clippy::undocumented_unsafe_blocks)]
 
 pub mod description;
+#[cfg(feature = "pack")]
 pub mod docs;
 pub mod follower;
 pub use formation_law as law;
 pub mod model;
+#[cfg(feature = "pack")]
 pub mod pack;
 pub mod snapshot;
 pub mod startfile;
