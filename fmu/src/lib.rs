@@ -14,9 +14,9 @@
 //! - [`pack`]: writes the `.fmu` archive, and re-exports it with designed gains.
 //!
 //! `pack` and `docs` (and the binary `pack-fmu`) are the default feature `pack`, which brings
-//! `clap` and `fmi2pack`'s zip writing; the FMU's cdylib `formation-follower` depends on this
-//! crate with `default-features = false` and gets the model, the table, the start-value file,
-//! the FMU state and the GUID only.
+//! `clap`, `output-guard` (Unix-only) and `fmi2pack`'s zip writing; the FMU's cdylib
+//! `formation-follower` depends on this crate with `default-features = false` and gets the
+//! model, the table, the start-value file, the FMU state and the GUID only.
 // Every unsafe block states why it is sound (checked by clippy with -D warnings).
 #![warn(clippy::undocumented_unsafe_blocks)]
 

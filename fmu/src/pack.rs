@@ -3,6 +3,14 @@
 //! FMI 2.0 on the host, `binaries/x86_64-linux/FormationFollower.so` for FMI 3.0, ...),
 //! `resources/start-values.txt` and `documentation/index.html`, all but the binaries generated
 //! from the variable table and one [`Model`] of start values.
+//!
+//! [`pack_fmu`] (the binary `pack-fmu`) applies the output-path rule of `output-guard` to its
+//! output: an existing folder, device, FIFO, socket or symbolic link at `out` is refused before
+//! anything is read, and the archive is written into a partial file beside `out` (mode
+//! `0666 & !umask`) that is renamed over it when whole and removed on an error or SIGINT /
+//! SIGTERM. [`export_with_gains`] and [`export_design`] write `out` with
+//! `fmi2pack::write_archive`: their caller (`designer export-fmu`) checks `out` by the same rule
+//! and passes its partial file.
 
 use crate::description::MODEL_IDENTIFIER;
 use crate::model::Model;
@@ -156,6 +164,10 @@ pub enum PackError {
     /// Reading or writing the archive or a file failed (names the file and entry).
     #[error(transparent)]
     Archive(#[from] ArchiveError),
+    /// The output is refused by the output-path rule (a folder, device, FIFO, socket or symbolic
+    /// link: names the path and what it is), or its partial file cannot be made or put in place.
+    #[error(transparent)]
+    Guard(#[from] output_guard::GuardError),
     /// The base FMU's start-value resource is not one this binary reads.
     #[error("{}: {source}", path.display())]
     StartValues {
@@ -230,8 +242,24 @@ fn generated_entries(
     ])
 }
 
-/// Writes the archive `out`: the model description, then the binaries (entry, bytes), then the
-/// start values and the documentation (the FMI 2.0 order of `make fmu` since issue 1).
+/// The entries of an FMU (name inside the archive, bytes): the model description, then the
+/// binaries (entry, bytes), then the start values and the documentation (the FMI 2.0 order of
+/// `make fmu` since issue 1).
+fn fmu_entries(
+    version: FmiVersion,
+    binaries: Vec<(String, Vec<u8>)>,
+    start: &Model,
+    note_html: &str,
+    label: Option<&str>,
+) -> Result<Vec<(String, Vec<u8>)>, PackError> {
+    let mut generated = generated_entries(version, start, note_html, label)?.into_iter();
+    let mut entries: Vec<(String, Vec<u8>)> = generated.next().into_iter().collect();
+    entries.extend(binaries);
+    entries.extend(generated);
+    Ok(entries)
+}
+
+/// Writes the archive `out` with `fmi2pack::write_archive` (no output-path rule: the caller's).
 fn write_fmu(
     version: FmiVersion,
     binaries: Vec<(String, Vec<u8>)>,
@@ -240,10 +268,7 @@ fn write_fmu(
     label: Option<&str>,
     out: &Path,
 ) -> Result<(), PackError> {
-    let mut generated = generated_entries(version, start, note_html, label)?.into_iter();
-    let mut entries: Vec<(String, Vec<u8>)> = generated.next().into_iter().collect();
-    entries.extend(binaries);
-    entries.extend(generated);
+    let entries = fmu_entries(version, binaries, start, note_html, label)?;
     Ok(fmi2pack::write_archive(out, &entries)?)
 }
 
@@ -270,10 +295,17 @@ fn binaries(version: FmiVersion, libs: &[Lib]) -> Result<Vec<(String, Vec<u8>)>,
 
 /// Packs the FMU of `version` with the default start values (K1, Example 1's d(t)) from the
 /// cdylibs `libs` (cargo's `libformation_follower.{so,dll,dylib}` of the crate
-/// `formation-follower`, renamed to `FormationFollower.*` inside the archive).
+/// `formation-follower`, renamed to `FormationFollower.*` inside the archive) into `out`, by the
+/// output-path rule (see the [module docs](self)): `out` is checked before the binaries are read
+/// and written through a partial file beside it.
 pub fn pack_fmu(version: FmiVersion, libs: &[Lib], out: &Path) -> Result<(), PackError> {
+    output_guard::check_file(out)?;
     let bins = binaries(version, libs)?;
-    write_fmu(version, bins, &Model::default(), "", None, out)
+    let entries = fmu_entries(version, bins, &Model::default(), "", None)?;
+    let mut partial = output_guard::PartialFile::create(out)?;
+    fmi2pack::write_zip(partial.file(), out, &entries)?;
+    partial.commit()?;
+    Ok(())
 }
 
 /// Packs the FMI 2.0 FMU for the host (x86_64 Linux) from the cdylib `lib`.
