@@ -73,7 +73,8 @@ pub fn certify(spec: &Spec, k: &DMatrix<f64>) -> Result<DesignResult, DesignErro
     .map_err(|e| e.in_spec(&spec.origin))
 }
 
-/// The start of the assumption that says which b a Theorem 2 certification used ([`b_used`]).
+/// The start of the assumption that says which b a Theorem 2 certification used (`designer
+/// certify` adds it to the result's assumptions: the spec's fixed b, or the best of its b range).
 pub const B_USED: &str = "b used:";
 
 /// Which b a certification of given gains used: the spec's fixed b, or the best of its b range
