@@ -203,7 +203,7 @@ fn cmd_run(a: RunArgs) -> Result<(), String> {
         .map_err(|e| e.to_string())?;
     if plots_on {
         let figures = plots::write_all(&sc, &result, dir).map_err(|e| e.to_string())?;
-        report::write(&sc, &result.summary, &figures, &dir.join("report.html"))
+        report::write(&sc, &result, &figures, &dir.join("report.html"))
             .map_err(|e| e.to_string())?;
     }
     let out = stage.commit().map_err(|e| e.to_string())?;

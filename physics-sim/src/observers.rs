@@ -242,14 +242,19 @@ impl StepObserver for Series {
             return Ok(());
         }
         for (i, out) in self.series.iter_mut().enumerate() {
-            let (b, m) = (&s.before[i], &s.measurement[i]);
+            let (b, m, y) = (&s.before[i], &s.measurement[i], &s.outputs[i]);
             out.push(SeriesPoint {
                 t: s.t,
                 x: b.x,
                 y: b.y,
+                theta: b.theta,
                 rel: m.rel,
                 d: m.d,
+                e_p: [m.e[0], m.e[1]],
                 e_v: [m.e[2], m.e[3]],
+                a: y.a,
+                omega: y.omega,
+                limited: y.active.bits(),
             });
         }
         self.reference_path.push(s.reference.p);

@@ -157,21 +157,32 @@ fn error_norm(
 ) -> Result<(), Box<dyn std::error::Error>> {
     let root = BitMapBackend::new(path, (W, H)).into_drawing_area();
     root.fill(&WHITE)?;
-    let pts: Vec<(f64, f64)> = s
+    let raw: Vec<(f64, f64)> = s
         .iter()
-        .map(|p| {
-            let e = (p.rel[0] - p.d[0]).hypot(p.rel[1] - p.d[1]);
-            (p.t, e.max(1e-12))
-        })
+        .map(|p| (p.t, (p.rel[0] - p.d[0]).hypot(p.rel[1] - p.d[1])))
         .collect();
-    let t_max = pts.last().map_or(1.0, |p| p.0).max(1e-9);
-    let mut lo = pts.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
-    let mut hi = pts.iter().map(|p| p.1).fold(0.0, f64::max);
-    if let Some(b) = f.bound {
-        hi = hi.max(b);
-        lo = lo.min(b);
-    }
-    let (lo, hi) = (lo.max(1e-12) / 2.0, hi * 2.0);
+    let t_max = raw.last().map_or(1.0, |p| p.0).max(1e-9);
+    let bounds: Vec<f64> = [f.bound, f.sampled_bound].into_iter().flatten().collect();
+    let hi = raw
+        .iter()
+        .map(|p| p.1)
+        .chain(bounds.iter().copied())
+        .fold(0.0, f64::max)
+        .max(1e-12);
+    // The axis's floor: the smallest error of the run, but at most three decades below the
+    // largest bound (or the largest error): a start exactly on the formation (||e_p|| = 0 at
+    // t = 0) no longer stretches the axis down to 1e-12.
+    let floor = bounds.iter().copied().fold(0.0, f64::max).max(hi / 100.0) * 1e-3;
+    let lo = raw
+        .iter()
+        .map(|p| p.1)
+        .filter(|e| *e > 0.0)
+        .fold(f64::INFINITY, f64::min)
+        .max(floor)
+        .min(hi / 10.0)
+        / 2.0;
+    let hi = hi * 2.0;
+    let pts: Vec<(f64, f64)> = raw.iter().map(|&(t, e)| (t, e.max(lo))).collect();
     let mut chart = ChartBuilder::on(&root)
         .caption(
             format!("{}: ||e_p|| against the certified bound", f.name),
@@ -205,6 +216,33 @@ fn error_norm(
             ))?
             .label(format!("certified bound {b:.3e} m"))
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED.stroke_width(2)));
+    }
+    let orange = RGBColor(230, 130, 0);
+    if let Some(b) = f.sampled_bound {
+        chart
+            .draw_series(LineSeries::new(
+                vec![(0.0, b), (t_max, b)],
+                orange.stroke_width(2),
+            ))?
+            .label(format!("sampled bound {b:.3e} m"))
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], orange.stroke_width(2))
+            });
+    }
+    // Where the transient comes down across the bound for the last time: the bound is a
+    // statement about the steady state, not about the transient above it.
+    if let Some(b) = f.sampled_bound.or(f.bound) {
+        let crossing = raw
+            .windows(2)
+            .rposition(|w| w[0].1 > b && w[1].1 <= b)
+            .map(|k| raw[k + 1].0);
+        if let Some(t) = crossing {
+            chart.draw_series(std::iter::once(Text::new(
+                "<- the bound is for the steady state",
+                (t + 0.01 * t_max, b * 1.6),
+                ("sans-serif", 14).into_font().color(&RED),
+            )))?;
+        }
     }
     chart
         .configure_series_labels()

@@ -1,8 +1,12 @@
 //! `report.html`: one page with the figures and a table of the measured values beside the
-//! paper's and the certified bounds; and the same table as text for the terminal.
+//! paper's and the certified bounds, the pre-flight verdicts, the interactive replay
+//! ([`replay`]); and the same table as text for the terminal.
+
+pub mod replay;
 
 use crate::error::{SimError, output_error};
 use crate::plots::Figure;
+use crate::run::RunOutput;
 use crate::scenario::Scenario;
 use crate::summary::Summary;
 use std::fmt::Write as _;
@@ -15,14 +19,34 @@ fn sci(v: Option<f64>) -> String {
     v.map_or("&ndash;".into(), |x| format!("{x:.4e}"))
 }
 
+/// The law's default limits (`u_max`, `a_max`, `omega_max` of 1e6) mean "no limit".
+pub const NO_LIMIT: f64 = 1.0e6;
+
+/// A limit in the tables: `none` for an absent one (at or above [`NO_LIMIT`]).
+fn limit(v: f64) -> String {
+    if v >= NO_LIMIT {
+        "none".into()
+    } else {
+        format!("{v:.4e}")
+    }
+}
+
 /// Writes the report page: its parts in page order, each in its own function.
-pub fn write(sc: &Scenario, s: &Summary, figures: &[Figure], path: &Path) -> Result<(), SimError> {
+pub fn write(
+    sc: &Scenario,
+    run: &RunOutput,
+    figures: &[Figure],
+    path: &Path,
+) -> Result<(), SimError> {
+    let s = &run.summary;
     let mut h = String::new();
     header(&mut h, sc, s);
     followers_table(&mut h, sc, s);
+    preflight_table(&mut h, s);
     leaders_and_contacts(&mut h, s);
     robots_table(&mut h, s);
     collisions_table(&mut h, s);
+    replay::section(&mut h, sc, run);
     figures_and_data(&mut h, figures);
     std::fs::write(path, h).map_err(|e| output_error(path, e))
 }
@@ -36,6 +60,8 @@ fn header(h: &mut String, sc: &Scenario, s: &Summary) {
          table{{border-collapse:collapse;margin:1em 0}}td,th{{border:1px solid #bbb;padding:4px 8px;\
          text-align:right}}th{{background:#eee}}td:first-child{{text-align:left}}\
          .ok{{color:#070}}.bad{{color:#b00}}figure{{margin:1.5em 0}}img{{max-width:100%}}\
+         canvas{{border:1px solid #bbb;max-width:100%;display:block;margin:0.5em 0}}\
+         #replay-info{{font-family:monospace;font-size:90%;min-height:2.5em}}\
          </style></head><body>\n<h1>{name}</h1>\n<p>{desc}</p>\n<p>Scenario <code>{file}</code>, \
          {plant} plant, controller: {controller}{fmu}; {dur} s, physics step {dt} s, control \
          period {h} s, seed {seed}; real-time factor {rtf:.1}.</p>\n",
@@ -61,24 +87,27 @@ fn followers_table(h: &mut String, sc: &Scenario, s: &Summary) {
     let paper = sc.paper.as_ref();
     *h += "<h2>Measured against certified</h2>\n<table><tr><th>follower</th>\
           <th>steady ||e_p|| [m]</th><th>certified bound [m]</th><th>holds</th>\
-          <th>paper's ||e_p|| [m]</th><th>paper's bound [m]</th><th>steady ||e_v|| [m/s]</th>\
+          <th>sampled bound [m]</th><th>holds (sampled)</th><th>paper's ||e_p|| [m]</th><th>paper's bound [m]</th><th>steady ||e_v|| [m/s]</th>\
           <th>window [s]</th><th>saturated</th></tr>\n";
     for f in &s.followers {
-        let holds = match f.holds {
+        let yes_no = |h: Option<bool>| match h {
             Some(true) => "<span class=\"ok\">yes</span>".to_string(),
             Some(false) => "<span class=\"bad\">NO</span>".to_string(),
             None => "&ndash;".to_string(),
         };
+        let holds = yes_no(f.holds);
         let _ = writeln!(
             h,
             "<tr><td>{} (follows {})</td><td>{}</td><td>{} <small>({})</small></td><td>{}</td>\
-             <td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.1}%</td></tr>",
+             <td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.1}%</td></tr>",
             esc(&f.name),
             esc(&f.leader),
             sci(f.e_p_ss),
             sci(f.bound),
             f.certify.kind,
             holds,
+            sci(f.sampled_bound),
+            yes_no(f.sampled_holds),
             sci(paper.and_then(|p| p.e_p_ss)),
             sci(paper.and_then(|p| p.bound)),
             sci(f.e_v_ss),
@@ -91,7 +120,7 @@ fn followers_table(h: &mut String, sc: &Scenario, s: &Summary) {
         if let Some(e) = &f.certify.error {
             let _ = writeln!(
                 h,
-                "<tr><td colspan=\"9\" style=\"text-align:left\">no bound: {}</td></tr>",
+                "<tr><td colspan=\"11\" style=\"text-align:left\">no bound: {}</td></tr>",
                 esc(e)
             );
         }
@@ -100,6 +129,36 @@ fn followers_table(h: &mut String, sc: &Scenario, s: &Summary) {
     if let Some(note) = paper.and_then(|p| p.note.as_deref()) {
         let _ = writeln!(h, "<p><small>{}</small></p>", esc(note));
     }
+}
+
+/// Per follower: the pre-flight actuator verdict (before the run) and the certificate's
+/// envelope as watched over the run (summary.json `followers[].actuators`, `.envelope`).
+fn preflight_table(h: &mut String, s: &Summary) {
+    if s.followers
+        .iter()
+        .all(|f| f.actuators.is_none() && f.envelope.is_none())
+    {
+        return;
+    }
+    *h += "<h2>Pre-flight and envelope</h2>\n<table><tr><th>follower</th>\
+          <th>pre-flight verdict</th><th>envelope over the run</th></tr>\n";
+    for f in &s.followers {
+        let verdict = f.actuators.as_ref().map_or("&ndash;".into(), |p| {
+            let class = if p.certified { "ok" } else { "bad" };
+            format!("<span class=\"{class}\">{}</span>", esc(&p.verdict))
+        });
+        let envelope = f.envelope.as_ref().map_or("&ndash;".into(), |e| {
+            let class = if e.held { "ok" } else { "bad" };
+            format!("<span class=\"{class}\">{}</span>", esc(&e.clause()))
+        });
+        let _ = writeln!(
+            h,
+            "<tr><td>{}</td><td style=\"text-align:left\">{verdict}</td>\
+             <td style=\"text-align:left\">{envelope}</td></tr>",
+            esc(&f.name)
+        );
+    }
+    *h += "</table>\n";
 }
 
 /// The leaders' realized acceleration against rho; collisions and the smallest distance.
@@ -130,18 +189,21 @@ fn leaders_and_contacts(h: &mut String, s: &Summary) {
 /// Every robot's limits and saturation.
 fn robots_table(h: &mut String, s: &Summary) {
     *h += "<h2>Robots</h2>\n<table><tr><th>robot</th><th>tau_max [N m]</th><th>accel limit \
-          [m/s<sup>2</sup>]</th><th>u_max</th><th>max ||s|| [m/s<sup>2</sup>]</th>\
+          [m/s<sup>2</sup>]</th><th>u_max [m/s<sup>2</sup>]</th><th>a_max [m/s<sup>2</sup>]</th>\
+          <th>omega_max [rad/s]</th><th>max ||s|| [m/s<sup>2</sup>]</th>\
           <th>saturated</th><th>wheels clipped</th></tr>\n";
     for r in &s.robots {
         let _ = writeln!(
             h,
-            "<tr><td>{}</td><td>{:.4e}</td><td>{} <small>({})</small></td><td>{:.4e}</td>\
-             <td>{:.5}</td><td>{:.1}%</td><td>{:.1}%</td></tr>",
+            "<tr><td>{}</td><td>{:.4e}</td><td>{} <small>({})</small></td><td>{}</td>\
+             <td>{}</td><td>{}</td><td>{:.5}</td><td>{:.1}%</td><td>{:.1}%</td></tr>",
             esc(&r.name),
             r.tau_max,
             r.accel_limit,
             r.limit_source,
-            r.params.u_max,
+            limit(r.params.u_max),
+            limit(r.params.a_max),
+            limit(r.params.omega_max),
             r.max_accel,
             100.0 * r.saturated_fraction,
             100.0 * r.wheel_saturated_fraction

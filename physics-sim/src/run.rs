@@ -109,16 +109,27 @@ impl RunOptions {
     }
 }
 
-/// A decimated sample for the plots.
+/// A decimated sample for the plots and the report's replay: the robot's state at t_k and its
+/// controller's commands at t_k (what trajectory.csv's row at t_k holds).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SeriesPoint {
     pub t: f64,
     pub x: f64,
     pub y: f64,
+    /// Heading (rad), continuous.
+    pub theta: f64,
     /// Relative position to the leader (or reference) and the desired offset d(t).
     pub rel: [f64; 2],
     pub d: [f64; 2],
+    /// The true position error rel - d (trajectory.csv's `e_px`, `e_py`).
+    pub e_p: [f64; 2],
     pub e_v: [f64; 2],
+    /// The commands: acceleration (m/s^2) and turn rate (rad/s).
+    pub a: f64,
+    pub omega: f64,
+    /// The controller's limit flags ([`formation_law::Active::bits`]: 1 u bounded, 2 a
+    /// clipped, 4 omega clipped, 8 v guard).
+    pub limited: i32,
 }
 
 /// What a run produced besides the files.
