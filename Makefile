@@ -12,7 +12,7 @@ RUN   := run
 WORLD := target/fmu/Example2.world.fmu
 WORLD_LIB := target/fmu/libformation_world.so
 
-.PHONY: setup build fmu fmu-cross fmu-all world design demo readme-tables test test-rust test-python test-platforms lint bench bench-designer bench-fmu bench-sim bench-cosim bench-world clean
+.PHONY: setup build fmu fmu-cross fmu-all world design demo readme-tables test test-rust test-python test-platforms test-report lint bench bench-designer bench-fmu bench-sim bench-cosim bench-world clean
 
 setup:
 	@./scripts/setup.sh
@@ -76,7 +76,7 @@ readme-tables: fmu
 	$(PY) scripts/readme_tables.py --write
 
 # --- every test ----------------------------------------------------------------------------------
-test: setup lint fmu test-rust test-python test-memcheck test-platforms test-docs
+test: setup lint fmu test-rust test-python test-memcheck test-platforms test-docs test-report
 
 lint: setup
 	$(CARGO) fmt --all --check
@@ -90,7 +90,7 @@ test-rust: world
 	$(CARGO) test --release --workspace
 
 test-python: fmu world
-	WORLD_LIB=$(CURDIR)/$(WORLD_LIB) $(PY) -m pytest -q tests --ignore=tests/platforms
+	WORLD_LIB=$(CURDIR)/$(WORLD_LIB) $(PY) -m pytest -q tests --ignore=tests/platforms --ignore=tests/report
 
 # Every platform's binary where it runs: glibc <= 2.17 of the Linux ones, the C importer under
 # wine64 (Windows) and qemu-aarch64 (Linux aarch64) with its trace bit for bit against the host's,
@@ -98,6 +98,12 @@ test-python: fmu world
 test-platforms: fmu fmu-all
 	ALL_DIR=$(CURDIR)/$(ALL_DIR) \
 	  $(PY) -m pytest -q tests/platforms
+
+# The replay in report.html in headless Debian chromium through Playwright (no browser download,
+# no network): Example 2, the designed platoon and a 1000-robot page's size and load time;
+# screenshots to $(RUN)/screenshots/ (docs/testbench.md, "The replay").
+test-report: fmu
+	$(PY) -m pytest -q tests/report
 
 # Every shell block of README.md and docs/*.md, run in scratch folders (docs/architecture.md).
 .PHONY: test-docs

@@ -8,6 +8,10 @@ cd "$(dirname "$0")/.."
 DEB_PACKAGES=(libopenblas-dev libgfortran-12-dev libclang1-14 libclang-common-14-dev
               libfontconfig1-dev libfreetype6-dev
               valgrind unzip gcc binutils)
+# The browser of the report's replay test (make test-report, tests/report): Debian's chromium,
+# driven by Playwright (tests/requirements.txt) without Playwright's own browser download;
+# without the recommended packages.
+BROWSER_PACKAGES=(chromium)
 # The cross builds and their tests (make fmu-cross, make test-platforms; docs/platforms.md): the
 # C importer cross-compiled for Windows and Linux aarch64, wine64 and qemu-user to run it there,
 # llvm's objcopy, lipo, nm and objdump for every object format. Installed without the
@@ -40,6 +44,7 @@ install_debian() {
     DEBIAN_FRONTEND=noninteractive "${SUDO[@]}" apt-get install -y -qq "${options[@]}" "${missing[@]}" >/dev/null
 }
 install_debian -- "${DEB_PACKAGES[@]}"
+install_debian --no-install-recommends -- "${BROWSER_PACKAGES[@]}"
 install_debian --no-install-recommends -- "${CROSS_PACKAGES[@]}"
 
 # A target whose standard library cannot be fetched here is reported, not fatal: make demo and

@@ -160,7 +160,13 @@ fn cmd_run(a: RunArgs) -> Result<(), String> {
     opt.plant = a.sim.plant();
     opt.noise_in = a.noise_in;
     opt.progress = std::io::IsTerminal::is_terminal(&std::io::stderr());
-    opt.series_points = if plots_on { 4000 } else { 0 };
+    // The plots' and the replay's series: 4000 samples per robot, at most a million in all (a
+    // 1000-robot run keeps 1000 per robot: its series stays near 130 MB).
+    opt.series_points = if plots_on {
+        (1_000_000 / sc.robots.len().max(1)).clamp(300, 4000)
+    } else {
+        0
+    };
     let stage = Staged::new(&out, RUN_FILES).map_err(|e| e.to_string())?;
     let dir = stage.dir();
     // A noise file inside --out is staged with the rest (and moved into place with it); one

@@ -41,12 +41,14 @@ pub fn write(
     let s = &run.summary;
     let mut h = String::new();
     header(&mut h, sc, s);
+    // The replay first: its viewer runs as soon as the parser reaches it, before the tables
+    // (a thousand rows each for a 1000-robot run) are laid out.
+    replay::section(&mut h, sc, run);
     followers_table(&mut h, sc, s);
     preflight_table(&mut h, s);
     leaders_and_contacts(&mut h, s);
     robots_table(&mut h, s);
     collisions_table(&mut h, s);
-    replay::section(&mut h, sc, run);
     figures_and_data(&mut h, figures);
     std::fs::write(path, h).map_err(|e| output_error(path, e))
 }
@@ -330,4 +332,16 @@ pub fn envelope_lines(s: &Summary) -> String {
         out += &format!("{}: {verdict}; {}\n", f.name, e.clause());
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn absent_limits_read_none() {
+        assert_eq!(limit(NO_LIMIT), "none");
+        assert_eq!(limit(2.0 * NO_LIMIT), "none");
+        assert_eq!(limit(0.04), "4.0000e-2");
+    }
 }

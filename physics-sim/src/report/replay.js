@@ -4,7 +4,9 @@
 // kept on window.replay (the browser test reads it back).
 (function () {
   "use strict";
+  var T0 = performance.now(); // ms since navigation start, when the viewer starts
   var D = JSON.parse(document.getElementById("replay-data").textContent);
+  var T1 = performance.now();
   var n = D.names.length, F = D.t.length;
   var arena = document.getElementById("replay-arena"), plot = document.getElementById("replay-plot");
   var slider = document.getElementById("replay-slider"), play = document.getElementById("replay-play");
@@ -127,19 +129,27 @@
 
   // --- the linked plot: ||e_p|| per follower on a linear axis scaled to the steady state ---
   var PL = 70, PR = 10, PT = 20, PB = 30, PW = plot.width, PH = plot.height;
-  var tmax = F ? D.t[F - 1] : 1, ymaxPlot = 0;
-  D.followers.forEach(function (f) {
-    [f.bound, f.sampled_bound].forEach(function (b) { if (b != null) ymaxPlot = Math.max(ymaxPlot, b); });
-    if (f.window) for (var j = 0; j < F; j++) if (D.t[j] >= f.window[0]) ymaxPlot = Math.max(ymaxPlot, epNorm(j, f.robot));
-  });
-  if (!(ymaxPlot > 0)) D.followers.forEach(function (f) { for (var j = 0; j < F; j++) ymaxPlot = Math.max(ymaxPlot, epNorm(j, f.robot) || 0); });
-  ymaxPlot = (ymaxPlot || 1e-3) * 1.3;
+  var tmax = F ? D.t[F - 1] : 1, ymaxPlot = 1e-3;
+  /** The follower whose bounds the plot shows: the selected one, else the first. */
+  function focus() { return state.selected >= 0 && fol[state.selected] ? fol[state.selected] : D.followers[0]; }
+  /** The plot's linear axis: 1.3 x the focused follower's bounds and its steady-window error. */
+  function scalePlot(f) {
+    var m = 0;
+    if (f) {
+      [f.bound, f.sampled_bound].forEach(function (b) { if (b != null) m = Math.max(m, b); });
+      for (var j = 0; j < F; j++) if (!f.window || D.t[j] >= f.window[0]) {
+        var e = epNorm(j, f.robot); if (f.window || m === 0) m = Math.max(m, e || 0);
+      }
+    }
+    ymaxPlot = (m || 1e-3) * 1.3;
+  }
   function qx(t) { return PL + (t / (tmax || 1)) * (PW - PL - PR); }
   function qy(v) { return PT + (1 - Math.min(v, ymaxPlot * 1.02) / ymaxPlot) * (PH - PT - PB); }
 
   function drawPlot() {
+    var foc = focus(); scalePlot(foc);
     px.clearRect(0, 0, PW, PH); px.fillStyle = "#fff"; px.fillRect(0, 0, PW, PH);
-    var w = D.followers.length ? D.followers[0].window : null;
+    var w = foc ? foc.window : null;
     if (w) { px.fillStyle = "#dcf0dc"; px.fillRect(qx(w[0]), PT, qx(w[1]) - qx(w[0]), PH - PT - PB); }
     px.strokeStyle = "#000"; px.strokeRect(PL, PT, PW - PL - PR, PH - PT - PB);
     px.fillStyle = "#333"; px.font = "11px sans-serif";
@@ -147,30 +157,38 @@
       var v = ymaxPlot * g / 4; px.fillText(v.toExponential(1), 4, qy(v) + 4);
       var tt = tmax * g / 4; px.fillText(tt.toFixed(0) + " s", qx(tt) - 8, PH - 10);
     }
-    px.fillText("||e_p|| [m] per follower (blue; the selected one orange), linear axis; the steady window shaded; cursor = slider", PL + 4, 13);
-    var labelled = false;
+    px.fillText("||e_p|| [m] per follower (blue; " + (foc ? D.names[foc.robot] : "none") +
+      " orange, its bounds and steady window; click a robot to choose), linear axis; cursor = slider", PL + 4, 13);
     D.followers.forEach(function (f) {
-      var sel = f.robot === state.selected;
-      px.strokeStyle = sel ? "#f90" : "rgba(30,80,200,0.7)"; px.lineWidth = sel ? 2 : 1; px.beginPath();
+      if (f === foc) return;
+      px.strokeStyle = "rgba(30,80,200,0.6)"; px.beginPath();
       for (var j = 0; j < F; j++) { var X = qx(D.t[j]), Y = qy(epNorm(j, f.robot)); if (j) px.lineTo(X, Y); else px.moveTo(X, Y); }
+      px.stroke();
+    });
+    if (foc) {
+      px.strokeStyle = "#f90"; px.lineWidth = 2; px.beginPath();
+      for (var j = 0; j < F; j++) { var X = qx(D.t[j]), Y = qy(epNorm(j, foc.robot)); if (j) px.lineTo(X, Y); else px.moveTo(X, Y); }
       px.stroke(); px.lineWidth = 1;
-      [[f.bound, "#d00", "certified bound"], [f.sampled_bound, "#e80", "sampled bound"]].forEach(function (b) {
+      [[foc.bound, "#d00", "certified bound"], [foc.sampled_bound, "#e80", "sampled bound"]].forEach(function (b) {
         if (b[0] == null) return;
         px.strokeStyle = b[1]; px.setLineDash([6, 3]); px.beginPath();
         px.moveTo(PL, qy(b[0])); px.lineTo(PW - PR, qy(b[0])); px.stroke(); px.setLineDash([]);
         px.fillStyle = b[1]; px.fillText(b[2] + " " + b[0].toExponential(2) + " m", PW - PR - 190, qy(b[0]) - 3);
       });
       // Where the transient comes down across the bound: the bound is for the steady state.
-      var b = tube(f.robot);
-      if (!labelled && b != null) {
-        for (var j = F - 1; j > 0; j--) {
-          if (epNorm(j - 1, f.robot) > b && epNorm(j, f.robot) <= b) {
+      var bb = tube(foc.robot);
+      if (bb != null) {
+        for (j = F - 1; j > 0; j--) {
+          if (epNorm(j - 1, foc.robot) > bb && epNorm(j, foc.robot) <= bb) {
             px.fillStyle = "#900"; px.fillText("\u2190 the bound is for the steady state (transient above it)", qx(D.t[j]) + 6, PT + 26);
-            labelled = true; break;
+            break;
           }
         }
       }
-    });
+    }
+    // Contacts on the time axis.
+    px.strokeStyle = "#d00";
+    D.collisions.forEach(function (c) { px.beginPath(); px.moveTo(qx(c.t), PH - PB); px.lineTo(qx(c.t), PH - PB - 8); px.stroke(); });
     px.strokeStyle = "#000"; px.beginPath();
     var cxp = qx(D.t[state.frame] || 0); px.moveTo(cxp, PT); px.lineTo(cxp, PH - PB); px.stroke();
   }
@@ -261,6 +279,7 @@
   };
   slider.max = String(Math.max(F - 1, 0));
   setFrame(0);
-  window.replay.loadMs = performance.now();
+  // Timings (ms since navigation start): the viewer started, the data parsed, ready.
+  window.replay.startMs = T0; window.replay.parsedMs = T1; window.replay.loadMs = performance.now();
   window.replay.ready = true;
 })();

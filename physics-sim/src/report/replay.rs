@@ -183,9 +183,13 @@ fn data_json(sc: &Scenario, run: &RunOutput) -> String {
         proximity: s.proximity,
         control_period: sc.control_period,
     };
-    serde_json::to_string(&data)
-        .unwrap_or_else(|_| "null".into())
-        .replace('<', "\\u003c")
+    script_safe(&serde_json::to_string(&data).unwrap_or_else(|_| "null".into()))
+}
+
+/// JSON text made safe inside a `<script>` element: every `<` (which JSON has only inside
+/// strings) as `\u003c`, so no robot name can close the element.
+fn script_safe(json: &str) -> String {
+    json.replace('<', "\\u003c")
 }
 
 /// The replay section: the controls, the two canvases, the data and the viewer.
@@ -225,6 +229,15 @@ mod tests {
         assert_eq!(frame_indices(4000, 1000).len(), 100);
         assert_eq!(frame_indices(4000, 100_000).len(), MIN_FRAMES);
         assert_eq!(frame_indices(50, 3), (0..50).collect::<Vec<_>>());
+    }
+
+    #[test]
+    fn names_cannot_close_the_script_element() {
+        let json = serde_json::to_string(&["</script><b>"]).unwrap();
+        let safe = script_safe(&json);
+        assert!(!safe.contains('<'));
+        let back: Vec<String> = serde_json::from_str(&safe).unwrap();
+        assert_eq!(back, ["</script><b>"]);
     }
 
     #[test]
