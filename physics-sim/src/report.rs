@@ -239,7 +239,7 @@ fn figures_and_data(h: &mut String, figures: &[Figure]) {
     for f in figures {
         let _ = writeln!(
             h,
-            "<figure><img src=\"{}\" alt=\"{}\"><figcaption>{}</figcaption></figure>",
+            "<figure><img loading=\"lazy\" src=\"{}\" alt=\"{}\"><figcaption>{}</figcaption></figure>",
             esc(&url_path(&f.file)),
             esc(&f.caption),
             esc(&f.caption)

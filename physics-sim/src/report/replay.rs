@@ -63,9 +63,9 @@ struct Data<'a> {
     reference: Vec<[f64; 2]>,
     collisions: Vec<Event>,
     closest: Option<Event>,
-    /// The smallest distance the plant watched for (m): no `closest` means none came closer.
+    /// The distance below which the plant measures pairs (m): no `closest`, none came closer.
     proximity: f64,
-    /// The run's control period and the spacing of the series the frames were taken from (s).
+    /// The run's control period (s): the frames' times are multiples of it.
     control_period: f64,
 }
 
