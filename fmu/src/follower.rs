@@ -19,8 +19,9 @@ pub struct FollowerModel {
     pub guard_reported: bool,
     /// The envelope's monitor since initialization (kept in the FMU state).
     pub monitor: Monitor,
-    /// The outputs at the current inputs and time; `None` after a change.
-    cache: Option<Outputs>,
+    /// The outputs at the current inputs and time, and the envelope's verdict there once asked
+    /// for; `None` after any change of the inputs, parameters, time or monitor.
+    cache: Option<(Outputs, Option<Verdict>)>,
 }
 
 impl FollowerModel {
@@ -34,18 +35,25 @@ impl FollowerModel {
         }
     }
 
-    /// The envelope's answer at the current inputs and time (`in_envelope`, `envelope_flags`).
+    /// The envelope's answer at the current inputs and time (`in_envelope`, `envelope_flags`,
+    /// and what `fmi2DoStep` records), evaluated once per change.
     pub fn verdict(&mut self, log: &Log) -> Verdict {
         let out = self.outputs(log);
+        if let Some((_, Some(v))) = self.cache {
+            return v;
+        }
         let m = &self.model;
-        self.monitor
-            .verdict(&m.envelope, &m.params, m.time, &m.inputs, &out)
+        let v = self
+            .monitor
+            .verdict(&m.envelope, &m.params, m.time, &m.inputs, &out);
+        self.cache = Some((out, Some(v)));
+        v
     }
 
     /// The outputs at the current inputs and time, evaluated once per change. Reports the first
     /// engagement of the v_min guard (Remark 2) in category logEvents.
     pub fn outputs(&mut self, log: &Log) -> Outputs {
-        if let Some(out) = self.cache {
+        if let Some((out, _)) = self.cache {
             return out;
         }
         let out = self.model.outputs();
@@ -60,7 +68,7 @@ impl FollowerModel {
                 law::v_eff(self.model.inputs.v, self.model.params.v_min).0
             ));
         }
-        self.cache = Some(out);
+        self.cache = Some((out, None));
         out
     }
 }
@@ -175,11 +183,9 @@ impl fmi2cs::Model for FollowerModel {
         // The commands applied over the step are those of its start: the monitor records that
         // instant and the step's size, and logs each condition's first failure once.
         let out = self.outputs(log);
+        let now = self.verdict(log);
         let env = self.model.envelope;
-        let m = &self.model;
-        let new = self
-            .monitor
-            .commit(&env, &m.params, m.time, &m.inputs, &out, h);
+        let new = self.monitor.commit_verdict(&env, &now, h);
         for (bit, _) in envelope::flag::ALL.iter().filter(|(b, _)| new & b != 0) {
             log.envelope(&format!(
                 "left the envelope at t = {t} s: {} (first failure of this condition; \

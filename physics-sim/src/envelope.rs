@@ -183,6 +183,7 @@ impl Watcher {
                         params: sc.robots[i].params,
                         monitor: Monitor::new(),
                         last: Verdict {
+                            watched: false,
                             in_envelope: false,
                             failing: 0,
                             flags: 0,
@@ -240,9 +241,7 @@ impl StepObserver for Watcher {
             let Some(w) = w else { continue };
             let (x, out) = (&s.measurement[i].inputs, &s.outputs[i]);
             w.last = w.monitor.verdict(&w.env, &w.params, self.time, x, out);
-            let new = w
-                .monitor
-                .commit(&w.env, &w.params, self.time, x, out, self.h);
+            let new = w.monitor.commit_verdict(&w.env, &w.last, self.h);
             if w.monitor.entered {
                 w.entered_at.get_or_insert(s.t);
             }

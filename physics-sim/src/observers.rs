@@ -250,7 +250,6 @@ impl StepObserver for Series {
                 theta: b.theta,
                 rel: m.rel,
                 d: m.d,
-                e_p: [m.e[0], m.e[1]],
                 e_v: [m.e[2], m.e[3]],
                 a: y.a,
                 omega: y.omega,

@@ -159,7 +159,10 @@ fn error_norm(
     root.fill(&WHITE)?;
     let raw: Vec<(f64, f64)> = s
         .iter()
-        .map(|p| (p.t, (p.rel[0] - p.d[0]).hypot(p.rel[1] - p.d[1])))
+        .map(|p| {
+            let e = p.e_p();
+            (p.t, e[0].hypot(e[1]))
+        })
         .collect();
     let t_max = raw.last().map_or(1.0, |p| p.0).max(1e-9);
     let bounds: Vec<f64> = [f.bound, f.sampled_bound].into_iter().flatten().collect();

@@ -121,8 +121,6 @@ pub struct SeriesPoint {
     /// Relative position to the leader (or reference) and the desired offset d(t).
     pub rel: [f64; 2],
     pub d: [f64; 2],
-    /// The true position error rel - d (trajectory.csv's `e_px`, `e_py`).
-    pub e_p: [f64; 2],
     pub e_v: [f64; 2],
     /// The commands: acceleration (m/s^2) and turn rate (rad/s).
     pub a: f64,
@@ -130,6 +128,14 @@ pub struct SeriesPoint {
     /// The controller's limit flags ([`formation_law::Active::bits`]: 1 u bounded, 2 a
     /// clipped, 4 omega clipped, 8 v guard).
     pub limited: i32,
+}
+
+impl SeriesPoint {
+    /// The true position error e_p = rel - d of (2) (trajectory.csv's `e_px`, `e_py`, which the
+    /// world computes the same way).
+    pub fn e_p(&self) -> [f64; 2] {
+        [self.rel[0] - self.d[0], self.rel[1] - self.d[1]]
+    }
 }
 
 /// What a run produced besides the files.

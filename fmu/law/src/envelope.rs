@@ -136,11 +136,6 @@ impl Envelope {
         (d[0] - p.df[0]).hypot(d[1] - p.df[1]) <= Self::OFFSET_TOLERANCE * self.e_p_bound
     }
 
-    /// Entry: the measured error is inside its set and the offset has settled, at time `t`.
-    pub fn entered(&self, p: &Params, t: f64, out: &Outputs) -> bool {
-        self.error_inside([out.e[0], out.e[1]]) && self.offset_settled(p, t)
-    }
-
     /// Why the parameters do not describe an envelope, naming the parameter; `None` when they do.
     pub fn invalid(&self) -> Option<String> {
         let Envelope {
@@ -204,7 +199,11 @@ pub mod flag {
 /// The envelope's answer at one instant.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Verdict {
-    /// Every condition holds at this instant, and entry happened ([`Envelope::entered`]).
+    /// Entry happened, at this instant or before: the measured error inside its set with the
+    /// offset settled ([`Envelope::offset_settled`]); the speed, limit and error conditions are
+    /// watched.
+    pub watched: bool,
+    /// Every condition holds at this instant, and entry happened (`watched`).
     pub in_envelope: bool,
     /// The conditions failing at this instant (bits of [`flag`]), among those watched now.
     pub failing: i32,
@@ -220,7 +219,7 @@ pub struct Monitor {
     /// Bits of [`flag`] set at any committed step.
     pub flags: i32,
     /// Entry happened at a committed step: the measured error was inside its set and the offset
-    /// had settled ([`Envelope::entered`]).
+    /// had settled ([`Verdict::watched`]).
     pub entered: bool,
     /// The last committed step had the certified size (true before the first step).
     pub last_step_held: bool,
@@ -270,6 +269,7 @@ impl Monitor {
                 | bit(!inside, flag::ERROR);
         }
         Verdict {
+            watched,
             in_envelope: watched && failing == 0,
             failing,
             flags: self.flags | failing,
@@ -289,6 +289,13 @@ impl Monitor {
         h_step: f64,
     ) -> i32 {
         let now = self.verdict(env, p, t, x, out);
+        self.commit_verdict(env, &now, h_step)
+    }
+
+    /// [`Monitor::commit`] for a caller that already has the instant's verdict `now` (from
+    /// [`Monitor::verdict`] on this monitor, unchanged since): records the step of size `h_step`
+    /// without evaluating the conditions again.
+    pub fn commit_verdict(&mut self, env: &Envelope, now: &Verdict, h_step: f64) -> i32 {
         let step = if env.step_holds(h_step) {
             0
         } else {
@@ -298,7 +305,7 @@ impl Monitor {
         let failing = (now.failing & !flag::STEP) | step;
         let new = failing & !self.flags;
         self.flags |= failing;
-        self.entered |= env.entered(p, t, out);
+        self.entered = now.watched;
         self.last_step_held = step == 0;
         new
     }

@@ -146,8 +146,8 @@ fn data_json(sc: &Scenario, run: &RunOutput) -> String {
         x: per(&|p| round_to(p.x, 4)),
         y: per(&|p| round_to(p.y, 4)),
         theta: per(&|p| round_to(p.theta, 3)),
-        ex: per(&|p| sig3(p.e_p[0])),
-        ey: per(&|p| sig3(p.e_p[1])),
+        ex: per(&|p| sig3(p.e_p()[0])),
+        ey: per(&|p| sig3(p.e_p()[1])),
         a: per(&|p| sig3(p.a)),
         omega: per(&|p| sig3(p.omega)),
         limited: idx
