@@ -4,7 +4,7 @@ CARGO ?= cargo
 VENV  := .venv
 PY    := $(VENV)/bin/python
 FMU   := target/fmu/FormationFollower.fmu
-# The follower's cdylib (crate formation-follower, fmu/cdylib) as cargo builds it and as packed.
+# The follower's cdylib (crate formation-follower, crates/formation-follower) as cargo builds it and as packed.
 FOLLOWER_LIB := target/release/libformation_follower.so
 FMU_LIB      := target/fmu/libformation_follower.so
 RUN   := run
@@ -25,8 +25,8 @@ fmu: build
 	$(CARGO) build --release -p formation-follower
 	@mkdir -p target/fmu
 	objcopy --strip-debug $(FOLLOWER_LIB) $(FMU_LIB)
-	$(CARGO) run --release --quiet -p fmu --bin pack-fmu -- --lib $(FMU_LIB) -o $(FMU)
-	$(CARGO) run --release --quiet -p fmu --bin pack-fmu -- --fmi 3 --lib x86_64-linux=$(FMU_LIB) -o target/fmu/FormationFollower-fmi3.fmu
+	$(CARGO) run --release --quiet -p follower-model --bin pack-fmu -- --lib $(FMU_LIB) -o $(FMU)
+	$(CARGO) run --release --quiet -p follower-model --bin pack-fmu -- --fmi 3 --lib x86_64-linux=$(FMU_LIB) -o target/fmu/FormationFollower-fmi3.fmu
 
 # --- the FMU for every desktop (docs/platforms.md) -------------------------------------------------
 # fmu-cross builds the follower's cdylib for x86_64/aarch64 Linux (glibc 2.17), x86_64 Windows and
@@ -43,9 +43,9 @@ fmu-cross: setup
 
 fmu-all: fmu fmu-cross
 	rm -rf $(ALL_DIR).partial && mkdir -p $(ALL_DIR).partial
-	$(CARGO) run --release --quiet -p fmu --bin pack-fmu -- --fmi 2 \
+	$(CARGO) run --release --quiet -p follower-model --bin pack-fmu -- --fmi 2 \
 	  $$($(PY) scripts/platforms.py pack-args 2 $(PLATFORMS_DIR)) -o $(ALL_DIR).partial/FormationFollower.fmu
-	$(CARGO) run --release --quiet -p fmu --bin pack-fmu -- --fmi 3 \
+	$(CARGO) run --release --quiet -p follower-model --bin pack-fmu -- --fmi 3 \
 	  $$($(PY) scripts/platforms.py pack-args 3 $(PLATFORMS_DIR)) -o $(ALL_DIR).partial/FormationFollower-fmi3.fmu
 	rm -rf $(ALL_DIR) && mv $(ALL_DIR).partial $(ALL_DIR)
 	@echo "fmu-all: $(ALL_DIR)/FormationFollower.fmu (FMI 2.0) and FormationFollower-fmi3.fmu (FMI 3.0)"
@@ -118,12 +118,12 @@ bench-designer: build
 	$(PY) tests/designer/bench_cvxpy.py
 
 bench-fmu: fmu
-	$(CARGO) bench -p fmu
+	$(CARGO) bench -p follower-model
 	$(PY) tests/fmu/bench_fmpy.py $(FMU)
 
 bench-sim: fmu
 	target/release/testbench bench --fmu $(FMU) --sizes 3,10,100,1000 --duration 10
-	$(CARGO) bench -p physics-sim
+	$(CARGO) bench -p testbench
 
 # Example 2's SSP in libcosim, fmpy (master loop, simulate_ssp) and the container FMU, beside
 # testbench run in the same command (tests/ssp/bench_cosim.py).
@@ -131,7 +131,7 @@ bench-cosim: world
 	WORLD_LIB=$(CURDIR)/$(WORLD_LIB) $(PY) tests/ssp/bench_cosim.py --repeat 3
 
 # The world FMU + controller FMUs through the fmi crate against testbench run, per robot-step
-# (Example 2 and the 100-robot platoon; physics-sim/world/benches/world_fmu.rs).
+# (Example 2 and the 100-robot platoon; crates/formation-world/benches/world_fmu.rs).
 bench-world: world
 	$(CARGO) bench -p formation-world --bench world_fmu
 
@@ -158,13 +158,13 @@ VALGRIND     := valgrind --error-exitcode=1 --leak-check=full --errors-for-leak-
 
 fuzz-fmu:
 	FMU_FUZZ_CASES=$(FUZZ_CASES) FMU_FUZZ_SEED=$(FUZZ_SEED) \
-	  $(CARGO) test --release -p fmu --test call_sequences -- --nocapture
+	  $(CARGO) test --release -p follower-model --test call_sequences -- --nocapture
 
-# The packed FMU unzipped, fmu/tests/c/importer.c built with gcc, the misuse catalogue in C.
+# The packed FMU unzipped, crates/follower-model/tests/c/importer.c built with gcc, the misuse catalogue in C.
 test-memcheck: fmu
 	rm -rf $(MEMCHECK_DIR)/fmu && mkdir -p $(MEMCHECK_DIR)/fmu
 	unzip -q -o $(FMU) -d $(MEMCHECK_DIR)/fmu
-	gcc -std=gnu11 -O1 -g -Wall -Wextra -Werror -ffp-contract=off -o $(MEMCHECK_DIR)/importer fmu/tests/c/importer.c -ldl -lm
+	gcc -std=gnu11 -O1 -g -Wall -Wextra -Werror -ffp-contract=off -o $(MEMCHECK_DIR)/importer crates/follower-model/tests/c/importer.c -ldl -lm
 	$(VALGRIND) $(MEMCHECK_DIR)/importer "$(abspath $(MEMCHECK_DIR)/fmu)"
 
 # Every test binary of the fmu crate (unit tests, fmi_import with its threads and FMU states,
@@ -172,7 +172,7 @@ test-memcheck: fmu
 memcheck-rust:
 	@mkdir -p $(MEMCHECK_DIR)
 	$(CARGO) build --release -p formation-follower
-	$(CARGO) test --release -p fmu --no-run 2>&1 | tee $(MEMCHECK_DIR)/build.log
+	$(CARGO) test --release -p follower-model --no-run 2>&1 | tee $(MEMCHECK_DIR)/build.log
 	@set -e; for bin in $$(grep -o 'target/release/deps/[A-Za-z0-9_]*-[0-9a-f]*' $(MEMCHECK_DIR)/build.log | sort -u); do \
 	  echo "== valgrind $$bin"; \
 	  (cd fmu && FMU_FUZZ_CASES=300 FMU_LIFECYCLE_CYCLES=200 FMU_CDYLIB=$(CURDIR)/$(FOLLOWER_LIB) \

@@ -29,7 +29,7 @@ import sys
 import time
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-PACKAGE = "formation-follower"  # fmu/cdylib
+PACKAGE = "formation-follower"  # crates/formation-follower
 MODEL = "FormationFollower"  # the modelIdentifier: the binary's name inside the FMU
 
 

@@ -1,5 +1,5 @@
 """Shared by the platform tests (docs/platforms.md): where each platform's binary is, the C
-importer (fmu/tests/c/importer.c) built for Linux x86-64, Linux aarch64 and Windows, how to run
+importer (crates/follower-model/tests/c/importer.c) built for Linux x86-64, Linux aarch64 and Windows, how to run
 it there (natively, qemu-aarch64, wine64), and its closed-loop trace.
 
 The binaries are those of the FMUs `make fmu-all` packed into ALL_DIR, unzipped (aarch64-linux

@@ -1,4 +1,4 @@
-"""The C importer (fmu/tests/c/importer.c) runs each binary where this machine can run it: the
+"""The C importer (crates/follower-model/tests/c/importer.c) runs each binary where this machine can run it: the
 x86_64 Linux binary (glibc 2.17) natively, the aarch64 Linux binary under qemu-aarch64, the
 Windows DLL under wine64. Each run must pass the importer's misuse catalogue and closed loop, and
 its closed-loop trace (every step's inputs and outputs, as bits) is compared with the trace of

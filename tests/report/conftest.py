@@ -19,7 +19,7 @@ ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-f
 @pytest.fixture(scope="session")
 def testbench():
     if not TESTBENCH.is_file():
-        raise FileNotFoundError(f"{TESTBENCH} is missing: run `cargo build --release -p physics-sim` first")
+        raise FileNotFoundError(f"{TESTBENCH} is missing: run `cargo build --release -p testbench` first")
     return str(TESTBENCH)
 
 

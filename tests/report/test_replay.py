@@ -29,7 +29,7 @@ def shortened(src: pathlib.Path, dst: pathlib.Path, duration: float) -> pathlib.
 
 
 def platoon_toml(n: int, duration: float) -> str:
-    """`testbench bench`'s generated platoon (physics-sim/src/bench.rs `platoon_toml`): n robots
+    """`testbench bench`'s generated platoon (crates/testbench/src/bench.rs `platoon_toml`): n robots
     in a chain on the ramp at 0.05 m/s, 0.5 m apart."""
     k = "[[-19.7203, 0.0, -47.1743, 0.0], [0.0, -19.7203, 0.0, -47.1743]]"
     s = (f'name = "platoon{n}"\nseed = 1\nduration = {duration}\nphysics_step = 0.001\n'

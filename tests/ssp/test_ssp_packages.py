@@ -21,7 +21,7 @@ from fmu_support import K1, close, law, params_dict
 H = 0.01
 N = 100
 
-# The example's SSV values (fmu/ssp/examples/two_controllers.rs).
+# The example's SSV values (crates/ssp-pack/examples/two_controllers.rs).
 R1 = {"K[1,1]": -1.0, "a_max": 0.5, "d_x0": 0.1 + 0.2}
 R2 = {"d_x0": 2.0, "lambda_d": 0.7}
 

@@ -1,7 +1,7 @@
 """Misuse of the world FMU's C API (Example 2's `FormationWorld`), driven through ctypes as
 tests/fmu/test_misuse.py drives the controller: every case returns fmi2Error (or a null
 instance) with a message naming the function and what was wrong, never crashes, and leaves the
-world's values unchanged. The FMI layer is the controller's (fmu/fmi2cs, fuzzed there with 10^4
+world's values unchanged. The FMI layer is the controller's (crates/fmi2cs, fuzzed there with 10^4
 random call sequences in `make test`); these cases cover what the world adds: its scenario
 resources, its Integer parameters, its step rule (H a whole multiple of h) and its table."""
 

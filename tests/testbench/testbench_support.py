@@ -36,7 +36,7 @@ PARAMS = ["d_x0", "d_xf", "d_y0", "d_yf", "lambda_d", "v_min", "u_max", "a_max",
 
 
 def require():
-    for p, how in ((TESTBENCH, "cargo build --release -p physics-sim"), (FMU, "make fmu")):
+    for p, how in ((TESTBENCH, "cargo build --release -p testbench"), (FMU, "make fmu")):
         if not p.is_file():
             raise FileNotFoundError(f"{p} is missing: run `{how}` first")
     return str(TESTBENCH), str(FMU)

@@ -1,0 +1,60 @@
+//! `cargo bench -p testbench`: the testbench loop (rapier at 1 kHz, FMU at 100 Hz through the
+//! fmi crate, CSV rows) for Example 2 (N = 3) and platoons of 10, 100 and 1000 robots, one
+//! simulated second per iteration, set-up (FMU import, instantiation, world) included; the table
+//! of `testbench bench` (run by `make bench-sim` first) separates the set-up and gives the
+//! real-time factor and the cost per robot-step of longer runs.
+
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use testbench::bench::platoon_toml;
+use testbench::{ControllerKind, RunOptions, Scenario, run};
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+fn fmu() -> PathBuf {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target/fmu/FormationFollower.fmu");
+    assert!(
+        p.is_file(),
+        "{} is missing: run `make fmu` first",
+        p.display()
+    );
+    p
+}
+
+fn scenario(n: usize) -> Scenario {
+    let models = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models");
+    if n == 3 {
+        let text = std::fs::read_to_string(models.join("example2.toml"))
+            .expect("models/example2.toml")
+            .replace("duration = 60.0", "duration = 1.0")
+            .replace("steady_from = 30.0", "");
+        Scenario::from_toml_str(&text, "example2.toml", &models).expect("example2")
+    } else {
+        Scenario::from_toml_str(&platoon_toml(n, 1.0), "platoon", &models).expect("platoon")
+    }
+}
+
+fn loop_cost(c: &mut Criterion) {
+    let fmu = fmu();
+    let dir = std::env::temp_dir().join(format!("physics-sim-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("scratch dir");
+    let mut g = c.benchmark_group("testbench_1s");
+    g.sample_size(10).measurement_time(Duration::from_secs(10));
+    for n in [3usize, 10, 100, 1000] {
+        let sc = scenario(n);
+        let mut opt = RunOptions::new(ControllerKind::Fmi(fmu.clone()));
+        opt.trajectory = Some(dir.join("trajectory.csv"));
+        // Throughput in robot-steps (robots x physics steps), so criterion reports the cost per
+        // robot-step as its inverse.
+        g.throughput(Throughput::Elements(
+            (n * sc.steps() * sc.substeps()) as u64,
+        ));
+        g.bench_with_input(BenchmarkId::from_parameter(n), &sc, |b, sc| {
+            b.iter(|| run(sc, &opt).expect("run"))
+        });
+    }
+    g.finish();
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+criterion_group!(benches, loop_cost);
+criterion_main!(benches);

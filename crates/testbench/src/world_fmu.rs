@@ -1,0 +1,493 @@
+//! The world FMU's contract (docs/world-fmu.md): its variable table as a function of the
+//! scenario ([`variables`], the one home the export and the FMU's runtime share), value
+//! references decoded to what they mean ([`WorldVar::of`]), the GUID of an embedded scenario, and
+//! the export (`testbench export-world`). The runtime is the crate `formation-world`.
+
+use crate::error::{SimError, output_error};
+use crate::scenario::{PlantKind, Scenario};
+use fmi2cs::{Causality, VarType, Variability, Variable};
+use formation_law::names;
+use std::path::{Path, PathBuf};
+
+/// The FMU's `modelIdentifier` (the binary inside `binaries/linux64/`).
+pub const MODEL_IDENTIFIER: &str = "FormationWorld";
+
+/// The version of the world's variable layout and state format (in the GUID).
+pub const FORMAT_VERSION: u32 = 1;
+
+/// The embedded scenario's path inside `resources/`; the files it names (gains, design specs)
+/// sit beside it at the paths it names.
+pub const SCENARIO_FILE: &str = "scenario.toml";
+
+/// A robot's outputs, in value-reference order after its two inputs (the commands of
+/// [`names::COMMANDS`]). The first six are the controller's inputs and carry their names; the
+/// rest (true state and error) are the world's own.
+pub const OUTPUTS: [(&str, &str, &str); 14] = [
+    (
+        names::REL_X,
+        "m",
+        "measured x of the robot relative to its leader (or the reference), with the seeded noise",
+    ),
+    (
+        names::REL_Y,
+        "m",
+        "measured relative y, with the seeded noise",
+    ),
+    (
+        names::REL_VX,
+        "m/s",
+        "measured relative vx, with the seeded noise",
+    ),
+    (
+        names::REL_VY,
+        "m/s",
+        "measured relative vy, with the seeded noise",
+    ),
+    (names::THETA, "rad", "heading (continuous, not wrapped)"),
+    (names::V, "m/s", "signed speed along the heading"),
+    ("x", "m", "true x position"),
+    ("y", "m", "true y position"),
+    ("vx", "m/s", "true Cartesian velocity x"),
+    ("vy", "m/s", "true Cartesian velocity y"),
+    (
+        "e_px",
+        "m",
+        "true position error x: relative x - d_x(t) (2)",
+    ),
+    (
+        "e_py",
+        "m",
+        "true position error y: relative y - d_y(t) (2)",
+    ),
+    ("e_vx", "m/s", "true velocity error x (3)"),
+    ("e_vy", "m/s", "true velocity error y (3)"),
+];
+
+/// Value references per robot: `a`, `omega`, then [`OUTPUTS`].
+pub const PER_ROBOT: u32 = 2 + OUTPUTS.len() as u32;
+/// The first robot's first value reference (after seed, plant, collisions, min_distance).
+pub const FIRST_ROBOT: u32 = 4;
+
+/// What a value reference of the world FMU means.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WorldVar {
+    /// `seed` (Integer parameter).
+    Seed,
+    /// `plant` (Integer parameter: 0 unicycle, 1 rapier).
+    Plant,
+    /// `collisions` (Integer output: contacts so far).
+    Collisions,
+    /// `min_distance` (Real output).
+    MinDistance,
+    /// `R.a` of robot i (Real input).
+    A(usize),
+    /// `R.omega` of robot i (Real input).
+    Omega(usize),
+    /// Output `OUTPUTS[q]` of robot i.
+    Out(usize, usize),
+}
+
+impl WorldVar {
+    /// The meaning of `vr` in a world of `robots` robots.
+    pub fn of(vr: u32, robots: usize) -> Option<WorldVar> {
+        match vr {
+            0 => Some(WorldVar::Seed),
+            1 => Some(WorldVar::Plant),
+            2 => Some(WorldVar::Collisions),
+            3 => Some(WorldVar::MinDistance),
+            _ => {
+                let i = ((vr - FIRST_ROBOT) / PER_ROBOT) as usize;
+                let q = ((vr - FIRST_ROBOT) % PER_ROBOT) as usize;
+                (i < robots).then_some(match q {
+                    0 => WorldVar::A(i),
+                    1 => WorldVar::Omega(i),
+                    _ => WorldVar::Out(i, q - 2),
+                })
+            }
+        }
+    }
+
+    /// The value reference of this variable.
+    pub fn vr(self) -> u32 {
+        let robot = |i: usize, q: u32| FIRST_ROBOT + i as u32 * PER_ROBOT + q;
+        match self {
+            WorldVar::Seed => 0,
+            WorldVar::Plant => 1,
+            WorldVar::Collisions => 2,
+            WorldVar::MinDistance => 3,
+            WorldVar::A(i) => robot(i, 0),
+            WorldVar::Omega(i) => robot(i, 1),
+            WorldVar::Out(i, q) => robot(i, 2 + q as u32),
+        }
+    }
+}
+
+/// The plant's code in the `plant` parameter.
+pub fn plant_code(p: PlantKind) -> i32 {
+    match p {
+        PlantKind::Unicycle => 0,
+        PlantKind::Rapier => 1,
+    }
+}
+
+/// The plant of code `code`, if it is one.
+pub fn plant_of(code: i32) -> Option<PlantKind> {
+    match code {
+        0 => Some(PlantKind::Unicycle),
+        1 => Some(PlantKind::Rapier),
+        _ => None,
+    }
+}
+
+fn var(
+    vr: u32,
+    name: String,
+    causality: Causality,
+    ty: VarType,
+    unit: &'static str,
+    description: &'static str,
+) -> Variable<String> {
+    let variability = match (causality, ty) {
+        (Causality::Parameter, _) => Variability::Fixed,
+        (_, VarType::Integer | VarType::Boolean) => Variability::Discrete,
+        (_, VarType::Real) => Variability::Continuous,
+    };
+    Variable {
+        vr,
+        name,
+        causality,
+        variability,
+        ty,
+        unit,
+        min: None,
+        description,
+    }
+}
+
+/// The world FMU's variable table for `sc`, in value-reference order: `seed`, `plant`,
+/// `collisions`, `min_distance`, then per robot `R.a`, `R.omega` and the outputs of
+/// [`OUTPUTS`] as `R.rel_x` ... `R.e_vy`.
+pub fn variables(sc: &Scenario) -> Vec<Variable<String>> {
+    use Causality::*;
+    use VarType::*;
+    let mut v = vec![
+        var(
+            0,
+            "seed".into(),
+            Parameter,
+            Integer,
+            "",
+            "seed of the measurement noise (25)",
+        ),
+        var(
+            1,
+            "plant".into(),
+            Parameter,
+            Integer,
+            "",
+            "plant: 0 unicycle (1), 1 rapier",
+        ),
+        var(
+            2,
+            "collisions".into(),
+            Output,
+            Integer,
+            "",
+            "number of contacts between robots so far",
+        ),
+        var(
+            3,
+            "min_distance".into(),
+            Output,
+            Real,
+            "m",
+            "smallest distance between robot footprints so far among pairs closer than the \
+             scenario's proximity; the proximity itself while no pair came that close",
+        ),
+    ];
+    for (i, r) in sc.robots.iter().enumerate() {
+        let at = |q| WorldVar::Out(i, q).vr();
+        v.push(var(
+            WorldVar::A(i).vr(),
+            format!("{}.{}", r.name, names::A),
+            Input,
+            Real,
+            "m/s2",
+            "commanded acceleration a, held over the communication step",
+        ));
+        v.push(var(
+            WorldVar::Omega(i).vr(),
+            format!("{}.{}", r.name, names::OMEGA),
+            Input,
+            Real,
+            "rad/s",
+            "commanded turn rate omega, held over the communication step",
+        ));
+        for (q, (name, unit, description)) in OUTPUTS.iter().enumerate() {
+            v.push(var(
+                at(q),
+                format!("{}.{name}", r.name),
+                Output,
+                Real,
+                unit,
+                description,
+            ));
+        }
+    }
+    v
+}
+
+/// The start values of the parameters and inputs of `sc`'s table.
+pub fn start_value(sc: &Scenario, vr: u32) -> Option<f64> {
+    match WorldVar::of(vr, sc.robots.len())? {
+        WorldVar::Seed => Some(sc.seed as f64),
+        WorldVar::Plant => Some(plant_code(sc.plant) as f64),
+        WorldVar::A(_) | WorldVar::Omega(_) => Some(0.0),
+        _ => None,
+    }
+}
+
+/// The GUID of a world FMU embedding `sc` (a hash of the embedded scenario bytes, i.e. its
+/// [`Scenario::content_sha256`], and the [`FORMAT_VERSION`]), in the 8-4-4-4-12 form.
+pub fn guid(sc: &Scenario) -> String {
+    use sha2::Digest;
+    let mut h = sha2::Sha256::new();
+    h.update(format!("FormationWorld v{FORMAT_VERSION} {}", sc.content_sha256).as_bytes());
+    let d = h.finalize();
+    let hex: String = d[..16].iter().map(|b| format!("{b:02x}")).collect();
+    format!(
+        "{{{}-{}-{}-{}-{}}}",
+        &hex[0..8],
+        &hex[8..12],
+        &hex[12..16],
+        &hex[16..20],
+        &hex[20..32]
+    )
+}
+
+/// The files `text` (a scenario's TOML) names beside it, as written, with the key that names
+/// each: every robot's `gains`, and a `certify` (the scenario's or a robot's) that is the path of
+/// a design spec.
+fn named_files(text: &str, file: &str) -> Result<Vec<(String, String)>, SimError> {
+    let raw: toml::Value = toml::from_str(text).map_err(|e| SimError::parse(file, "", e))?;
+    let mut out = Vec::new();
+    if let Some(spec) = raw.get("certify").and_then(|c| c.as_str()) {
+        out.push(("certify".to_string(), spec.to_string()));
+    }
+    let robots = raw.get("robots").and_then(|r| r.as_array());
+    for (i, r) in robots.into_iter().flatten().enumerate() {
+        for key in ["gains", "certify"] {
+            if let Some(p) = r.get(key).and_then(|g| g.as_str()) {
+                out.push((format!("robots[{i}].{key}"), p.to_string()));
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The `resources/` entries of a world FMU for the scenario file `path`: the TOML as
+/// [`SCENARIO_FILE`] and each file it names (gains files, design specs a `certify` names) at the
+/// path it names (which must stay inside the scenario's folder: no absolute path, no `..`), once
+/// per distinct file: robots that share a gains file (`f.json`, `./f.json`) share one entry.
+pub fn resources(path: &Path) -> Result<Vec<(String, Vec<u8>)>, SimError> {
+    let file = path.display().to_string();
+    let read = |p: &Path| {
+        std::fs::read(p).map_err(|e| SimError::parse(p.display().to_string(), "cannot read: ", e))
+    };
+    let text = read(path)?;
+    let mut out = vec![(format!("resources/{SCENARIO_FILE}"), text.clone())];
+    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let mut seen = std::collections::BTreeSet::new();
+    for (key, g) in named_files(&String::from_utf8_lossy(&text), &file)? {
+        let rel = output_guard::relative_inside(Path::new(&g)).map_err(|_| SimError::Invalid {
+            file: file.clone(),
+            key,
+            value: format!("\"{g}\""),
+            reason: "a world FMU embeds the files a scenario names under resources/: give a \
+                     path inside the scenario's folder (no absolute path, no ..)"
+                .into(),
+        })?;
+        let entry = format!("resources/{}", rel.display());
+        if seen.insert(entry.clone()) {
+            out.push((entry, read(&dir.join(&rel))?));
+        }
+    }
+    Ok(out)
+}
+
+/// `modelDescription.xml` of the world FMU of `sc`.
+pub fn model_description(sc: &Scenario) -> String {
+    let table = variables(sc);
+    let outputs: Vec<u32> = table
+        .iter()
+        .filter(|v| v.causality == Causality::Output)
+        .map(|v| v.vr)
+        .collect();
+    let info = fmi_pack::ModelInfo {
+        model_identifier: MODEL_IDENTIFIER,
+        guid: guid(sc),
+        description: "The world of a formation scenario: rapier2d (or exact unicycle) plant, \
+                      reference and seeded measurement noise of the testbench",
+        generation_tool: concat!("physics-sim ", env!("CARGO_PKG_VERSION")),
+        co_simulation: fmi_pack::CoSimulation {
+            can_handle_variable_communication_step_size: true,
+            can_get_and_set_fmu_state: true,
+            can_serialize_fmu_state: true,
+            provides_directional_derivative: false,
+        },
+        units: &[
+            ("m", [0, 1, 0, 0]),
+            ("m/s", [0, 1, -1, 0]),
+            ("m/s2", [0, 1, -2, 0]),
+            ("rad", [0, 0, 0, 1]),
+            ("rad/s", [0, 0, -1, 1]),
+        ],
+        log_categories: &[
+            ("logEvents", "instantiation, parameters in force"),
+            (
+                "logStatusError",
+                "refused calls and failed steps, with the reason",
+            ),
+        ],
+        default_experiment: fmi_pack::DefaultExperiment {
+            start_time: 0.0,
+            stop_time: sc.duration,
+            step_size: sc.control_period,
+        },
+        variables: &table,
+        // Outputs depend on the state only (no direct feedthrough of a / omega).
+        outputs: outputs
+            .iter()
+            .map(|&vr| fmi_pack::Unknown {
+                vr,
+                dependencies: Vec::new(),
+            })
+            .collect(),
+        initial_unknowns: outputs
+            .iter()
+            .map(|&vr| fmi_pack::Unknown {
+                vr,
+                dependencies: vec![0, 1],
+            })
+            .collect(),
+    };
+    fmi_pack::model_description(&info, |vr| start_value(sc, vr))
+}
+
+/// The default world library, as [`crate::controller::default_fmu`] finds the FMU: the stripped
+/// `target/fmu/libformation_world.so` that `make world` writes (2 MB), under the working
+/// directory or beside the executable's target folder; else the cargo build's
+/// `libformation_world.so` beside the executable (with its debug info, about 19 MB).
+pub fn default_library() -> PathBuf {
+    const LIB: &str = "libformation_world.so";
+    let here = Path::new("target/fmu").join(LIB);
+    if here.is_file() {
+        return here;
+    }
+    let exe_dir = std::env::current_exe()
+        .ok()
+        .and_then(|exe| exe.parent().map(Path::to_path_buf));
+    let stripped = exe_dir
+        .as_deref()
+        .and_then(Path::parent)
+        .map(|t| t.join("fmu").join(LIB))
+        .filter(|p| p.is_file());
+    stripped
+        .or_else(|| exe_dir.map(|d| d.join(LIB)))
+        .unwrap_or_else(|| PathBuf::from(LIB))
+}
+
+/// Writes the world FMU of the scenario file `scenario` to `out` with the cdylib `lib`: `out`
+/// is checked by the output-path rule before anything is read, and written atomically
+/// (output-guard's partial file beside it, renamed into place).
+pub fn export(scenario: &Path, lib: &Path, out: &Path) -> Result<(), SimError> {
+    output_guard::check_file(out)?;
+    let entries = entries(scenario, lib)?;
+    let mut partial = output_guard::PartialFile::create(out)?;
+    partial.close();
+    fmi_pack::write_archive(partial.path(), &entries).map_err(|e| output_error(out, e))?;
+    partial.commit()?;
+    Ok(())
+}
+
+/// The entries of the world FMU of `scenario` with the cdylib `lib` (path inside, bytes).
+fn entries(scenario: &Path, lib: &Path) -> Result<Vec<(String, Vec<u8>)>, SimError> {
+    let sc = Scenario::from_file(scenario)?;
+    if i32::try_from(sc.seed).is_err() {
+        return Err(SimError::Invalid {
+            file: sc.file.clone(),
+            key: "seed".into(),
+            value: sc.seed.to_string(),
+            reason: "the world FMU's seed is an FMI Integer: at most 2147483647".into(),
+        });
+    }
+    let binary = std::fs::read(lib).map_err(|e| {
+        SimError::parse(
+            lib.display().to_string(),
+            "cannot read the world library (build it with `cargo build --release -p \
+         formation-world`, or give --lib): ",
+            e,
+        )
+    })?;
+    let mut entries = vec![
+        (
+            "modelDescription.xml".to_string(),
+            model_description(&sc).into_bytes(),
+        ),
+        (format!("binaries/linux64/{MODEL_IDENTIFIER}.so"), binary),
+    ];
+    entries.extend(resources(scenario)?);
+    Ok(entries)
+}
+
+pub mod ssp;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A world FMU embeds every file its scenario names: Example 2 with its design spec named by
+    /// path (`certify = "example2.design.toml"` for its inline `[certify]`) embeds the spec beside
+    /// the scenario, byte for byte; a named file outside the scenario's folder is refused with
+    /// the key that names it.
+    #[test]
+    fn resources_embed_the_files_the_scenario_names() {
+        let models = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models");
+        let dir = std::env::temp_dir().join(format!("world-resources-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let spec = std::fs::read(models.join("example2.design.toml")).unwrap();
+        std::fs::write(dir.join("example2.design.toml"), &spec).unwrap();
+        let text = std::fs::read_to_string(models.join("example2.toml")).unwrap();
+        let (a, b) = (
+            text.find("[certify]").unwrap(),
+            text.find("[body]").unwrap(),
+        );
+        let text = format!("{}{}", &text[..a], &text[b..]).replacen(
+            "seed = 2\n",
+            "seed = 2\ncertify = \"example2.design.toml\"\n",
+            1,
+        );
+        std::fs::write(dir.join("s.toml"), &text).unwrap();
+        let entries = resources(&dir.join("s.toml")).unwrap();
+        let names: Vec<&str> = entries.iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(
+            names,
+            ["resources/scenario.toml", "resources/example2.design.toml"]
+        );
+        assert_eq!(entries[1].1, spec);
+        // The scenario loads from its folder as the world FMU's loader reads it.
+        Scenario::from_file(&dir.join("s.toml")).unwrap();
+        let bad = text.replacen(
+            "name = \"follower2\"",
+            "name = \"follower2\"\ncertify = \"../elsewhere.design.toml\"",
+            1,
+        );
+        std::fs::write(dir.join("s.toml"), bad).unwrap();
+        let e = resources(&dir.join("s.toml")).unwrap_err().to_string();
+        std::fs::remove_dir_all(&dir).ok();
+        assert!(
+            e.contains("`robots[2].certify` = \"../elsewhere.design.toml\""),
+            "{e}"
+        );
+    }
+}

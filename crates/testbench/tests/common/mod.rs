@@ -1,0 +1,124 @@
+//! Shared by the integration tests: the FMU `make fmu` packs, the bundled
+//! scenarios, and a reader for `trajectory.csv`.
+#![allow(dead_code, reason = "each test binary uses only some of these helpers")]
+
+use testbench::scenario::PlantKind;
+use testbench::{ControllerKind, RunOptions, RunOutput, Scenario};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+/// The workspace root.
+pub fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// A scratch directory for this test binary.
+pub fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("physics-sim-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&d).expect("scratch dir");
+    d
+}
+
+/// Environment variable naming the FMU the tests drive (default: the one `make fmu` packs; the Python tests read the same variable).
+pub const FMU_ENV: &str = "FORMATION_FMU";
+
+/// The FMU the tests drive: `$FORMATION_FMU` if set, else `make fmu`'s
+/// target/fmu/FormationFollower.fmu under the workspace root (a fixed path from the build, so
+/// `make test`, which packs it first, tests what this source builds).
+pub fn fmu() -> &'static Path {
+    static FMU: OnceLock<PathBuf> = OnceLock::new();
+    FMU.get_or_init(|| {
+        let path = std::env::var_os(FMU_ENV)
+            .map(PathBuf::from)
+            .unwrap_or_else(|| root().join("target/fmu/FormationFollower.fmu"));
+        assert!(
+            path.is_file(),
+            "no FMU at {}: run `make fmu` (or set {FMU_ENV} to a packed FormationFollower.fmu)",
+            path.display()
+        );
+        path
+    })
+}
+
+pub fn scenario(name: &str) -> Scenario {
+    Scenario::from_file(&root().join("models").join(format!("{name}.toml")))
+        .unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// A bundled scenario with some text replaced (asserting each replacement happened).
+pub fn scenario_with(name: &str, edits: &[(&str, &str)]) -> Scenario {
+    let path = root().join("models").join(format!("{name}.toml"));
+    let mut text = std::fs::read_to_string(&path).expect("read scenario");
+    for (from, to) in edits {
+        assert!(text.contains(from), "`{from}` not in {name}.toml");
+        text = text.replacen(from, to, 1);
+    }
+    Scenario::from_toml_str(
+        &text,
+        &format!("{name}.toml (edited)"),
+        &root().join("models"),
+    )
+    .unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Runs through the FMU (fmi crate), writing trajectory.csv to `csv` if given.
+pub fn run(sc: &Scenario, plant: Option<PlantKind>, csv: Option<&Path>) -> RunOutput {
+    run_with(sc, ControllerKind::Fmi(fmu().to_path_buf()), plant, csv)
+}
+
+pub fn run_with(
+    sc: &Scenario,
+    controller: ControllerKind,
+    plant: Option<PlantKind>,
+    csv: Option<&Path>,
+) -> RunOutput {
+    let mut opt = RunOptions::new(controller);
+    opt.plant = plant;
+    opt.trajectory = csv.map(Path::to_path_buf);
+    testbench::run(sc, &opt).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// trajectory.csv as rows per robot: column name -> value (read with the csv crate, so a
+/// robot name holding a comma, a quote or a newline is one field).
+pub fn read_csv(path: &Path) -> HashMap<String, Vec<HashMap<String, f64>>> {
+    let mut r = csv::Reader::from_path(path).expect("read csv");
+    let header: Vec<String> = r
+        .headers()
+        .expect("header")
+        .iter()
+        .map(str::to_string)
+        .collect();
+    let mut out: HashMap<String, Vec<HashMap<String, f64>>> = HashMap::new();
+    for rec in r.records() {
+        let rec = rec.expect("a csv record");
+        let mut row = HashMap::new();
+        for (k, v) in header.iter().zip(&rec) {
+            if k != "robot" {
+                row.insert(k.clone(), v.parse::<f64>().expect("number"));
+            }
+        }
+        out.entry(rec[1].to_string()).or_default().push(row);
+    }
+    out
+}
+
+/// Asserts that `path` is a PNG image that decodes to a non-trivial picture: at least 200 x 200
+/// pixels, and more than one colour (a figure, not a blank canvas). Returns its size.
+pub fn assert_png(path: &Path) -> (u32, u32) {
+    let img = image::open(path)
+        .unwrap_or_else(|e| panic!("{}: not a decodable image: {e}", path.display()))
+        .to_rgb8();
+    let (w, h) = img.dimensions();
+    assert!(w >= 200 && h >= 200, "{}: {w} x {h}", path.display());
+    let first = img.get_pixel(0, 0);
+    let other = img.pixels().filter(|p| *p != first).count();
+    // A figure's axes, labels and curves cover well over 1 % of the canvas.
+    assert!(
+        other * 100 > (w * h) as usize,
+        "{}: {other} of {} pixels differ from the background: blank",
+        path.display(),
+        w * h
+    );
+    (w, h)
+}
