@@ -123,7 +123,7 @@ bench-fmu: fmu
 
 bench-sim: fmu
 	target/release/testbench bench --fmu $(FMU) --sizes 3,10,100,1000 --duration 10
-	$(CARGO) bench -p testbench
+	$(CARGO) bench -p testbench --bench platoon --bench sweep
 
 # Example 2's SSP in libcosim, fmpy (master loop, simulate_ssp) and the container FMU, beside
 # testbench run in the same command (tests/ssp/bench_cosim.py).
@@ -131,9 +131,9 @@ bench-cosim: world
 	WORLD_LIB=$(CURDIR)/$(WORLD_LIB) $(PY) tests/ssp/bench_cosim.py --repeat 3
 
 # The world FMU + controller FMUs through the fmi crate against testbench run, per robot-step
-# (Example 2 and the 100-robot platoon; crates/formation-world/benches/world_fmu.rs).
+# (Example 2 and the 100-robot platoon; crates/testbench/benches/world_fmu.rs).
 bench-world: world
-	$(CARGO) bench -p formation-world --bench world_fmu
+	$(CARGO) bench -p testbench --bench world_fmu
 
 clean:
 	$(CARGO) clean

@@ -5,10 +5,11 @@
 //! real-time factor and the cost per robot-step of longer runs.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use testbench::bench::platoon_toml;
-use testbench::{ControllerKind, RunOptions, Scenario, run};
+use formation_sim::Scenario;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
+use testbench::bench::platoon_toml;
+use testbench::{ControllerKind, RunOptions, run};
 
 fn fmu() -> PathBuf {
     let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target/fmu/FormationFollower.fmu");

@@ -5,10 +5,11 @@
 //! `cargo bench -p testbench --bench sweep` (needs `make fmu`); `SWEEP_BENCH_RUNS` sets the
 //! runs per row (default 20 on the unicycle, a quarter of that on rapier).
 
-use testbench::ControllerKind;
-use testbench::scenario::{PlantKind, Scenario};
-use testbench::sweep::{Plan, SweepOptions, run_plan};
+use formation_sim::plant::PlantKind;
+use formation_sim::scenario::Scenario;
 use std::path::Path;
+use testbench::ControllerKind;
+use testbench::sweep::{Plan, SweepOptions, run_plan};
 
 fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");

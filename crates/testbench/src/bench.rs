@@ -6,10 +6,11 @@
 //! validated like any scenario: robot i follows robot i-1 at the constant offset (-0.5, 0) on
 //! the ramp x = 0.05 t, everyone starting on station at 0.05 m/s, K1 for all.
 
-use crate::error::SimError;
-use crate::plant::rapier;
-use crate::run::{ControllerKind, RunOptions, run};
-use crate::scenario::Scenario;
+use crate::controller::ControllerKind;
+use crate::run::{RunOptions, run};
+use formation_sim::error::SimError;
+use formation_sim::plant::rapier;
+use formation_sim::scenario::Scenario;
 use rapier2d_f64::math::Vector;
 use rapier2d_f64::prelude::ChannelEventCollector;
 use std::fmt::Write as _;

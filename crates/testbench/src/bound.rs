@@ -117,7 +117,7 @@ pub struct Preflight {
 }
 
 /// The [`Preflight`] of robot `i` of `sc` (None: it is no follower with a certify spec).
-pub fn preflight(sc: &crate::scenario::Scenario, i: usize) -> Option<Preflight> {
+pub fn preflight(sc: &formation_sim::scenario::Scenario, i: usize) -> Option<Preflight> {
     let r = &sc.robots[i];
     r.leader?;
     let mut spec = r.certify.clone()?;
@@ -181,7 +181,7 @@ impl Certificates {
     /// Certifies every follower of `sc` that has a certify spec.
     /// Followers with the same spec and K share one solve (a platoon of 1000 solves once); the
     /// pre-flight check is per robot (it depends on the body and the robot's own followers).
-    pub fn of(sc: &crate::scenario::Scenario) -> Certificates {
+    pub fn of(sc: &formation_sim::scenario::Scenario) -> Certificates {
         let mut per_robot: Vec<Option<Certified>> = Vec::with_capacity(sc.robots.len());
         for (i, r) in sc.robots.iter().enumerate() {
             let entry = r
@@ -345,8 +345,9 @@ mod tests {
 
     #[test]
     fn a_prepared_certificate_is_used_only_for_its_own_spec_and_gains() {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/example2.toml");
-        let sc = crate::scenario::Scenario::from_file(&path).unwrap();
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/example2.toml");
+        let sc = formation_sim::scenario::Scenario::from_file(&path).unwrap();
         let certs = Certificates::of(&sc);
         let (i, r) = (1, &sc.robots[1]);
         let spec = r

@@ -6,14 +6,62 @@
 //! measured at t, read the outputs, apply them over [t, t + h], then `do_step(t, h)`; the
 //! controller's time is its start time plus the sum of completed steps.
 
-use crate::error::{SimError, Source};
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
 use fmi::traits::FmiImport;
 use formation_law::envelope::Envelope;
 use formation_law::{Active, Inputs, Outputs, Params, names};
+use formation_sim::error::{SimError, Source};
 use std::path::{Path, PathBuf};
 use std::rc::Rc;
+
+/// Which controller implementation drives the robots.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ControllerKind {
+    /// The packed FMU at this path, through the `fmi` crate (the default).
+    Fmi(PathBuf),
+    /// `formation_law` in process (for comparison).
+    Law,
+}
+
+impl ControllerKind {
+    /// `fmi` (the FMU at `fmu`, else [`default_fmu`]) or `law` (option
+    /// `--controller`).
+    pub fn from_name(name: &str, fmu: Option<&str>) -> Option<ControllerKind> {
+        match name {
+            "fmi" => Some(ControllerKind::Fmi(
+                fmu.map(PathBuf::from).unwrap_or_else(default_fmu),
+            )),
+            "law" => Some(ControllerKind::Law),
+            _ => None,
+        }
+    }
+
+    /// Refuses an FMU controller whose file does not exist: what every simulating command
+    /// checks before its pre-flight and its runs (not after them).
+    pub fn check_exists(&self) -> Result<(), SimError> {
+        match self {
+            ControllerKind::Fmi(fmu) if !fmu.is_file() => Err(missing_fmu(fmu)),
+            _ => Ok(()),
+        }
+    }
+
+    /// `fmi` or `law`, as summaries and sweeps name the controller.
+    pub fn name(&self) -> &'static str {
+        match self {
+            ControllerKind::Fmi(_) => "fmi",
+            ControllerKind::Law => "law",
+        }
+    }
+}
+
+/// The error of a controller FMU that is not there.
+pub fn missing_fmu(fmu: &std::path::Path) -> SimError {
+    SimError::fmu_message(
+        fmu.display().to_string(),
+        "no such file (build it with `make fmu`, or give --fmu PATH)",
+    )
+}
 
 /// The packed FMU: `target/fmu/FormationFollower.fmu` under the working directory, else beside
 /// the executable's target folder.
@@ -112,7 +160,7 @@ impl FmuLibrary {
     pub fn load(path: &Path) -> Result<Rc<FmuLibrary>, SimError> {
         let p = path.display().to_string();
         if !path.is_file() {
-            return Err(crate::run::missing_fmu(path));
+            return Err(missing_fmu(path));
         }
         crate::fmu_log::install();
         let import: Fmi2Import =

@@ -8,12 +8,12 @@
 //! where the two monitors disagree, so summary.json's envelope is the FMU's.
 
 use crate::bound::Certificates;
-use crate::error::SimError;
 use crate::observers::{Step, StepObserver};
-use crate::scenario::Scenario;
 use crate::verdict::num;
 use formation_law::envelope::{Envelope, Monitor, Verdict, flag};
 use formation_law::{Inputs, Outputs, Params};
+use formation_sim::error::SimError;
+use formation_sim::scenario::Scenario;
 use serde::Serialize;
 
 /// The conditions of one follower's envelope, as summary.json states them.

@@ -70,13 +70,13 @@ pub fn take() -> Vec<String> {
 /// An FMI error with the messages the FMU logged before it (its `source()` is the error).
 #[derive(Debug)]
 pub struct Logged {
-    error: crate::error::Source,
+    error: formation_sim::error::Source,
     messages: Vec<String>,
 }
 
 impl Logged {
     /// `error` with this thread's messages ([`take`]).
-    pub fn new(error: impl Into<crate::error::Source>) -> Logged {
+    pub fn new(error: impl Into<formation_sim::error::Source>) -> Logged {
         Logged {
             error: error.into(),
             messages: take(),

@@ -5,11 +5,12 @@
 //! usage error (clap's), 130 / 143 stopped by SIGINT / SIGTERM (its partial outputs removed).
 
 use clap::{Args, Parser, Subcommand};
-use testbench::staging::Staged;
-use testbench::sweep::cli::{self as sweep, SimFlags, exit_code, finish, positive_count};
-use testbench::{RunOptions, Scenario, bench, plots, report, run};
+use formation_sim::Scenario;
 use std::path::PathBuf;
 use std::process::ExitCode;
+use testbench::staging::Staged;
+use testbench::sweep::cli::{self as sweep, SimFlags, exit_code, finish, positive_count};
+use testbench::{RunOptions, bench, plots, report, run};
 
 #[derive(Debug, Parser)]
 #[command(
@@ -59,9 +60,7 @@ struct ExportWorldArgs {
 }
 
 fn cmd_export_world(a: ExportWorldArgs) -> Result<(), String> {
-    let lib = a
-        .lib
-        .unwrap_or_else(testbench::world_fmu::default_library);
+    let lib = a.lib.unwrap_or_else(testbench::world_fmu::default_library);
     testbench::world_fmu::export(&a.scenario, &lib, &a.out).map_err(|e| e.to_string())?;
     println!("wrote {}", a.out.display());
     Ok(())
@@ -90,9 +89,7 @@ struct ExportSspArgs {
 }
 
 fn cmd_export_ssp(a: ExportSspArgs) -> Result<(), String> {
-    let lib = a
-        .lib
-        .unwrap_or_else(testbench::world_fmu::default_library);
+    let lib = a.lib.unwrap_or_else(testbench::world_fmu::default_library);
     let fmu = a.fmu.unwrap_or_else(testbench::controller::default_fmu);
     let extras = testbench::world_fmu::ssp::Extras {
         folder: a.folder.clone(),

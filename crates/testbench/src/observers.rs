@@ -4,18 +4,47 @@
 //! for the plots, the progress bar).
 
 use crate::controller::Limits;
-use crate::error::SimError;
 use crate::metrics::{SteadyWindow, accel_tolerance};
-use crate::noise::NoiseWriter;
-use crate::plant::{Actuation, RobotState};
-use crate::reference::RefState;
-use crate::run::SeriesPoint;
-use crate::scenario::{PlantKind, Scenario};
 use crate::trajectory::{RobotField, Row, TrajectoryWriter};
-use crate::world::Measurement;
 use formation_law::Outputs;
+use formation_sim::error::SimError;
+use formation_sim::noise::NoiseWriter;
+use formation_sim::plant::PlantKind;
+use formation_sim::plant::{Actuation, RobotState};
+use formation_sim::reference::RefState;
+use formation_sim::scenario::Scenario;
+use formation_sim::world::Measurement;
 use std::path::Path;
 use std::time::Instant;
+
+/// A decimated sample for the plots and the report's replay: the robot's state at t_k and its
+/// controller's commands at t_k (what trajectory.csv's row at t_k holds).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SeriesPoint {
+    pub t: f64,
+    pub x: f64,
+    pub y: f64,
+    /// Heading (rad), continuous.
+    pub theta: f64,
+    /// Relative position to the leader (or reference) and the desired offset d(t).
+    pub rel: [f64; 2],
+    pub d: [f64; 2],
+    pub e_v: [f64; 2],
+    /// The commands: acceleration (m/s^2) and turn rate (rad/s).
+    pub a: f64,
+    pub omega: f64,
+    /// The controller's limit flags ([`formation_law::Active::bits`]: 1 u bounded, 2 a
+    /// clipped, 4 omega clipped, 8 v guard).
+    pub limited: i32,
+}
+
+impl SeriesPoint {
+    /// The true position error e_p = rel - d of (2) (trajectory.csv's `e_px`, `e_py`, which the
+    /// world computes the same way).
+    pub fn e_p(&self) -> [f64; 2] {
+        [self.rel[0] - self.d[0], self.rel[1] - self.d[1]]
+    }
+}
 
 /// One control step k as the outputs see it, after the plant held the commands over
 /// [t_k, t_k + h].

@@ -3,10 +3,11 @@
 //! error e_v (Figs. 4, 7) and ||e_p|| against the certified bound; the planar paths of all robots
 //! with the leader's reference (Figs. 5, 8).
 
-use crate::error::SimError;
-use crate::run::{RunOutput, SeriesPoint};
-use crate::scenario::Scenario;
+use crate::observers::SeriesPoint;
+use crate::run::RunOutput;
 use crate::summary::FollowerSummary;
+use formation_sim::error::SimError;
+use formation_sim::scenario::Scenario;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;

@@ -4,11 +4,11 @@
 
 pub mod replay;
 
-use crate::error::{SimError, output_error};
 use crate::plots::Figure;
 use crate::run::RunOutput;
-use crate::scenario::Scenario;
 use crate::summary::Summary;
+use formation_sim::error::{SimError, output_error};
+use formation_sim::scenario::Scenario;
 use std::fmt::Write as _;
 use std::path::Path;
 

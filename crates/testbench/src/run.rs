@@ -8,66 +8,18 @@
 //! over [t, t + h], and each controller completes `do_step(t_c, h)` on its own clock.
 
 use crate::bound;
-use crate::controller::{Controller, FmiController, FmuLibrary, LawController};
-use crate::error::SimError;
-use crate::noise::{NoiseSource, NoiseWriter};
+use crate::controller::{Controller, ControllerKind, FmiController, FmuLibrary, LawController};
 use crate::observers::{
-    Metrics, NoiseLog, Progress, RobotStats, Series, Step, StepObserver, Trajectory,
+    Metrics, NoiseLog, Progress, RobotStats, Series, SeriesPoint, Step, StepObserver, Trajectory,
 };
-use crate::plant::{Command, Plant, RobotState};
-use crate::scenario::{LimitSource, PlantKind, Scenario};
 use crate::summary::*;
-use crate::world::World;
+use formation_sim::error::SimError;
+use formation_sim::noise::{NoiseSource, NoiseWriter};
+use formation_sim::plant::PlantKind;
+use formation_sim::plant::{Command, Plant, RobotState};
+use formation_sim::scenario::{LimitSource, Scenario};
+use formation_sim::world::World;
 use std::path::PathBuf;
-
-/// Which controller implementation drives the robots.
-#[derive(Debug, Clone, PartialEq)]
-pub enum ControllerKind {
-    /// The packed FMU at this path, through the `fmi` crate (the default).
-    Fmi(PathBuf),
-    /// `formation_law` in process (for comparison).
-    Law,
-}
-
-impl ControllerKind {
-    /// `fmi` (the FMU at `fmu`, else [`crate::controller::default_fmu`]) or `law` (option
-    /// `--controller`).
-    pub fn from_name(name: &str, fmu: Option<&str>) -> Option<ControllerKind> {
-        match name {
-            "fmi" => Some(ControllerKind::Fmi(
-                fmu.map(PathBuf::from)
-                    .unwrap_or_else(crate::controller::default_fmu),
-            )),
-            "law" => Some(ControllerKind::Law),
-            _ => None,
-        }
-    }
-
-    /// Refuses an FMU controller whose file does not exist: what every simulating command
-    /// checks before its pre-flight and its runs (not after them).
-    pub fn check_exists(&self) -> Result<(), SimError> {
-        match self {
-            ControllerKind::Fmi(fmu) if !fmu.is_file() => Err(missing_fmu(fmu)),
-            _ => Ok(()),
-        }
-    }
-
-    /// `fmi` or `law`, as summaries and sweeps name the controller.
-    pub fn name(&self) -> &'static str {
-        match self {
-            ControllerKind::Fmi(_) => "fmi",
-            ControllerKind::Law => "law",
-        }
-    }
-}
-
-/// The error of a controller FMU that is not there.
-pub fn missing_fmu(fmu: &std::path::Path) -> SimError {
-    SimError::fmu_message(
-        fmu.display().to_string(),
-        "no such file (build it with `make fmu`, or give --fmu PATH)",
-    )
-}
 
 /// How to run a scenario.
 #[derive(Debug, Clone)]
@@ -106,35 +58,6 @@ impl RunOptions {
             share_fmu: false,
             certificates: None,
         }
-    }
-}
-
-/// A decimated sample for the plots and the report's replay: the robot's state at t_k and its
-/// controller's commands at t_k (what trajectory.csv's row at t_k holds).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SeriesPoint {
-    pub t: f64,
-    pub x: f64,
-    pub y: f64,
-    /// Heading (rad), continuous.
-    pub theta: f64,
-    /// Relative position to the leader (or reference) and the desired offset d(t).
-    pub rel: [f64; 2],
-    pub d: [f64; 2],
-    pub e_v: [f64; 2],
-    /// The commands: acceleration (m/s^2) and turn rate (rad/s).
-    pub a: f64,
-    pub omega: f64,
-    /// The controller's limit flags ([`formation_law::Active::bits`]: 1 u bounded, 2 a
-    /// clipped, 4 omega clipped, 8 v guard).
-    pub limited: i32,
-}
-
-impl SeriesPoint {
-    /// The true position error e_p = rel - d of (2) (trajectory.csv's `e_px`, `e_py`, which the
-    /// world computes the same way).
-    pub fn e_p(&self) -> [f64; 2] {
-        [self.rel[0] - self.d[0], self.rel[1] - self.d[1]]
     }
 }
 

@@ -11,9 +11,10 @@
 //! `min_distance`; `real_time_factor`.
 
 use crate::bound::CertifiedBound;
-use crate::error::{SimError, output_error};
-use crate::run::ControllerKind;
-use crate::scenario::{PlantKind, Scenario};
+use crate::controller::ControllerKind;
+use formation_sim::error::{SimError, output_error};
+use formation_sim::plant::PlantKind;
+use formation_sim::scenario::Scenario;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -26,8 +27,8 @@ pub struct RunMeta {
     pub scenario: String,
     /// The scenario file as given on the command line.
     pub file: String,
-    /// `rapier` or `unicycle` ([`PlantKind::as_str`]).
-    pub plant: String,
+    /// The plant (`"rapier"` or `"unicycle"`).
+    pub plant: PlantKind,
     /// `fmi` (the packed FMU through the fmi crate) or `law` (in process).
     pub controller: String,
 }
@@ -38,7 +39,7 @@ impl RunMeta {
         RunMeta {
             scenario: sc.name.clone(),
             file: sc.file.clone(),
-            plant: plant.unwrap_or(sc.plant).as_str().to_string(),
+            plant: plant.unwrap_or(sc.plant),
             controller: controller.name().to_string(),
         }
     }

@@ -1,8 +1,8 @@
 //! `trajectory.csv`: one row per control step and robot, full precision (shortest round-trip
 //! decimal), so that two runs can be compared byte for byte and two importers to 1e-9.
 
-use crate::csvio;
-use crate::error::{SimError, output_error};
+use formation_sim::csvio;
+use formation_sim::error::{SimError, output_error};
 use serde::Serialize;
 use std::io::Write;
 use std::path::{Path, PathBuf};

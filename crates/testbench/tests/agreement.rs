@@ -3,8 +3,8 @@
 
 mod common;
 
+use formation_sim::plant::PlantKind;
 use testbench::ControllerKind;
-use testbench::scenario::PlantKind;
 
 #[test]
 fn fmi_and_in_process_law_give_the_same_bytes() {

@@ -5,8 +5,8 @@
 mod common;
 
 use testbench::bound::Certificates;
+use testbench::controller::ControllerKind;
 use testbench::report::envelope_lines;
-use testbench::run::ControllerKind;
 use testbench::verdict::{MAX_LEN, line, remedies};
 
 /// The verdict line names every binding limit and every remedy, in at most 120 characters,

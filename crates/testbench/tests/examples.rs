@@ -4,8 +4,8 @@
 
 mod common;
 
+use formation_sim::plant::PlantKind;
 use testbench::metrics::accel_tolerance;
-use testbench::scenario::PlantKind;
 
 /// Checks the bounds and the leader's acceleration of one bundled scenario.
 fn check(name: &str) {
@@ -148,7 +148,7 @@ fn example1_steady_error_is_the_circles_forced_response() {
     // the circle's centripetal acceleration r w^2, computed here from A + B K sampled at h.
     let sc = common::scenario("example1");
     let (kp, kv) = (sc.robots[1].params.k[0][0], sc.robots[1].params.k[0][2]);
-    let testbench::reference::Reference::Circle { radius, rate, .. } = sc.reference else {
+    let formation_sim::reference::Reference::Circle { radius, rate, .. } = sc.reference else {
         panic!("example1 tracks a circle");
     };
     let h = sc.control_period;

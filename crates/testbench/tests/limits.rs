@@ -6,10 +6,10 @@
 mod common;
 
 use formation_law::{Active, Inputs};
+use formation_sim::Scenario;
+use formation_sim::plant::PlantKind;
 use testbench::ControllerKind;
-use testbench::Scenario;
 use testbench::controller::{Controller, FmiController, FmuLibrary, LawController, Limits};
-use testbench::scenario::PlantKind;
 
 /// How often each flag engaged over a scenario, summed over robots.
 #[derive(Default, Debug)]

@@ -6,10 +6,10 @@
 
 mod common;
 
-use testbench::sweep::{merge, output, sweep_main};
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use testbench::sweep::{merge, output, sweep_main};
 
 /// Shard `k` of 2 of a 6-seed sweep of `scenario` with `fmu`, into `out`.
 fn shard(scenario: &Path, fmu: &Path, k: usize, out: &Path) {

@@ -9,11 +9,11 @@
 
 mod common;
 
-use testbench::Scenario;
-use testbench::bound::Certificates;
+use formation_sim::Scenario;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::PathBuf;
 use std::process::Command;
+use testbench::bound::Certificates;
 
 /// One step of a path into a TOML document: a key of a table or an entry of an array of tables.
 #[derive(Debug, Clone, PartialEq)]

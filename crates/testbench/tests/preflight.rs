@@ -3,9 +3,9 @@
 
 mod common;
 
+use formation_sim::plant::PlantKind;
+use formation_sim::scenario::Scenario;
 use testbench::bound::{Certificates, Preflight};
-use testbench::scenario::PlantKind;
-use testbench::scenario::Scenario;
 
 fn verdicts(sc: &Scenario) -> Vec<(usize, Preflight)> {
     let certs = Certificates::of(sc);

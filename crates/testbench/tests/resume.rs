@@ -6,11 +6,11 @@
 
 mod common;
 
-use testbench::sweep::{journal, merge_main, output};
 use rand::{Rng, SeedableRng};
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode, Stdio};
 use std::time::{Duration, Instant};
+use testbench::sweep::{journal, merge_main, output};
 
 const SEEDS: &str = "40";
 

@@ -22,11 +22,12 @@
 
 mod common;
 
-use testbench::scenario::{PlantKind, Scenario};
-use testbench::sweep::worst;
-use testbench::{ControllerKind, RunOptions};
+use formation_sim::plant::PlantKind;
+use formation_sim::scenario::Scenario;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use testbench::sweep::worst;
+use testbench::{ControllerKind, RunOptions};
 
 /// What one follower's comparison found.
 struct Line {

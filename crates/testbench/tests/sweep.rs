@@ -5,15 +5,16 @@
 
 mod common;
 
-use testbench::noise::NoiseSource;
-use testbench::scenario::{PlantKind, Scenario};
-use testbench::sweep::worst::{self, Case};
-use testbench::sweep::{Plan, SweepOptions, SweepRuns, merge_main, output, run_plan, sweep_main};
-use testbench::{ControllerKind, RunOutput};
+use formation_sim::noise::NoiseSource;
+use formation_sim::plant::PlantKind;
+use formation_sim::scenario::Scenario;
 use std::collections::HashMap;
 use std::path::Path;
 use std::process::ExitCode;
 use std::sync::OnceLock;
+use testbench::sweep::worst::{self, Case};
+use testbench::sweep::{Plan, SweepOptions, SweepRuns, merge_main, output, run_plan, sweep_main};
+use testbench::{ControllerKind, RunOutput};
 
 fn fmi() -> ControllerKind {
     ControllerKind::Fmi(common::fmu().to_path_buf())

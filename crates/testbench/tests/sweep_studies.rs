@@ -6,11 +6,11 @@
 
 mod common;
 
+use std::path::Path;
+use std::process::ExitCode;
 use testbench::sweep::{
     figures, gains, output, platoon, platoon_main, sweep_gains_main, sweep_main,
 };
-use std::path::Path;
-use std::process::ExitCode;
 
 fn args(v: &[&str]) -> Vec<String> {
     v.iter().map(|s| s.to_string()).collect()

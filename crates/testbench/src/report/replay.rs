@@ -3,8 +3,9 @@
 //! draws it. Everything the viewer shows comes from the run's [`SeriesPoint`]s and the summary;
 //! nothing is read back from trajectory.csv.
 
-use crate::run::{RunOutput, SeriesPoint};
-use crate::scenario::Scenario;
+use crate::observers::SeriesPoint;
+use crate::run::RunOutput;
+use formation_sim::scenario::Scenario;
 use serde::Serialize;
 
 /// The viewer, included as is (no build step).

@@ -9,31 +9,24 @@ use super::plan::{Plan, Shard};
 use super::record::RunRecord;
 use super::runner::{SweepOptions, default_jobs, run_indices_map};
 use super::{figures, gains, journal, merge, output, platoon, worst};
-use crate::noise::NoiseModel;
-use crate::run::ControllerKind;
-use crate::scenario::{PlantKind, Scenario};
+use crate::controller::ControllerKind;
 use crate::staging::Staged;
 use crate::summary::RunMeta;
 use clap::{Args, FromArgMatches, ValueEnum};
+use formation_sim::noise::NoiseModel;
+use formation_sim::plant::PlantKind;
+use formation_sim::scenario::Scenario;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-/// The plant (`--plant`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum PlantArg {
-    /// rapier2d differential-drive rigid bodies
-    Rapier,
-    /// model (1), the exact unicycle (RK4)
-    Unicycle,
-}
-
-impl From<PlantArg> for PlantKind {
-    fn from(p: PlantArg) -> PlantKind {
-        match p {
-            PlantArg::Rapier => PlantKind::Rapier,
-            PlantArg::Unicycle => PlantKind::Unicycle,
-        }
-    }
+/// `--plant`'s parser: the names and one-line descriptions of [`PlantKind::ALL`] (what `--help`
+/// lists), parsed by [`PlantKind`]'s `FromStr`.
+fn plant_parser() -> impl clap::builder::TypedValueParser<Value = PlantKind> {
+    use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
+    PossibleValuesParser::new(
+        PlantKind::ALL.map(|p| PossibleValue::new(p.as_str()).help(p.description())),
+    )
+    .try_map(|name| name.parse::<PlantKind>())
 }
 
 /// The controller (`--controller`).
@@ -49,8 +42,8 @@ pub enum ControllerArg {
 #[derive(Debug, Clone, Args)]
 pub struct SimFlags {
     /// The plant [default: the scenario's `plant`]
-    #[arg(long, value_enum)]
-    pub plant: Option<PlantArg>,
+    #[arg(long, value_parser = plant_parser())]
+    pub plant: Option<PlantKind>,
     /// The controller
     #[arg(long, value_enum, default_value = "fmi")]
     pub controller: ControllerArg,
@@ -61,7 +54,7 @@ pub struct SimFlags {
 
 impl SimFlags {
     pub fn plant(&self) -> Option<PlantKind> {
-        self.plant.map(PlantKind::from)
+        self.plant
     }
 
     pub fn controller(&self) -> ControllerKind {
@@ -527,14 +520,7 @@ fn swept_kinds(
             ));
         }
     };
-    let plant = PlantKind::from_name(&meta.run.plant).ok_or_else(|| {
-        super::error::invalid(
-            &a.dirs[0].join(output::JSON).display().to_string(),
-            "plant",
-            format!("\"{}\"", meta.run.plant),
-            "must be rapier or unicycle",
-        )
-    })?;
+    let plant = meta.run.plant;
     Ok((controller, plant))
 }
 

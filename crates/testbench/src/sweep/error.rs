@@ -1,6 +1,6 @@
 //! The sweep's error type: what went wrong, and which seed, file, key or value it was.
 
-use crate::error::{SimError, Source};
+use formation_sim::error::{SimError, Source};
 use std::fmt;
 
 /// Why a sweep, a merge or a worst-case study could not complete.
@@ -28,7 +28,7 @@ pub enum SweepError {
     },
     /// A design spec (at one point of a parameter sweep) is not valid: the designer's or the
     /// TOML parser's error (which names the spec file, the key and the value) is the source.
-    #[error("{point}: {}", crate::error::trimmed(&**.source))]
+    #[error("{point}: {}", formation_sim::error::trimmed(&**.source))]
     Spec { point: String, source: Source },
 }
 

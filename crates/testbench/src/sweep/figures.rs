@@ -14,10 +14,10 @@ use super::plots::{self, Sample};
 use super::record::RunRecord;
 use super::runner::{SweepOptions, run_options, scenario_for};
 use super::stats::SweepStats;
-use crate::error::output_error;
 use crate::plots::Figure;
 use crate::run::run;
-use crate::scenario::Scenario;
+use formation_sim::error::output_error;
+use formation_sim::scenario::Scenario;
 use std::path::{Path, PathBuf};
 
 /// The histogram's file name in a sweep directory.

@@ -15,9 +15,9 @@ use super::error::{SweepError, invalid};
 use super::plan::Plan;
 use super::runner::{SweepOptions, run_plan};
 use super::stats::SweepStats;
-use crate::error::{SimError, output_error};
-use crate::scenario::Scenario;
 use designer::spec::Method;
+use formation_sim::error::{SimError, output_error};
+use formation_sim::scenario::Scenario;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -458,36 +458,36 @@ pub struct GainsSweep {
 }
 
 /// One line of `gains_sweep.csv` (a [`PointResult`]; the header is these field names): numbers
-/// in [`crate::csvio::debug`] form, an empty field for `None`.
+/// in [`formation_sim::csvio::debug`] form, an empty field for `None`.
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct CsvRow<'a> {
     pub key: &'a str,
-    #[serde(serialize_with = "crate::csvio::debug")]
+    #[serde(serialize_with = "formation_sim::csvio::debug")]
     pub value: f64,
     pub source: &'a str,
-    #[serde(rename = "K11", serialize_with = "crate::csvio::debug_opt")]
+    #[serde(rename = "K11", serialize_with = "formation_sim::csvio::debug_opt")]
     pub k11: Option<f64>,
-    #[serde(rename = "K12", serialize_with = "crate::csvio::debug_opt")]
+    #[serde(rename = "K12", serialize_with = "formation_sim::csvio::debug_opt")]
     pub k12: Option<f64>,
-    #[serde(rename = "K13", serialize_with = "crate::csvio::debug_opt")]
+    #[serde(rename = "K13", serialize_with = "formation_sim::csvio::debug_opt")]
     pub k13: Option<f64>,
-    #[serde(rename = "K14", serialize_with = "crate::csvio::debug_opt")]
+    #[serde(rename = "K14", serialize_with = "formation_sim::csvio::debug_opt")]
     pub k14: Option<f64>,
-    #[serde(rename = "K21", serialize_with = "crate::csvio::debug_opt")]
+    #[serde(rename = "K21", serialize_with = "formation_sim::csvio::debug_opt")]
     pub k21: Option<f64>,
-    #[serde(rename = "K22", serialize_with = "crate::csvio::debug_opt")]
+    #[serde(rename = "K22", serialize_with = "formation_sim::csvio::debug_opt")]
     pub k22: Option<f64>,
-    #[serde(rename = "K23", serialize_with = "crate::csvio::debug_opt")]
+    #[serde(rename = "K23", serialize_with = "formation_sim::csvio::debug_opt")]
     pub k23: Option<f64>,
-    #[serde(rename = "K24", serialize_with = "crate::csvio::debug_opt")]
+    #[serde(rename = "K24", serialize_with = "formation_sim::csvio::debug_opt")]
     pub k24: Option<f64>,
-    #[serde(serialize_with = "crate::csvio::debug_opt")]
+    #[serde(serialize_with = "formation_sim::csvio::debug_opt")]
     pub design_bound: Option<f64>,
-    #[serde(serialize_with = "crate::csvio::debug_opt")]
+    #[serde(serialize_with = "formation_sim::csvio::debug_opt")]
     pub bound: Option<f64>,
-    #[serde(serialize_with = "crate::csvio::debug_opt")]
+    #[serde(serialize_with = "formation_sim::csvio::debug_opt")]
     pub worst_e_p_ss: Option<f64>,
-    #[serde(serialize_with = "crate::csvio::debug_opt")]
+    #[serde(serialize_with = "formation_sim::csvio::debug_opt")]
     pub ratio: Option<f64>,
     pub worst_seed: Option<u64>,
     /// Empty when no follower has a figure.
@@ -537,7 +537,7 @@ impl<'a> From<&'a PointResult> for CsvRow<'a> {
 pub fn write(dir: &Path, sweep: &GainsSweep) -> Result<(), SweepError> {
     std::fs::create_dir_all(dir).map_err(|e| output_error(dir, e))?;
     let csv = dir.join(CSV);
-    crate::csvio::write_file(
+    formation_sim::csvio::write_file(
         &csv,
         &sweep.points.iter().map(CsvRow::from).collect::<Vec<_>>(),
     )?;
@@ -657,7 +657,7 @@ mod tests {
             held: 1,
             note: None,
         };
-        let text = crate::csvio::to_text(&[CsvRow::from(&p)]).unwrap();
+        let text = formation_sim::csvio::to_text(&[CsvRow::from(&p)]).unwrap();
         let line = text.split_once('\n').unwrap().1;
         assert_eq!(
             line,

@@ -15,9 +15,10 @@
 //! The journal is removed once the sweep's folder is committed.
 
 use super::error::{SweepError, invalid};
+use super::exact;
 use super::output::SweepMeta;
 use super::record::{FollowerRecord, RunRecord};
-use crate::error::output_error;
+use formation_sim::error::output_error;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -57,7 +58,7 @@ struct Line {
     index: usize,
     seed: u64,
     collisions: usize,
-    #[serde(with = "exact_opt")]
+    #[serde(with = "exact::opt")]
     min_distance: Option<f64>,
     followers: Vec<FollowerRecord>,
 }
@@ -82,42 +83,6 @@ impl From<Line> for RunRecord {
             collisions: l.collisions,
             min_distance: l.min_distance,
             followers: l.followers,
-        }
-    }
-}
-
-/// f64 as the text `{:?}` prints (shortest round-trip; `NaN`, `inf` included).
-pub(super) mod exact {
-    use serde::{Deserialize, Deserializer, Serializer, de::Error};
-
-    pub fn serialize<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
-        s.serialize_str(&format!("{x:?}"))
-    }
-
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
-        let t = String::deserialize(d)?;
-        t.parse()
-            .map_err(|_| D::Error::custom(format!("`{t}` is not a number")))
-    }
-}
-
-pub(super) mod exact_opt {
-    use serde::{Deserialize, Deserializer, Serializer, de::Error};
-
-    pub fn serialize<S: Serializer>(x: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
-        match x {
-            Some(x) => s.serialize_some(&format!("{x:?}")),
-            None => s.serialize_none(),
-        }
-    }
-
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
-        match Option::<String>::deserialize(d)? {
-            None => Ok(None),
-            Some(t) => t
-                .parse()
-                .map(Some)
-                .map_err(|_| D::Error::custom(format!("`{t}` is not a number"))),
         }
     }
 }

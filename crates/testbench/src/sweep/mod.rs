@@ -6,6 +6,7 @@
 //! - [`record`]: one run reduced to `sweep.csv`'s rows, and their exact text form;
 //! - [`stats`]: `sweep.json`'s figures (held, max e_p_ss / bound and its seed, quantiles);
 //! - [`journal`]: each finished run appended as it finishes, what `--resume` goes on from;
+//!   [`exact`]: its numbers (and sweep.csv's) as exact text;
 //! - [`output`]: writing and reading a sweep directory; [`merge`]: shards into one sweep;
 //! - [`worst`]: the attaining noise of the designer's exact worst case
 //!   (`designer::worst_case`), written as a replay file and simulated;
@@ -17,6 +18,7 @@
 
 pub mod cli;
 pub mod error;
+pub mod exact;
 pub mod figures;
 pub mod fit;
 pub mod gains;

@@ -6,8 +6,8 @@ use super::error::SweepError;
 use super::plan::Plan;
 use super::record::{RunRecord, csv_text, parse_csv};
 use super::stats::SweepStats;
-use crate::error::{SimError, output_error};
 use crate::summary::RunMeta;
+use formation_sim::error::{SimError, output_error};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -20,7 +20,7 @@ pub struct SweepMeta {
     /// scenario, file, plant, controller (`sweep.json`'s first keys).
     #[serde(flatten)]
     pub run: RunMeta,
-    /// [`crate::scenario::Scenario::content_sha256`]: the scenario's text and the gains files
+    /// [`formation_sim::scenario::Scenario::content_sha256`]: the scenario's text and the gains files
     /// it names (empty in a shard written before the hash existed).
     #[serde(default)]
     pub scenario_sha256: String,
@@ -36,19 +36,19 @@ impl SweepMeta {
     /// The meta of sweeping `sc` with `plan` on `plant` by `controller` (which reads the FMU
     /// to hash it).
     pub fn new(
-        sc: &crate::scenario::Scenario,
-        plant: crate::scenario::PlantKind,
-        controller: &crate::run::ControllerKind,
+        sc: &formation_sim::scenario::Scenario,
+        plant: formation_sim::plant::PlantKind,
+        controller: &crate::controller::ControllerKind,
         plan: Plan,
     ) -> Result<SweepMeta, SweepError> {
         let fmu_sha256 = match controller {
-            crate::run::ControllerKind::Fmi(path) => {
+            crate::controller::ControllerKind::Fmi(path) => {
                 let bytes = std::fs::read(path).map_err(|e| {
                     SimError::fmu(path.display().to_string(), "cannot read it to hash it: ", e)
                 })?;
-                Some(crate::scenario::sha256_hex(&bytes))
+                Some(formation_sim::scenario::sha256_hex(&bytes))
             }
-            crate::run::ControllerKind::Law => None,
+            crate::controller::ControllerKind::Law => None,
         };
         Ok(SweepMeta {
             run: RunMeta::new(sc, Some(plant), controller),

@@ -23,11 +23,11 @@ use super::plots::{self, Curve};
 use super::record::RunRecord;
 use super::runner::{SweepOptions, run_plan_map};
 use super::stats::{FollowerStats, SweepStats, quantile};
-use crate::error::output_error;
-use crate::noise::{ChannelNoise, NoiseModel};
 use crate::run::RunOutput;
-use crate::scenario::Scenario;
 use crate::summary::RunMeta;
+use formation_sim::error::output_error;
+use formation_sim::noise::{ChannelNoise, NoiseModel};
+use formation_sim::scenario::Scenario;
 use serde::Serialize;
 use std::path::Path;
 
@@ -300,34 +300,34 @@ pub fn study(
 }
 
 /// One line of `platoon_study.csv` (a [`Row`]; the header is these field names): numbers in
-/// [`crate::csvio::debug`] form, an empty field for `None`.
+/// [`formation_sim::csvio::debug`] form, an empty field for `None`.
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct CsvRow<'a> {
     pub position: usize,
     pub follower: &'a str,
     pub leader: &'a str,
-    #[serde(serialize_with = "crate::csvio::debug_opt")]
+    #[serde(serialize_with = "formation_sim::csvio::debug_opt")]
     pub e_p_ss_free: Option<f64>,
-    #[serde(serialize_with = "crate::csvio::debug_opt")]
+    #[serde(serialize_with = "formation_sim::csvio::debug_opt")]
     pub e_p_ss_noisy_max: Option<f64>,
-    #[serde(serialize_with = "crate::csvio::debug_opt")]
+    #[serde(serialize_with = "formation_sim::csvio::debug_opt")]
     pub e_p_ss_noisy_median: Option<f64>,
     pub noisy_no_window: usize,
-    #[serde(serialize_with = "crate::csvio::debug_opt")]
+    #[serde(serialize_with = "formation_sim::csvio::debug_opt")]
     pub e_p_settled_free: Option<f64>,
-    #[serde(serialize_with = "crate::csvio::debug_opt")]
+    #[serde(serialize_with = "formation_sim::csvio::debug_opt")]
     pub e_p_settled_noisy_max: Option<f64>,
-    #[serde(serialize_with = "crate::csvio::debug_opt")]
+    #[serde(serialize_with = "formation_sim::csvio::debug_opt")]
     pub e_p_settled_noisy_median: Option<f64>,
-    #[serde(serialize_with = "crate::csvio::debug_opt")]
+    #[serde(serialize_with = "formation_sim::csvio::debug_opt")]
     pub e_v_ss_free: Option<f64>,
-    #[serde(serialize_with = "crate::csvio::debug_opt")]
+    #[serde(serialize_with = "formation_sim::csvio::debug_opt")]
     pub e_v_ss_noisy_max: Option<f64>,
-    #[serde(serialize_with = "crate::csvio::debug_opt")]
+    #[serde(serialize_with = "formation_sim::csvio::debug_opt")]
     pub bound: Option<f64>,
-    #[serde(serialize_with = "crate::csvio::debug")]
+    #[serde(serialize_with = "formation_sim::csvio::debug")]
     pub saturated_fraction_free: f64,
-    #[serde(serialize_with = "crate::csvio::debug")]
+    #[serde(serialize_with = "formation_sim::csvio::debug")]
     pub saturated_fraction_noisy_max: f64,
 }
 
@@ -357,7 +357,7 @@ impl<'a> From<&'a Row> for CsvRow<'a> {
 pub fn write(dir: &Path, s: &PlatoonStudy) -> Result<(), SweepError> {
     std::fs::create_dir_all(dir).map_err(|e| output_error(dir, e))?;
     let csv = dir.join(CSV);
-    crate::csvio::write_file(&csv, &s.rows.iter().map(CsvRow::from).collect::<Vec<_>>())?;
+    formation_sim::csvio::write_file(&csv, &s.rows.iter().map(CsvRow::from).collect::<Vec<_>>())?;
     let json = dir.join(JSON);
     let text = serde_json::to_string_pretty(s).map_err(|e| output_error(&json, e))?;
     std::fs::write(&json, text + "\n").map_err(|e| output_error(&json, e))?;

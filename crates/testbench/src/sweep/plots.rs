@@ -3,7 +3,7 @@
 //! and worst error against b, s_max or alpha; the platoon's error against the position in the
 //! chain). The per-run figures of one seed are `crate::plots::write_all`'s, not redrawn here.
 
-use crate::error::{SimError, output_error};
+use formation_sim::error::{SimError, output_error};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;

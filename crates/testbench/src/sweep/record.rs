@@ -4,12 +4,12 @@
 //! saturated_fraction,collisions,min_distance`. Numbers are written in Rust's shortest
 //! round-trip form, so reading a file back and writing it again gives the same bytes (what makes
 //! merged shards identical to an unsharded sweep); a missing value is an empty field; a name
-//! with a comma, a quote or a newline is quoted ([`crate::csvio`]).
+//! with a comma, a quote or a newline is quoted ([`formation_sim::csvio`]).
 
 use super::error::{SweepError, invalid};
-use crate::csvio;
-use crate::error::SimError;
 use crate::summary::Summary;
+use formation_sim::csvio;
+use formation_sim::error::SimError;
 use serde::{Deserialize, Serialize};
 
 /// One follower of one run (the fields of `summary.json`'s `followers[]`). Serialized as the
@@ -18,15 +18,15 @@ use serde::{Deserialize, Serialize};
 pub struct FollowerRecord {
     pub name: String,
     /// Steady-state max ||e_p|| (m); None without a steady window.
-    #[serde(with = "super::journal::exact_opt")]
+    #[serde(with = "super::exact::opt")]
     pub e_p_ss: Option<f64>,
-    #[serde(with = "super::journal::exact_opt")]
+    #[serde(with = "super::exact::opt")]
     pub e_v_ss: Option<f64>,
     /// The certified bound on ||e_p|| (m).
-    #[serde(with = "super::journal::exact_opt")]
+    #[serde(with = "super::exact::opt")]
     pub bound: Option<f64>,
     pub holds: Option<bool>,
-    #[serde(with = "super::journal::exact")]
+    #[serde(with = "super::exact")]
     pub saturated_fraction: f64,
 }
 

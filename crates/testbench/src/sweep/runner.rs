@@ -5,8 +5,10 @@
 use super::error::SweepError;
 use super::plan::Plan;
 use super::record::RunRecord;
-use crate::run::{ControllerKind, RunOptions, RunOutput, run};
-use crate::scenario::{PlantKind, Scenario};
+use crate::controller::ControllerKind;
+use crate::run::{RunOptions, RunOutput, run};
+use formation_sim::plant::PlantKind;
+use formation_sim::scenario::Scenario;
 use rayon::prelude::*;
 use std::time::Instant;
 

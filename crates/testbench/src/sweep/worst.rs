@@ -1,7 +1,7 @@
 //! Worst-case noise: the measurement error delta_e of (25) that drives each follower's
 //! steady-state ||e_p|| highest, from the designer's exact peak-to-peak analysis of the sampled
 //! loop (`designer::worst_case`, not re-derived here), written as a noise file that
-//! `testbench run --noise-in` replays (the format of [`crate::noise::NoiseSource::replay`],
+//! `testbench run --noise-in` replays (the format of [`formation_sim::noise::NoiseSource::replay`],
 //! written by its [`NoiseWriter`]), and simulated.
 //!
 //! The admissible error of a follower is the box its scenario noise model can produce, per
@@ -17,11 +17,13 @@
 //! does. Robots without a certificate (the leader) get zero noise in the file.
 
 use super::error::SweepError;
-use crate::error::output_error;
-use crate::noise::{ChannelNoise, NoiseWriter};
-use crate::run::{ControllerKind, RunOptions, RunOutput, run};
-use crate::scenario::{PlantKind, Scenario};
+use crate::controller::ControllerKind;
+use crate::run::{RunOptions, RunOutput, run};
 use designer::worst_case::{NoiseBox, WorstCase, worst_case};
+use formation_sim::error::output_error;
+use formation_sim::noise::{ChannelNoise, NoiseWriter};
+use formation_sim::plant::PlantKind;
+use formation_sim::scenario::Scenario;
 use nalgebra::DMatrix;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -144,7 +146,7 @@ pub struct FollowerWorst {
 #[derive(Debug, Clone, Serialize)]
 pub struct WorstStudy {
     pub scenario: String,
-    pub plant: String,
+    pub plant: PlantKind,
     pub control_period: f64,
     /// The step the noise is aimed at (the run's last).
     pub at_step: usize,
@@ -203,7 +205,7 @@ pub fn compare(sc: &Scenario, cases: &[Case], out: &RunOutput, noise_file: &Path
         .collect();
     WorstStudy {
         scenario: sc.name.clone(),
-        plant: out.summary.meta.plant.clone(),
+        plant: out.summary.meta.plant,
         control_period: sc.control_period,
         at_step: sc.steps() - 1,
         noise_file: noise_file.display().to_string(),

@@ -6,15 +6,15 @@
 //! layout and the XML are the `ssp-pack` crate's; this module only says what the scenario puts
 //! into them.
 
-use super::{MODEL_IDENTIFIER, plant_code};
 use crate::controller::parameter_values;
-use crate::error::{SimError, output_error};
-use crate::scenario::Scenario;
+use formation_sim::error::{SimError, output_error};
+use formation_sim::scenario::Scenario;
 use ssp_pack::{
     Connector, ContainerOutput, DefaultExperiment, FormationSpec, Kind, Parameter, System, VarType,
 };
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use world_model::contract::MODEL_IDENTIFIER;
 
 /// Where the world FMU sits inside the package.
 pub const WORLD_SOURCE: &str = "resources/FormationWorld.fmu";
@@ -26,7 +26,7 @@ fn world_parameters(sc: &Scenario) -> Vec<Parameter> {
     vec![
         // export() refuses a seed that is not an FMI Integer before any package is written.
         Parameter::integer("seed", i32::try_from(sc.seed).unwrap_or(i32::MAX)),
-        Parameter::integer("plant", plant_code(sc.plant)),
+        Parameter::integer("plant", sc.plant.code()),
     ]
 }
 
@@ -126,7 +126,7 @@ pub fn export(
         }
     }
     if !controller_fmu.is_file() {
-        return Err(crate::run::missing_fmu(controller_fmu));
+        return Err(crate::controller::missing_fmu(controller_fmu));
     }
     let scratch = output_guard::Scratch::beside(out)?;
     let world_fmu = scratch.dir().join(format!("{MODEL_IDENTIFIER}.fmu"));

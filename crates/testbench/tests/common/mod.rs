@@ -2,11 +2,12 @@
 //! scenarios, and a reader for `trajectory.csv`.
 #![allow(dead_code, reason = "each test binary uses only some of these helpers")]
 
-use testbench::scenario::PlantKind;
-use testbench::{ControllerKind, RunOptions, RunOutput, Scenario};
+use formation_sim::Scenario;
+use formation_sim::plant::PlantKind;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
+use testbench::{ControllerKind, RunOptions, RunOutput};
 
 /// The workspace root.
 pub fn root() -> PathBuf {

@@ -6,8 +6,11 @@
 //! [`rapier::RapierPlant`] is the rigid-body differential-drive testbench.
 
 pub mod inner_loop;
+pub mod kind;
 pub mod rapier;
 pub mod unicycle;
+
+pub use kind::PlantKind;
 
 /// A robot's state as the sensors and the log see it.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

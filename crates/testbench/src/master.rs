@@ -4,12 +4,12 @@
 //! everywhere. It reproduces `testbench run` bit for bit (tests/master.rs) and times the cost of
 //! the FMI exchange (benches/world_fmu.rs).
 
+use crate::controller::{Controller, FmiController, FmuLibrary, value_reference};
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
 use fmi::traits::FmiImport;
 use formation_law::names;
-use testbench::Scenario;
-use testbench::controller::{Controller, FmiController, FmuLibrary, value_reference};
+use formation_sim::Scenario;
 use std::path::Path;
 use std::time::Instant;
 
@@ -62,12 +62,12 @@ impl WorldFmu {
     pub fn instance(&self, name: &str, plant: i32) -> Result<InstanceCS, String> {
         // The world FMU's own log messages (a bad scenario, a GUID of another one) go with the
         // error of the call they explain.
-        testbench::fmu_log::install();
-        testbench::fmu_log::clear();
+        crate::fmu_log::install();
+        crate::fmu_log::clear();
         let fail = |what: &str, e: &dyn std::fmt::Display| {
             format!(
                 "world {what}: {}",
-                testbench::fmu_log::Logged::new(e.to_string())
+                crate::fmu_log::Logged::new(e.to_string())
             )
         };
         let mut w = self

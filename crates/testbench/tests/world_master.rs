@@ -5,10 +5,11 @@
 
 use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
 use fmi::traits::FmiStatus;
-use formation_world::master::{self, WorldFmu};
-use testbench::scenario::PlantKind;
-use testbench::{ControllerKind, RunOptions, Scenario};
+use formation_sim::Scenario;
+use formation_sim::plant::PlantKind;
 use std::path::{Path, PathBuf};
+use testbench::master::{self, WorldFmu};
+use testbench::{ControllerKind, RunOptions};
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -163,7 +164,7 @@ fn a_corrupt_embedded_scenario_fails_at_instantiate_naming_the_key() {
         .replace("control_period = 0.01", "control_period = -0.01");
     std::fs::write(res.join("scenario.toml"), text).unwrap();
     let log = fmi2cs::Log::new(c"w".into(), None, std::ptr::null_mut(), false);
-    let err = <formation_world::WorldModel as fmi2cs::Model>::instantiate(&res, &log)
+    let err = <world_model::WorldModel as fmi2cs::Model>::instantiate(&res, &log)
         .err()
         .expect("a negative control period accepted");
     assert!(err.contains("control_period"), "{err}");

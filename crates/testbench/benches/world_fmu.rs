@@ -1,5 +1,5 @@
 //! The world FMU through FMI against the testbench (issue 11): cost per robot-step of a master
-//! of the world FMU + one FormationFollower FMU per robot (`formation_world::master`, every FMI
+//! of the world FMU + one FormationFollower FMU per robot (`testbench::master`, every FMI
 //! call of every step) beside `testbench run`'s loop on the same scenario (its FMU calls, physics
 //! and CSV), for Example 2 (N = 3) and the benchmark platoon of 100 robots
 //! (`testbench::bench::platoon_toml`, 10 simulated seconds). Median of `WORLD_BENCH_REPEAT`
@@ -7,9 +7,9 @@
 //!
 //! `make bench-world` (needs `make fmu`).
 
-use formation_world::master::{self, WorldFmu};
-use testbench::Scenario;
+use formation_sim::Scenario;
 use std::path::{Path, PathBuf};
+use testbench::master::{self, WorldFmu};
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -54,7 +54,7 @@ fn main() -> Result<(), String> {
         let world_path = dir.path().join(format!("{}.world.fmu", sc.name));
         testbench::world_fmu::export(&path, &lib, &world_path).map_err(|e| e.to_string())?;
         let world = WorldFmu::load(&world_path)?;
-        let plant = testbench::world_fmu::plant_code(sc.plant);
+        let plant = sc.plant.code();
         let robot_steps = (sc.robots.len() * sc.steps() * sc.substeps()) as f64;
         let (mut tb, mut fmi) = (Vec::new(), Vec::new());
         for _ in 0..repeat {

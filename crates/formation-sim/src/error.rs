@@ -56,7 +56,7 @@ fn text(source: &Option<Source>) -> String {
 }
 
 /// An error's text with its trailing whitespace trimmed: how every message shows a source.
-pub(crate) fn trimmed(e: &dyn std::error::Error) -> String {
+pub fn trimmed(e: &dyn std::error::Error) -> String {
     e.to_string().trim_end().to_string()
 }
 

@@ -5,11 +5,12 @@
 //! e and the offset d(t_k); [`World::hold`] holds the commands over [t_k, t_k + h].
 
 use crate::noise::{NoiseSource, Sample};
+use crate::plant::PlantKind;
 use crate::plant::rapier::RapierPlant;
 use crate::plant::unicycle::UnicyclePlant;
 use crate::plant::{Actuation, Collision, Command, MinDistance, Plant, RobotState};
 use crate::reference::{RefState, Reference};
-use crate::scenario::{PlantKind, Scenario};
+use crate::scenario::Scenario;
 use formation_law::Inputs;
 
 /// One robot's measurement at t_k.

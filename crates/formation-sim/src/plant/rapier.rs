@@ -60,7 +60,7 @@ const SOLIDS: Group = Group::GROUP_1;
 const SENSORS: Group = Group::GROUP_2;
 
 /// A zero-gravity world stepping at `dt`.
-pub(crate) fn new_world(dt: f64) -> PhysicsWorld {
+pub fn new_world(dt: f64) -> PhysicsWorld {
     let mut world = PhysicsWorld::new();
     world.gravity = Vector::ZERO;
     world.integration_parameters.dt = dt;
@@ -71,7 +71,7 @@ pub(crate) fn new_world(dt: f64) -> PhysicsWorld {
 /// (collision and contact-force events, user data `i`) and its sensor disc of radius
 /// (circumradius + `proximity`) that meets only other footprints. Returns the body and the
 /// footprint.
-pub(crate) fn insert_robot(
+pub fn insert_robot(
     world: &mut PhysicsWorld,
     i: usize,
     s: &InitialState,
@@ -120,7 +120,7 @@ pub(crate) fn insert_robot(
 /// velocity `vel`): the two wheel forces at their contact points (+-track/2 across the heading)
 /// and the lateral impulse that removes the side slip within the friction limit mu m g dt.
 /// Returns whether the impulse hit that limit (the robot slid).
-pub(crate) fn drive(
+pub fn drive(
     rb: &mut RigidBody,
     params: &Body,
     (heading, normal, vel): (Vector, Vector, Vector),
