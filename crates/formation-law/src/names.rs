@@ -87,3 +87,30 @@ pub const ENVELOPE_FLAGS: &str = "envelope_flags";
 /// The envelope's outputs, in value-reference order (after [`OUTPUTS`] and the envelope's
 /// parameters): `in_envelope` (Boolean), `envelope_flags` (Integer).
 pub const ENVELOPE_OUTPUTS: [&str; 2] = [IN_ENVELOPE, ENVELOPE_FLAGS];
+
+/// The world FMU's own variable names (docs/world-fmu.md): its scalars and, per robot `R`, the
+/// true state and error it outputs beside the controller's inputs (`R.rel_x`, ..., named by
+/// [`INPUTS`]) and takes as inputs (`R.a`, `R.omega`, named by [`COMMANDS`]). The world's
+/// variable table, its SSP connectors and the testbench's master name them with these.
+pub mod world {
+    /// The Integer parameter: the noise generators' seed.
+    pub const SEED: &str = "seed";
+    /// The Integer parameter: the plant's code (0 the unicycle, 1 rapier).
+    pub const PLANT: &str = "plant";
+    /// The Integer output: contacts so far.
+    pub const COLLISIONS: &str = "collisions";
+    /// The Real output: the smallest distance between two robots so far (m).
+    pub const MIN_DISTANCE: &str = "min_distance";
+    /// A robot's true x position (m).
+    pub const X: &str = "x";
+    /// A robot's true y position (m).
+    pub const Y: &str = "y";
+    /// A robot's true Cartesian velocity, x (m/s).
+    pub const VX: &str = "vx";
+    /// A robot's true Cartesian velocity, y (m/s).
+    pub const VY: &str = "vy";
+    /// A robot's true position error e_p = rel - d(t) of (2), x and y; then the velocity error
+    /// of (3): the controller's names of e ([`super::E`]).
+    pub const E_P: [&str; 2] = [super::E[0], super::E[1]];
+    pub const E_V: [&str; 2] = [super::E[2], super::E[3]];
+}

@@ -6,23 +6,17 @@
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use formation_sim::Scenario;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Duration;
 use testbench::bench::platoon_toml;
 use testbench::{ControllerKind, RunOptions, run};
 
 fn fmu() -> PathBuf {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target/fmu/FormationFollower.fmu");
-    assert!(
-        p.is_file(),
-        "{} is missing: run `make fmu` first",
-        p.display()
-    );
-    p
+    formation_testkit::follower_fmu().to_path_buf()
 }
 
 fn scenario(n: usize) -> Scenario {
-    let models = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models");
+    let models = formation_testkit::root().join("models");
     if n == 3 {
         let text = std::fs::read_to_string(models.join("example2.toml"))
             .expect("models/example2.toml")

@@ -7,17 +7,14 @@
 
 use formation_sim::plant::PlantKind;
 use formation_sim::scenario::Scenario;
-use std::path::Path;
 use testbench::ControllerKind;
 use testbench::sweep::{Plan, SweepOptions, run_plan};
 
 fn main() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let fmu = root.join("target/fmu/FormationFollower.fmu");
-    if !fmu.is_file() {
-        eprintln!("{}: missing (run `make fmu`)", fmu.display());
-        std::process::exit(2);
-    }
+    let fmu = formation_testkit::try_follower_fmu().unwrap_or_else(|e| {
+        eprintln!("{e}");
+        std::process::exit(2)
+    });
     let runs: usize = match std::env::var("SWEEP_BENCH_RUNS") {
         Ok(v) => v.parse().unwrap_or_else(|_| {
             eprintln!("SWEEP_BENCH_RUNS = `{v}`: not a count");
@@ -25,10 +22,11 @@ fn main() {
         }),
         Err(_) => 20,
     };
-    let mut sc = Scenario::from_file(&root.join("models/example2.toml")).unwrap_or_else(|e| {
-        eprintln!("{e}");
-        std::process::exit(2)
-    });
+    let mut sc =
+        Scenario::from_file(&formation_testkit::model("example2.toml")).unwrap_or_else(|e| {
+            eprintln!("{e}");
+            std::process::exit(2)
+        });
     sc.duration = 100.0;
     // Other processes on the machine skew a 2-thread figure: say how busy it was.
     let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();

@@ -8,12 +8,7 @@
 //! `make bench-world` (needs `make fmu`).
 
 use formation_sim::Scenario;
-use std::path::{Path, PathBuf};
 use testbench::master::{self, WorldFmu};
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -21,19 +16,8 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 fn main() -> Result<(), String> {
-    let fmu = root().join("target/fmu/FormationFollower.fmu");
-    if !fmu.is_file() {
-        return Err(format!("{} is missing: run `make fmu`", fmu.display()));
-    }
-    let lib = std::env::current_exe()
-        .ok()
-        .and_then(|e| {
-            e.parent()?
-                .parent()
-                .map(|d| d.join("libformation_world.so"))
-        })
-        .filter(|p| p.is_file())
-        .ok_or("libformation_world.so is not beside the bench's folder")?;
+    let fmu = formation_testkit::try_follower_fmu()?;
+    let lib = formation_testkit::try_world_library()?;
     let repeat: usize = std::env::var("WORLD_BENCH_REPEAT")
         .ok()
         .and_then(|s| s.parse().ok())
@@ -47,7 +31,7 @@ fn main() -> Result<(), String> {
     );
     println!("|---|---:|---:|---:|---:|");
     for (label, path) in [
-        ("Example 2", root().join("models/example2.toml")),
+        ("Example 2", formation_testkit::model("example2.toml")),
         ("platoon", platoon),
     ] {
         let sc = Scenario::from_file(&path).map_err(|e| e.to_string())?;

@@ -76,7 +76,7 @@ impl WorldFmu {
             .map_err(|e| fail("fmi2Instantiate", &e))?;
         w.setup_experiment(None, 0.0, None)
             .map_err(|e| fail("fmi2SetupExperiment", &e))?;
-        w.set_integer(&[self.vr("plant")?], &[plant])
+        w.set_integer(&[self.vr(names::world::PLANT)?], &[plant])
             .map_err(|e| fail("fmi2SetInteger(plant)", &e))?;
         w.enter_initialization_mode()
             .map_err(|e| fail("fmi2EnterInitializationMode", &e))?;
@@ -128,7 +128,10 @@ pub fn run(
         .map_err(|e| e.to_string())?;
     let robots: Vec<&str> = sc.robots.iter().map(|r| r.name.as_str()).collect();
     let meas = world.vrs(&robots, &names::INPUTS)?;
-    let state = world.vrs(&robots, &["x", "y", names::THETA, names::V])?;
+    let state = world.vrs(
+        &robots,
+        &[names::world::X, names::world::Y, names::THETA, names::V],
+    )?;
     let cmd = world.vrs(&robots, &names::COMMANDS)?;
     let h = sc.control_period;
     let mut states = Vec::with_capacity(sc.steps());

@@ -527,15 +527,16 @@ fn sigint_and_sigterm_at_a_random_moment_leave_no_partial_output_and_exit_130_or
     std::fs::write(&mid, short("example2.toml", 60.0)).unwrap();
     let fmu = common::fmu().display().to_string();
     let s = |p: &Path| p.display().to_string();
-    // The cargo build's world library, with its debug information (19 MB): an export then takes
-    // a few seconds, so that the moments below fall inside its work (with the stripped library
-    // of `make world` it is done in a fraction of a second).
-    let lib = common::root().join("target/release/libformation_world.so");
-    assert!(
-        lib.is_file(),
-        "{} is missing: run `make world` (cargo test builds the rlib, not the cdylib)",
-        lib.display()
-    );
+    // The cargo build's world library followed by 48 MiB of seeded random bytes (an export packs
+    // the library's bytes as they are, and random bytes do not deflate): an export then takes a
+    // second or more, so that the moments below fall inside its work (the library alone, 4 MB
+    // stripped, is packed in a fraction of a second).
+    let mut padded = std::fs::read(formation_testkit::world_library()).unwrap();
+    let mut noise = vec![0u8; 48 << 20];
+    rng.fill(&mut noise[..]);
+    padded.extend_from_slice(&noise);
+    let lib = base.join("libformation_world_padded.so");
+    std::fs::write(&lib, padded).unwrap();
     let lib = s(&lib);
     let targets = [
         Target {

@@ -11,42 +11,20 @@ use std::path::{Path, PathBuf};
 use testbench::master::{self, WorldFmu};
 use testbench::{ControllerKind, RunOptions};
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
 fn scenario_path() -> PathBuf {
-    root().join("models/example2.toml")
+    formation_testkit::model("example2.toml")
 }
 
 /// The packed controller FMU (`make fmu`).
 fn controller_fmu() -> PathBuf {
-    let p = root().join("target/fmu/FormationFollower.fmu");
-    assert!(
-        p.is_file(),
-        "{} is missing: run `make fmu` first",
-        p.display()
-    );
-    p
+    formation_testkit::follower_fmu().to_path_buf()
 }
 
-/// Example 2's world FMU, exported into `dir` from this crate's cdylib (built beside the test
-/// executable's folder: target/release/libformation_world.so).
+/// Example 2's world FMU, exported into `dir` from this build's cdylib (`make world`).
 fn world_fmu(dir: &Path) -> PathBuf {
-    let exe = std::env::current_exe().unwrap();
-    let lib = exe
-        .parent()
-        .unwrap()
-        .parent()
-        .unwrap()
-        .join("libformation_world.so");
-    assert!(
-        lib.is_file(),
-        "{} is missing: run `make world` (cargo test builds the rlib, not the cdylib)",
-        lib.display()
-    );
     let out = dir.join("Example2.world.fmu");
-    testbench::world_fmu::export(&scenario_path(), &lib, &out).expect("exported");
+    testbench::world_fmu::export(&scenario_path(), &formation_testkit::world_library(), &out)
+        .expect("exported");
     out
 }
 

@@ -44,22 +44,22 @@ pub const OUTPUTS: [(&str, &str, &str); 14] = [
     ),
     (names::THETA, "rad", "heading (continuous, not wrapped)"),
     (names::V, "m/s", "signed speed along the heading"),
-    ("x", "m", "true x position"),
-    ("y", "m", "true y position"),
-    ("vx", "m/s", "true Cartesian velocity x"),
-    ("vy", "m/s", "true Cartesian velocity y"),
+    (names::world::X, "m", "true x position"),
+    (names::world::Y, "m", "true y position"),
+    (names::world::VX, "m/s", "true Cartesian velocity x"),
+    (names::world::VY, "m/s", "true Cartesian velocity y"),
     (
-        "e_px",
+        names::world::E_P[0],
         "m",
         "true position error x: relative x - d_x(t) (2)",
     ),
     (
-        "e_py",
+        names::world::E_P[1],
         "m",
         "true position error y: relative y - d_y(t) (2)",
     ),
-    ("e_vx", "m/s", "true velocity error x (3)"),
-    ("e_vy", "m/s", "true velocity error y (3)"),
+    (names::world::E_V[0], "m/s", "true velocity error x (3)"),
+    (names::world::E_V[1], "m/s", "true velocity error y (3)"),
 ];
 
 /// Value references per robot: `a`, `omega`, then [`OUTPUTS`].
@@ -121,7 +121,6 @@ impl WorldVar {
     }
 }
 
-
 fn var(
     vr: u32,
     name: String,
@@ -156,7 +155,7 @@ pub fn variables(sc: &Scenario) -> Vec<Variable<String>> {
     let mut v = vec![
         var(
             0,
-            "seed".into(),
+            names::world::SEED.into(),
             Parameter,
             Integer,
             "",
@@ -164,7 +163,7 @@ pub fn variables(sc: &Scenario) -> Vec<Variable<String>> {
         ),
         var(
             1,
-            "plant".into(),
+            names::world::PLANT.into(),
             Parameter,
             Integer,
             "",
@@ -172,7 +171,7 @@ pub fn variables(sc: &Scenario) -> Vec<Variable<String>> {
         ),
         var(
             2,
-            "collisions".into(),
+            names::world::COLLISIONS.into(),
             Output,
             Integer,
             "",
@@ -180,7 +179,7 @@ pub fn variables(sc: &Scenario) -> Vec<Variable<String>> {
         ),
         var(
             3,
-            "min_distance".into(),
+            names::world::MIN_DISTANCE.into(),
             Output,
             Real,
             "m",

@@ -89,6 +89,9 @@ mod tests {
             "unknown plant `Rapier`: must be rapier or unicycle"
         );
         assert_eq!(PlantKind::from_code(2), None);
-        assert_eq!((PlantKind::Unicycle.code(), PlantKind::Rapier.code()), (0, 1));
+        assert_eq!(
+            (PlantKind::Unicycle.code(), PlantKind::Rapier.code()),
+            (0, 1)
+        );
     }
 }

@@ -71,7 +71,12 @@ fn same_sweep(
         &meta.scenario_sha256,
         " (the scenario's text or a gains file it names differs)",
     )?;
-    same("plant", first.run.plant.as_str(), meta.run.plant.as_str(), "")?;
+    same(
+        "plant",
+        first.run.plant.as_str(),
+        meta.run.plant.as_str(),
+        "",
+    )?;
     same(
         "controller",
         &first.run.controller,

@@ -7,6 +7,7 @@
 //! into them.
 
 use crate::controller::parameter_values;
+use formation_law::names::world;
 use formation_sim::error::{SimError, output_error};
 use formation_sim::scenario::Scenario;
 use ssp_pack::{
@@ -25,8 +26,8 @@ pub const CONTROLLER_SOURCE: &str = "resources/FormationFollower.fmu";
 fn world_parameters(sc: &Scenario) -> Vec<Parameter> {
     vec![
         // export() refuses a seed that is not an FMI Integer before any package is written.
-        Parameter::integer("seed", i32::try_from(sc.seed).unwrap_or(i32::MAX)),
-        Parameter::integer("plant", sc.plant.code()),
+        Parameter::integer(world::SEED, i32::try_from(sc.seed).unwrap_or(i32::MAX)),
+        Parameter::integer(world::PLANT, sc.plant.code()),
     ]
 }
 
@@ -53,8 +54,8 @@ pub fn formation_spec(sc: &Scenario) -> FormationSpec {
             .collect(),
         observe_per_robot: true,
         world_extra: vec![
-            Connector::new("collisions", Kind::Output, VarType::Integer),
-            Connector::new("min_distance", Kind::Output, VarType::Real),
+            Connector::new(world::COLLISIONS, Kind::Output, VarType::Integer),
+            Connector::new(world::MIN_DISTANCE, Kind::Output, VarType::Real),
         ],
         experiment: DefaultExperiment {
             start: 0.0,
@@ -92,12 +93,12 @@ fn container_outputs(sc: &Scenario) -> Vec<ContainerOutput> {
         .robots
         .iter()
         .flat_map(|r| {
-            ["x", "y", "e_px", "e_py"]
+            [world::X, world::Y, world::E_P[0], world::E_P[1]]
                 .map(|v| ContainerOutput::new(ssp_pack::WORLD, format!("{}.{v}", r.name)))
         })
         .collect();
-    out.push(ContainerOutput::new(ssp_pack::WORLD, "collisions"));
-    out.push(ContainerOutput::new(ssp_pack::WORLD, "min_distance"));
+    out.push(ContainerOutput::new(ssp_pack::WORLD, world::COLLISIONS));
+    out.push(ContainerOutput::new(ssp_pack::WORLD, world::MIN_DISTANCE));
     out
 }
 

@@ -6,40 +6,24 @@ use formation_sim::Scenario;
 use formation_sim::plant::PlantKind;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-use std::sync::OnceLock;
 use testbench::{ControllerKind, RunOptions, RunOutput};
 
-/// The workspace root.
+/// The workspace root (formation-testkit's).
 pub fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+    formation_testkit::root()
 }
 
 /// A scratch directory for this test binary.
 pub fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("physics-sim-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&d).expect("scratch dir");
-    d
+    formation_testkit::scratch("testbench", name)
 }
 
-/// Environment variable naming the FMU the tests drive (default: the one `make fmu` packs; the Python tests read the same variable).
-pub const FMU_ENV: &str = "FORMATION_FMU";
+/// Environment variable naming the FMU the tests drive (formation-testkit's).
+pub const FMU_ENV: &str = formation_testkit::FMU_ENV;
 
-/// The FMU the tests drive: `$FORMATION_FMU` if set, else `make fmu`'s
-/// target/fmu/FormationFollower.fmu under the workspace root (a fixed path from the build, so
-/// `make test`, which packs it first, tests what this source builds).
+/// The FMU the tests drive: formation-testkit's one lookup (`$FORMATION_FMU`, else `make fmu`'s).
 pub fn fmu() -> &'static Path {
-    static FMU: OnceLock<PathBuf> = OnceLock::new();
-    FMU.get_or_init(|| {
-        let path = std::env::var_os(FMU_ENV)
-            .map(PathBuf::from)
-            .unwrap_or_else(|| root().join("target/fmu/FormationFollower.fmu"));
-        assert!(
-            path.is_file(),
-            "no FMU at {}: run `make fmu` (or set {FMU_ENV} to a packed FormationFollower.fmu)",
-            path.display()
-        );
-        path
-    })
+    formation_testkit::follower_fmu()
 }
 
 pub fn scenario(name: &str) -> Scenario {
