@@ -31,27 +31,29 @@ fn variables_table(h: &mut String) {
     );
 }
 
-/// One row of the variable table.
-#[allow(clippy::too_many_arguments)]
-fn row(
-    h: &mut String,
-    name: &str,
+/// One row of the variable table, a cell per field (`start` as shown: already formatted).
+struct Row<'a> {
+    name: &'a str,
     vr: u32,
-    causality: &str,
-    ty: &str,
-    unit: &str,
-    start: &str,
-    description: &str,
-) {
+    causality: &'a str,
+    ty: &'a str,
+    unit: &'a str,
+    start: &'a str,
+    description: &'a str,
+}
+
+/// Writes one row of the variable table.
+fn row(h: &mut String, r: &Row) {
     let _ = writeln!(
         h,
-        "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{start}</td><td>{}</td></tr>",
-        escape(name),
-        vr,
-        causality,
-        ty,
-        escape(unit),
-        escape(description)
+        "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+        escape(r.name),
+        r.vr,
+        r.causality,
+        r.ty,
+        escape(r.unit),
+        r.start,
+        escape(r.description)
     );
 }
 
@@ -71,13 +73,15 @@ pub fn documentation_html(
         let start = start(v.vr).map(number).unwrap_or_default();
         row(
             &mut h,
-            v.name,
-            v.vr,
-            v.causality.name(),
-            v.ty.name(),
-            v.unit,
-            &start,
-            v.description,
+            &Row {
+                name: v.name,
+                vr: v.vr,
+                causality: v.causality.name(),
+                ty: v.ty.name(),
+                unit: v.unit,
+                start: &start,
+                description: v.description,
+            },
         );
     }
     h.push_str("</table>\n</body></html>\n");
@@ -116,13 +120,15 @@ pub fn documentation_html3(
         };
         row(
             &mut h,
-            &v.name,
-            v.vr,
-            v.causality.name(),
-            &ty,
-            v.unit,
-            &starts.join(" "),
-            &v.description,
+            &Row {
+                name: &v.name,
+                vr: v.vr,
+                causality: v.causality.name(),
+                ty: &ty,
+                unit: v.unit,
+                start: &starts.join(" "),
+                description: &v.description,
+            },
         );
     }
     h.push_str("</table>\n</body></html>\n");
