@@ -166,18 +166,20 @@ macro_rules! export_fmi3 {
             // SAFETY: forwarded with this function's contract.
             unsafe {
                 $crate::exports::instantiate_co_simulation::<$model>(
-                    instance_name,
-                    instantiation_token,
-                    resource_path,
-                    visible,
-                    logging_on,
-                    event_mode_used,
-                    early_return_allowed,
-                    required_intermediate_variables,
-                    n_required_intermediate_variables,
-                    instance_environment,
-                    log_message,
-                    intermediate_update,
+                    $crate::exports::InstantiateCoSimulationArgs {
+                        instance_name,
+                        instantiation_token,
+                        resource_path,
+                        visible,
+                        logging_on,
+                        event_mode_used,
+                        early_return_allowed,
+                        required_intermediate_variables,
+                        n_required_intermediate_variables,
+                        instance_environment,
+                        log_message,
+                        intermediate_update,
+                    },
                 )
             }
         }
@@ -536,14 +538,16 @@ macro_rules! export_fmi3 {
             unsafe {
                 $crate::exports::get_directional_derivative::<$model>(
                     instance,
-                    unknowns,
-                    n_unknowns,
-                    knowns,
-                    n_knowns,
-                    seed,
-                    n_seed,
-                    sensitivity,
-                    n_sensitivity,
+                    $crate::exports::DerivativeArrays {
+                        unknowns,
+                        n_unknowns,
+                        knowns,
+                        n_knowns,
+                        seed,
+                        n_seed,
+                        sensitivity,
+                        n_sensitivity,
+                    },
                 )
             }
         }
@@ -566,14 +570,16 @@ macro_rules! export_fmi3 {
             unsafe {
                 $crate::exports::get_adjoint_derivative::<$model>(
                     instance,
-                    unknowns,
-                    n_unknowns,
-                    knowns,
-                    n_knowns,
-                    seed,
-                    n_seed,
-                    sensitivity,
-                    n_sensitivity,
+                    $crate::exports::DerivativeArrays {
+                        unknowns,
+                        n_unknowns,
+                        knowns,
+                        n_knowns,
+                        seed,
+                        n_seed,
+                        sensitivity,
+                        n_sensitivity,
+                    },
                 )
             }
         }
@@ -595,13 +601,15 @@ macro_rules! export_fmi3 {
             unsafe {
                 $crate::exports::do_step::<$model>(
                     instance,
-                    current_communication_point,
-                    communication_step_size,
-                    no_set_fmu_state_prior_to_current_point,
-                    event_handling_needed,
-                    terminate_simulation,
-                    early_return,
-                    last_successful_time,
+                    $crate::exports::DoStepArgs {
+                        current_communication_point,
+                        communication_step_size,
+                        no_set_fmu_state_prior_to_current_point,
+                        event_handling_needed,
+                        terminate_simulation,
+                        early_return,
+                        last_successful_time,
+                    },
                 )
             }
         }
