@@ -83,7 +83,8 @@ struct Resources {
 fn resources() -> Resources {
     let dir = tempfile::tempdir().expect("temp dir");
     let text = follower_model::startfile::format(&follower_model::model::Model::default());
-    std::fs::write(dir.path().join(follower_model::startfile::FILE_NAME), text).expect("write start values");
+    std::fs::write(dir.path().join(follower_model::startfile::FILE_NAME), text)
+        .expect("write start values");
     let path = CString::new(format!("{}/", dir.path().display())).expect("no NUL in path");
     let uri = CString::new(format!("file://{}", dir.path().display())).expect("no NUL in path");
     Resources {
@@ -962,7 +963,9 @@ fn attr<'a>(attrs: &'a [(String, String)], name: &str) -> Option<&'a str> {
 #[test]
 fn the_fmi3_model_description_agrees_with_the_table() {
     use follower_model::vars::{Causality, OUTPUTS, Rule, VARIABLES, VarType};
-    let xml = follower_model::description::model_description3(&follower_model::model::Model::default()).unwrap();
+    let xml =
+        follower_model::description::model_description3(&follower_model::model::Model::default())
+            .unwrap();
     let root = &elements(&xml, &["fmiModelDescription"])[0].1;
     assert_eq!(attr(root, "fmiVersion"), Some("3.0"));
     assert_eq!(
@@ -1114,7 +1117,10 @@ fn export_with_gains_keeps_the_version_and_every_binary() {
     let k = [[-3.0, 0.25, -7.5, 0.0], [0.5, -3.0, 0.0, -7.5]];
     let out = dir.path().join("designed3.fmu");
     follower_model::pack::export_with_gains(&base, k, "<p>bounds</p>", &out).unwrap();
-    assert_eq!(follower_model::pack::fmi_version(&out).unwrap(), FmiVersion::V3);
+    assert_eq!(
+        follower_model::pack::fmi_version(&out).unwrap(),
+        FmiVersion::V3
+    );
     let bins = fmi_pack::read_entries(&out, "binaries/").unwrap();
     let names: Vec<&str> = bins.iter().map(|(n, _)| n.as_str()).collect();
     assert_eq!(
@@ -1126,7 +1132,8 @@ fn export_with_gains_keeps_the_version_and_every_binary() {
     );
     assert_eq!(bins[0].1, std::fs::read(&lib).unwrap());
     let xml =
-        String::from_utf8(follower_model::pack::read_entry(&out, "modelDescription.xml").unwrap()).unwrap();
+        String::from_utf8(follower_model::pack::read_entry(&out, "modelDescription.xml").unwrap())
+            .unwrap();
     assert!(
         xml.contains(r#"start="-3.0 0.25 -7.5 0.0 0.5 -3.0 0.0 -7.5">"#),
         "{xml}"
@@ -1134,7 +1141,8 @@ fn export_with_gains_keeps_the_version_and_every_binary() {
     assert!(xml.contains(&follower_model::description::instantiation_token()));
     let text = follower_model::pack::read_entry(&out, "resources/start-values.txt").unwrap();
     let start =
-        follower_model::startfile::parse(&String::from_utf8(text).unwrap(), "start-values.txt").unwrap();
+        follower_model::startfile::parse(&String::from_utf8(text).unwrap(), "start-values.txt")
+            .unwrap();
     assert_eq!(start.params.k, k);
     let html = follower_model::pack::read_entry(&out, "documentation/index.html").unwrap();
     let html = String::from_utf8(html).unwrap();
@@ -1144,7 +1152,10 @@ fn export_with_gains_keeps_the_version_and_every_binary() {
     follower_model::pack::pack(&lib, &base2).unwrap();
     let out2 = dir.path().join("designed2.fmu");
     follower_model::pack::export_with_gains(&base2, k, "", &out2).unwrap();
-    assert_eq!(follower_model::pack::fmi_version(&out2).unwrap(), FmiVersion::V2);
+    assert_eq!(
+        follower_model::pack::fmi_version(&out2).unwrap(),
+        FmiVersion::V2
+    );
     let names2: Vec<String> = fmi_pack::read_entries(&out2, "binaries/")
         .unwrap()
         .into_iter()

@@ -339,7 +339,10 @@ fn exported_fmu_starts_with_the_designed_gains() {
     let note = "<p>certified ||e_p(inf)|| &lt;= 1.339e-2 m</p>";
     follower_model::pack::export_with_gains(packed_fmu(), k, note, &out).expect("export");
     let imp = import(&out);
-    assert_eq!(imp.model_description().guid, follower_model::description::guid());
+    assert_eq!(
+        imp.model_description().guid,
+        follower_model::description::guid()
+    );
     for (vr, want) in K_VRS.iter().zip(k.iter().flatten()) {
         let sv = imp
             .model_description()
@@ -373,6 +376,7 @@ fn exported_fmu_starts_with_the_designed_gains() {
     let bad = [[f64::NAN, 0.0, 0.0, 0.0], [0.0; 4]];
     let e = follower_model::pack::export_with_gains(packed_fmu(), bad, "", &out).unwrap_err();
     assert_eq!(e.to_string(), "K[1,1] = NaN is not a finite number");
-    let e = follower_model::pack::export_with_gains(&dir.path().join("none.fmu"), k, "", &out).unwrap_err();
+    let e = follower_model::pack::export_with_gains(&dir.path().join("none.fmu"), k, "", &out)
+        .unwrap_err();
     assert!(e.to_string().contains("none.fmu"), "{e}");
 }

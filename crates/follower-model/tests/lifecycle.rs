@@ -39,7 +39,11 @@ fn ten_thousand_instantiate_free_cycles_do_not_leak() {
         inst.do_step(0.0, 0.01, true).unwrap();
         let s = inst.get_fmu_state().unwrap();
         let bytes = inst.serialize_fmu_state(&s).unwrap();
-        assert_eq!(bytes.len(), follower_model::snapshot::serialized_size(), "cycle {i}");
+        assert_eq!(
+            bytes.len(),
+            follower_model::snapshot::serialized_size(),
+            "cycle {i}"
+        );
     };
     for i in 0..500.min(cycles) {
         cycle(i);

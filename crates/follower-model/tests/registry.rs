@@ -31,7 +31,8 @@ struct Resources {
 fn resources() -> Resources {
     let dir = tempfile::tempdir().expect("temp dir");
     let text = follower_model::startfile::format(&follower_model::model::Model::default());
-    std::fs::write(dir.path().join(follower_model::startfile::FILE_NAME), text).expect("write start values");
+    std::fs::write(dir.path().join(follower_model::startfile::FILE_NAME), text)
+        .expect("write start values");
     let uri = CString::new(format!("file://{}", dir.path().display())).expect("no NUL in path");
     Resources { _dir: dir, uri }
 }
