@@ -4,22 +4,12 @@
 //! runs inside `catch_unwind` (no panic crosses the C boundary; a caught panic puts the instance
 //! in its Fatal mode), and the pointer arguments are read as FMI describes them.
 
-use crate::log::{Log, LogCategory};
+pub use crate::hosted::Hosted;
+use crate::log::LogCategory;
 use crate::registry;
 use crate::types::{Component, ERROR, FATAL, Status};
 use std::ffi::{CStr, c_char};
 use std::panic::{AssertUnwindSafe, catch_unwind};
-
-/// An instance of a layer's state machine (`fmi2cs`'s [`crate::instance::Instance`], `fmi3cs`'s
-/// own): what the boundary needs of it.
-pub trait Hosted: 'static {
-    /// Whether `function` may be called in the current mode; logs the illegal call if not.
-    fn allowed(&self, function: &str, mask: u32) -> bool;
-    /// The instance's logger.
-    fn log(&self) -> &Log;
-    /// Moves to the layer's mode Fatal (after a caught panic).
-    fn set_fatal(&mut self);
-}
 
 /// Runs `body` on the instance `I` behind `c` if it is live and `function` is allowed in its
 /// mode. A handle that is not live (null, freed, foreign, random, another type) gets fmiError and

@@ -93,7 +93,7 @@ pub struct Instance<M: Model> {
     states: States<M::State>,
 }
 
-impl<M: Model> crate::boundary::Hosted for Instance<M> {
+impl<M: Model> crate::hosted::Hosted for Instance<M> {
     fn allowed(&self, function: &str, mask: u32) -> bool {
         Instance::allowed(self, function, mask)
     }

@@ -22,6 +22,7 @@
 
 pub mod boundary;
 pub mod exports;
+pub mod hosted;
 pub mod instance;
 pub mod log;
 pub mod model;

@@ -3,8 +3,8 @@
 //! and the variable table with units and start values.
 
 use crate::description::{DEFAULT_STEP_SIZE, DEFAULT_STOP_TIME, MODEL_IDENTIFIER, number};
+use crate::fmi_version::FmiVersion;
 use crate::model::Model;
-use crate::pack::FmiVersion;
 use crate::vars::SCALARS;
 
 /// The page's introduction (trusted HTML); `{id}`, `{stop}`, `{step}` and the version's names

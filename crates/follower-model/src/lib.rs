@@ -23,6 +23,8 @@
 pub mod description;
 #[cfg(feature = "pack")]
 pub mod docs;
+#[cfg(feature = "pack")]
+mod fmi_version;
 pub mod follower;
 pub use formation_law as law;
 pub mod model;

@@ -17,24 +17,9 @@ use crate::model::Model;
 pub use fmi_pack::ArchiveError;
 use std::path::{Path, PathBuf};
 
-/// The FMI version of an FMU.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum FmiVersion {
-    /// FMI 2.0 co-simulation.
-    V2,
-    /// FMI 3.0 co-simulation.
-    V3,
-}
+pub use crate::fmi_version::FmiVersion;
 
 impl FmiVersion {
-    /// `fmiVersion` in the model description.
-    pub const fn name(self) -> &'static str {
-        match self {
-            FmiVersion::V2 => "2.0",
-            FmiVersion::V3 => "3.0",
-        }
-    }
-
     /// The version of `--fmi 2|3`.
     pub fn from_arg(s: &str) -> Result<FmiVersion, PackError> {
         match s {
