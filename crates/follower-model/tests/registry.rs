@@ -190,7 +190,7 @@ fn a_state_of_another_instance_is_rejected() {
     }
 }
 
-/// Found by tests/call_sequences.rs: a finite step whose end overflows f64 (h = f64::MAX, or
+/// Found by tests/call_sequences (main.rs): a finite step whose end overflows f64 (h = f64::MAX, or
 /// 1e300 from there) made the FMU's time infinite, after which no step, serialized state or
 /// d(t) was usable. Such a step is now an error that moves the instance to mode Error.
 #[test]
@@ -211,7 +211,7 @@ fn a_step_that_overflows_the_time_is_rejected() {
     }
 }
 
-/// Found by tests/call_sequences.rs: with rel_y = 1e300 and K[2,2] = 1e300 (each accepted: they
+/// Found by tests/call_sequences (main.rs): with rel_y = 1e300 and K[2,2] = 1e300 (each accepted: they
 /// are finite) the law overflows and `a` came back as NaN with fmi2OK. Such a read is now
 /// fmi2Error naming the output, and nothing else changes (the inputs stay readable).
 #[test]

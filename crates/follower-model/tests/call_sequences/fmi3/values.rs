@@ -173,7 +173,7 @@ impl World<'_> {
             Ok(_) if n != total => ERROR,
             Ok(m) => {
                 // `limited` is the law's; `envelope_flags` the monitor's (not modelled here:
-                // only its range is checked; tests/fmi3.rs checks its bits).
+                // only its range is checked; tests/fmi3 checks its bits).
                 let bits = crate_model(&m.now).outputs().active.bits();
                 let want = |&v: &u32| (v == Vr::Limited.raw()).then_some(bits);
                 expected = Some(vrs.iter().map(want).collect::<Vec<_>>());
