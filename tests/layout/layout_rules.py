@@ -11,7 +11,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 CRATES = ROOT / "crates"
 MAX_LINES = 800
 
-_PATH = re.compile(r"\b(crate|super)((?:::[A-Za-z_][A-Za-z0-9_]*)+)")
+_PATH = re.compile(r"(?<!\$)\b(crate|super)((?:::[A-Za-z_][A-Za-z0-9_]*)+)")
 
 
 def members() -> list[pathlib.Path]:
@@ -49,17 +49,43 @@ def _strip_tests(text: str) -> str:
     return text if i < 0 else text[:i]
 
 
+def _inline_modules_as_self(text: str) -> str:
+    """`super::` inside an inline `mod name { ... }` names the file's own module: written as
+    `self::` so that it is no edge."""
+    out, i = [], 0
+    for m in re.finditer(r"\bmod\s+\w+\s*\{", text):
+        if m.start() < i:
+            continue
+        depth, j = 0, m.end() - 1
+        while j < len(text):
+            depth += {"{": 1, "}": -1}.get(text[j], 0)
+            if depth == 0:
+                break
+            j += 1
+        out.append(text[i : m.end()])
+        out.append(text[m.end() : j].replace("super::", "self::"))
+        i = j
+    out.append(text[i:])
+    return "".join(out)
+
+
 def module_graph(member: pathlib.Path) -> dict[tuple[str, ...], set[tuple[str, ...]]]:
     """The edges module -> module of a crate's `src/`: every `crate::a::b` or `super::x` path,
-    resolved to the longest module it names (a module's own submodules do not count)."""
+    resolved to the longest module it names."""
     src = member / "src"
-    files = [f for f in rust_files(src) if "bin" not in f.relative_to(src).parts]
+    # The library's modules (a binary beside it, src/main.rs or src/bin/, is a crate of its own).
+    files = [
+        f
+        for f in rust_files(src)
+        if "bin" not in f.relative_to(src).parts
+        and not (f == src / "main.rs" and (src / "lib.rs").exists())
+    ]
     mods = {_module_of(src, f): f for f in files}
     graph: dict[tuple[str, ...], set[tuple[str, ...]]] = {m: set() for m in mods}
     for mod, f in mods.items():
-        text = _strip_tests(_strip_comments(f.read_text()))
+        text = _inline_modules_as_self(_strip_tests(_strip_comments(f.read_text())))
         # `use crate::{a, b::c}` groups: expand the first level.
-        for base, group in re.findall(r"\b(crate|super)::\{([^}]*)\}", text):
+        for base, group in re.findall(r"(?<!\$)\b(crate|super)::\{([^}]*)\}", text):
             for item in group.split(","):
                 item = item.strip().split(" as ")[0]
                 if item:
@@ -75,7 +101,7 @@ def module_graph(member: pathlib.Path) -> dict[tuple[str, ...], set[tuple[str, .
                     target = target + (n,)
                 else:
                     break
-            if target != mod and target != () and target[: len(mod)] != mod and mod[: len(target)] != target:
+            if target != mod:
                 graph[mod].add(target)
     return graph
 

@@ -111,6 +111,8 @@ def test_the_rules_fail_on_a_tree_that_breaks_them(tmp_path):
     )
     graph = rules.module_graph(member)
     assert rules.circles(graph) == [["a", "b", "c"]]
-    assert graph[("e",)] == set() and graph[("e", "inner")] == set()
+    # A child naming its parent is an edge (e::inner -> e), its parent naming it by `self::` or
+    # in its tests is none: no circle.
+    assert graph[("e",)] == set() and graph[("e", "inner")] == {("e",)}
     (member / "src" / "d.rs").write_text("x\n" * (rules.MAX_LINES + 1))
     assert _long_files(member) == ["demo/src/d.rs: 801 lines"]
