@@ -1,6 +1,6 @@
 //! `cargo bench -p follower-model`: the pure law alone, the envelope's monitor alone (one commit, as each
 //! doStep makes), and one control cycle through the `fmi` crate on the packed FMU (set the 6
-//! inputs, doStep, get the 2 commands), as physics-sim runs it, without and with a certificate
+//! inputs, doStep, get the 2 commands), as the testbench runs it, without and with a certificate
 //! (then also reading `in_envelope` and `envelope_flags`). The monitor's share of a cycle is
 //! `envelope/commit` over `fmi/cycle` (docs/fmu.md).
 

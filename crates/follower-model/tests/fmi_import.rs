@@ -1,4 +1,4 @@
-//! The packed FMU loaded through the `fmi` crate (the importer physics-sim uses) against the
+//! The packed FMU loaded through the `fmi` crate (the importer the testbench uses) against the
 //! pure law, plus isolation, FMU-state and lifetime properties of the binary.
 
 mod common;
@@ -173,7 +173,7 @@ fn model_description_agrees_with_the_table() {
             }
             (elem, ty) => panic!("{}: element {elem:?}, table says {ty:?}", v.name),
         }
-        // Found by name, as physics-sim does.
+        // Found by name, as the testbench does.
         let by_name = md.model_variable_by_name(v.name).expect("by name");
         assert_eq!(by_name.value_reference, v.vr.raw());
     }

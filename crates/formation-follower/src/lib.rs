@@ -5,10 +5,10 @@
 //! `binaries/linux64/FormationFollower.so` (FMI 2.0) and
 //! `binaries/x86_64-linux/FormationFollower.so` (FMI 3.0; the modelIdentifier).
 //!
-//! The model, its variable table and the packer live in the rlib `fmu`; the model-independent FMI
+//! The model, its variable table and the packer live in the rlib `follower-model`; the model-independent FMI
 //! layers (state machines, allowed-call masks, registry of live instances, logging, FMU states,
 //! `catch_unwind` at every export) live in `fmi2cs` and `fmi3cs`. Keeping the exports in their own cdylib means
-//! a crate that links `fmu` (designer, physics-sim, the world FMU's cdylib) gets no `fmi2*` or
+//! a crate that links `follower-model` (the designer) gets no `fmi2*` or
 //! `fmi3*` symbol.
 //!
 //! `crates/follower-model/tests` compile this same file into their test binaries (`#[path]`) to call the exported

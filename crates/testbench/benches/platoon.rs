@@ -30,7 +30,7 @@ fn scenario(n: usize) -> Scenario {
 
 fn loop_cost(c: &mut Criterion) {
     let fmu = fmu();
-    let dir = std::env::temp_dir().join(format!("physics-sim-bench-{}", std::process::id()));
+    let dir = std::env::temp_dir().join(format!("testbench-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("scratch dir");
     let mut g = c.benchmark_group("testbench_1s");
     g.sample_size(10).measurement_time(Duration::from_secs(10));

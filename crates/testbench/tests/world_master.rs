@@ -1,4 +1,4 @@
-//! The world FMU of models/example2.toml driven through the `fmi` crate (as physics-sim's
+//! The world FMU of models/example2.toml driven through the `fmi` crate (as the testbench's
 //! `FmiController` drives the controller FMU): a master loop of the world and one
 //! FormationFollower per robot reproduces `testbench run` bit for bit on both plants, steps of
 //! whole multiples of h are taken and others refused, and the FMU state restores exactly.
