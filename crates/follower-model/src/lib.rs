@@ -27,6 +27,7 @@ pub mod docs;
 mod fmi_version;
 pub mod follower;
 pub use formation_law as law;
+pub mod locate;
 pub mod model;
 #[cfg(feature = "pack")]
 pub mod pack;

@@ -63,22 +63,10 @@ pub fn missing_fmu(fmu: &std::path::Path) -> SimError {
     )
 }
 
-/// The packed FMU: `target/fmu/FormationFollower.fmu` under the working directory, else beside
-/// the executable's target folder.
+/// The packed FMU when no `--fmu` is given: follower-model's one lookup
+/// ([`follower_model::locate::default_fmu`]).
 pub fn default_fmu() -> PathBuf {
-    let here = PathBuf::from("target/fmu/FormationFollower.fmu");
-    if here.is_file() {
-        return here;
-    }
-    std::env::current_exe()
-        .ok()
-        .and_then(|exe| {
-            exe.parent()
-                .and_then(Path::parent)
-                .map(|t| t.join("fmu/FormationFollower.fmu"))
-        })
-        .filter(|p| p.is_file())
-        .unwrap_or(here)
+    follower_model::locate::default_fmu()
 }
 
 /// One controller instance.

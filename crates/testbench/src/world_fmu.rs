@@ -118,27 +118,17 @@ pub fn model_description(sc: &Scenario) -> String {
     fmi_pack::model_description(&info, |vr| start_value(sc, vr))
 }
 
-/// The default world library, as [`crate::controller::default_fmu`] finds the FMU: the stripped
-/// `target/fmu/libformation_world.so` that `make world` writes (2 MB), under the working
-/// directory or beside the executable's target folder; else the cargo build's
-/// `libformation_world.so` beside the executable (with its debug info, about 19 MB).
+/// The default world library: the stripped `target/fmu/libformation_world.so` that `make world`
+/// writes (4 MB), found as the FMU is ([`follower_model::locate::artifact`]); else the cargo
+/// build's `libformation_world.so` beside the executable (with its debug info, about 40 MB).
 pub fn default_library() -> PathBuf {
     const LIB: &str = "libformation_world.so";
-    let here = Path::new("target/fmu").join(LIB);
-    if here.is_file() {
-        return here;
-    }
-    let exe_dir = std::env::current_exe()
-        .ok()
-        .and_then(|exe| exe.parent().map(Path::to_path_buf));
-    let stripped = exe_dir
-        .as_deref()
-        .and_then(Path::parent)
-        .map(|t| t.join("fmu").join(LIB))
-        .filter(|p| p.is_file());
-    stripped
-        .or_else(|| exe_dir.map(|d| d.join(LIB)))
-        .unwrap_or_else(|| PathBuf::from(LIB))
+    follower_model::locate::artifact(LIB).unwrap_or_else(|| {
+        std::env::current_exe()
+            .ok()
+            .and_then(|exe| exe.parent().map(|d| d.join(LIB)))
+            .unwrap_or_else(|| PathBuf::from(LIB))
+    })
 }
 
 /// Writes the world FMU of the scenario file `scenario` to `out` with the cdylib `lib`: `out`
