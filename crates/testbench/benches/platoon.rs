@@ -8,7 +8,7 @@ use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_m
 use formation_sim::Scenario;
 use std::path::PathBuf;
 use std::time::Duration;
-use testbench::bench::platoon_toml;
+use testbench::bench::{example2_for, platoon_toml};
 use testbench::{ControllerKind, RunOptions, run};
 
 fn fmu() -> PathBuf {
@@ -18,11 +18,7 @@ fn fmu() -> PathBuf {
 fn scenario(n: usize) -> Scenario {
     let models = formation_testkit::root().join("models");
     if n == 3 {
-        let text = std::fs::read_to_string(models.join("example2.toml"))
-            .expect("models/example2.toml")
-            .replace("duration = 60.0", "duration = 1.0")
-            .replace("steady_from = 30.0", "");
-        Scenario::from_toml_str(&text, "example2.toml", &models).expect("example2")
+        example2_for(&models, 1.0).expect("example2")
     } else {
         Scenario::from_toml_str(&platoon_toml(n, 1.0), "platoon", &models).expect("platoon")
     }

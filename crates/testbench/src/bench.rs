@@ -141,15 +141,7 @@ pub fn table(fmu: &Path, sizes: &[usize], duration: f64) -> Result<Vec<BenchRow>
     let mut rows = Vec::new();
     for &n in sizes {
         let (sc, label) = if n == 3 {
-            let text = std::fs::read_to_string(models.join("example2.toml"))
-                .map_err(|e| SimError::parse("models/example2.toml", "", e))?;
-            let text = text
-                .replace("duration = 60.0", &format!("duration = {duration:?}"))
-                .replace("steady_from = 30.0", "");
-            (
-                Scenario::from_toml_str(&text, "models/example2.toml", &models)?,
-                "Example 2".to_string(),
-            )
+            (example2_for(&models, duration)?, "Example 2".to_string())
         } else {
             (
                 Scenario::from_toml_str(&platoon_toml(n, duration), "platoon", &models)?,
@@ -159,6 +151,20 @@ pub fn table(fmu: &Path, sizes: &[usize], duration: f64) -> Result<Vec<BenchRow>
         rows.push(measure(fmu, &sc, &label)?);
     }
     Ok(rows)
+}
+
+/// Example 2 (`models/example2.toml` in `models`) lasting `duration` s: its table with
+/// `duration` set and `steady_from` removed (so the steady window is the default second half),
+/// validated by the loader like any scenario.
+pub fn example2_for(models: &Path, duration: f64) -> Result<Scenario, SimError> {
+    let file = models.join("example2.toml");
+    let name = file.display().to_string();
+    let text = std::fs::read_to_string(&file).map_err(|e| SimError::parse(&name, "", e))?;
+    let mut table: toml::Table =
+        toml::from_str(&text).map_err(|e| SimError::parse(&name, "", e))?;
+    table.insert("duration".into(), toml::Value::Float(duration));
+    table.remove("steady_from");
+    Scenario::from_toml_str(&table.to_string(), "models/example2.toml", models)
 }
 
 /// The table as Markdown (the README's format), with the per-robot cost relative to N = 10.
