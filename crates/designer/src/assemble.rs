@@ -6,11 +6,69 @@ use crate::error::DesignError;
 use crate::linalg::{block_diag2, rows};
 use crate::lmi::{Solved, Status};
 use crate::result::{Bounds, DesignResult, ResultMethod, SolverInfo};
-use crate::spec::{Convention, Method, Spec, Target};
+use crate::spec::{
+    BChoice, Convention, MethodSpec, MinBoundOptions, Spec, Target, Theorem1Options,
+    Theorem2Options,
+};
 use crate::symmetry::{self, Reduction};
-use crate::theorem2::{BoundData, InputLevel, PointBounds};
+use crate::theorem2::{BoundData, Budget, Dynamics, InputLevel, PointBounds};
 use crate::{theorem1, theorem2};
 use nalgebra::DMatrix;
+
+/// The Theorem 2 family of a spec: Theorem 2 or the minimum-bound design, with its options.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Family<'a> {
+    Theorem2(&'a Theorem2Options),
+    MinBound(&'a MinBoundOptions),
+}
+
+impl<'a> Family<'a> {
+    /// The family of `spec`; Theorem 1 has none (an error naming `method`).
+    pub fn of(spec: &'a Spec) -> Result<Family<'a>, DesignError> {
+        match &spec.design {
+            MethodSpec::Theorem2(o) => Ok(Family::Theorem2(o)),
+            MethodSpec::MinBound(o) => Ok(Family::MinBound(o)),
+            MethodSpec::Theorem1(_) => Err(DesignError::InvalidValue {
+                origin: spec.origin.clone(),
+                key: "method".to_string(),
+                value: "\"theorem1\"".to_string(),
+                reason: "a Theorem 2 solve needs method \"theorem2\" or \"min-bound\"".to_string(),
+            }),
+        }
+    }
+
+    /// Theorem 2's b.
+    pub fn b(self) -> BChoice {
+        match self {
+            Family::Theorem2(o) => o.b,
+            Family::MinBound(o) => o.b,
+        }
+    }
+
+    /// Theorem 2's input bound `theorem2.u_max`.
+    fn input_bound(self) -> Option<f64> {
+        match self {
+            Family::Theorem2(o) => o.u_max,
+            Family::MinBound(o) => o.u_max,
+        }
+    }
+
+    /// eps0_cap of the velocity cap of (28b).
+    fn eps0_cap(self) -> f64 {
+        match self {
+            Family::Theorem2(o) => o.eps0_cap,
+            Family::MinBound(o) => o.eps0_cap,
+        }
+    }
+}
+
+/// A Theorem 1 solution: K = S R^-1 with the R, S and delta of (14).
+struct Solution {
+    k: DMatrix<f64>,
+    r: DMatrix<f64>,
+    s: DMatrix<f64>,
+    delta: f64,
+}
 
 /// The (A, B) the programs are solved on: per axis when the spec allows the reduction.
 pub(crate) struct Axes {
@@ -130,15 +188,18 @@ fn axes_note(axes: &Axes) -> String {
     }
 }
 
-/// Theorem 1 design: max delta with R >= I and the gain budget.
-pub(crate) fn theorem1_design(spec: &Spec) -> Result<DesignResult, DesignError> {
+/// Theorem 1 design: max delta with R >= I and the gain budget (`options`, the spec's).
+pub(crate) fn theorem1_design(
+    spec: &Spec,
+    options: &Theorem1Options,
+) -> Result<DesignResult, DesignError> {
     let axes = Axes::of(spec);
     let pt = theorem1::design(
         &axes.a,
         &axes.b,
         spec.alpha,
-        spec.s_max,
-        spec.u_max,
+        options.s_max,
+        options.u_max,
         &spec.solver,
     )?;
     let (r, s) = (axes.lift(&pt.r), axes.lift(&pt.s));
@@ -147,21 +208,24 @@ pub(crate) fn theorem1_design(spec: &Spec) -> Result<DesignResult, DesignError> 
         "normalisation R >= I".to_string(),
         format!(
             "gain budget ||S||_2 <= s_max = {}",
-            spec.s_max.map_or("none".into(), |v| v.to_string())
+            options.s_max.map_or("none".into(), |v| v.to_string())
         ),
     ];
-    if let Some(u) = spec.u_max {
+    if let Some(u) = options.u_max {
         assumptions.push(format!(
             "input bound on the invariant ellipsoid: [[R, S^T], [S, u_max^2 I]] >= 0, u_max = {u}"
         ));
     }
+    let solution = Solution {
+        k,
+        r,
+        s,
+        delta: pt.delta,
+    };
     theorem1_result(
         spec,
         ResultMethod::Theorem1,
-        &k,
-        r,
-        s,
-        pt.delta,
+        solution,
         &[&pt.solved],
         assumptions,
         &axes,
@@ -212,34 +276,33 @@ pub(crate) fn theorem1_certify(spec: &Spec, k: &DMatrix<f64>) -> Result<DesignRe
             .to_string(),
         "r is an infimum over strict LMIs: the margin inflates it slightly".to_string(),
     ];
+    let solution = Solution {
+        k: k.clone(),
+        r,
+        s,
+        delta: pt.delta,
+    };
     theorem1_result(
         spec,
         ResultMethod::CertifyTheorem1,
-        k,
-        r,
-        s,
-        pt.delta,
+        solution,
         &[&pt.solved],
         assumptions,
         &axes,
     )
 }
 
-#[allow(
-    clippy::too_many_arguments,
-    reason = "the parts of one Theorem 1 result (method, K, R, S, delta, the solves, assumptions, axes) that its two callers produce differently"
-)]
+/// The result of a Theorem 1 solution: its certificate re-checked in f64 and the radius r of (15).
 fn theorem1_result(
     spec: &Spec,
     method: ResultMethod,
-    k: &DMatrix<f64>,
-    r: DMatrix<f64>,
-    s: DMatrix<f64>,
-    delta: f64,
+    solution: Solution,
     solved: &[&Solved],
     mut assumptions: Vec<String>,
     axes: &Axes,
 ) -> Result<DesignResult, DesignError> {
+    let Solution { k, r, s, delta } = solution;
+    let k = &k;
     let xi = spec.xi();
     let checks = vec![
         Check::new(
@@ -336,18 +399,20 @@ fn check_certifiable(spec: &Spec, b: f64, k: &DMatrix<f64>) -> Result<(), Design
 /// S = K R passes its f64 re-check there (the full certificate follows on the lifted point).
 fn with_input(
     spec: &Spec,
-    (a, b): (&DMatrix<f64>, &DMatrix<f64>),
+    family: Family,
+    dynamics: Dynamics,
     data: &BoundData,
     what: &str,
     solve: impl Fn(Option<InputLevel>) -> Result<theorem2::Point, DesignError>,
 ) -> Result<theorem2::Point, DesignError> {
+    let Dynamics { a, b, alpha } = dynamics;
     let sound = |pt: &theorem2::Point| {
         gain(&pt.r, &pt.s).is_ok_and(|k| {
-            let m = lmi29(a, b, &k, &pt.r, spec.alpha, pt.delta, data.b);
+            let m = lmi29(a, b, &k, &pt.r, alpha, pt.delta, data.b);
             crate::linalg::max_eigenvalue_sym(&m) < -certificate::rounding_floor(&m)
         })
     };
-    match spec.theorem2_u_max {
+    match family.input_bound() {
         None => solve(None),
         Some(u) => theorem2::with_input_bound(u, data, spec.solver.margin, what, solve, sound),
     }
@@ -356,57 +421,40 @@ fn with_input(
 /// Theorem 2's design or the minimum-bound design at b, on the axes of the spec.
 fn theorem2_design_point(
     spec: &Spec,
+    family: Family,
     axes: &Axes,
     data: &BoundData,
 ) -> Result<theorem2::Point, DesignError> {
-    match spec.method {
-        Method::MinBound => {
-            let s_max = spec
-                .min_bound_s_max
-                .ok_or_else(|| DesignError::InvalidValue {
-                    origin: spec.origin.clone(),
-                    key: "min_bound.s_max".to_string(),
-                    value: "(absent)".to_string(),
-                    reason: "the minimum-bound design is ill-conditioned without a gain budget \
+    let dynamics = Dynamics {
+        a: &axes.a,
+        b: &axes.b,
+        alpha: spec.alpha,
+    };
+    match family {
+        Family::MinBound(o) => {
+            let s_max = o.s_max.ok_or_else(|| DesignError::InvalidValue {
+                origin: spec.origin.clone(),
+                key: "min_bound.s_max".to_string(),
+                value: "(absent)".to_string(),
+                reason: "the minimum-bound design is ill-conditioned without a gain budget \
                          (docs/paper.md): give [min_bound] s_max"
-                        .to_string(),
-                })?;
+                    .to_string(),
+            })?;
             let what = format!("minimum-bound design at b = {}", data.b);
-            with_input(spec, (&axes.a, &axes.b), data, &what, |il| {
-                theorem2::min_bound(
-                    &axes.a,
-                    &axes.b,
-                    spec.alpha,
-                    data,
-                    s_max,
-                    spec.eps0_cap,
-                    &spec.solver,
-                    il,
-                )
+            let budget = Budget {
+                s_max,
+                eps0_cap: o.eps0_cap,
+            };
+            with_input(spec, family, dynamics, data, &what, |il| {
+                theorem2::min_bound(dynamics, data, budget, &spec.solver, il)
             })
         }
-        Method::Theorem2 => {
+        Family::Theorem2(o) => {
             let what = format!("Theorem 2 at b = {}", data.b);
-            with_input(spec, (&axes.a, &axes.b), data, &what, |il| {
-                theorem2::design(
-                    &axes.a,
-                    &axes.b,
-                    spec.alpha,
-                    data.b,
-                    spec.omega,
-                    spec.eps0_cap,
-                    spec.target,
-                    &spec.solver,
-                    il.map(|il| (data, il)),
-                )
+            with_input(spec, family, dynamics, data, &what, |il| {
+                theorem2::design(dynamics, data.b, o, &spec.solver, il.map(|il| (data, il)))
             })
         }
-        Method::Theorem1 => Err(DesignError::InvalidValue {
-            origin: spec.origin.clone(),
-            key: "method".to_string(),
-            value: "\"theorem1\"".to_string(),
-            reason: "a Theorem 2 solve needs method \"theorem2\" or \"min-bound\"".to_string(),
-        }),
     }
 }
 
@@ -417,6 +465,7 @@ pub(crate) fn theorem2_point(
     b: f64,
     k: Option<&DMatrix<f64>>,
 ) -> Result<(theorem2::Point, PointBounds, bool), DesignError> {
+    let family = Family::of(spec)?;
     let axes = Axes::of(spec);
     let data = bound_data(spec, b);
     let (mut pt, reduced) = match k {
@@ -427,12 +476,20 @@ pub(crate) fn theorem2_point(
                 Some(k1) => (&axes.a, &axes.b, k1, axes.reduced()),
                 None => (&spec.a, &spec.b, k.clone(), false),
             };
-            let pt = with_input(spec, (a, bb), &data, &what, |il| {
-                theorem2::certify(a, bb, &k, spec.alpha, &data, &spec.solver, il)
+            let dynamics = Dynamics {
+                a,
+                b: bb,
+                alpha: spec.alpha,
+            };
+            let pt = with_input(spec, family, dynamics, &data, &what, |il| {
+                theorem2::certify(dynamics, &k, &data, &spec.solver, il)
             })?;
             (pt, reduced)
         }
-        None => (theorem2_design_point(spec, &axes, &data)?, axes.reduced()),
+        None => (
+            theorem2_design_point(spec, family, &axes, &data)?,
+            axes.reduced(),
+        ),
     };
     if reduced {
         pt.r = axes.lift(&pt.r);
@@ -444,29 +501,39 @@ pub(crate) fn theorem2_point(
 
 /// What a Theorem 2-family result is: its method, the level of its strict inequalities and the
 /// velocity cap 1/eps0_cap of R_r (None: certify, where gamma1 = 1 caps R_pp instead).
-fn theorem2_kind(spec: &Spec, certify: bool) -> (ResultMethod, f64, Option<f64>) {
-    let cap = 1.0 / spec.eps0_cap;
-    match (certify, spec.method) {
+fn theorem2_kind(spec: &Spec, family: Family, certify: bool) -> (ResultMethod, f64, Option<f64>) {
+    let cap = 1.0 / family.eps0_cap();
+    match (certify, family) {
         (true, _) => (ResultMethod::CertifyTheorem2, spec.solver.margin, None),
-        (false, Method::MinBound) => (ResultMethod::MinBound, spec.solver.margin, Some(cap)),
-        (false, Method::Theorem2 | Method::Theorem1) => (
+        (false, Family::MinBound(_)) => (ResultMethod::MinBound, spec.solver.margin, Some(cap)),
+        (false, Family::Theorem2(o)) => (
             ResultMethod::Theorem2,
-            spec.solver.margin / spec.eps0_cap,
+            spec.solver.margin / o.eps0_cap,
             Some(cap),
         ),
     }
 }
 
+/// How a Theorem 2-family point is re-checked: the level of its strict inequalities, the
+/// velocity cap 1/eps0_cap of R_r (None: certify, where gamma1 = 1 caps R_pp instead) and which
+/// error gamma1 of R_r bounds (28b, or Remark 5's R_r).
+#[derive(Debug, Clone, Copy)]
+struct Checked {
+    level: f64,
+    cap: Option<f64>,
+    target: Target,
+}
+
 /// The inequalities of Theorem 2 re-assembled at the point: (29), (28a), (28b), the scalars.
 fn theorem2_checks(
     spec: &Spec,
+    family: Family,
     b: f64,
     k: &DMatrix<f64>,
     pt: &theorem2::Point,
-    target: Target,
-    level: f64,
-    cap: Option<f64>,
+    checked: Checked,
 ) -> Vec<Check> {
+    let Checked { level, cap, target } = checked;
     let (n, m) = (spec.n(), spec.m());
     let p = n - m;
     let r_l = block_diag2(pt.beta1, pt.beta2, p, n);
@@ -481,7 +548,7 @@ fn theorem2_checks(
     match cap {
         Some(cap) => checks.push(Check::new(
             "R < R_r (28b)",
-            &pt.r - target.r_r(pt.gamma1, cap, p, n),
+            &pt.r - theorem2::r_r(target, pt.gamma1, cap, p, n),
             level,
         )),
         None => {
@@ -493,7 +560,7 @@ fn theorem2_checks(
             ));
         }
     }
-    if let Some(u) = spec.theorem2_u_max {
+    if let Some(u) = family.input_bound() {
         // sup ||K e|| <= u_max on {e^T R^-1 e <= c}: c K R K^T < u_max^2 I, with c of this point.
         let c = bound_data(spec, b).level(pt);
         let n_u = k.nrows();
@@ -515,7 +582,13 @@ fn theorem2_checks(
 }
 
 /// The assumptions behind a Theorem 2-family result, in words.
-fn theorem2_assumptions(spec: &Spec, b: f64, method: ResultMethod, reduced: bool) -> Vec<String> {
+fn theorem2_assumptions(
+    spec: &Spec,
+    family: Family,
+    b: f64,
+    certify: bool,
+    reduced: bool,
+) -> Vec<String> {
     let noise = spec.noise.expect("validated: Theorem 2 specs have [noise]");
     let convention = match noise.convention {
         Convention::Norm2 => {
@@ -538,19 +611,17 @@ fn theorem2_assumptions(spec: &Spec, b: f64, method: ResultMethod, reduced: bool
         ),
         "e_p_bar of (38) bounds lim ||e_p||; e_v_bar = sqrt(lambda_max(R_vv) c), Remark 5 with xi, for the same R".to_string(),
     ];
-    assumptions.push(match method {
-        ResultMethod::CertifyTheorem2 => {
-            "K fixed; gamma1 = 1 (homogeneous); smallest e_p_bar of (38)".to_string()
-        }
-        ResultMethod::MinBound => format!(
+    assumptions.push(match (certify, family) {
+        (true, _) => "K fixed; gamma1 = 1 (homogeneous); smallest e_p_bar of (38)".to_string(),
+        (false, Family::MinBound(o)) => format!(
             "minimum-bound design: gamma1 = 1, gain budget ||S||_2 <= {}, velocity cap R_vv < {} I",
-            spec.min_bound_s_max.unwrap_or(f64::NAN),
-            1.0 / spec.eps0_cap
+            o.s_max.unwrap_or(f64::NAN),
+            1.0 / o.eps0_cap
         ),
-        ResultMethod::Theorem2 | ResultMethod::Theorem1 | ResultMethod::CertifyTheorem1 => format!(
+        (false, Family::Theorem2(o)) => format!(
             "Omega = {:?}, velocity cap 1/eps0_cap = {}",
-            spec.omega,
-            1.0 / spec.eps0_cap
+            o.omega,
+            1.0 / o.eps0_cap
         ),
     });
     assumptions.push(if reduced {
@@ -575,25 +646,25 @@ pub(crate) fn theorem2_result(
         Some(k) => k.clone(),
         None => gain(&pt.r, &pt.s)?,
     };
-    let (method, level, cap) = theorem2_kind(spec, k_given.is_some());
+    let family = Family::of(spec)?;
+    let certify = k_given.is_some();
+    let (method, level, cap) = theorem2_kind(spec, family, certify);
     // Remark 5's R_r applies to the Theorem 2 design only; certify and min-bound bound ||e_p||.
-    let target = match method {
-        ResultMethod::Theorem2 => spec.target,
-        ResultMethod::Theorem1
-        | ResultMethod::MinBound
-        | ResultMethod::CertifyTheorem1
-        | ResultMethod::CertifyTheorem2 => Target::Position,
+    let target = match (certify, family) {
+        (false, Family::Theorem2(o)) => o.target,
+        (true, _) | (false, Family::MinBound(_)) => Target::Position,
     };
     let (e_p_bar, e_v_bar) = match target {
         Target::Position => (bounds.gamma1_bound, bounds.e_v_a_posteriori),
         Target::Velocity => (bounds.e_p_a_posteriori, bounds.gamma1_bound),
     };
-    let checks = theorem2_checks(spec, b, &k, pt, target, level, cap);
+    let checked = Checked { level, cap, target };
+    let checks = theorem2_checks(spec, family, b, &k, pt, checked);
     let (certificate, eigs) =
         certificate::certify(checks, &spec.a, &spec.b, &k, spec.control_period)?;
     let noise = spec.noise.expect("validated: Theorem 2 specs have [noise]");
-    let mut assumptions = theorem2_assumptions(spec, b, method, reduced);
-    if let Some(u) = spec.theorem2_u_max {
+    let mut assumptions = theorem2_assumptions(spec, family, b, certify, reduced);
+    if let Some(u) = family.input_bound() {
         assumptions.push(format!(
             "input bound theorem2.u_max = {u}: ||K e|| <= u_max on the certified set              {{e^T R^-1 e <= c}} (sup = sqrt(c lambda_max(K R K^T)), bounds.u_bar), imposed as              c <= c0 and [[R, S^T], [S, (u_max^2 / c0) I]] >= 0 at a searched level c0; the              noise adds ||K delta|| to the command u = K (e + delta)"
         ));
@@ -617,7 +688,7 @@ pub(crate) fn theorem2_result(
             e_p_bar_a_posteriori: Some(bounds.e_p_a_posteriori),
             e_v_bar_a_posteriori: Some(bounds.e_v_a_posteriori),
             level: Some(bounds.level),
-            u_bar: spec.theorem2_u_max.map(|_| {
+            u_bar: family.input_bound().map(|_| {
                 (bounds.level * crate::linalg::max_eigenvalue_sym(&(&k * &pt.r * k.transpose())))
                     .sqrt()
             }),

@@ -77,7 +77,7 @@ fn link_design(spec: &Spec, body: &Body) -> Result<(DesignResult, ActuatorCheck)
         let c = actuators::check(spec, &from_rows(&res.k), body, None)?;
         Ok((res, c))
     };
-    match spec.b_choice {
+    match spec.design.b() {
         Some(crate::spec::BChoice::Range { from, to, points }) => {
             let sweep = crate::sweep_b(spec, from, to, points)?;
             let mut best: Option<(f64, f64)> = None; // (u bound, b)
@@ -100,7 +100,9 @@ fn link_design(spec: &Spec, body: &Body) -> Result<(DesignResult, ActuatorCheck)
                 reason: "no b of the range has a sampled-loop figure".into(),
             })?;
             let mut one = spec.clone();
-            one.b_choice = Some(crate::spec::BChoice::One(b));
+            if let Some(slot) = one.design.b_mut() {
+                *slot = crate::spec::BChoice::One(b);
+            }
             at(crate::design(&one)?)
         }
         _ => at(crate::design(spec)?),
@@ -113,8 +115,10 @@ fn link_design(spec: &Spec, body: &Body) -> Result<(DesignResult, ActuatorCheck)
 fn link_spec(spec: &Spec, rho: f64) -> Spec {
     let mut link_spec = spec.clone();
     link_spec.rho = rho;
-    if link_spec.theorem2_u_max.is_none() {
-        link_spec.theorem2_u_max = spec.u_limit;
+    if let Some(u_max) = link_spec.design.input_bound_mut()
+        && u_max.is_none()
+    {
+        *u_max = spec.u_limit;
     }
     link_spec.body = None;
     link_spec.u_limit = None;
@@ -134,7 +138,7 @@ fn design_free(
         tau_max: None,
         ..*body
     };
-    let capped = spec.theorem2_u_max.is_none() && spec.u_limit.is_some();
+    let capped = spec.design.input_bound().is_none() && spec.u_limit.is_some();
     link_design(link_spec, &free).map_err(|e| {
         let why = match (&e, spec.u_limit) {
             (DesignError::InputBound { .. }, Some(cap)) if capped => format!(

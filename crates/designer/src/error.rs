@@ -161,6 +161,35 @@ impl DesignError {
     }
 }
 
+/// A spec, body or gains file error of formation-spec: the variant of the same name and text.
+impl From<formation_spec::SpecError> for DesignError {
+    fn from(e: formation_spec::SpecError) -> Self {
+        use formation_spec::SpecError;
+        match e {
+            SpecError::Read {
+                origin,
+                what,
+                source,
+            } => DesignError::Read {
+                origin,
+                what,
+                source,
+            },
+            SpecError::Toml { origin, source } => DesignError::Toml { origin, source },
+            SpecError::Json { origin, source } => DesignError::Json { origin, source },
+            SpecError::Parse { origin, message } => DesignError::Parse { origin, message },
+            SpecError::Invalid(e) => e.into(),
+        }
+    }
+}
+
+/// The same, boxed (the testbench keeps a designer error boxed in its sweep errors).
+impl From<formation_spec::SpecError> for Box<DesignError> {
+    fn from(e: formation_spec::SpecError) -> Self {
+        Box::new(e.into())
+    }
+}
+
 impl From<crate::check::Invalid> for DesignError {
     fn from(e: crate::check::Invalid) -> Self {
         DesignError::InvalidValue {

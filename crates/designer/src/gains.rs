@@ -1,112 +1,24 @@
-//! The gains file, read in one place for the designer and the testbench: the `K` of a designer
-//! result (`designer design SPEC -o gains.json`) or of any JSON object `{"K": [[...], ...]}`, as
-//! rows of u = K e (9).
+//! The gains file, read by formation-spec's one reader ([`formation_spec::gains`]) with the
+//! designer's error type: the `K` of a designer result (`designer design SPEC -o gains.json`) or
+//! of any JSON object `{"K": [[...], ...]}`, as the [`Gain`] of u = K e (9).
 
 use crate::error::DesignError;
-use nalgebra::DMatrix;
+use formation_spec::Gain;
 use std::path::Path;
 
 /// Reads `K` from a gains file; errors name the file and the key.
-pub fn read_gains(path: &Path) -> Result<DMatrix<f64>, DesignError> {
-    read_gains_file(path).map(|(k, _)| k)
+pub fn read_gains(path: &Path) -> Result<Gain, DesignError> {
+    Ok(formation_spec::gains::read_gains(path)?)
 }
 
 /// Reads a gains file once: its `K` and the whole JSON document (a designer result's bounds,
 /// for the FMU's documentation).
-pub fn read_gains_file(path: &Path) -> Result<(DMatrix<f64>, serde_json::Value), DesignError> {
-    let text = crate::input::read_input(path, "gains")?;
-    gains_and_json(&text, &path.display().to_string())
+pub fn read_gains_file(path: &Path) -> Result<(Gain, serde_json::Value), DesignError> {
+    Ok(formation_spec::gains::read_gains_file(path)?)
 }
 
-/// `K` from the text of a gains file; `origin` names it in errors. K must have at least one row,
-/// all rows of the same non-zero length (its shape against a spec is checked by `certify`).
-pub fn gains_from_json(text: &str, origin: &str) -> Result<DMatrix<f64>, DesignError> {
-    gains_and_json(text, origin).map(|(k, _)| k)
-}
-
-fn gains_and_json(
-    text: &str,
-    origin: &str,
-) -> Result<(DMatrix<f64>, serde_json::Value), DesignError> {
-    let v: serde_json::Value = serde_json::from_str(text).map_err(|source| DesignError::Json {
-        origin: origin.to_string(),
-        source,
-    })?;
-    let bad = |value: String, reason: String| DesignError::InvalidValue {
-        origin: origin.to_string(),
-        key: "K".to_string(),
-        value,
-        reason,
-    };
-    let Some(k) = v.get("K") else {
-        return Err(bad(
-            "(absent)".to_string(),
-            "no key `K` (the gain matrix as rows): a designer result or {\"K\": [[...], ...]}"
-                .to_string(),
-        ));
-    };
-    let short = || {
-        let t = k.to_string();
-        if t.chars().count() > 80 {
-            format!("{}...", t.chars().take(77).collect::<String>())
-        } else {
-            t
-        }
-    };
-    let rows: Vec<Vec<f64>> = serde_json::from_value(k.clone())
-        .map_err(|e| bad(short(), format!("must be an array of rows of numbers: {e}")))?;
-    if rows.is_empty()
-        || rows
-            .iter()
-            .any(|r| r.len() != rows[0].len() || r.is_empty())
-    {
-        return Err(bad(
-            short(),
-            "must have at least one row, all rows of the same non-zero length".to_string(),
-        ));
-    }
-    // Every entry inside the documented range of a gain (crate::ranges::GAIN_ENTRY).
-    let k = crate::check::Checker::<DesignError>::new(origin).matrix_in(
-        "K",
-        &rows,
-        Some(&crate::ranges::GAIN_ENTRY),
-    )?;
-    Ok((k, v))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn reads_k_and_names_the_file_and_key() {
-        let k = gains_from_json(
-            r#"{"method": "theorem2", "K": [[1, 2], [3, 4.5]]}"#,
-            "g.json",
-        )
-        .unwrap();
-        assert_eq!(k, DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 3.0, 4.5]));
-        for (text, parts) in [
-            (
-                r#"{"gains": 1}"#,
-                &["g.json", "`K` = (absent)", "no key `K`"][..],
-            ),
-            (
-                r#"{"K": [[1, 2], [3]]}"#,
-                &["g.json", "`K` = [[1,2],[3]]", "same non-zero length"],
-            ),
-            (r#"{"K": [["a"]]}"#, &["g.json", "`K`", "rows of numbers"]),
-            (r#"{"K": []}"#, &["`K` = []", "at least one row"]),
-            ("{", &["g.json", "not valid JSON"]),
-            (
-                r#"{"K": [[1, 2], [3, 1e300]]}"#,
-                &["g.json", "`K[1][1]` = 1e300", "[-1e6, 1e6]"],
-            ),
-        ] {
-            let msg = gains_from_json(text, "g.json").unwrap_err().to_string();
-            for p in parts {
-                assert!(msg.contains(p), "`{msg}` should contain `{p}`");
-            }
-        }
-    }
+/// `K` from the text of a gains file; `origin` names it in errors (its shape against a spec is
+/// checked by `certify`).
+pub fn gains_from_json(text: &str, origin: &str) -> Result<Gain, DesignError> {
+    Ok(formation_spec::gains::gains_from_json(text, origin)?)
 }

@@ -11,17 +11,13 @@
 pub mod actuators;
 pub mod certificate;
 pub mod chain;
-pub mod check;
 pub mod error;
 pub mod gains;
-pub mod input;
 pub mod linalg;
 pub mod lmi;
-pub mod ranges;
 pub mod result;
 pub mod sampled;
 pub mod solve;
-pub mod spec;
 pub mod symmetry;
 pub mod theorem1;
 pub mod theorem2;
@@ -30,12 +26,16 @@ pub mod worst_case;
 mod assemble;
 mod sweep;
 
+// Moved to formation-spec (solver-free); re-exported at their old paths.
+pub use formation_spec::{check, input, ranges, spec};
+
 pub use chain::{ChainResult, design_chain};
 pub use error::DesignError;
+pub use formation_spec::Gain;
 pub use gains::read_gains;
 pub use lmi::{SolverSettings, Status};
 pub use result::{Bounds, DesignResult, ResultMethod, SweepResult};
-pub use spec::{Method, Spec};
+pub use spec::{Method, MethodSpec, Spec};
 pub use sweep::sweep_b;
 
 use nalgebra::DMatrix;
@@ -45,9 +45,9 @@ use nalgebra::DMatrix;
 /// smallest e_p_bar (e_p_bar_min of Theorem 2).
 pub fn design(spec: &Spec) -> Result<DesignResult, DesignError> {
     spec.validate()?;
-    match spec.method {
-        Method::Theorem1 => assemble::theorem1_design(spec),
-        Method::Theorem2 | Method::MinBound => sweep::best_over_b(spec, None),
+    match spec.design {
+        MethodSpec::Theorem1(o) => assemble::theorem1_design(spec, &o),
+        MethodSpec::Theorem2(_) | MethodSpec::MinBound(_) => sweep::best_over_b(spec, None),
     }
     .and_then(|res| with_sampled(spec, res))
     .and_then(|res| with_actuators(spec, res))
@@ -57,16 +57,18 @@ pub fn design(spec: &Spec) -> Result<DesignResult, DesignError> {
 /// Certifies a gain K (m x n) that the user brings: the smallest radius r of Theorem 1, or the
 /// smallest e_p_bar of Theorem 2 (at the spec's b, or the best over its b range), that the LMIs
 /// can certify with K fixed. The spec's `method` picks which (`theorem1`, or `theorem2` /
-/// `min-bound` for the Theorem 2 bound).
+/// `min-bound` for the Theorem 2 bound). A [`Gain`] passes as it is (it reads as its matrix).
 pub fn certify(spec: &Spec, k: &DMatrix<f64>) -> Result<DesignResult, DesignError> {
     spec.validate()?;
     check_gain(spec, k)?;
-    match spec.method {
-        Method::Theorem1 => assemble::theorem1_certify(spec, k),
-        Method::Theorem2 | Method::MinBound => sweep::best_over_b(spec, Some(k)).map(|mut res| {
-            res.assumptions.push(b_used(spec, res.bounds.b));
-            res
-        }),
+    match spec.design {
+        MethodSpec::Theorem1(_) => assemble::theorem1_certify(spec, k),
+        MethodSpec::Theorem2(_) | MethodSpec::MinBound(_) => {
+            sweep::best_over_b(spec, Some(k)).map(|mut res| {
+                res.assumptions.push(b_used(spec, res.bounds.b));
+                res
+            })
+        }
     }
     .and_then(|res| with_sampled(spec, res))
     .and_then(|res| with_actuators(spec, res))
@@ -81,7 +83,7 @@ pub const B_USED: &str = "b used:";
 /// (a scenario's `[certify]` may fix another b, so two reports of the same gains can differ).
 fn b_used(spec: &Spec, b: Option<f64>) -> String {
     let b = b.map_or("none".to_string(), |b| format!("{b}"));
-    match spec.b_choice {
+    match spec.design.b() {
         Some(spec::BChoice::One(_)) => format!("{B_USED} {b}, the spec's fixed b (theorem2.b)"),
         Some(spec::BChoice::Range { from, to, points }) => format!(
             "{B_USED} {b}, the best of the spec's b range [{from}, {to}] ({points} points; \
@@ -94,12 +96,7 @@ fn b_used(spec: &Spec, b: Option<f64>) -> String {
 /// The noise box a spec's sampled-loop figure ranges over: the one its Deltas enclose
 /// (|delta_i| <= sqrt(Delta / 2)), or none.
 pub fn spec_noise_box(spec: &Spec) -> worst_case::NoiseBox {
-    spec.noise
-        .map(|n| n.enclosed_box())
-        .unwrap_or(worst_case::NoiseBox {
-            lo: [0.0; 4],
-            hi: [0.0; 4],
-        })
+    spec.noise_box()
 }
 
 /// Adds the sampled-loop certificate at the spec's control period (when it has one and its
@@ -109,7 +106,7 @@ fn with_sampled(spec: &Spec, mut res: DesignResult) -> Result<DesignResult, Desi
     let Some(h) = spec.control_period else {
         return Ok(res);
     };
-    let k = linalg::from_rows(&res.k);
+    let k = res.gain()?;
     if worst_case::per_axis(&spec.a, &spec.b, &k).is_err() {
         res.assumptions.push(
             "no sampled-loop figure: it is computed for two identical decoupled axes only"
@@ -148,7 +145,7 @@ pub(crate) fn with_actuators(
     if res.actuators.is_some() {
         return Ok(res); // checked already (a point of a b sweep)
     }
-    let k = linalg::from_rows(&res.k);
+    let k = res.gain()?;
     let check = actuators::check(spec, &k, body, spec.u_limit)?;
     if let Some(message) = check.refusal() {
         return Err(DesignError::ActuatorLimit {

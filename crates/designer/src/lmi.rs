@@ -306,29 +306,8 @@ pub struct Unsolved {
     pub detail: Option<String>,
 }
 
-/// The solver's settings, apart from the problem data (as in Clarabel).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SolverSettings {
-    /// Clarabel's iteration limit (spec key `[solver] max_iter`, default 400).
-    pub max_iter: u32,
-    /// Relative margin of every strict inequality (spec key `margin`, default 1e-7).
-    pub margin: f64,
-}
-
-/// Default iteration limit: Clarabel converges in 20 to 60 iterations on these programs.
-pub const DEFAULT_MAX_ITER: u32 = 400;
-
-/// Default relative margin of the strict inequalities.
-pub const DEFAULT_MARGIN: f64 = 1e-7;
-
-impl Default for SolverSettings {
-    fn default() -> SolverSettings {
-        SolverSettings {
-            max_iter: DEFAULT_MAX_ITER,
-            margin: DEFAULT_MARGIN,
-        }
-    }
-}
+/// The solver's settings (data, read with the spec: [`formation_spec::spec::SolverSettings`]).
+pub use formation_spec::spec::{DEFAULT_MARGIN, DEFAULT_MAX_ITER, SolverSettings};
 
 /// A solved program: the point and what the solver reported.
 #[derive(Debug, Clone, PartialEq)]

@@ -61,6 +61,12 @@ impl From<DesignError> for Failed {
     }
 }
 
+impl From<formation_spec::SpecError> for Failed {
+    fn from(e: formation_spec::SpecError) -> Self {
+        DesignError::from(e).into()
+    }
+}
+
 /// LMI gain design and certification for leader-follower formation control (Clarabel).
 ///
 /// Results are JSON on stdout, or in FILE with -o. The manual is docs/designer.md.
@@ -222,7 +228,7 @@ fn write_output<T: serde::Serialize>(value: &T, out: &Output) -> Result<(), Fail
 }
 
 /// Reads `K` from a gains file (the library's one reader).
-fn read_gains(path: &Path) -> Result<nalgebra::DMatrix<f64>, Failed> {
+fn read_gains(path: &Path) -> Result<designer::Gain, Failed> {
     Ok(designer::read_gains(path)?)
 }
 
@@ -244,14 +250,14 @@ fn sweep_range(
     points: Option<usize>,
 ) -> (f64, f64, usize) {
     use designer::spec::BChoice;
-    let (d_from, d_to, d_points) = match spec.b_choice {
+    let (d_from, d_to, d_points) = match spec.design.b() {
         Some(BChoice::Range { from, to, points }) => (from, to, points),
         Some(BChoice::One(b)) => (0.5, 2.0 * b, 200),
         None => (0.5, 40.0, 200),
     };
     let (f, t) = (from.unwrap_or(d_from), to.unwrap_or(d_to));
     if t <= f {
-        let (spec_from, spec_to) = match spec.b_choice {
+        let (spec_from, spec_to) = match spec.design.b() {
             Some(BChoice::Range { .. }) => ("the spec's b_from", "the spec's b_to"),
             Some(BChoice::One(_)) => ("the default", "the default 2 b"),
             None => ("the default", "the default"),

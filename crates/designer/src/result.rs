@@ -1,7 +1,9 @@
 //! The result JSON: gains, the certified bounds and the certificate that backs them.
 
+use crate::error::DesignError;
 use crate::lmi::Status;
 use crate::spec::Method;
+use formation_spec::Gain;
 use serde::Serialize;
 
 /// What produced a result (serialised as `theorem1`, `theorem2`, `min-bound`,
@@ -159,6 +161,18 @@ pub struct DesignResult {
     /// absent without a body. A returned result's check holds (a binding limit is a refusal).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub actuators: Option<crate::actuators::ActuatorCheck>,
+}
+
+impl DesignResult {
+    /// The result's K as a [`Gain`] (its rows are the JSON's `K`).
+    pub fn gain(&self) -> Result<Gain, DesignError> {
+        Gain::from_rows(&self.k).map_err(|e| DesignError::InvalidValue {
+            origin: self.method.to_string(),
+            key: "K".to_string(),
+            value: format!("{:?}", self.k),
+            reason: e.to_string(),
+        })
+    }
 }
 
 /// One point of a b sweep.

@@ -1,11 +1,11 @@
 //! Theorem 2 over a range of b: e_p_bar_min = min over 0 < b < b_f of e_p_bar (after (38)).
 //! Every point is solved per axis where possible and certified; the points run in parallel (rayon).
 
-use crate::assemble::{theorem2_point, theorem2_result};
+use crate::assemble::{Family, theorem2_point, theorem2_result};
 use crate::error::DesignError;
 use crate::ranges;
 use crate::result::{DesignResult, SweepPoint, SweepResult};
-use crate::spec::{BChoice, Method, Spec, Target};
+use crate::spec::{BChoice, Method, MethodSpec, Spec, Target};
 use nalgebra::DMatrix;
 use rayon::prelude::*;
 use std::time::Instant;
@@ -84,12 +84,13 @@ fn best(
     spec: &Spec,
 ) -> Result<(Vec<SweepPoint>, DesignResult), DesignError> {
     // The bound being minimised: ||e_p||'s, or ||e_v||'s for Remark 5's design.
-    let key = |r: &DesignResult| match (spec.method, spec.target) {
-        (Method::Theorem2, Target::Velocity) => r.bounds.e_v_bar,
-        (Method::Theorem2, Target::Position)
-        | (Method::MinBound | Method::Theorem1, Target::Position | Target::Velocity) => {
-            r.bounds.e_p_bar
-        }
+    let velocity = match spec.design {
+        MethodSpec::Theorem2(o) => o.target == Target::Velocity,
+        MethodSpec::MinBound(_) | MethodSpec::Theorem1(_) => false,
+    };
+    let key = |r: &DesignResult| match velocity {
+        true => r.bounds.e_v_bar,
+        false => r.bounds.e_p_bar,
     };
     let mut best: Option<DesignResult> = None;
     let mut first_error = None;
@@ -153,7 +154,7 @@ pub(crate) fn best_over_b(
     spec: &Spec,
     k: Option<&DMatrix<f64>>,
 ) -> Result<DesignResult, DesignError> {
-    match spec.b_choice.expect("validated: Theorem 2 specs have b") {
+    match Family::of(spec)?.b() {
         BChoice::One(b) => at_b(spec, b, k)?,
         BChoice::Range { from, to, points } => {
             check_range(spec, from, to, points)?;

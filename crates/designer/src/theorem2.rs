@@ -8,9 +8,22 @@ use crate::error::DesignError;
 use crate::linalg::{block_diag2, max_eigenvalue_sym};
 use crate::lmi::{MatExpr, Program, Scalar, Solved, SolverSettings};
 use crate::solve::{IfUnbounded, solve_or_explain};
-pub use crate::spec::Target;
 use crate::theorem1::lmi14_expr;
+pub use formation_spec::spec::Target;
+use formation_spec::spec::Theorem2Options;
 use nalgebra::DMatrix;
+
+/// The error dynamics (8), e' = A e + B u, with the decay-rate parameter alpha of (29): what every
+/// program of Theorem 2 is posed on (per axis when the spec's axes reduce).
+#[derive(Debug, Clone, Copy)]
+pub struct Dynamics<'a> {
+    /// A (n x n) of (8).
+    pub a: &'a DMatrix<f64>,
+    /// B (n x m) of (8).
+    pub b: &'a DMatrix<f64>,
+    /// alpha of (29).
+    pub alpha: f64,
+}
 
 /// A Theorem 2 point.
 pub struct Point {
@@ -113,45 +126,39 @@ fn lower_bound(
     );
 }
 
-impl Target {
-    /// Where gamma1 and the cap 1/eps0 sit in R_r: (28b) `diag(gamma1 I_p, (1/eps0) I_m)` for the
-    /// position bound, Remark 5's `diag((1/eps0) I_p, gamma1 I_m)` for the velocity bound. Returns
-    /// the 0/1 diagonal patterns (gamma1's, the cap's).
-    pub fn r_r_pattern(self, p: usize, n: usize) -> (DMatrix<f64>, DMatrix<f64>) {
-        let (pos, vel) = (block_diag2(1.0, 0.0, p, n), block_diag2(0.0, 1.0, p, n));
-        match self {
-            Target::Position => (pos, vel),
-            Target::Velocity => (vel, pos),
-        }
-    }
-
-    /// R_r at a point.
-    pub fn r_r(self, gamma1: f64, cap: f64, p: usize, n: usize) -> DMatrix<f64> {
-        let (g, c) = self.r_r_pattern(p, n);
-        g * gamma1 + c * cap
+/// Where gamma1 and the cap 1/eps0 sit in R_r for `target`: (28b) `diag(gamma1 I_p, (1/eps0) I_m)`
+/// for the position bound, Remark 5's `diag((1/eps0) I_p, gamma1 I_m)` for the velocity bound.
+/// Returns the 0/1 diagonal patterns (gamma1's, the cap's).
+pub fn r_r_pattern(target: Target, p: usize, n: usize) -> (DMatrix<f64>, DMatrix<f64>) {
+    let (pos, vel) = (block_diag2(1.0, 0.0, p, n), block_diag2(0.0, 1.0, p, n));
+    match target {
+        Target::Position => (pos, vel),
+        Target::Velocity => (vel, pos),
     }
 }
 
-/// Theorem 2 as stated: minimise Omega . (beta1, beta2, gamma1, delta) subject to (29) and
-/// R_l < R < R_r (28), every strict inequality with the margin `margin / eps0_cap` (the cap sets the
-/// problem's scale). An optimum with a non-negative objective or beta1 at the margin is degenerate
-/// (R -> 0, K meaningless; docs/paper.md: b below about 2.45) and is refused. With
+/// R_r of (28b) (or Remark 5's) at a point.
+pub fn r_r(target: Target, gamma1: f64, cap: f64, p: usize, n: usize) -> DMatrix<f64> {
+    let (g, c) = r_r_pattern(target, p, n);
+    g * gamma1 + c * cap
+}
+
+/// Theorem 2 as stated at `b_param`: minimise Omega . (beta1, beta2, gamma1, delta) subject to
+/// (29) and R_l < R < R_r (28), with the spec's Omega, target and cap (`options`; its b and
+/// input bound are the caller's: a b range is solved point by point, the input bound searched by
+/// [`with_input_bound`]), every strict inequality with the margin `margin / eps0_cap` (the cap
+/// sets the problem's scale). An optimum with a non-negative objective or beta1 at the margin is
+/// degenerate (R -> 0, K meaningless; docs/paper.md: b below about 2.45) and is refused. With
 /// `Target::Velocity`, R_r is Remark 5's, and sqrt(gamma1 c) bounds ||e_v|| instead of ||e_p||.
-#[allow(
-    clippy::too_many_arguments,
-    reason = "the inputs of Theorem 2 as the paper names them (A, B, alpha, b, Omega), its scale, target, settings and input bound; a struct would only rename them"
-)]
 pub fn design(
-    a: &DMatrix<f64>,
-    b: &DMatrix<f64>,
-    alpha: f64,
+    dynamics: Dynamics,
     b_param: f64,
-    omega: [f64; 4],
-    eps0_cap: f64,
-    target: Target,
+    options: &Theorem2Options,
     settings: &SolverSettings,
     input: Option<(&BoundData, InputLevel)>,
 ) -> Result<Point, DesignError> {
+    let Dynamics { a, b, alpha } = dynamics;
+    let (omega, eps0_cap, target) = (options.omega, options.eps0_cap, options.target);
     let (n, m) = (a.nrows(), b.ncols());
     let p_pos = n - m;
     let level = settings.margin / eps0_cap;
@@ -162,7 +169,7 @@ pub fn design(
         [prog.scalar(), prog.scalar(), prog.scalar(), prog.scalar()];
     prog.negative_definite(&lmi29_expr(a, b, &r, &s, alpha, delta, b_param), level);
     lower_bound(&mut prog, &r, beta1, beta2, p_pos, level);
-    let (gamma_on, cap_on) = target.r_r_pattern(p_pos, n);
+    let (gamma_on, cap_on) = r_r_pattern(target, p_pos, n);
     let r_r = gamma1
         .times(&gamma_on)
         .add(&MatExpr::constant(cap_on * (1.0 / eps0_cap)));
@@ -175,8 +182,13 @@ pub fn design(
         prog.minimize_term(x, w);
     }
     if let Some((data, il)) = input {
-        let ys = [beta1, beta2, delta];
-        constrain_input(&mut prog, &r, &s, ys, None, data, il, settings.margin);
+        let vars = InputVars {
+            r: &r,
+            s: &s,
+            ys: [beta1, beta2, delta],
+            ts: None,
+        };
+        constrain_input(&mut prog, vars, data, il, settings.margin);
     }
     let what = format!("Theorem 2 at b = {b_param}");
     let solved = solve_or_explain(
@@ -237,20 +249,16 @@ impl BoundProgram {
         }
     }
 
-    #[allow(
-        clippy::too_many_arguments,
-        reason = "the data of (29)-(30) as the paper names them (A, B, S, alpha, the bound data) with the cap and margin; a struct would only rename them"
-    )]
+    /// (29) on `dynamics` with S = `s`, (28a), the cap (or R_pp < I) and the objective (38).
     fn constrain(
         &mut self,
-        a: &DMatrix<f64>,
-        b: &DMatrix<f64>,
+        dynamics: Dynamics,
         s: &MatExpr,
-        alpha: f64,
         data: &BoundData,
         velocity_cap: Option<f64>,
         margin: f64,
     ) {
+        let Dynamics { a, b, alpha } = dynamics;
         let (n, m) = (a.nrows(), b.ncols());
         let p_pos = n - m;
         let prog = &mut self.prog;
@@ -295,8 +303,13 @@ impl BoundProgram {
 
     /// The input bound at `il` on this program's R and S.
     fn input(&mut self, s: &MatExpr, data: &BoundData, il: InputLevel, margin: f64) {
-        let ys = [self.beta1, self.beta2, self.delta];
-        constrain_input(&mut self.prog, &self.r, s, ys, self.ts, data, il, margin);
+        let vars = InputVars {
+            r: &self.r,
+            s,
+            ys: [self.beta1, self.beta2, self.delta],
+            ts: self.ts,
+        };
+        constrain_input(&mut self.prog, vars, data, il, margin);
     }
 
     fn point(&self, s: &MatExpr, solved: Solved) -> Point {
@@ -316,20 +329,18 @@ impl BoundProgram {
 /// For a fixed K: the smallest e_p_bar of (38) that (29) (with S = K R) and (28) can certify, with
 /// the normalisation gamma1 = 1 and no velocity cap (the cap only keeps the design's R bounded).
 pub fn certify(
-    a: &DMatrix<f64>,
-    b: &DMatrix<f64>,
+    dynamics: Dynamics,
     k: &DMatrix<f64>,
-    alpha: f64,
     data: &BoundData,
     settings: &SolverSettings,
     input: Option<InputLevel>,
 ) -> Result<Point, DesignError> {
-    let mut bp = BoundProgram::new(a.nrows());
+    let mut bp = BoundProgram::new(dynamics.a.nrows());
     // The certify call is the pre-flight check's: its 1 x 1 and 2 x 2 blocks (the reciprocal
     // epigraphs, R_l < R and R_pp < I per axis) as the equivalent cheaper cones (issue 10: <= 2 ms).
     bp.prog.small_cones();
     let s = bp.r.pre(k);
-    bp.constrain(a, b, &s, alpha, data, None, settings.margin);
+    bp.constrain(dynamics, &s, data, None, settings.margin);
     if let Some(il) = input {
         bp.input(&s, data, il, settings.margin);
     }
@@ -346,25 +357,19 @@ pub fn certify(
 /// The minimum-bound design: minimise e_p_bar of (38) itself over R, S, beta, delta with gamma1 = 1,
 /// the gain budget ||S||_2 <= s_max and the velocity cap R_vv < (1/eps0_cap) I. As posed without a
 /// budget it is ill-conditioned (docs/paper.md); its K is whatever meets the budget, its bound is the claim.
-#[allow(
-    clippy::too_many_arguments,
-    reason = "the inputs of the bound program (A, B, alpha, the bound data, the budget, the scale, settings, input bound); a struct would only rename them"
-)]
 pub fn min_bound(
-    a: &DMatrix<f64>,
-    b: &DMatrix<f64>,
-    alpha: f64,
+    dynamics: Dynamics,
     data: &BoundData,
-    s_max: f64,
-    eps0_cap: f64,
+    budget: Budget,
     settings: &SolverSettings,
     input: Option<InputLevel>,
 ) -> Result<Point, DesignError> {
-    let (n, m) = (a.nrows(), b.ncols());
+    let Budget { s_max, eps0_cap } = budget;
+    let (n, m) = (dynamics.a.nrows(), dynamics.b.ncols());
     let mut bp = BoundProgram::new(n);
     let s = bp.prog.matrix(m, n);
     bp.prog.spectral_norm_at_most(&s, s_max);
-    bp.constrain(a, b, &s, alpha, data, Some(1.0 / eps0_cap), settings.margin);
+    bp.constrain(dynamics, &s, data, Some(1.0 / eps0_cap), settings.margin);
     if let Some(il) = input {
         bp.input(&s, data, il, settings.margin);
     }
@@ -376,6 +381,16 @@ pub fn min_bound(
         IfUnbounded::Bounded("the objective, the bound (38), is bounded below by 0"),
     )?;
     Ok(bp.point(&s, solved))
+}
+
+/// The minimum-bound design's limits: the gain budget ||S||_2 <= s_max and the velocity cap
+/// R_vv < (1/eps0_cap) I.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Budget {
+    /// The gain budget s_max (`min_bound.s_max`).
+    pub s_max: f64,
+    /// eps0_cap of the velocity cap (`eps0_cap`).
+    pub eps0_cap: f64,
 }
 
 /// For a fixed K: the b above which (29) with S = K R has a solution (None: for no b).
@@ -465,23 +480,27 @@ pub fn input_peak(pt: &Point, level: f64) -> f64 {
     }
 }
 
-/// Adds the input bound at `il` to a program: t_i >= 1/y_i for y = (beta1, beta2, delta) (reusing
-/// the epigraphs `ts` when the program has them), `sum_i w_i t_i <= c0` (so c <= c0) and
-/// `[[R, S^T], [S, (1 - margin) (u_max^2 / c0) I]] >= 0` (strict by the relative margin).
-#[allow(
-    clippy::too_many_arguments,
-    reason = "the program, the variables it constrains (R, S, the scalars and their epigraphs) and the bound data; a struct would only rename them"
-)]
-fn constrain_input(
-    prog: &mut Program,
-    r: &MatExpr,
-    s: &MatExpr,
+/// The variables of a program that the input bound constrains: R and S of (29), the scalars
+/// y = (beta1, beta2, delta) of the level c of (35)-(36), and their epigraphs t >= 1/y when the
+/// program has them (the bound programs' objective).
+struct InputVars<'a> {
+    r: &'a MatExpr,
+    s: &'a MatExpr,
     ys: [Scalar; 3],
     ts: Option<[Scalar; 3]>,
+}
+
+/// Adds the input bound at `il` to a program: t_i >= 1/y_i for y = (beta1, beta2, delta) (reusing
+/// the epigraphs when the program has them), `sum_i w_i t_i <= c0` (so c <= c0) and
+/// `[[R, S^T], [S, (1 - margin) (u_max^2 / c0) I]] >= 0` (strict by the relative margin).
+fn constrain_input(
+    prog: &mut Program,
+    vars: InputVars,
     data: &BoundData,
     il: InputLevel,
     margin: f64,
 ) {
+    let InputVars { r, s, ys, ts } = vars;
     let ts = ts.unwrap_or_else(|| {
         ys.map(|y| {
             let t = prog.scalar();

@@ -17,12 +17,9 @@ use crate::symmetry;
 use nalgebra::DMatrix;
 use serde::Serialize;
 
-/// The admissible measurement error: a box per channel (e_px, e_py, e_vx, e_vy).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct NoiseBox {
-    pub lo: [f64; 4],
-    pub hi: [f64; 4],
-}
+/// The admissible measurement error (moved to [`formation_spec::noise`]; re-exported here for
+/// the callers of `designer::worst_case::NoiseBox`).
+pub use formation_spec::noise::NoiseBox;
 
 /// The worst case of one axis.
 #[derive(Debug, Clone, PartialEq, Serialize)]

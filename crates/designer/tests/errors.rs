@@ -8,7 +8,7 @@ mod common;
 use common::{THEOREM2, variant};
 
 fn spec_with(from: &str, to: &str) -> Result<Spec, DesignError> {
-    Spec::from_toml_str(&variant(THEOREM2, from, to), "bad.toml")
+    Spec::from_toml_str(&variant(THEOREM2, from, to), "bad.toml").map_err(DesignError::from)
 }
 
 fn message(r: Result<Spec, DesignError>) -> String {

@@ -18,8 +18,8 @@ fn good() -> String {
 fn both(text: &str) -> (Result<Spec, DesignError>, Result<Spec, DesignError>) {
     let table: toml::Table = toml::from_str(text).expect("test bug: the text must be TOML");
     (
-        Spec::from_toml_str(text, "s.toml"),
-        Spec::from_table(&table, "s.toml"),
+        Spec::from_toml_str(text, "s.toml").map_err(DesignError::from),
+        Spec::from_table(&table, "s.toml").map_err(DesignError::from),
     )
 }
 

@@ -264,7 +264,9 @@ fn mutated_specs_and_gains_never_panic_and_name_file_and_key() {
         let gains_text = std::fs::read_to_string(path.with_extension("gains.json")).ok();
         for m in spec_mutations(&text) {
             tried += 1;
-            match no_panic(&m.what, || Spec::from_toml_str(&m.text, &origin)) {
+            match no_panic(&m.what, || {
+                Spec::from_toml_str(&m.text, &origin).map_err(DesignError::from)
+            }) {
                 Err(p) => failures.push(format!("{origin}: {p}")),
                 Ok(Err(e)) => failures.extend(check_error(&e, &origin, &m).err()),
                 Ok(Ok(spec)) => {
@@ -593,7 +595,9 @@ fn seeded_random_mutations_of_every_bundled_spec_give_a_clear_error_or_a_result(
         let (mutated, what, touched) = random_mutation(&mut rng, &doc);
         let origin = format!("case{case}.toml");
         let label = format!("case {case} ({}: {what})", path.display());
-        match no_panic(&label, || Spec::from_toml_str(&mutated, &origin)) {
+        match no_panic(&label, || {
+            Spec::from_toml_str(&mutated, &origin).map_err(DesignError::from)
+        }) {
             Err(p) => failures.push(p),
             Ok(Err(e)) => {
                 refused += 1;

@@ -1,10 +1,11 @@
 //! The one home of the value checks of every input file (design spec, scenario, gains file):
 //! each error names the file, the key, the value and why, as ``origin: `key` = value: reason``.
 //!
-//! The designer's spec reader and the testbench's scenario reader both use [`Checker`], each
-//! with its own error type (`E: From<Invalid>`), so a rule such as "finite and > 0" or "K is
+//! The spec reader ([`crate::spec`]), the designer and the testbench's scenario reader all use
+//! [`Checker`], each with its own error type (`E: From<Invalid>`), so a rule such as "finite and > 0" or "K is
 //! 2 x 4" is written once.
 
+use crate::gain::Gain;
 use crate::ranges::{Range, number};
 use nalgebra::DMatrix;
 use std::marker::PhantomData;
@@ -137,6 +138,13 @@ impl<'a, E: From<Invalid>> Checker<'a, E> {
             }
         }
         Ok(DMatrix::from_fn(n_rows, n_cols, |i, j| rows[i][j]))
+    }
+
+    /// A gain K of u = K e (9) given as rows (a gains file's `K`): the rule of
+    /// [`Checker::matrix_in`] with every entry inside `entry`.
+    pub fn gain(&self, key: &str, rows: &[Vec<f64>], entry: &Range) -> Result<Gain, E> {
+        let m = self.matrix_in(key, rows, Some(entry))?;
+        Gain::from_matrix(m).map_err(|e| self.err(key, format!("{rows:?}"), &e.to_string()))
     }
 
     /// The follower's gain K of u = K e (9) as the FMU takes it: 2 rows (the x and y axes) of 4

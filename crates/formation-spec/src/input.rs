@@ -1,9 +1,9 @@
-//! Reading an input file (a design spec, a gains file) as text, in one place: a regular file (or
+//! Reading an input file (a design spec, a gains file, a scenario's spec) as text, in one place: a regular file (or
 //! a symbolic link to one) of at most [`MAX_INPUT_BYTES`]. A FIFO, a device, a socket or a folder
 //! is refused before it is opened, so `--gains /dev/zero` or a FIFO with no writer neither fills
 //! the memory nor hangs; each refusal names the file and what it is.
 
-use crate::error::DesignError;
+use crate::error::SpecError;
 use std::io::Read;
 use std::path::Path;
 
@@ -11,8 +11,8 @@ use std::path::Path;
 pub const MAX_INPUT_BYTES: u64 = 64 << 20;
 
 /// The text of the input file `path`; `what` ("spec", "gains") names it in errors.
-pub fn read_input(path: &Path, what: &'static str) -> Result<String, DesignError> {
-    let fail = |source: std::io::Error| DesignError::Read {
+pub fn read_input(path: &Path, what: &'static str) -> Result<String, SpecError> {
+    let fail = |source: std::io::Error| SpecError::Read {
         origin: path.display().to_string(),
         what,
         source,
