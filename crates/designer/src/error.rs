@@ -67,12 +67,13 @@ pub enum DesignError {
         reason: String,
     },
     /// The gains are certified but the wheels cannot follow their commands: the binding limit,
-    /// its numbers and the smallest change that makes it feasible ([`crate::actuators`]).
+    /// its numbers and the smallest change that makes it feasible ([`crate::actuators`]; the
+    /// check is [`crate::actuator_check`]'s).
     #[error("{origin}: {message}")]
     ActuatorLimit {
         origin: String,
         message: String,
-        check: Box<crate::actuators::ActuatorCheck>,
+        check: Box<crate::actuator_check::ActuatorCheck>,
     },
     /// No point at this b meets Theorem 2's input bound `theorem2.u_max` on its certified set
     /// ([`crate::theorem2::with_input_bound`]); `free_peak` is sup ||K e|| of the design without

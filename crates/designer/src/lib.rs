@@ -8,6 +8,7 @@
 //! When A = A1 (x) I_q and B = B1 (x) I_q (the paper's two identical axes), the programs are solved
 //! per axis and lifted ([`symmetry`]); the certificate is always checked on the full problem.
 
+pub mod actuator_check;
 pub mod actuators;
 pub mod certificate;
 pub mod chain;

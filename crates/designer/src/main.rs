@@ -227,11 +227,6 @@ fn write_output<T: serde::Serialize>(value: &T, out: &Output) -> Result<(), Fail
     }
 }
 
-/// Reads `K` from a gains file (the library's one reader).
-fn read_gains(path: &Path) -> Result<designer::Gain, Failed> {
-    Ok(designer::read_gains(path)?)
-}
-
 /// Reads a spec and applies the command line's solver settings over its own.
 fn read_spec(path: &Path, solver: &SolverArgs) -> Result<Spec, Failed> {
     let mut spec = Spec::from_file(path)?;
@@ -310,7 +305,7 @@ fn run(command: Command) -> Result<(), Failed> {
             solver,
         } => {
             let spec = read_spec(&spec, &solver)?;
-            let k = read_gains(&gains)?;
+            let k = designer::read_gains(&gains)?;
             write_output(&designer::certify(&spec, &k)?, &out)
         }
         Command::DesignChain {
@@ -343,7 +338,7 @@ fn run(command: Command) -> Result<(), Failed> {
             solver,
         } => {
             let spec = read_spec(&spec, &solver)?;
-            let k = read_gains(&gains)?;
+            let k = designer::read_gains(&gains)?;
             write_output(&tightness::report(&spec, &k, noise_box)?, &out)
         }
         Command::ExportFmu {

@@ -162,20 +162,28 @@ fn body_keys_are_the_scenarios_and_bad_values_name_the_key() {
 /// the follower moving at speed v0 along x plus its error velocity, the inversion of (6) and the
 /// inner loop's yaw servo at `sub` physics steps a period; returns the peaks after `settle`
 /// periods of (||u||, |omega|, |omega_(k+1) - omega_k|, larger wheel torque).
-#[allow(
-    clippy::too_many_arguments,
-    reason = "the loop's gain, body, period and speed, its length and settling time, and the two input sequences each test varies"
-)]
-fn simulate(
-    k: &DMatrix<f64>,
-    body: &Body,
+/// The sampled run of [`simulate`]: the control period h, the speed v0 of the follower along x,
+/// the run's length and the periods it settles before the peaks count.
+struct Run {
     h: f64,
     v0: f64,
     periods: usize,
     settle: usize,
+}
+
+fn simulate(
+    k: &DMatrix<f64>,
+    body: &Body,
+    run: Run,
     noise: &mut dyn FnMut(usize) -> [f64; 4],
     leader: &mut dyn FnMut(usize) -> [f64; 2],
 ) -> [f64; 4] {
+    let Run {
+        h,
+        v0,
+        periods,
+        settle,
+    } = run;
     let sub = 10;
     let dt = h / sub as f64;
     let (a, b) = double_integrator();
@@ -254,6 +262,13 @@ fn a_simulation_with_adversarial_noise_stays_below_every_actuator_bound() {
     };
     let rho = spec.rho;
     let mut cases: Vec<[f64; 4]> = Vec::new();
+    // 100 Hz at 0.35 m/s for 30 s, the first 10 s settling.
+    let run = || Run {
+        h: 0.01,
+        v0: 0.35,
+        periods: 3000,
+        settle: 1000,
+    };
     let mut flip = |s: usize| {
         let g = if s.is_multiple_of(2) { 1.0 } else { -1.0 };
         [g * p, g * p, g * v, g * v]
@@ -262,32 +277,14 @@ fn a_simulation_with_adversarial_noise_stays_below_every_actuator_bound() {
         let g = if s.is_multiple_of(2) { 1.0 } else { -1.0 };
         [g * rho / 2f64.sqrt(), g * rho / 2f64.sqrt()]
     };
-    cases.push(simulate(
-        &k,
-        &body,
-        0.01,
-        0.35,
-        3000,
-        1000,
-        &mut flip,
-        &mut flip_leader,
-    ));
+    cases.push(simulate(&k, &body, run(), &mut flip, &mut flip_leader));
     let mut random = |_: usize| [coin() * p, coin() * p, coin() * v, coin() * v];
     let mut angle = 0.0f64;
     let mut turning = |_: usize| {
         angle += 0.05;
         [rho * angle.cos(), rho * angle.sin()]
     };
-    cases.push(simulate(
-        &k,
-        &body,
-        0.01,
-        0.35,
-        3000,
-        1000,
-        &mut random,
-        &mut turning,
-    ));
+    cases.push(simulate(&k, &body, run(), &mut random, &mut turning));
     for seen in &cases {
         println!(
             "simulated / bound: ||u|| {:.3}, |omega| {:.3}, d omega {:.3}, torque {:.3}",

@@ -1,7 +1,7 @@
 //! The documented range of every numeric key of a design spec (the table of docs/designer.md,
-//! "Ranges"), the one home of those numbers: [`crate::spec`] and [`crate::actuators`] check each
-//! value against its range before any solve, and the command line's flags (`--from`, `--to`,
-//! `--points`, `--robots`, `--box`) against the same ranges.
+//! "Ranges"), the one home of those numbers: [`crate::spec`] and [`crate::body`] check each
+//! value against its range before any solve, and the designer's command line its flags
+//! (`--from`, `--to`, `--points`, `--robots`, `--box`) against the same ranges.
 //!
 //! A range is not a statement about the theorems (they hold for any positive rho or b); it says
 //! which values a wheeled robot in a formation can have, wide enough for any such robot and
