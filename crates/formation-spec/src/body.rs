@@ -14,17 +14,29 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Default, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawBody {
+    /// Footprint length (m).
     pub length: Option<f64>,
+    /// Footprint width (m).
     pub width: Option<f64>,
+    /// Mass (kg).
     pub mass: Option<f64>,
+    /// Wheel radius r_w (m).
     pub wheel_radius: Option<f64>,
+    /// Distance between the two wheels (m).
     pub track: Option<f64>,
+    /// Lateral friction coefficient of the wheels (the plant's no-slip).
     pub lateral_friction: Option<f64>,
+    /// Longitudinal acceleration limit (m/s^2), the other way to give tau_max.
     pub accel_limit: Option<f64>,
+    /// Wheel torque limit per wheel (N m).
     pub tau_max: Option<f64>,
+    /// Yaw-rate limit of the law (rad/s), default the law's own.
     pub omega_max: Option<f64>,
+    /// Gain of the inner loop's speed servo (1/s).
     pub k_v: Option<f64>,
+    /// Gain of the inner loop's yaw-rate servo (1/s).
     pub k_omega: Option<f64>,
+    /// The FMU's speed guard v_min of the inversion of (6) (m/s), Remark 2.
     pub v_min: Option<f64>,
     /// The lowest speed the follower operates at (m/s); default v_min (then the figure holds at
     /// every speed, through the FMU's guard).
@@ -64,19 +76,31 @@ pub fn tau_max_for_accel(accel: f64, mass: f64, wheel_radius: f64) -> f64 {
 /// A validated body.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Body {
+    /// Footprint length (m).
     pub length: f64,
+    /// Footprint width (m).
     pub width: f64,
+    /// Mass (kg).
     pub mass: f64,
+    /// Wheel radius r_w (m).
     pub wheel_radius: f64,
+    /// Distance between the two wheels (m).
     pub track: f64,
+    /// Lateral friction coefficient of the wheels (the plant's no-slip).
     pub lateral_friction: f64,
     /// Wheel torque limit per wheel (N m); None when the body leaves it to be designed (a chain).
     pub tau_max: Option<f64>,
+    /// Yaw-rate limit of the law (rad/s), default the law's own.
     pub omega_max: f64,
+    /// Gain of the inner loop's speed servo (1/s).
     pub k_v: f64,
+    /// Gain of the inner loop's yaw-rate servo (1/s).
     pub k_omega: f64,
+    /// The FMU's speed guard v_min of the inversion of (6) (m/s), Remark 2.
     pub v_min: f64,
+    /// The lowest operating speed (m/s), at least v_min.
     pub speed_min: f64,
+    /// The highest operating speed (m/s), when given.
     pub speed_max: Option<f64>,
 }
 

@@ -14,6 +14,8 @@
 //!
 //! No conic solver, BLAS or thread pool: this crate is for the callers that must not link them.
 
+#![warn(missing_docs)]
+
 pub mod body;
 pub mod check;
 pub mod error;

@@ -15,9 +15,13 @@ use std::fmt;
 /// when `hi_open`, with the unit the key is in.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Range {
+    /// The lower end.
     pub lo: f64,
+    /// Whether the lower end is excluded.
     pub lo_open: bool,
+    /// The upper end.
     pub hi: f64,
+    /// Whether the upper end is excluded.
     pub hi_open: bool,
     /// The unit ("m/s^2", "1/s"; "" for a number without one).
     pub unit: &'static str,
