@@ -67,12 +67,13 @@ pub enum DesignError {
         reason: String,
     },
     /// The gains are certified but the wheels cannot follow their commands: the binding limit,
-    /// its numbers and the smallest change that makes it feasible ([`crate::actuators`]).
+    /// its numbers and the smallest change that makes it feasible ([`crate::actuators`]; the
+    /// check is [`crate::actuator_check`]'s).
     #[error("{origin}: {message}")]
     ActuatorLimit {
         origin: String,
         message: String,
-        check: Box<crate::actuators::ActuatorCheck>,
+        check: Box<crate::actuator_check::ActuatorCheck>,
     },
     /// No point at this b meets Theorem 2's input bound `theorem2.u_max` on its certified set
     /// ([`crate::theorem2::with_input_bound`]); `free_peak` is sup ||K e|| of the design without
@@ -158,6 +159,35 @@ impl DesignError {
             | DesignError::InputBound { .. }
             | DesignError::CertificateFailed { .. } => false,
         }
+    }
+}
+
+/// A spec, body or gains file error of formation-spec: the variant of the same name and text.
+impl From<formation_spec::SpecError> for DesignError {
+    fn from(e: formation_spec::SpecError) -> Self {
+        use formation_spec::SpecError;
+        match e {
+            SpecError::Read {
+                origin,
+                what,
+                source,
+            } => DesignError::Read {
+                origin,
+                what,
+                source,
+            },
+            SpecError::Toml { origin, source } => DesignError::Toml { origin, source },
+            SpecError::Json { origin, source } => DesignError::Json { origin, source },
+            SpecError::Parse { origin, message } => DesignError::Parse { origin, message },
+            SpecError::Invalid(e) => e.into(),
+        }
+    }
+}
+
+/// The same, boxed (the testbench keeps a designer error boxed in its sweep errors).
+impl From<formation_spec::SpecError> for Box<DesignError> {
+    fn from(e: formation_spec::SpecError) -> Self {
+        Box::new(e.into())
     }
 }
 
