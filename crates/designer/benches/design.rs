@@ -3,7 +3,8 @@
 //! Run with `cargo bench -p designer`; `make bench-designer` also runs the cvxpy reference.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use designer::{Spec, certify, design, sweep_b};
+use designer::{certify, design, sweep_b};
+use formation_spec::Spec;
 use std::path::Path;
 use std::process::Command;
 

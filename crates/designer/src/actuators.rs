@@ -36,7 +36,7 @@ use crate::error::DesignError;
 use crate::sampled::{AxisLoop, LyapunovNorm};
 /// The robot and its torque rule (moved to [`formation_spec::body`]; re-exported here for the
 /// callers of `designer::actuators::{Body, RawBody, ...}`).
-pub use formation_spec::body::{Body, DEFAULT_BODY, RawBody, accel_for_tau_max, tau_max_for_accel};
+use formation_spec::body::{Body, accel_for_tau_max};
 use nalgebra::{DMatrix, Matrix2, RowVector2, Vector2};
 
 const SIGMA_NODES: usize = 16;
@@ -276,7 +276,7 @@ fn round_up(x: f64, digits: i32) -> f64 {
 /// Checks the actuators of a follower with gains K under the spec's rho, noise Deltas and control
 /// period, for `body`; `u_limit` is the ||u|| bound its followers assume (None: it leads none).
 pub fn check(
-    spec: &crate::Spec,
+    spec: &formation_spec::Spec,
     k: &DMatrix<f64>,
     body: &Body,
     u_limit: Option<f64>,

@@ -6,13 +6,13 @@ use crate::error::DesignError;
 use crate::linalg::{block_diag2, rows};
 use crate::lmi::{Solved, Status};
 use crate::result::{Bounds, DesignResult, ResultMethod, SolverInfo};
-use crate::spec::{
-    BChoice, Convention, MethodSpec, MinBoundOptions, Spec, Target, Theorem1Options,
-    Theorem2Options,
-};
 use crate::symmetry::{self, Reduction};
 use crate::theorem2::{BoundData, Budget, Dynamics, InputLevel, PointBounds};
 use crate::{theorem1, theorem2};
+use formation_spec::spec::{
+    BChoice, Convention, MethodSpec, MinBoundOptions, Spec, Target, Theorem1Options,
+    Theorem2Options,
+};
 use nalgebra::DMatrix;
 
 /// The Theorem 2 family of a spec: Theorem 2 or the minimum-bound design, with its options.

@@ -141,7 +141,7 @@ pub fn certify(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::spec::double_integrator;
+    use formation_spec::spec::double_integrator;
 
     #[test]
     fn a_largest_eigenvalue_within_rounding_of_zero_is_refused() {

@@ -12,11 +12,12 @@
 //! the torque figure covers m r_w ||u|| / 2. A hard torque limit of the spec's `[body] tau_max`
 //! or a cap `u_max` on every rho turns a link that needs more into a refusal naming the link.
 
-use crate::actuators::{self, ActuatorCheck, Body};
+use crate::actuators::{self, ActuatorCheck};
 use crate::error::DesignError;
 use crate::linalg::from_rows;
 use crate::result::DesignResult;
-use crate::spec::Spec;
+use formation_spec::body::Body;
+use formation_spec::spec::Spec;
 use serde::Serialize;
 use std::time::Instant;
 
@@ -78,7 +79,7 @@ fn link_design(spec: &Spec, body: &Body) -> Result<(DesignResult, ActuatorCheck)
         Ok((res, c))
     };
     match spec.design.b() {
-        Some(crate::spec::BChoice::Range { from, to, points }) => {
+        Some(formation_spec::spec::BChoice::Range { from, to, points }) => {
             let sweep = crate::sweep_b(spec, from, to, points)?;
             let mut best: Option<(f64, f64)> = None; // (u bound, b)
             for p in &sweep.points {
@@ -101,7 +102,7 @@ fn link_design(spec: &Spec, body: &Body) -> Result<(DesignResult, ActuatorCheck)
             })?;
             let mut one = spec.clone();
             if let Some(slot) = one.design.b_mut() {
-                *slot = crate::spec::BChoice::One(b);
+                *slot = formation_spec::spec::BChoice::One(b);
             }
             at(crate::design(&one)?)
         }
@@ -224,7 +225,7 @@ fn design_link(
         rho,
         u_max,
         tau_max,
-        accel_limit: crate::actuators::accel_for_tau_max(tau_max, body.mass, body.wheel_radius),
+        accel_limit: formation_spec::body::accel_for_tau_max(tau_max, body.mass, body.wheel_radius),
         bound: res.bounds.e_p_bar.or(res.bounds.r),
         e_p_sampled: res.sampled.as_ref().map(|s| s.e_p_sampled),
         result: res,
@@ -256,7 +257,7 @@ pub fn design_chain(spec: &Spec, robots: usize) -> Result<ChainResult, DesignErr
         )
     })?;
     let tau_of =
-        |accel: f64| crate::actuators::tau_max_for_accel(accel, body.mass, body.wheel_radius);
+        |accel: f64| formation_spec::body::tau_max_for_accel(accel, body.mass, body.wheel_radius);
     let mut links = Vec::with_capacity(robots - 1);
     let mut rho = spec.rho;
     for robot in 1..robots {

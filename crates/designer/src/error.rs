@@ -191,8 +191,8 @@ impl From<formation_spec::SpecError> for Box<DesignError> {
     }
 }
 
-impl From<crate::check::Invalid> for DesignError {
-    fn from(e: crate::check::Invalid) -> Self {
+impl From<formation_spec::check::Invalid> for DesignError {
+    fn from(e: formation_spec::check::Invalid) -> Self {
         DesignError::InvalidValue {
             origin: e.origin,
             key: e.key,

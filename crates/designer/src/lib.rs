@@ -28,17 +28,15 @@ mod assemble;
 mod sweep;
 
 // Moved to formation-spec (solver-free); re-exported at their old paths.
-pub use formation_spec::{check, input, ranges, spec};
 
 pub use chain::{ChainResult, design_chain};
 pub use error::DesignError;
-pub use formation_spec::Gain;
 pub use gains::read_gains;
-pub use lmi::{SolverSettings, Status};
+pub use lmi::Status;
 pub use result::{Bounds, DesignResult, ResultMethod, SweepResult};
-pub use spec::{Method, MethodSpec, Spec};
 pub use sweep::sweep_b;
 
+use formation_spec::spec::{self, MethodSpec, Spec};
 use nalgebra::DMatrix;
 
 /// Designs gains with the method named by the spec (`theorem1`, `theorem2`, `min-bound`). For
@@ -58,7 +56,7 @@ pub fn design(spec: &Spec) -> Result<DesignResult, DesignError> {
 /// Certifies a gain K (m x n) that the user brings: the smallest radius r of Theorem 1, or the
 /// smallest e_p_bar of Theorem 2 (at the spec's b, or the best over its b range), that the LMIs
 /// can certify with K fixed. The spec's `method` picks which (`theorem1`, or `theorem2` /
-/// `min-bound` for the Theorem 2 bound). A [`Gain`] passes as it is (it reads as its matrix).
+/// `min-bound` for the Theorem 2 bound). A [`formation_spec::Gain`] passes as it is (it reads as its matrix).
 pub fn certify(spec: &Spec, k: &DMatrix<f64>) -> Result<DesignResult, DesignError> {
     spec.validate()?;
     check_gain(spec, k)?;
@@ -94,12 +92,6 @@ fn b_used(spec: &Spec, b: Option<f64>) -> String {
     }
 }
 
-/// The noise box a spec's sampled-loop figure ranges over: the one its Deltas enclose
-/// (|delta_i| <= sqrt(Delta / 2)), or none.
-pub fn spec_noise_box(spec: &Spec) -> worst_case::NoiseBox {
-    spec.noise_box()
-}
-
 /// Adds the sampled-loop certificate at the spec's control period (when it has one and its
 /// axes are two identical decoupled ones; otherwise an assumption line says why there is none).
 fn with_sampled(spec: &Spec, mut res: DesignResult) -> Result<DesignResult, DesignError> {
@@ -115,7 +107,7 @@ fn with_sampled(spec: &Spec, mut res: DesignResult) -> Result<DesignResult, Desi
         );
         return Ok(res);
     }
-    let s = match sampled::sampled_bound(&spec.a, &spec.b, &k, h, &spec_noise_box(spec), spec.rho) {
+    let s = match sampled::sampled_bound(&spec.a, &spec.b, &k, h, &spec.noise_box(), spec.rho) {
         Ok(s) => s,
         Err(e) => {
             res.assumptions

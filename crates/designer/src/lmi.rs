@@ -307,7 +307,7 @@ pub struct Unsolved {
 }
 
 /// The solver's settings (data, read with the spec: [`formation_spec::spec::SolverSettings`]).
-pub use formation_spec::spec::{DEFAULT_MARGIN, DEFAULT_MAX_ITER, SolverSettings};
+use formation_spec::spec::SolverSettings;
 
 /// A solved program: the point and what the solver reported.
 #[derive(Debug, Clone, PartialEq)]

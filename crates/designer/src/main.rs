@@ -3,16 +3,17 @@
 //! `designer --help` and `designer COMMAND --help` print the usage; the manual is docs/designer.md.
 
 use clap::{Args, CommandFactory, Parser, Subcommand};
-use designer::ranges::{self, Range, number};
-use designer::worst_case::NoiseBox;
-use designer::{DesignError, Spec};
+use designer::DesignError;
+use formation_spec::Spec;
+use formation_spec::noise::NoiseBox;
+use formation_spec::ranges::{self, Range, number};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 /// A failed job (exit 1); usage errors are clap's (exit 2): the exit codes of docs/designer.md.
 struct Failed(String);
 
-/// A flag's value inside its documented range ([`designer::ranges`]): outside it is a usage
+/// A flag's value inside its documented range ([`formation_spec::ranges`]): outside it is a usage
 /// error that clap reports naming the flag (exit 2), never an error of the spec file.
 fn in_range(range: Range) -> impl Fn(&str) -> Result<f64, String> + Clone + Send + Sync {
     move |text| {
@@ -244,7 +245,7 @@ fn sweep_range(
     to: Option<f64>,
     points: Option<usize>,
 ) -> (f64, f64, usize) {
-    use designer::spec::BChoice;
+    use formation_spec::spec::BChoice;
     let (d_from, d_to, d_points) = match spec.design.b() {
         Some(BChoice::Range { from, to, points }) => (from, to, points),
         Some(BChoice::One(b)) => (0.5, 2.0 * b, 200),
@@ -353,10 +354,12 @@ fn run(command: Command) -> Result<(), Failed> {
 
 mod tightness {
     use super::Failed;
-    use designer::ranges;
+    use designer::DesignError;
     use designer::sampled::{SampledBound, sampled_bound};
-    use designer::worst_case::{NoiseBox, WorstCase, worst_case};
-    use designer::{DesignError, Spec};
+    use designer::worst_case::{WorstCase, worst_case};
+    use formation_spec::Spec;
+    use formation_spec::noise::NoiseBox;
+    use formation_spec::ranges;
     use nalgebra::DMatrix;
     use serde::Serialize;
 
@@ -465,8 +468,9 @@ mod tightness {
 
 mod export {
     use super::Failed;
-    use designer::{DesignResult, Spec};
+    use designer::DesignResult;
     use follower_model::vars::Vr;
+    use formation_spec::Spec;
     use sha2::{Digest, Sha256};
     use std::path::Path;
 
@@ -483,7 +487,7 @@ mod export {
 
     /// The largest ||n_p|| of the spec's noise box: its corner (the envelope's `noise_p`).
     fn noise_corner(spec: &Spec) -> f64 {
-        let bx = designer::spec_noise_box(spec);
+        let bx = spec.noise_box();
         let m = |i: usize| bx.lo[i].abs().max(bx.hi[i].abs());
         m(0).hypot(m(1))
     }
@@ -497,7 +501,7 @@ mod export {
         }
         if let Some(body) = spec.body {
             if let Some(tau) = body.tau_max {
-                let a = designer::actuators::accel_for_tau_max(tau, body.mass, body.wheel_radius);
+                let a = formation_spec::body::accel_for_tau_max(tau, body.mass, body.wheel_radius);
                 out.push((Vr::AMax, a));
             }
             out.push((Vr::OmegaMax, body.omega_max));
@@ -554,8 +558,8 @@ mod export {
             "limits": limits_json,
             "rho": spec.rho,
             "noise_box": {
-                "lo": designer::spec_noise_box(spec).lo,
-                "hi": designer::spec_noise_box(spec).hi,
+                "lo": spec.noise_box().lo,
+                "hi": spec.noise_box().hi,
             },
         });
         match designer::certify(spec, k) {
@@ -728,7 +732,7 @@ mod export {
     ) -> Result<(), Failed> {
         let (k, _) = designer::gains::read_gains_file(gains)?;
         let origin = gains.display().to_string();
-        let rows = designer::check::Checker::<designer::DesignError>::new(&origin)
+        let rows = formation_spec::check::Checker::<designer::DesignError>::new(&origin)
             .follower_gain("K", &designer::linalg::rows(&k))?;
         let d = match spec_path {
             Some(path) => {

@@ -2,8 +2,8 @@
 
 use crate::error::DesignError;
 use crate::lmi::Status;
-use crate::spec::Method;
 use formation_spec::Gain;
+use formation_spec::spec::Method;
 use serde::Serialize;
 
 /// What produced a result (serialised as `theorem1`, `theorem2`, `min-bound`,

@@ -30,7 +30,8 @@
 //! Norms of 2 x 2 matrices that only need to be upper bounds are Frobenius norms.
 
 use crate::error::DesignError;
-use crate::worst_case::{NoiseBox, per_axis};
+use crate::worst_case::per_axis;
+use formation_spec::noise::NoiseBox;
 use nalgebra::{DMatrix, Matrix2, RowVector2, Vector2};
 use serde::Serialize;
 
@@ -639,7 +640,7 @@ pub fn sampled_bound(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::spec::double_integrator;
+    use formation_spec::spec::double_integrator;
 
     /// The curvature remainder lets a grid of a few cells stand for the sup over [0, h]: the
     /// figure on a dense tau grid (the same lags and quadrature) never exceeds the bound, and

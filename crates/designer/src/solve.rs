@@ -2,7 +2,8 @@
 //! error per way a solve can fail.
 
 use crate::error::DesignError;
-use crate::lmi::{Program, SolveFailure, Solved, SolverSettings};
+use crate::lmi::{Program, SolveFailure, Solved};
+use formation_spec::spec::SolverSettings;
 
 /// What a dual infeasibility (the solver's "unbounded") means for a program.
 pub enum IfUnbounded<'a> {

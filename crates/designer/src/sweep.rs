@@ -3,9 +3,9 @@
 
 use crate::assemble::{Family, theorem2_point, theorem2_result};
 use crate::error::DesignError;
-use crate::ranges;
 use crate::result::{DesignResult, SweepPoint, SweepResult};
-use crate::spec::{BChoice, Method, MethodSpec, Spec, Target};
+use formation_spec::ranges;
+use formation_spec::spec::{BChoice, Method, MethodSpec, Spec, Target};
 use nalgebra::DMatrix;
 use rayon::prelude::*;
 use std::time::Instant;
@@ -44,9 +44,9 @@ fn at_b(
 }
 
 /// The library's guard on a b range (the command line checks its flags first, naming them):
-/// the spec's keys' ranges ([`crate::ranges`]), `to > from`, and a Theorem 2 method.
+/// the spec's keys' ranges ([`formation_spec::ranges`]), `to > from`, and a Theorem 2 method.
 fn check_range(spec: &Spec, from: f64, to: f64, points: usize) -> Result<(), DesignError> {
-    let c = crate::check::Checker::<DesignError>::new(&spec.origin);
+    let c = formation_spec::check::Checker::<DesignError>::new(&spec.origin);
     c.in_range("theorem2.b_from", from, &ranges::B)?;
     c.in_range("theorem2.b_to", to, &ranges::B)?;
     if to <= from {
@@ -59,7 +59,7 @@ fn check_range(spec: &Spec, from: f64, to: f64, points: usize) -> Result<(), Des
     if !ranges::B_POINTS.contains(points as f64) {
         return Err(c.err("theorem2.b_points", points, &ranges::B_POINTS.rule()));
     }
-    if spec.method == Method::Theorem1 {
+    if spec.method() == Method::Theorem1 {
         return Err(c.err(
             "method",
             "\"theorem1\"",
@@ -191,7 +191,7 @@ pub fn sweep_b(spec: &Spec, from: f64, to: f64, points: usize) -> Result<SweepRe
     let (points, best) = best(sweep_points(spec, &grid(from, to, points), None)?, spec)
         .map_err(|e| e.in_spec(&spec.origin))?;
     Ok(SweepResult {
-        method: spec.method,
+        method: spec.method(),
         e_p_bar_min: best.bounds.e_p_bar.unwrap_or(f64::NAN),
         b_min: best.bounds.b.unwrap_or(f64::NAN),
         certified: best.certified,

@@ -44,7 +44,7 @@ impl Reduction {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::spec::double_integrator;
+    use formation_spec::spec::double_integrator;
 
     #[test]
     fn finds_the_two_axes_of_the_double_integrator() {

@@ -6,8 +6,9 @@
 //! invariant ellipsoid.
 
 use crate::error::DesignError;
-use crate::lmi::{MatExpr, Program, Solved, SolverSettings};
+use crate::lmi::{MatExpr, Program, Solved};
 use crate::solve::{IfUnbounded, solve_or_explain};
+use formation_spec::spec::SolverSettings;
 use nalgebra::DMatrix;
 
 /// A Theorem 1 point: R, S, delta of (14).

@@ -6,10 +6,11 @@
 
 use crate::error::DesignError;
 use crate::linalg::{block_diag2, max_eigenvalue_sym};
-use crate::lmi::{MatExpr, Program, Scalar, Solved, SolverSettings};
+use crate::lmi::{MatExpr, Program, Scalar, Solved};
 use crate::solve::{IfUnbounded, solve_or_explain};
 use crate::theorem1::lmi14_expr;
-pub use formation_spec::spec::Target;
+use formation_spec::spec::SolverSettings;
+use formation_spec::spec::Target;
 use formation_spec::spec::Theorem2Options;
 use nalgebra::DMatrix;
 
@@ -603,7 +604,7 @@ pub fn with_input_bound(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::spec::double_integrator;
+    use formation_spec::spec::double_integrator;
 
     /// The per-axis threshold equals the one of the full 16 x 16 operator (to rounding), for an
     /// overdamped and an underdamped gain.

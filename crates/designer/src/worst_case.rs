@@ -18,8 +18,8 @@ use nalgebra::DMatrix;
 use serde::Serialize;
 
 /// The admissible measurement error (moved to [`formation_spec::noise`]; re-exported here for
-/// the callers of `designer::worst_case::NoiseBox`).
-pub use formation_spec::noise::NoiseBox;
+/// the callers of `formation_spec::noise::NoiseBox`).
+use formation_spec::noise::NoiseBox;
 
 /// The worst case of one axis.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -184,7 +184,7 @@ impl WorstCase {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::spec::double_integrator;
+    use formation_spec::spec::double_integrator;
 
     fn k(kp: f64, kv: f64) -> DMatrix<f64> {
         DMatrix::from_row_slice(2, 4, &[kp, 0.0, kv, 0.0, 0.0, kp, 0.0, kv])

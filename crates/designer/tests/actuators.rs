@@ -2,10 +2,12 @@
 //! put back into the spec, is accepted; the bounds are never below what a simulation of the
 //! sampled loop with adversarial noise reaches.
 
-use designer::actuators::{Body, RawBody, check};
+use designer::actuators::check;
 use designer::linalg::{from_rows, zoh};
-use designer::spec::double_integrator;
-use designer::{DesignError, Spec, design};
+use designer::{DesignError, design};
+use formation_spec::Spec;
+use formation_spec::body::{Body, RawBody};
+use formation_spec::spec::double_integrator;
 use nalgebra::DMatrix;
 use std::path::Path;
 

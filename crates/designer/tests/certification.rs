@@ -3,7 +3,8 @@
 //! the iteration limit is a setting; AlmostSolved is accepted only as an inexact, certified point.
 
 use designer::theorem2::certify_threshold;
-use designer::{DesignError, ResultMethod, Spec, Status, certify, design};
+use designer::{DesignError, ResultMethod, Status, certify, design};
+use formation_spec::Spec;
 use nalgebra::DMatrix;
 use std::path::Path;
 
@@ -215,7 +216,7 @@ fn the_iteration_limit_is_a_spec_key() {
     // The default is today's 400, and a limit outside [1, 1e6] is refused by name.
     assert_eq!(
         spec(&model("example2.design.toml")).solver.max_iter,
-        designer::spec::DEFAULT_MAX_ITER
+        formation_spec::spec::DEFAULT_MAX_ITER
     );
     let bad = Spec::from_toml_str(
         &(model("example2.design.toml") + "\n[solver]\nmax_iter = 0\n"),

@@ -2,9 +2,10 @@
 //! wheels deliver its commands, and one figure agrees with an independent computation.
 
 use designer::actuators::input_peaks;
+use designer::design_chain;
 use designer::linalg::{from_rows, zoh};
-use designer::spec::double_integrator;
-use designer::{Spec, design_chain};
+use formation_spec::Spec;
+use formation_spec::spec::double_integrator;
 use nalgebra::DMatrix;
 
 const SPEC: &str = "method = \"theorem2\"\nalpha = 0.8\nrho = 0.04\neps0 = 1e-3\neps0_cap = 1e-2\n\

@@ -1,6 +1,7 @@
 //! Bad input gets a clear error that names the key and the value (one test each).
 
-use designer::{DesignError, Spec, certify, design};
+use designer::{DesignError, certify, design};
+use formation_spec::Spec;
 use nalgebra::DMatrix;
 
 mod common;

@@ -1,7 +1,8 @@
 //! `Spec::from_table` (a parsed TOML table, as the testbench holds a scenario's `[certify]`) and
 //! `Spec::from_toml_str` (the text) run one validation: equal specs and equal errors.
 
-use designer::{DesignError, Spec};
+use designer::DesignError;
+use formation_spec::Spec;
 
 mod common;
 

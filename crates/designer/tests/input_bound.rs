@@ -3,7 +3,8 @@
 //! certificate; a u_max no gain can meet is refused naming the key; without the key nothing changes.
 
 use designer::linalg::from_rows;
-use designer::{DesignResult, Spec, certify, design};
+use designer::{DesignResult, certify, design};
+use formation_spec::Spec;
 use nalgebra::DMatrix;
 use std::path::Path;
 

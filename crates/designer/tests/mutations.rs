@@ -6,7 +6,8 @@
 //! file untouched (written to a temporary file and renamed only on success).
 
 use designer::gains::gains_from_json;
-use designer::{DesignError, Spec, certify, design};
+use designer::{DesignError, certify, design};
+use formation_spec::Spec;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
 use std::process::Command;

@@ -1,7 +1,8 @@
 //! The paper's examples through the designer's library, against docs/paper.md's independent figures
 //! and closed forms computed here.
 
-use designer::{DesignError, Spec, certify, design, sweep_b};
+use designer::{DesignError, certify, design, sweep_b};
+use formation_spec::Spec;
 use nalgebra::DMatrix;
 
 fn spec(text: &str) -> Spec {

@@ -3,11 +3,13 @@
 //! examples, and never exceeded by a simulation of the sampled loop between the samples.
 //! `cargo test --release -p designer --test sampled -- --nocapture` prints the ratios.
 
+use designer::design;
 use designer::linalg::{from_rows, zoh};
 use designer::sampled::{SampledBound, sampled_bound};
-use designer::spec::double_integrator;
-use designer::worst_case::{NoiseBox, worst_case};
-use designer::{Spec, design};
+use designer::worst_case::worst_case;
+use formation_spec::Spec;
+use formation_spec::noise::NoiseBox;
+use formation_spec::spec::double_integrator;
 use nalgebra::DMatrix;
 use std::path::Path;
 
@@ -365,7 +367,7 @@ fn on_20_random_specs_the_designers_sampled_figure_is_never_below_the_exact_wors
         let s = res
             .sampled
             .expect("a control period gives the sampled figure");
-        let bx = designer::spec_noise_box(&spec);
+        let bx = spec.noise_box();
         let wc = worst_case(&spec.a, &spec.b, &k, h, &bx, rho).unwrap();
         let ratio = s.e_p_sampled / wc.total;
         // worst_case sums lags until ||M^t|| < 1e-13 of the first term, and its per-lag terms

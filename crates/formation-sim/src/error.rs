@@ -114,8 +114,8 @@ impl<E: std::error::Error + 'static> std::error::Error for OneLine<E> {
     }
 }
 
-impl From<designer::check::Invalid> for SimError {
-    fn from(e: designer::check::Invalid) -> Self {
+impl From<formation_spec::check::Invalid> for SimError {
+    fn from(e: formation_spec::check::Invalid) -> Self {
         SimError::Invalid {
             file: e.origin,
             key: e.key,

@@ -109,8 +109,8 @@ impl ChannelNoise {
     /// (lo, hi) -> [lo, hi], symmetric -> [-bound, bound], clipped Gaussian -> [-clip, clip],
     /// constant -> [value, value]. Whether a spec covers it is the designer's rule
     /// (`Spec::covers_noise_box`).
-    pub fn noise_box(&self) -> designer::worst_case::NoiseBox {
-        let mut b = designer::worst_case::NoiseBox {
+    pub fn noise_box(&self) -> formation_spec::noise::NoiseBox {
+        let mut b = formation_spec::noise::NoiseBox {
             lo: [0.0; 4],
             hi: [0.0; 4],
         };

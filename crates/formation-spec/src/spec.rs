@@ -278,10 +278,6 @@ impl MethodSpec {
 pub struct Spec {
     /// Where the spec came from (a file name), for error messages.
     pub origin: String,
-    /// Which design (key `method`): always `design.method()` ([`Spec::validate`] refuses a
-    /// spec changed in code where they differ). Kept beside [`Spec::design`] for the callers
-    /// that only ask which method (`match spec.method`).
-    pub method: Method,
     /// The problem the design solves.
     pub problem: Problem,
     /// The design asked for, with its options.
@@ -347,23 +343,17 @@ impl Spec {
         parse::from_raw(raw, origin)
     }
 
-    /// Re-checks what the method needs (Theorem 2's `[noise]`, position states) and that
-    /// `method` names the design: the designer's entry points call it, so a spec built or
-    /// changed in code (its fields are public) gets the same error as a file, never a panic
-    /// further in.
+    /// Which design the spec asks for (key `method`): the variant of [`Spec::design`].
+    pub fn method(&self) -> Method {
+        self.design.method()
+    }
+
+    /// Re-checks what the method needs (Theorem 2's `[noise]`, position states): the
+    /// designer's entry points call it, so a spec built or changed in code (its fields are
+    /// public) gets the same error as a file, never a panic further in.
     pub fn validate(&self) -> Result<(), SpecError> {
         let c = Checker::new(&self.origin);
-        if self.method != self.design.method() {
-            return Err(c.err(
-                "method",
-                format!("\"{}\"", self.method.as_str()),
-                &format!(
-                    "the spec's options are those of \"{}\"",
-                    self.design.method().as_str()
-                ),
-            ));
-        }
-        parse::check_method_keys(&c, self.method, &self.problem)
+        parse::check_method_keys(&c, self.method(), &self.problem)
     }
 
     /// Whether the spec's noise bounds cover a measurement-noise box (Theorem 2's Deltas, by
@@ -408,17 +398,5 @@ mod tests {
         assert!(!s.covers_noise_box(&some));
         assert!(s.covers_leader_input(0.04) && s.covers_leader_input(0.04 * (1.0 + 1e-13)));
         assert!(!s.covers_leader_input(0.0401));
-    }
-
-    #[test]
-    fn a_spec_changed_in_code_to_another_method_is_refused() {
-        let mut s = Spec::from_toml_str(
-            "method = \"theorem1\"\nalpha = 0.8\nrho = 0.04\neps0 = 1e-3\n",
-            "t.toml",
-        )
-        .unwrap();
-        s.method = Method::Theorem2;
-        let e = s.validate().unwrap_err().to_string();
-        assert!(e.contains("`method` = \"theorem2\""), "{e}");
     }
 }

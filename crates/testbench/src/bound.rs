@@ -2,7 +2,7 @@
 //! scenario's assumptions (its `[certify]` spec), Theorem 1's r of (15) or Theorem 2's e_p_bar
 //! of (38).
 
-use designer::spec::Method;
+use formation_spec::Method;
 use nalgebra::DMatrix;
 use serde::Serialize;
 
@@ -44,7 +44,7 @@ pub struct Certificates {
 /// One follower's certificate with what it was made for.
 #[derive(Debug, Clone, PartialEq)]
 struct Certified {
-    spec: designer::Spec,
+    spec: formation_spec::Spec,
     k: [[f64; 4]; 2],
     bound: CertifiedBound,
     sampled: SampledCertificate,
@@ -69,9 +69,9 @@ pub struct SampledCertificate {
 
 /// The sampled-loop certificate of gain `k` under `spec` at control period `h` (the scenario's,
 /// whatever the spec names), over the noise box the spec's Deltas enclose and its rho.
-pub fn sampled(spec: &designer::Spec, k: &[[f64; 4]; 2], h: f64) -> SampledCertificate {
+pub fn sampled(spec: &formation_spec::Spec, k: &[[f64; 4]; 2], h: f64) -> SampledCertificate {
     let km = DMatrix::from_fn(2, 4, |i, j| k[i][j]);
-    let bx = designer::spec_noise_box(spec);
+    let bx = spec.noise_box();
     let outcome = std::panic::catch_unwind(|| {
         designer::sampled::sampled_bound(&spec.a, &spec.b, &km, h, &bx, spec.rho)
     });
@@ -126,7 +126,7 @@ pub fn preflight(sc: &formation_sim::scenario::Scenario, i: usize) -> Option<Pre
     // The rho its followers are certified for: the smallest, as its FMU's u_max defaults to.
     let u_limit = sc.followers_rho(i);
     let b = &r.body;
-    let body = designer::actuators::Body {
+    let body = formation_spec::body::Body {
         length: b.length,
         width: b.width,
         mass: b.mass,
@@ -212,7 +212,12 @@ impl Certificates {
     }
 
     /// Robot `i`'s entry if it was made for this `spec` and `k` (else the caller computes anew).
-    fn made_for(&self, i: usize, spec: &designer::Spec, k: &[[f64; 4]; 2]) -> Option<&Certified> {
+    fn made_for(
+        &self,
+        i: usize,
+        spec: &formation_spec::Spec,
+        k: &[[f64; 4]; 2],
+    ) -> Option<&Certified> {
         self.per_robot
             .get(i)?
             .as_ref()
@@ -223,7 +228,7 @@ impl Certificates {
     pub fn get(
         &self,
         i: usize,
-        spec: &designer::Spec,
+        spec: &formation_spec::Spec,
         k: &[[f64; 4]; 2],
     ) -> Option<&CertifiedBound> {
         self.made_for(i, spec, k).map(|c| &c.bound)
@@ -233,7 +238,7 @@ impl Certificates {
     pub fn sampled(
         &self,
         i: usize,
-        spec: &designer::Spec,
+        spec: &formation_spec::Spec,
         k: &[[f64; 4]; 2],
     ) -> Option<&SampledCertificate> {
         self.made_for(i, spec, k).map(|c| &c.sampled)
@@ -243,7 +248,7 @@ impl Certificates {
     pub fn preflight(
         &self,
         i: usize,
-        spec: &designer::Spec,
+        spec: &formation_spec::Spec,
         k: &[[f64; 4]; 2],
     ) -> Option<&Preflight> {
         self.made_for(i, spec, k).map(|c| &c.preflight)
@@ -254,7 +259,7 @@ impl Certificates {
     pub fn get_or_certify(
         &self,
         i: usize,
-        spec: &designer::Spec,
+        spec: &formation_spec::Spec,
         k: &[[f64; 4]; 2],
     ) -> CertifiedBound {
         self.get(i, spec, k)
@@ -268,7 +273,7 @@ impl Certificates {
 pub fn sampled_or_compute(
     certs: Option<&Certificates>,
     i: usize,
-    spec: &designer::Spec,
+    spec: &formation_spec::Spec,
     k: &[[f64; 4]; 2],
     h: f64,
 ) -> SampledCertificate {
@@ -280,8 +285,8 @@ pub fn sampled_or_compute(
 }
 
 /// Runs the designer's certify mode for gain `k` under `spec`.
-pub fn certify(spec: &designer::Spec, k: &[[f64; 4]; 2]) -> CertifiedBound {
-    let kind = match spec.method {
+pub fn certify(spec: &formation_spec::Spec, k: &[[f64; 4]; 2]) -> CertifiedBound {
+    let kind = match spec.method() {
         Method::Theorem1 => "theorem1-r",
         Method::Theorem2 | Method::MinBound => "theorem2-e_p_bar",
     };
@@ -310,7 +315,7 @@ pub fn certify(spec: &designer::Spec, k: &[[f64; 4]; 2]) -> CertifiedBound {
         }
         Ok(Err(e)) => empty(format!("the designer's certify: {e}")),
         Ok(Ok(r)) => {
-            let bound = match spec.method {
+            let bound = match spec.method() {
                 Method::Theorem1 => r.bounds.r,
                 Method::Theorem2 | Method::MinBound => r.bounds.e_p_bar,
             };

@@ -83,7 +83,7 @@ pub fn of(sc: &Scenario, certs: &Certificates, i: usize) -> Option<Conditions> {
     let spec = r.certify.as_ref()?;
     let sampled = certs.sampled(i, spec, &r.params.k).and_then(|s| s.bound);
     let continuous = certs.get(i, spec, &r.params.k).and_then(|c| c.bound);
-    let bx = designer::spec_noise_box(spec);
+    let bx = spec.noise_box();
     let corner = |c: usize| bx.lo[c].abs().max(bx.hi[c].abs());
     Some(Conditions {
         h: sc.control_period,

@@ -3,12 +3,16 @@
 //! `FormationFollower.fmu` through the `fmi` crate, scenarios from TOML, and per run
 //! `trajectory.csv`, `summary.json`, plots and `report.html`.
 //!
-//! Module map: [`scenario`] (the TOML, validated), [`reference`](mod@reference) (the leader's virtual
-//! reference), [`noise`] (delta_e of (25), seeded), [`controller`] (FMU or in-process law),
-//! [`plant`] (unicycle, rapier and the inner wheel loop), [`world`] (one step: measure, hold), [`world_fmu`] (the world FMU's variables and export), [`run`](mod@run) (the loop), [`observers`] (the outputs of a step), [`metrics`]
-//! (acceleration tolerance, steady window), [`bound`] (the designer's certified bound),
-//! [`trajectory`], [`csvio`] (every CSV), [`summary`](mod@summary), [`plots`], [`report`] (outputs), [`staging`] (output folders written all or nothing), [`bench`](mod@bench)
-//! (platoon timing).
+//! The simulated world (scenario, reference, noise, plants, one control step) is the crate
+//! formation-sim, which the world FMU links too; this crate is what stands on it. Module map:
+//! [`controller`] (the FMU or the law in process, one per robot), [`run`](mod@run) (the loop),
+//! [`observers`] (the outputs of a step), [`metrics`] (acceleration tolerance, steady window),
+//! [`bound`] (the designer's certificates of a follower), [`envelope`] (the certificate's
+//! conditions watched at every step), [`verdict`] (the pre-flight line), [`trajectory`],
+//! [`summary`](mod@summary), [`plots`], [`report`] (a run's outputs), [`staging`] (output
+//! folders written all or nothing), [`world_fmu`] (the world FMU's export and SSP),
+//! [`master`] (world FMU + controller FMUs through FMI), [`fmu_log`] (the FMUs' own log
+//! lines), [`bench`](mod@bench) (platoon timing), [`sweep`] (the studies).
 
 pub mod bench;
 pub mod bound;

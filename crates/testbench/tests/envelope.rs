@@ -134,7 +134,7 @@ fn the_envelope_is_the_certificates_conditions() {
         assert_eq!(e.conditions.h, sc.control_period);
         assert_eq!(e.conditions.e_p_bound, f.sampled_bound);
         let noise = sc.robots.iter().find(|r| r.name == f.name).unwrap();
-        let bx = designer::spec_noise_box(noise.certify.as_ref().unwrap());
+        let bx = noise.certify.as_ref().unwrap().noise_box();
         let corner = |c: usize| bx.lo[c].abs().max(bx.hi[c].abs());
         assert!((e.conditions.noise_p - corner(0).hypot(corner(1))).abs() < 1e-15);
         assert!(e.conditions.noise_p > 0.0, "example2 certifies noise");

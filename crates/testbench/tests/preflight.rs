@@ -142,9 +142,10 @@ fn the_example_scenarios_get_a_verdict_per_follower() {
 /// period saturated (the check says the limits are never reached on the certified set).
 #[test]
 fn the_designed_platoon_is_certified_and_holds_its_sampled_bounds_on_rapier() {
-    let spec =
-        designer::Spec::from_file(&common::root().join("models/platoon_designed.design.toml"))
-            .unwrap_or_else(|e| panic!("{e}"));
+    let spec = formation_spec::Spec::from_file(
+        &common::root().join("models/platoon_designed.design.toml"),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
     let chain = designer::design_chain(&spec, 10).unwrap_or_else(|e| panic!("{e}"));
     let sc = common::scenario("platoon_designed");
     assert_eq!(sc.robots.len(), 10);

@@ -284,8 +284,8 @@ fn a_gains_file_point_gets_that_k_and_the_scenarios_certificate() {
         .filter_map(|r| r.certify.as_ref())
         .map(|spec| {
             let r = designer::certify(spec, &km).unwrap_or_else(|e| panic!("certify: {e}"));
-            match spec.method {
-                designer::Method::Theorem1 => r.bounds.r,
+            match spec.method() {
+                formation_spec::Method::Theorem1 => r.bounds.r,
                 _ => r.bounds.e_p_bar,
             }
             .expect("the designer certifies K2 under example2's spec")
@@ -359,9 +359,8 @@ fn bad_grids_and_specs_are_refused_with_file_key_and_value() {
         .at(None, 0.0, 0.01)
         .unwrap();
     let sc = common::scenario("example2");
-    let e = gains::with_gain(&sc, &sc.robots[1].params.k, Some(&s))
-        .unwrap_err()
-        .to_string();
+    let k = formation_spec::Gain::from_follower(sc.robots[1].params.k).unwrap();
+    let e = gains::with_gain(&sc, &k, Some(&s)).unwrap_err().to_string();
     assert!(
         e.contains("small.toml") && e.contains("`noise`") && e.contains("follower1"),
         "{e}"

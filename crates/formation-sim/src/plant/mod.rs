@@ -95,7 +95,7 @@ pub(crate) fn test_body(accel_limit: f64, k_omega: f64) -> crate::scenario::Body
         wheel_radius,
         track: 0.14,
         lateral_friction: 0.8,
-        tau_max: designer::actuators::tau_max_for_accel(accel_limit, mass, wheel_radius),
+        tau_max: formation_spec::body::tau_max_for_accel(accel_limit, mass, wheel_radius),
         accel_limit,
         limit_source: crate::scenario::LimitSource::FromAccel,
         k_v: 100.0,

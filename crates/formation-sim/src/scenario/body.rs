@@ -5,7 +5,7 @@ use super::Checker;
 use super::ranges::PhysicalRange;
 use super::raw::RawScenario;
 use crate::error::SimError;
-use designer::actuators::RawBody;
+use formation_spec::body::RawBody;
 
 /// Where a robot's wheel-torque limit came from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -55,7 +55,7 @@ impl Body {
 
 /// Built-in robot and the wheel rule a_long,max = 2 tau_max / (m r_w): the designer's (one
 /// home, so the actuator check and the plant agree).
-use designer::actuators::{DEFAULT_BODY, accel_for_tau_max, tau_max_for_accel};
+use formation_spec::body::{DEFAULT_BODY, accel_for_tau_max, tau_max_for_accel};
 
 pub(super) fn default_of(key: &str) -> f64 {
     DEFAULT_BODY

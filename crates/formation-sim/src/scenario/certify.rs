@@ -18,7 +18,7 @@ pub(super) struct SpecFile {
 
 /// Every `certify` that is a path (the scenario's, then each robot's) read into its table, so
 /// that the certificate policy sees tables only. A path is relative to the scenario; the file is
-/// a design spec ([`designer::input::read_input`]: a regular file of bounded size) whose
+/// a design spec ([`formation_spec::input::read_input`]: a regular file of bounded size) whose
 /// `control_period`, when it names one, must be the scenario's (the certificate holds at one
 /// period). A value that is neither a table nor a string is refused.
 pub(super) fn resolve_certify(
@@ -45,7 +45,7 @@ pub(super) fn resolve_certify(
         };
         let file = dir.join(&path);
         let shown = format!("\"{path}\"");
-        let text = designer::input::read_input(&file, "design spec")
+        let text = formation_spec::input::read_input(&file, "design spec")
             .map_err(|e| c.err(key, &shown, &e.to_string()))?;
         let table: toml::Table = text
             .parse()
@@ -85,7 +85,7 @@ pub(super) fn certify_specs(
     raw: &RawScenario,
     leaders: &[Option<usize>],
     control_period: f64,
-) -> Result<Vec<Option<designer::Spec>>, SimError> {
+) -> Result<Vec<Option<formation_spec::Spec>>, SimError> {
     let mut certify = Vec::with_capacity(leaders.len());
     for (i, r) in raw.robots.iter().enumerate() {
         certify.push(match leaders[i] {
@@ -111,7 +111,7 @@ pub(super) fn certify_specs(
 pub(super) fn followers_rho(
     i: usize,
     leaders: &[Option<usize>],
-    certify: &[Option<designer::Spec>],
+    certify: &[Option<formation_spec::Spec>],
 ) -> Option<(usize, f64)> {
     leaders
         .iter()
@@ -132,7 +132,7 @@ pub(super) fn leader_u_max(
     raw: &RawScenario,
     i: usize,
     followers_rho: Option<(usize, f64)>,
-    certify: &[Option<designer::Spec>],
+    certify: &[Option<formation_spec::Spec>],
 ) -> Result<f64, SimError> {
     let key = format!("robots[{i}].u_max");
     Ok(match (raw.robots[i].u_max, followers_rho) {
@@ -176,7 +176,7 @@ pub(super) fn certify_spec(
     raw: &RawScenario,
     r: &RawRobot,
     control_period: f64,
-) -> Result<designer::Spec, SimError> {
+) -> Result<formation_spec::Spec, SimError> {
     // A robot's own spec file is its whole spec; its keys go over the scenario's otherwise.
     let own_file = r.certify_file.is_some();
     let mut table = match &r.certify {
@@ -215,7 +215,7 @@ pub(super) fn certify_spec(
         ),
         (None, None) => format!("{} [certify] of robots[{i}] (\"{}\")", c.origin(), r.name),
     };
-    designer::Spec::from_table(&table, &origin).map_err(|e| SimError::Invalid {
+    formation_spec::Spec::from_table(&table, &origin).map_err(|e| SimError::Invalid {
         file: c.origin().to_string(),
         key: if r.certify.is_some() {
             format!("robots[{i}].certify")
@@ -270,7 +270,7 @@ impl DeltaSource {
 pub(super) fn check_noise_certified(
     c: &Checker,
     i: usize,
-    spec: &designer::Spec,
+    spec: &formation_spec::Spec,
     noise: &ChannelNoise,
     source: &DeltaSource,
 ) -> Result<(), SimError> {
@@ -288,7 +288,7 @@ pub(super) fn check_noise_certified(
     };
     // The channel whose part of the box (the other channel zeroed) the Deltas do not cover.
     for (name, ch, delta) in [("pos", 0, n.delta_ep), ("vel", 2, n.delta_ev)] {
-        let mut part = designer::worst_case::NoiseBox {
+        let mut part = formation_spec::noise::NoiseBox {
             lo: [0.0; 4],
             hi: [0.0; 4],
         };

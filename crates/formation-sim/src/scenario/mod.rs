@@ -5,10 +5,10 @@
 //! its line. The keys are listed in docs/testbench.md.
 
 //!
-//! By job: [`raw`] (the tables as read), [`ranges`] (the physical ranges), [`tagged`] (the
-//! reference and noise tables by their `kind`), [`graph`] (who follows whom), [`robots`] (each
-//! robot's state, gains and noise), [`body`] (bodies and the torque rule), [`certify`] (the
-//! certificate policy), [`hash`] (the content hash).
+//! By job: `raw` (the tables as read), `ranges` (the physical ranges), `tagged` (the
+//! reference and noise tables by their `kind`), `graph` (who follows whom), `robots` (each
+//! robot's state, gains and noise), `body` (bodies and the torque rule), `certify` (the
+//! certificate policy), `hash` (the content hash).
 
 mod body;
 mod certify;
@@ -63,7 +63,7 @@ pub struct Robot {
     pub params: formation_law::Params,
     pub noise: ChannelNoise,
     /// The design spec whose certify mode gives this follower's bound (followers only).
-    pub certify: Option<designer::Spec>,
+    pub certify: Option<formation_spec::Spec>,
 }
 
 impl Robot {
@@ -140,7 +140,7 @@ impl Scenario {
 
 /// The scenario's value checks, naming the scenario file (the designer's one home of the rules:
 /// finite, > 0, >= 0, the 2 x 4 K), with the testbench's physical ranges beside them.
-type Checker<'a> = designer::check::Checker<'a, SimError>;
+type Checker<'a> = formation_spec::check::Checker<'a, SimError>;
 
 impl Scenario {
     /// Reads and validates a scenario file.

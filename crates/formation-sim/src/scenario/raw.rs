@@ -63,7 +63,7 @@ pub(super) enum RawReference {
 
 /// A `[body]` table (the scenario's defaults and each robot's): the designer's reader, so the
 /// actuator check and the plant read the same keys.
-use designer::actuators::RawBody;
+use formation_spec::body::RawBody;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -129,14 +129,14 @@ pub(super) fn robot_noise(c: &Checker, i: usize, r: &RawRobot) -> Result<Channel
 }
 
 /// K from a designer result file: its top-level `K` (rows of u = K e), read by the designer's
-/// one reader (`designer::read_gains`) and checked 2 x 4 here.
+/// one reader (`formation_spec::gains::read_gains`) and checked 2 x 4 here.
 pub(super) fn gains_file(
     c: &Checker,
     key: &str,
     path: &Path,
     given: &str,
 ) -> Result<[[f64; 4]; 2], SimError> {
-    let k = designer::read_gains(path)
+    let k = formation_spec::gains::read_gains(path)
         .map_err(|e| c.err(key, format!("\"{given}\""), &e.to_string()))?;
-    c.follower_gain(&format!("{key} ({given}).K"), &designer::linalg::rows(&k))
+    c.follower_gain(&format!("{key} ({given}).K"), &k.rows())
 }

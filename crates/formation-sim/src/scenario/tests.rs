@@ -259,8 +259,8 @@ fn certify_may_name_a_design_spec_relative_to_the_scenario() {
         by_path.robots[1].certify.as_ref().unwrap(),
     );
     assert_eq!(
-        (a.method, a.alpha, a.rho, a.eps0),
-        (b.method, b.alpha, b.rho, b.eps0)
+        (a.method(), a.alpha, a.rho, a.eps0),
+        (b.method(), b.alpha, b.rho, b.eps0)
     );
     assert_eq!(
         (a.control_period, b.control_period),

@@ -163,7 +163,6 @@ pub(super) fn from_raw(raw: RawSpec, origin: &str) -> Result<Spec, SpecError> {
     };
     Ok(Spec {
         origin: origin.to_string(),
-        method,
         problem,
         design,
         solver,

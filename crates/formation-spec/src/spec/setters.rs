@@ -69,6 +69,6 @@ impl Spec {
 
     /// The refusal of a setter the spec's method has no key for: names `method` and its value.
     fn wrong_method(&self, why: &str) -> SpecError {
-        Checker::new(&self.origin).err("method", format!("\"{}\"", self.method.as_str()), why)
+        Checker::new(&self.origin).err("method", format!("\"{}\"", self.method().as_str()), why)
     }
 }

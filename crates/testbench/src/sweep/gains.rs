@@ -15,9 +15,10 @@ use super::error::{SweepError, invalid};
 use super::plan::Plan;
 use super::runner::{SweepOptions, run_plan};
 use super::stats::SweepStats;
-use designer::spec::Method;
 use formation_sim::error::{SimError, output_error};
 use formation_sim::scenario::Scenario;
+use formation_spec::Method;
+use formation_spec::{Gain, Spec};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -113,140 +114,92 @@ impl Grid {
     }
 }
 
-/// A design spec file as a TOML table, to set one key per point and re-validate.
+/// A design spec file, validated once, whose grid key each point sets through the spec's typed
+/// setters ([`Spec::with_alpha`], [`Spec::with_b`], [`Spec::with_s_max`]), each re-validating
+/// as parsing the edited file would.
 #[derive(Debug, Clone)]
 pub struct DesignSpec {
     pub file: String,
-    table: toml::Table,
+    spec: Spec,
 }
 
 impl DesignSpec {
     pub fn read(path: &Path) -> Result<DesignSpec, SweepError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| invalid(&file, "(file)", &file, format!("cannot read: {e}")))?;
-        let table: toml::Table = toml::from_str(&text).map_err(|e| SweepError::Spec {
+        let spec = Spec::from_file(path).map_err(|e| SweepError::Spec {
             point: file.clone(),
             source: e.into(),
         })?;
-        Ok(DesignSpec { file, table })
-    }
-
-    /// The `method` key as written (for messages) and the method it names.
-    fn method(&self) -> (&str, Option<Method>) {
-        let key = self
-            .table
-            .get("method")
-            .and_then(toml::Value::as_str)
-            .unwrap_or("");
-        (key, Method::from_key(key))
+        Ok(DesignSpec { file, spec })
     }
 
     /// The spec with `key` = `value` (and the scenario's control period when the spec names
-    /// none, as the scenario's `[certify]` does), validated by the designer.
+    /// none, as the scenario's `[certify]` does), validated; errors name the point
+    /// (`FILE with KEY = VALUE`).
     pub fn at(
         &self,
         key: Option<GridKey>,
         value: f64,
         control_period: f64,
-    ) -> Result<designer::Spec, SweepError> {
-        let mut t = self.table.clone();
-        let set = |t: &mut toml::Table, section: &str, k: &str, drop: &[&str]| {
-            let entry = t
-                .entry(section.to_string())
-                .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-            if let toml::Value::Table(s) = entry {
-                for d in drop {
-                    s.remove(*d);
-                }
-                s.insert(k.to_string(), toml::Value::Float(value));
-            }
-        };
-        let wrong = |why: &str| {
-            invalid(
-                &self.file,
-                "method",
-                format!("\"{}\"", self.method().0),
-                why.to_string(),
-            )
-        };
-        match key {
-            None => {}
-            Some(GridKey::Alpha) => {
-                t.insert("alpha".into(), toml::Value::Float(value));
-            }
-            Some(GridKey::B) => match self.method().1 {
-                Some(Method::Theorem2 | Method::MinBound) => {
-                    set(&mut t, "theorem2", "b", &["b_from", "b_to", "b_points"])
-                }
-                Some(Method::Theorem1) | None => {
-                    return Err(wrong(
-                        "a b grid needs Theorem 2's b: method theorem2 or min-bound",
-                    ));
-                }
-            },
-            Some(GridKey::SMax) => match self.method().1 {
-                Some(Method::Theorem1) => set(&mut t, "theorem1", "s_max", &[]),
-                Some(Method::MinBound) => set(&mut t, "min_bound", "s_max", &[]),
-                Some(Method::Theorem2) | None => {
-                    return Err(wrong(
-                        "an s_max grid needs a gain budget: method theorem1 or min-bound",
-                    ));
-                }
-            },
-        }
-        if !t.contains_key("control_period") {
-            t.insert("control_period".into(), toml::Value::Float(control_period));
-        }
+    ) -> Result<Spec, SweepError> {
         let point = match key {
             Some(k) => format!("{} with {} = {value}", self.file, k.as_str()),
             None => self.file.clone(),
         };
-        designer::Spec::from_table(&t, &point).map_err(|e| SweepError::Spec {
-            point,
-            source: e.into(),
-        })
+        let mut base = self.spec.clone();
+        base.origin = point.clone();
+        let set = match key {
+            None => Ok(base),
+            Some(GridKey::Alpha) => base.with_alpha(value),
+            Some(GridKey::B) => base.with_b(value),
+            Some(GridKey::SMax) => base.with_s_max(value),
+        };
+        set.and_then(|s| s.with_control_period_default(control_period))
+            .map_err(|e| SweepError::Spec {
+                point,
+                source: e.into(),
+            })
     }
 }
 
-/// A gain matrix of u = K e (9): 2 x 4, rows (u1, u2), columns (e_px, e_py, e_vx, e_vy).
-pub type Gain = [[f64; 4]; 2];
-
-/// K checked 2 x 4 and finite by the one rule (`designer::check`), naming `file` and `key`.
+/// K checked 2 x 4 (rows u1, u2; columns e_px, e_py, e_vx, e_vy) and finite by the one rule
+/// (`formation_spec::check`), naming `file` and `key`: the follower's gain as a [`Gain`].
 fn gain_of(rows: &[Vec<f64>], file: &str, key: &str) -> Result<Gain, SweepError> {
-    designer::check::Checker::<SimError>::new(file)
-        .follower_gain(key, rows)
-        .map_err(SweepError::Sim)
+    let c = formation_spec::check::Checker::<SimError>::new(file);
+    let k = c.follower_gain(key, rows).map_err(SweepError::Sim)?;
+    Gain::from_follower(k).map_err(|e| invalid(file, key, format!("{rows:?}"), e.to_string()))
+}
+
+/// The follower's K as the scenario's FMU parameters take it (2 x 4, as [`gain_of`] checked).
+fn follower_k(k: &Gain) -> Result<[[f64; 4]; 2], SweepError> {
+    k.follower()
+        .ok_or_else(|| invalid("K", "K", format!("{:?}", k.rows()), "must be 2 x 4"))
 }
 
 /// The top-level `K` of a designer result file (`designer design ... -o gains.json`), read by
-/// the designer's one reader and checked 2 x 4 here.
+/// the one reader of gains files (`formation_spec::gains`) and checked 2 x 4 here.
 pub fn read_gains(path: &Path) -> Result<Gain, SweepError> {
     let file = path.display().to_string();
-    let k = designer::read_gains(path).map_err(|e| {
+    let k = formation_spec::gains::read_gains(path).map_err(|e| {
         let key = match &e {
-            designer::DesignError::InvalidValue { key, .. } => key.clone(),
+            formation_spec::SpecError::Invalid(i) => i.key.clone(),
             _ => "(file)".to_string(),
         };
         invalid(&file, key, &file, e.to_string())
     })?;
-    gain_of(&designer::linalg::rows(&k), &file, "K")
+    gain_of(&k.rows(), &file, "K")
 }
 
 /// The scenario with every follower on gain `k`, certified by `spec` when given (else by its
 /// own `[certify]`). Refuses a spec that does not cover the scenario: a follower's noise box
 /// outside the spec's Deltas, or a leader whose u_max exceeds the spec's rho.
-pub fn with_gain(
-    sc: &Scenario,
-    k: &Gain,
-    spec: Option<&designer::Spec>,
-) -> Result<Scenario, SweepError> {
+pub fn with_gain(sc: &Scenario, k: &Gain, spec: Option<&Spec>) -> Result<Scenario, SweepError> {
     let mut out = sc.clone();
     for i in 0..out.robots.len() {
         let Some(j) = out.robots[i].leader else {
             continue;
         };
-        out.robots[i].params.k = *k;
+        out.robots[i].params.k = follower_k(k)?;
         let Some(spec) = spec else { continue };
         let r = &out.robots[i];
         let bx = r.noise.noise_box();
@@ -291,7 +244,7 @@ pub enum Source {
 pub struct Point {
     pub source: Source,
     /// The spec that certifies (None: the followers' own).
-    pub spec: Option<designer::Spec>,
+    pub spec: Option<Spec>,
     /// K, or the designer's reason for having none.
     pub k: Result<Gain, String>,
     /// The bound the design itself reports (r of (15) or e_p_bar of (38)).
@@ -299,8 +252,8 @@ pub struct Point {
 }
 
 /// The bound a design result reports for its method.
-fn design_bound(spec: &designer::Spec, r: &designer::DesignResult) -> Option<f64> {
-    match spec.method {
+fn design_bound(spec: &Spec, r: &designer::DesignResult) -> Option<f64> {
+    match spec.method() {
         Method::Theorem1 => r.bounds.r,
         Method::Theorem2 | Method::MinBound => r.bounds.e_p_bar,
     }
@@ -408,7 +361,7 @@ pub fn simulate(
             key,
             value,
             source,
-            k: p.k.as_ref().ok().copied(),
+            k: p.k.as_ref().ok().cloned(),
             design_bound: p.design_bound,
             bound: None,
             worst_e_p_ss: None,
@@ -500,7 +453,7 @@ pub struct CsvRow<'a> {
 
 impl<'a> From<&'a PointResult> for CsvRow<'a> {
     fn from(p: &'a PointResult) -> Self {
-        let k = |i: usize, j: usize| p.k.map(|k| k[i][j]);
+        let k = |i: usize, j: usize| p.k.as_ref().map(|k| k[(i, j)]);
         let status = match (&p.note, p.ratio) {
             (Some(_), _) => "no-design",
             (None, None) => "no-window",
@@ -603,8 +556,10 @@ pub fn text_table(s: &GainsSweep) -> String {
             "  {:<8}{:>10.4}{:>11}{:>11}{:>12}{:>12}{:>12}{:>8}{:>10}\n",
             p.key,
             p.value,
-            p.k.map_or("-".into(), |k| format!("{:.4}", k[0][0])),
-            p.k.map_or("-".into(), |k| format!("{:.4}", k[0][2])),
+            p.k.as_ref()
+                .map_or("-".into(), |k| format!("{:.4}", k[(0, 0)])),
+            p.k.as_ref()
+                .map_or("-".into(), |k| format!("{:.4}", k[(0, 2)])),
             e(p.design_bound),
             e(p.bound),
             e(p.worst_e_p_ss),

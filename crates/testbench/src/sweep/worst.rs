@@ -19,11 +19,12 @@
 use super::error::SweepError;
 use crate::controller::ControllerKind;
 use crate::run::{RunOptions, RunOutput, run};
-use designer::worst_case::{NoiseBox, WorstCase, worst_case};
+use designer::worst_case::{WorstCase, worst_case};
 use formation_sim::error::output_error;
 use formation_sim::noise::{ChannelNoise, NoiseWriter};
 use formation_sim::plant::PlantKind;
 use formation_sim::scenario::Scenario;
+use formation_spec::noise::NoiseBox;
 use nalgebra::DMatrix;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
