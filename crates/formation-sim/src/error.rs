@@ -34,6 +34,10 @@ pub enum SimError {
         #[source]
         source: Option<Source>,
     },
+    /// A design spec or gains file that could not be read or parsed: formation-spec's message,
+    /// which names the file.
+    #[error(transparent)]
+    Spec(Box<formation_spec::SpecError>),
     /// An output path breaks the output-path rule (a device, a FIFO, a symbolic link, a folder
     /// where a file goes), a name cannot be a file name, or a staged write failed: output-guard's
     /// message, which names the path and what it is.
@@ -121,6 +125,18 @@ impl From<formation_spec::check::Invalid> for SimError {
             key: e.key,
             value: e.value,
             reason: e.reason,
+        }
+    }
+}
+
+/// A validated input of formation-spec refused: its invalid value as [`SimError::Invalid`] (file,
+/// key, value, reason), any other failure (a file that cannot be read or parsed) with its text,
+/// which names the file.
+impl From<formation_spec::SpecError> for SimError {
+    fn from(e: formation_spec::SpecError) -> Self {
+        match e {
+            formation_spec::SpecError::Invalid(i) => i.into(),
+            other => SimError::Spec(Box::new(other)),
         }
     }
 }

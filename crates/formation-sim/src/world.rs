@@ -61,7 +61,7 @@ impl World {
             PlantKind::Rapier => Box::new(RapierPlant::new(
                 &sc.robots
                     .iter()
-                    .map(|r| (r.init, r.body))
+                    .map(|r| (r.init, r.body, r.torque))
                     .collect::<Vec<_>>(),
                 sc.physics_step,
                 sc.substeps(),

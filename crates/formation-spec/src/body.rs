@@ -210,3 +210,62 @@ impl Body {
         self.speed_min.max(self.v_min)
     }
 }
+
+/// Where a robot's wheel-torque limit came from (a scenario gives one of `tau_max`,
+/// `accel_limit`; a leader of others may give neither and runs at its followers' rho).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LimitSource {
+    /// `tau_max` derived so that the largest longitudinal acceleration is `accel_limit`.
+    FromAccel,
+    /// `tau_max` given; `accel_limit` is the one it implies.
+    FromTorque,
+}
+
+impl LimitSource {
+    /// `from-accel` or `from-torque`, as summaries name it.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            LimitSource::FromAccel => "from-accel",
+            LimitSource::FromTorque => "from-torque",
+        }
+    }
+}
+
+/// The wheel-torque limit a robot's plant enforces, resolved by the torque rule of
+/// [`accel_for_tau_max`]: |tau| <= tau_max per wheel, the largest longitudinal acceleration
+/// a_long,max = 2 tau_max / (m r_w) it allows, and the largest force of one wheel.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TorqueLimit {
+    /// Wheel torque limit per wheel (N m).
+    pub tau_max: f64,
+    /// Largest longitudinal acceleration, 2 tau_max / (m r_w) (m/s^2).
+    pub accel_limit: f64,
+    /// Largest longitudinal force of one wheel, tau_max / r_w (N).
+    pub wheel_force_max: f64,
+    /// Which of the two the scenario gave.
+    pub source: LimitSource,
+}
+
+impl TorqueLimit {
+    /// The limit of a given torque `tau_max` on `body`'s wheels.
+    pub fn from_tau_max(tau_max: f64, body: &Body) -> TorqueLimit {
+        TorqueLimit {
+            tau_max,
+            accel_limit: accel_for_tau_max(tau_max, body.mass, body.wheel_radius),
+            wheel_force_max: tau_max / body.wheel_radius,
+            source: LimitSource::FromTorque,
+        }
+    }
+
+    /// The torque that gives exactly the longitudinal acceleration `accel` on `body`.
+    pub fn from_accel(accel: f64, body: &Body) -> TorqueLimit {
+        let tau_max = tau_max_for_accel(accel, body.mass, body.wheel_radius);
+        TorqueLimit {
+            tau_max,
+            accel_limit: accel,
+            wheel_force_max: tau_max / body.wheel_radius,
+            source: LimitSource::FromAccel,
+        }
+    }
+}

@@ -125,22 +125,8 @@ pub fn preflight(sc: &formation_sim::scenario::Scenario, i: usize) -> Option<Pre
     spec.control_period = Some(sc.control_period);
     // The rho its followers are certified for: the smallest, as its FMU's u_max defaults to.
     let u_limit = sc.followers_rho(i);
-    let b = &r.body;
-    let body = formation_spec::body::Body {
-        length: b.length,
-        width: b.width,
-        mass: b.mass,
-        wheel_radius: b.wheel_radius,
-        track: b.track,
-        lateral_friction: b.lateral_friction,
-        tau_max: Some(b.tau_max),
-        omega_max: r.params.omega_max,
-        k_v: b.k_v,
-        k_omega: b.k_omega,
-        v_min: r.params.v_min,
-        speed_min: b.speed_min.unwrap_or(r.params.v_min),
-        speed_max: b.speed_max,
-    };
+    // The robot's one body: its `tau_max` the resolved limit's, `speed_min` defaulted to v_min.
+    let body = r.body;
     let km = DMatrix::from_fn(2, 4, |a, c| r.params.k[a][c]);
     let outcome =
         std::panic::catch_unwind(|| designer::actuators::check(&spec, &km, &body, u_limit));

@@ -88,7 +88,7 @@ pub fn of(sc: &Scenario, certs: &Certificates, i: usize) -> Option<Conditions> {
     Some(Conditions {
         h: sc.control_period,
         // The actuator check's speed range: body.speed_min, else the law's floor v_min.
-        speed_min: Some(r.body.speed_min.unwrap_or(r.params.v_min)),
+        speed_min: Some(r.body.speed_min),
         speed_max: r.body.speed_max,
         e_p_bound: sampled.or(continuous),
         noise_p: corner(0).hypot(corner(1)),

@@ -17,7 +17,7 @@ use formation_sim::error::SimError;
 use formation_sim::noise::{NoiseSource, NoiseWriter};
 use formation_sim::plant::PlantKind;
 use formation_sim::plant::{Command, Plant, RobotState};
-use formation_sim::scenario::{LimitSource, Scenario};
+use formation_sim::scenario::Scenario;
 use formation_sim::world::World;
 use std::path::PathBuf;
 
@@ -404,12 +404,9 @@ fn robot_summaries(sc: &Scenario, stats: &[RobotStats]) -> Vec<RobotSummary> {
                 v: r.init.v,
             },
             params: FmuParams::from(&r.params),
-            tau_max: r.body.tau_max,
-            accel_limit: r.body.accel_limit,
-            limit_source: match r.body.limit_source {
-                LimitSource::FromAccel => "from-accel",
-                LimitSource::FromTorque => "from-torque",
-            },
+            tau_max: r.torque.tau_max,
+            accel_limit: r.torque.accel_limit,
+            limit_source: r.torque.source.as_str(),
             u_max: r.params.u_max,
             max_accel: stats[i].max_accel,
             saturated_fraction: frac(stats[i].saturated_periods, steps),

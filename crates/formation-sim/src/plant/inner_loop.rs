@@ -8,7 +8,7 @@
 //! (k_omega = 1 / dt is dead-beat at the physics step).
 //! Wheels at +-track/2: F = F_r + F_l, M = (F_r - F_l) track / 2, each |F_i| <= tau_max / r_w.
 
-use crate::scenario::Body;
+use formation_spec::body::{Body, TorqueLimit};
 
 /// Wheel forces and torques of one physics step.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -26,7 +26,7 @@ pub struct WheelOutput {
 /// `v_ref` and `v` are the reference and measured speed along the heading, `omega` the measured
 /// yaw rate.
 pub fn wheel_torques(
-    body: &Body,
+    (body, torque): (&Body, &TorqueLimit),
     a: f64,
     omega_cmd: f64,
     v_ref: f64,
@@ -35,7 +35,7 @@ pub fn wheel_torques(
 ) -> WheelOutput {
     let f = body.mass * (a + body.k_v * (v_ref - v));
     let m = body.inertia() * body.k_omega * (omega_cmd - omega);
-    let f_max = body.wheel_force_max();
+    let f_max = torque.wheel_force_max;
     let raw = [0.5 * f - m / body.track, 0.5 * f + m / body.track];
     let force = [raw[0].clamp(-f_max, f_max), raw[1].clamp(-f_max, f_max)];
     WheelOutput {
@@ -49,14 +49,14 @@ pub fn wheel_torques(
 mod tests {
     use super::*;
 
-    fn body(accel_limit: f64) -> Body {
+    fn body(accel_limit: f64) -> (Body, TorqueLimit) {
         crate::plant::test_body(accel_limit, 500.0)
     }
 
     #[test]
     fn wrench_is_the_commanded_one_when_unsaturated() {
-        let b = body(1.0);
-        let w = wheel_torques(&b, 0.1, 0.3, 0.5, 0.5, 0.299);
+        let (b, t) = body(1.0);
+        let w = wheel_torques((&b, &t), 0.1, 0.3, 0.5, 0.5, 0.299);
         let f = w.force[0] + w.force[1];
         let m = (w.force[1] - w.force[0]) * b.track / 2.0;
         assert!((f - b.mass * 0.1).abs() < 1e-15);
@@ -67,11 +67,11 @@ mod tests {
     #[test]
     fn torque_limit_gives_exactly_the_accel_limit() {
         // tau_max derived from rho = 0.04: both wheels at the limit give a = rho.
-        let b = body(0.04);
-        let w = wheel_torques(&b, 10.0, 0.0, 0.0, 0.0, 0.0);
+        let (b, t) = body(0.04);
+        let w = wheel_torques((&b, &t), 10.0, 0.0, 0.0, 0.0, 0.0);
         assert!(w.saturated);
         let a = (w.force[0] + w.force[1]) / b.mass;
         assert!((a - 0.04).abs() < 1e-15, "{a}");
-        assert!((w.tau[0] - b.tau_max).abs() < 1e-18);
+        assert!((w.tau[0] - t.tau_max).abs() < 1e-18);
     }
 }

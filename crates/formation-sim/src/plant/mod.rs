@@ -86,21 +86,29 @@ pub trait Plant {
 /// from `accel_limit` (both wheels at the limit give exactly that acceleration), yaw servo
 /// bandwidth `k_omega`.
 #[cfg(test)]
-pub(crate) fn test_body(accel_limit: f64, k_omega: f64) -> crate::scenario::Body {
-    let (mass, wheel_radius) = (1.0, 0.03);
-    crate::scenario::Body {
+pub(crate) fn test_body(
+    accel_limit: f64,
+    k_omega: f64,
+) -> (
+    formation_spec::body::Body,
+    formation_spec::body::TorqueLimit,
+) {
+    let mut body = formation_spec::body::Body {
         length: 0.2,
         width: 0.15,
-        mass,
-        wheel_radius,
+        mass: 1.0,
+        wheel_radius: 0.03,
         track: 0.14,
         lateral_friction: 0.8,
-        tau_max: formation_spec::body::tau_max_for_accel(accel_limit, mass, wheel_radius),
-        accel_limit,
-        limit_source: crate::scenario::LimitSource::FromAccel,
+        tau_max: None,
+        omega_max: formation_law::Params::default().omega_max,
         k_v: 100.0,
         k_omega,
-        speed_min: None,
+        v_min: 0.01,
+        speed_min: 0.01,
         speed_max: None,
-    }
+    };
+    let torque = formation_spec::body::TorqueLimit::from_accel(accel_limit, &body);
+    body.tau_max = Some(torque.tau_max);
+    (body, torque)
 }

@@ -17,7 +17,8 @@
 
 use super::inner_loop::wheel_torques;
 use super::{Actuation, Collision, Command, MinDistance, Plant, RobotState};
-use crate::scenario::{Body, InitialState};
+use crate::scenario::InitialState;
+use formation_spec::body::{Body, TorqueLimit};
 use rapier2d_f64::math::Vector;
 use rapier2d_f64::parry::query::distance;
 use rapier2d_f64::prelude::*;
@@ -31,6 +32,7 @@ struct RobotBody {
     body: RigidBodyHandle,
     solid: ColliderHandle,
     params: Body,
+    torque: TorqueLimit,
     theta: f64,
 }
 
@@ -143,19 +145,20 @@ pub fn drive(
 
 impl RapierPlant {
     pub fn new(
-        robots: &[(InitialState, Body)],
+        robots: &[(InitialState, Body, TorqueLimit)],
         physics_step: f64,
         substeps: usize,
         proximity: f64,
     ) -> Self {
         let mut world = new_world(physics_step);
         let mut handles = Vec::with_capacity(robots.len());
-        for (i, (s, b)) in robots.iter().enumerate() {
+        for (i, (s, b, torque)) in robots.iter().enumerate() {
             let (body, solid) = insert_robot(&mut world, i, s, b, proximity);
             handles.push(RobotBody {
                 body,
                 solid,
                 params: *b,
+                torque: *torque,
                 theta: s.theta,
             });
         }
@@ -174,7 +177,7 @@ impl RapierPlant {
             collisions: Vec::new(),
             open: HashMap::new(),
             min_distance: None,
-            v_ref: robots.iter().map(|(s, _)| s.v).collect(),
+            v_ref: robots.iter().map(|(s, _, _)| s.v).collect(),
             substeps,
             dt: physics_step,
             time: 0.0,
@@ -310,7 +313,7 @@ impl Plant for RapierPlant {
                 let vel = b.linvel();
                 let v = vel.dot(heading);
                 let v_ref = self.v_ref[i] + c.a * elapsed;
-                let w = wheel_torques(&r.params, c.a, c.omega, v_ref, v, b.angvel());
+                let w = wheel_torques((&r.params, &r.torque), c.a, c.omega, v_ref, v, b.angvel());
                 let slipped = drive(b, &r.params, (heading, normal, vel), w.force, self.dt);
                 let act = &mut self.actuation[i];
                 act.tau[0] += w.tau[0] / self.substeps as f64;
@@ -347,7 +350,7 @@ impl Plant for RapierPlant {
 mod tests {
     use super::*;
 
-    fn body(accel_limit: f64) -> Body {
+    fn body(accel_limit: f64) -> (Body, TorqueLimit) {
         crate::plant::test_body(accel_limit, 100.0)
     }
 
@@ -364,7 +367,10 @@ mod tests {
     fn torque_limit_from_rho_caps_the_longitudinal_acceleration() {
         // Asking for 1 m/s^2 from wheels derived from rho = 0.04: the wheels clip every step and
         // the body gains exactly rho per second (rapier integrates v += dt F / m).
-        let mut p = RapierPlant::new(&[(start(0.3, 0.05), body(0.04))], 1e-3, 10, 1.0);
+        let mut p = {
+            let (b, t) = body(0.04);
+            RapierPlant::new(&[(start(0.3, 0.05), b, t)], 1e-3, 10, 1.0)
+        };
         let mut clipped = 0;
         for k in 0..100 {
             p.advance(k as f64 * 0.01, &[Command { a: 1.0, omega: 0.0 }]);
@@ -402,7 +408,10 @@ mod tests {
         // mu g: the friction limit never binds.
         let (v, w, dt) = (0.2, 0.5, 1e-3);
         // Wheels strong enough for the first yaw-rate step (I k_omega omega = 0.26 N m).
-        let mut p = RapierPlant::new(&[(start(0.0, v), body(10.0))], dt, 10, 1.0);
+        let mut p = {
+            let (b, t) = body(10.0);
+            RapierPlant::new(&[(start(0.0, v), b, t)], dt, 10, 1.0)
+        };
         let (mut slipped, mut clipped) = (0, 0);
         let mut pts = Vec::new();
         let period = std::f64::consts::TAU / w;

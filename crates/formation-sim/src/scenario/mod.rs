@@ -19,7 +19,7 @@ mod raw;
 mod robots;
 mod tagged;
 
-pub use body::{Body, LimitSource};
+use formation_spec::body::{Body, TorqueLimit};
 pub use hash::sha256_hex;
 pub use ranges::{
     MAX_ACCEL, MAX_ANGLE, MAX_CONTROL_PERIOD, MAX_NOISE, MAX_POSITION, MAX_RATE, MAX_SPEED,
@@ -58,7 +58,10 @@ pub struct Robot {
     /// Index of the robot it follows; None: it tracks the scenario's reference (a leader).
     pub leader: Option<usize>,
     pub init: InitialState,
+    /// The body (formation-spec's one [`Body`]; its `tau_max` is the resolved limit's).
     pub body: Body,
+    /// The wheel-torque limit the plant enforces, resolved from `tau_max` or `accel_limit`.
+    pub torque: TorqueLimit,
     /// The FMU parameters: K, d(t), v_min, u_max, a_max, omega_max.
     pub params: formation_law::Params,
     pub noise: ChannelNoise,

@@ -65,7 +65,7 @@ pub(super) fn robots(
         }
         let followers_rho = followers_rho(i, &leaders, &certify);
         let u_max = leader_u_max(c, raw, i, followers_rho, &certify)?;
-        let body = robot_body(c, raw, i, u_max, followers_rho.is_some())?;
+        let (body, torque) = robot_body(c, raw, i, u_max, followers_rho.is_some())?;
         let noise = robot_noise(c, i, r)?;
         if let Some(spec) = &certify[i] {
             check_noise_certified(c, i, spec, &noise, &certify_noise_source(i, raw, r))?;
@@ -82,10 +82,11 @@ pub(super) fn robots(
                 lambda_d,
                 v_min: body.v_min,
                 u_max,
-                a_max: body.body.accel_limit,
+                a_max: torque.accel_limit,
                 omega_max: body.omega_max,
             },
-            body: body.body,
+            body,
+            torque,
             noise,
             certify: certify[i].clone(),
         });

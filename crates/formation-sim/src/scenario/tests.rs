@@ -46,9 +46,10 @@ fn minimal_scenario_loads_with_derived_limits() {
     let leader = &s.robots[0];
     // The leader's u_max is its follower's rho, and its torque gives exactly rho.
     assert_eq!(leader.params.u_max, 0.04);
-    assert_eq!(leader.body.accel_limit, 0.04);
-    let b = leader.body;
-    assert!((2.0 * b.tau_max / (b.mass * b.wheel_radius) - 0.04).abs() < 1e-15);
+    assert_eq!(leader.torque.accel_limit, 0.04);
+    let (b, t) = (leader.body, leader.torque);
+    assert_eq!(b.tau_max, Some(t.tau_max));
+    assert!((2.0 * t.tau_max / (b.mass * b.wheel_radius) - 0.04).abs() < 1e-15);
     assert_eq!(s.robots[1].leader, Some(0));
     assert_eq!(s.robots[1].params.df, [-0.4, 0.0]);
     assert_eq!(
