@@ -52,7 +52,7 @@ fmu-all: fmu fmu-cross
 
 # --- the world FMU (docs/world-fmu.md): Example 2's plant, reference and noise ------------------
 # The cdylibs go into the FMUs without their debug information (the release profile keeps it for
-# profiling): 82 MB -> 4.7 MB for the world.
+# profiling): 44 MB -> 4.4 MB for the world.
 world: fmu
 	$(CARGO) build --release -p formation-world --lib
 	objcopy --strip-debug target/release/libformation_world.so $(WORLD_LIB)

@@ -186,13 +186,10 @@ enum Command {
         /// The FMU to write.
         #[arg(short, long, value_name = "OUT.fmu")]
         output: PathBuf,
-        /// The packed FMU to copy (`make fmu` builds it).
-        #[arg(
-            long,
-            value_name = "FMU",
-            default_value = "target/fmu/FormationFollower.fmu"
-        )]
-        base: PathBuf,
+        /// The packed FMU to copy [default: target/fmu/FormationFollower.fmu, under the working
+        /// directory or beside the designer's target folder: `make fmu` builds it]
+        #[arg(long, value_name = "FMU")]
+        base: Option<PathBuf>,
     },
 }
 
@@ -348,7 +345,10 @@ fn run(command: Command) -> Result<(), Failed> {
             uncertified,
             output,
             base,
-        } => export::export_fmu(&gains, spec.as_deref(), uncertified, &base, &output),
+        } => {
+            let base = base.unwrap_or_else(follower_model::locate::default_fmu);
+            export::export_fmu(&gains, spec.as_deref(), uncertified, &base, &output)
+        }
     }
 }
 

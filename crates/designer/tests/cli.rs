@@ -224,7 +224,8 @@ fn a_failed_job_exits_1_with_the_message_on_stderr() {
     );
 }
 
-/// The packed FMU `make fmu` builds (the base of export-fmu).
+/// `--max-iter` overrides the spec's `[solver] max_iter`: 3 iterations are too few (exit 1, the
+/// solver's status named), 0 is no iteration limit the designer takes (exit 2, usage).
 #[test]
 fn max_iter_flag_overrides_the_spec() {
     let out = designer(&["design", &model("example2.design.toml"), "--max-iter", "3"]);
@@ -261,14 +262,9 @@ fn readme_designer_block() -> Vec<String> {
 
 #[test]
 fn the_readme_designer_block_runs_as_written() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let fmu = root.join("target/fmu/FormationFollower.fmu");
-    assert!(
-        fmu.exists(),
-        "{} is missing: the README's export-fmu line needs the packed FMU; run `make fmu` \
-         (`make test` does it before cargo test)",
-        fmu.display()
-    );
+    let root = formation_testkit::root();
+    // The README's export-fmu line needs the packed FMU (formation-testkit says what builds it).
+    formation_testkit::follower_fmu();
     // The lines run in a temporary folder that reaches the repository's models/ and packed FMU
     // through symlinks, so their outputs (gains.json, MyFollower.fmu) land in the temporary folder.
     let dir = tempfile::tempdir().unwrap();

@@ -6,14 +6,9 @@ use cli_support::{designer, json, model, scratch};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
+/// The packed FMU the export copies (formation-testkit's one lookup; `make fmu` builds it).
 fn base_fmu() -> PathBuf {
-    let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target/fmu/FormationFollower.fmu");
-    assert!(
-        base.exists(),
-        "{} is missing: run `make fmu` (`make test` does it before cargo test)",
-        base.display()
-    );
-    base
+    formation_testkit::follower_fmu().to_path_buf()
 }
 
 /// The start value of variable `name` in a modelDescription.xml.

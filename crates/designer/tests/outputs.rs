@@ -178,8 +178,7 @@ fn output_files_follow_the_umask() {
     let dir = tempfile::tempdir().unwrap();
     let gains = gains_in(dir.path());
     let spec = model("example2.design.toml");
-    let fmu_base =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target/fmu/FormationFollower.fmu");
+    let fmu_base = formation_testkit::follower_fmu();
     for (umask, mode) in [("022", 0o644), ("077", 0o600), ("027", 0o640)] {
         let out: PathBuf = dir.path().join(format!("out-{umask}.json"));
         let o = out.to_str().unwrap();

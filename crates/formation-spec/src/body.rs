@@ -9,7 +9,7 @@ use crate::check::Invalid;
 use crate::error::SpecError;
 use serde::{Deserialize, Serialize};
 
-/// The scenarios' `[body]` table, key for key (physics-sim's scenario reads the same table), plus
+/// The scenarios' `[body]` table, key for key (the testbench's scenario reads the same table), plus
 /// the operating speed range (`speed_min`, `speed_max`) that only the check needs.
 #[derive(Debug, Clone, Default, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -1,7 +1,7 @@
 //! A master of the world FMU and one FormationFollower FMU per robot through the `fmi` crate,
 //! with the testbench's exchange (docs/ssp.md, Gauss-Seidel): at t_k the world's outputs go into
 //! each controller, its direct-feedthrough `a` / `omega` into the world, then `doStep(t_k, h)`
-//! everywhere. It reproduces `testbench run` bit for bit (tests/master.rs) and times the cost of
+//! everywhere. It reproduces `testbench run` bit for bit (tests/world_master.rs) and times the cost of
 //! the FMI exchange (benches/world_fmu.rs).
 
 use crate::controller::{Controller, FmiController, FmuLibrary, value_reference};

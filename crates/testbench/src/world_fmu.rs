@@ -72,6 +72,8 @@ pub fn model_description(sc: &Scenario) -> String {
         guid: guid(sc),
         description: "The world of a formation scenario: rapier2d (or exact unicycle) plant, \
                       reference and seeded measurement noise of the testbench",
+        // The tool's name before the crate was renamed testbench: kept, so that the world FMU's
+        // modelDescription.xml stays byte-identical across the layout change (issue 19).
         generation_tool: concat!("physics-sim ", env!("CARGO_PKG_VERSION")),
         co_simulation: fmi_pack::CoSimulation {
             can_handle_variable_communication_step_size: true,
@@ -119,8 +121,8 @@ pub fn model_description(sc: &Scenario) -> String {
 }
 
 /// The default world library: the stripped `target/fmu/libformation_world.so` that `make world`
-/// writes (4 MB), found as the FMU is ([`follower_model::locate::artifact`]); else the cargo
-/// build's `libformation_world.so` beside the executable (with its debug info, about 40 MB).
+/// writes (4.4 MB), found as the FMU is ([`follower_model::locate::artifact`]); else the cargo
+/// build's `libformation_world.so` beside the executable (with its debug info, about 44 MB).
 pub fn default_library() -> PathBuf {
     const LIB: &str = "libformation_world.so";
     follower_model::locate::artifact(LIB).unwrap_or_else(|| {
