@@ -6,32 +6,10 @@ use crate::lmi::Status;
 /// Why a design, certification or spec could not be had.
 #[derive(Debug, thiserror::Error)]
 pub enum DesignError {
-    /// A file (spec or gains) could not be read; `origin` is the file name.
-    #[error("{origin}: cannot read the {what}: {source}")]
-    Read {
-        origin: String,
-        /// "spec" or "gains".
-        what: &'static str,
-        #[source]
-        source: std::io::Error,
-    },
-    /// The spec is not valid TOML for the spec's keys (unknown key, wrong type, ...).
-    #[error("{origin}: {}", .source.to_string().trim_end())]
-    Toml {
-        origin: String,
-        #[source]
-        source: toml::de::Error,
-    },
-    /// A gains file is not valid JSON.
-    #[error("{origin}: not valid JSON: {source}")]
-    Json {
-        origin: String,
-        #[source]
-        source: serde_json::Error,
-    },
-    /// The spec (or gains) could not be parsed; `origin` is the file name.
-    #[error("{origin}: {message}")]
-    Parse { origin: String, message: String },
+    /// A spec or gains file that could not be read or parsed (formation-spec's error: it names
+    /// the file and, for TOML, the line).
+    #[error(transparent)]
+    Spec(formation_spec::SpecError),
     /// A key has a value outside its domain: `key = value` and why.
     #[error("{origin}: `{key}` = {value}: {reason}")]
     InvalidValue {
@@ -133,10 +111,7 @@ impl DesignError {
                 free_peak,
                 reason: tag(reason),
             },
-            e @ (DesignError::Read { .. }
-            | DesignError::Toml { .. }
-            | DesignError::Json { .. }
-            | DesignError::Parse { .. }
+            e @ (DesignError::Spec(_)
             | DesignError::InvalidValue { .. }
             | DesignError::ActuatorLimit { .. }) => e,
         }
@@ -145,11 +120,7 @@ impl DesignError {
     /// Whether the error is about the input (spec or gains), not about one solve.
     pub fn is_input_error(&self) -> bool {
         match self {
-            DesignError::Read { .. }
-            | DesignError::Toml { .. }
-            | DesignError::Json { .. }
-            | DesignError::Parse { .. }
-            | DesignError::InvalidValue { .. } => true,
+            DesignError::Spec(_) | DesignError::InvalidValue { .. } => true,
             DesignError::Unbounded { .. }
             | DesignError::Infeasible { .. }
             | DesignError::NotCertified { .. }
@@ -162,24 +133,14 @@ impl DesignError {
     }
 }
 
-/// A spec, body or gains file error of formation-spec: the variant of the same name and text.
+/// A spec, body or gains file error of formation-spec: an invalid value as
+/// [`DesignError::InvalidValue`] (the variant the designer's own checks give), anything else as
+/// [`DesignError::Spec`].
 impl From<formation_spec::SpecError> for DesignError {
     fn from(e: formation_spec::SpecError) -> Self {
-        use formation_spec::SpecError;
         match e {
-            SpecError::Read {
-                origin,
-                what,
-                source,
-            } => DesignError::Read {
-                origin,
-                what,
-                source,
-            },
-            SpecError::Toml { origin, source } => DesignError::Toml { origin, source },
-            SpecError::Json { origin, source } => DesignError::Json { origin, source },
-            SpecError::Parse { origin, message } => DesignError::Parse { origin, message },
-            SpecError::Invalid(e) => e.into(),
+            formation_spec::SpecError::Invalid(e) => e.into(),
+            other => DesignError::Spec(other),
         }
     }
 }

@@ -1,6 +1,6 @@
 //! The crate's one error type: a spec, body or gains file that cannot be read or is not valid.
-//! Every variant names the file; the designer's `DesignError` has the same variants with the same
-//! texts, so a spec error reads the same whichever crate reports it.
+//! Every variant names the file; the designer carries it as it is (`DesignError::Spec`, an
+//! invalid value as its `InvalidValue`), so a spec error reads the same whichever crate reports it.
 
 use crate::check::Invalid;
 
