@@ -141,14 +141,20 @@ pub fn from_text<T: Serialize + Default + DeserializeOwned>(
     Ok(rows)
 }
 
-/// Rust's shortest round-trip form (`{:?}`: `1.0`, `1e-7`), the sweep files' number format.
+/// Rust's shortest round-trip form (`{:?}`: `1.0`, `1e-7`), the sweep files' number format; to a
+/// serializer that is not human-readable (the sweeps' Parquet columns) the number itself.
 pub fn debug<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+    if !s.is_human_readable() {
+        return s.serialize_f64(*v);
+    }
     s.collect_str(&format_args!("{v:?}"))
 }
 
-/// [`debug`], or an empty field for `None`.
+/// [`debug`], or an empty field for `None`; to a serializer that is not human-readable an
+/// optional number (so a Parquet column knows the field is optional even where every row has it).
 pub fn debug_opt<S: Serializer>(v: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
     match v {
+        Some(v) if !s.is_human_readable() => s.serialize_some(v),
         Some(v) => debug(v, s),
         None => s.serialize_none(),
     }
@@ -156,8 +162,12 @@ pub fn debug_opt<S: Serializer>(v: &Option<f64>, s: S) -> Result<S::Ok, S::Error
 
 /// The trajectory's number format as a serde field: plain for 1e-4 <= |v| < 1e15 (and 0),
 /// scientific otherwise, each the shortest text that reads back to the same f64 ([`push_short`]'s
-/// text: one definition for the trajectory's fast path and the other CSVs).
+/// text: one definition for the trajectory's fast path and the other CSVs); to a serializer that
+/// is not human-readable the number itself.
 pub fn short<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+    if !s.is_human_readable() {
+        return s.serialize_f64(*v);
+    }
     let mut text = Vec::with_capacity(32);
     push_short(&mut text, *v);
     s.serialize_str(std::str::from_utf8(&text).map_err(serde::ser::Error::custom)?)

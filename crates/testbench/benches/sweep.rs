@@ -4,6 +4,10 @@
 //!
 //! `cargo bench -p testbench --bench sweep` (needs `make fmu`); `SWEEP_BENCH_RUNS` sets the
 //! runs per row (default 20 on the unicycle, a quarter of that on rapier).
+//!
+//! Then the cost of the sweep's Parquet table ([`testbench::sweep::columnar`]): a
+//! `PARQUET_BENCH_SEEDS`-seed sweep (default 200, the unicycle, 2 jobs) and the time to write its
+//! files with and without `sweep.parquet`, median of five writes each, as a share of the sweep.
 
 use formation_sim::plant::PlantKind;
 use formation_sim::scenario::Scenario;
@@ -65,4 +69,63 @@ fn main() {
             );
         }
     }
+    parquet_cost(&sc, &fmu);
+}
+
+/// The share of a sweep's time that writing `sweep.parquet` adds (median of five writes).
+fn parquet_cost(sc: &Scenario, fmu: &std::path::Path) {
+    let seeds: usize = std::env::var("PARQUET_BENCH_SEEDS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(200);
+    let controller = ControllerKind::Fmi(fmu.to_path_buf());
+    let plan = Plan::new(sc.seed, seeds, None).expect("seeds >= 1");
+    let mut opt = SweepOptions::new(controller.clone());
+    opt.plant = Some(PlantKind::Unicycle);
+    opt.jobs = 2;
+    let r = run_plan(sc, &plan, &opt).unwrap_or_else(|e| {
+        eprintln!("{e}");
+        std::process::exit(1)
+    });
+    let meta = testbench::sweep::output::SweepMeta::new(sc, PlantKind::Unicycle, &controller, plan)
+        .unwrap_or_else(|e| {
+            eprintln!("{e}");
+            std::process::exit(1)
+        });
+    let dir = tempfile::tempdir().expect("scratch dir");
+    let median = |f: &dyn Fn()| {
+        let mut t: Vec<f64> = (0..5)
+            .map(|_| {
+                let s = std::time::Instant::now();
+                f();
+                s.elapsed().as_secs_f64()
+            })
+            .collect();
+        t.sort_by(f64::total_cmp);
+        t[2]
+    };
+    let all = median(&|| {
+        testbench::sweep::output::write(dir.path(), &meta, &r.records).expect("sweep files");
+    });
+    let rows: Vec<_> = r
+        .records
+        .iter()
+        .flat_map(testbench::sweep::record::RunRecord::csv_rows)
+        .collect();
+    let parquet = median(&|| {
+        testbench::sweep::columnar::write_parquet(&dir.path().join("p.parquet"), &rows)
+            .expect("parquet");
+    });
+    let sweep = r.wall_seconds + all;
+    println!(
+        "\n| {seeds}-seed sweep [s] | its files [ms] | of which sweep.parquet [ms] | share of the sweep |"
+    );
+    println!("|---|---|---|---|");
+    println!(
+        "| {:.2} | {:.2} | {:.2} | {:.3} % |",
+        sweep,
+        1e3 * all,
+        1e3 * parquet,
+        100.0 * parquet / sweep
+    );
 }

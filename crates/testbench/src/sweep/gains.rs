@@ -23,6 +23,8 @@ use serde::Serialize;
 use std::path::{Path, PathBuf};
 
 pub const CSV: &str = "gains_sweep.csv";
+/// The same rows as Parquet ([`super::columnar`]).
+pub const PARQUET: &str = "gains_sweep.parquet";
 pub const JSON: &str = "gains_sweep.json";
 pub const PLOT: &str = "gains_sweep.png";
 
@@ -490,10 +492,9 @@ impl<'a> From<&'a PointResult> for CsvRow<'a> {
 pub fn write(dir: &Path, sweep: &GainsSweep) -> Result<(), SweepError> {
     std::fs::create_dir_all(dir).map_err(|e| output_error(dir, e))?;
     let csv = dir.join(CSV);
-    formation_sim::csvio::write_file(
-        &csv,
-        &sweep.points.iter().map(CsvRow::from).collect::<Vec<_>>(),
-    )?;
+    let rows = sweep.points.iter().map(CsvRow::from).collect::<Vec<_>>();
+    formation_sim::csvio::write_file(&csv, &rows)?;
+    super::columnar::write_parquet(&dir.join(PARQUET), &rows)?;
     let json = dir.join(JSON);
     let text = serde_json::to_string_pretty(sweep).map_err(|e| output_error(&json, e))?;
     std::fs::write(&json, text + "\n").map_err(|e| output_error(&json, e))?;

@@ -14,9 +14,11 @@
 //!   with its time series;
 //! - [`gains`]: parameter sweeps over gains (gains files, or b / s_max / alpha designed);
 //! - [`platoon`]: the error along a chain (Remark 3), with [`fit`] for its growth;
+//! - [`columnar`]: every study's table also as Parquet, beside its CSV;
 //! - [`cli`]: `testbench sweep`, `merge`, `worst`, `sweep-gains`, `platoon`.
 
 pub mod cli;
+pub mod columnar;
 pub mod error;
 pub mod exact;
 pub mod figures;

@@ -1,5 +1,6 @@
-//! The files a sweep writes: `sweep.csv` (one row per run and follower, [`super::record`]) and
-//! `sweep.json` (the scenario, the plan and [`SweepStats`]). Neither holds a time or a path that
+//! The files a sweep writes: `sweep.csv` (one row per run and follower, [`super::record`]), the
+//! same rows as `sweep.parquet` ([`super::columnar`]), and `sweep.json` (the scenario, the plan
+//! and [`SweepStats`]). Neither holds a time or a path that
 //! depends on the machine, so a sweep and its merged shards write the same bytes.
 
 use super::error::SweepError;
@@ -13,6 +14,7 @@ use std::path::Path;
 
 pub const CSV: &str = "sweep.csv";
 pub const JSON: &str = "sweep.json";
+pub const PARQUET: &str = "sweep.parquet";
 
 /// What was swept: the same in every shard of one sweep.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -73,6 +75,8 @@ pub fn write(dir: &Path, meta: &SweepMeta, records: &[RunRecord]) -> Result<Swee
     std::fs::create_dir_all(dir).map_err(|e| output_error(dir, e))?;
     let csv = dir.join(CSV);
     std::fs::write(&csv, csv_text(records)?).map_err(|e| output_error(&csv, e))?;
+    let rows: Vec<_> = records.iter().flat_map(RunRecord::csv_rows).collect();
+    super::columnar::write_parquet(&dir.join(PARQUET), &rows)?;
     let json = SweepJson {
         meta: meta.clone(),
         stats: SweepStats::of(records),

@@ -32,6 +32,8 @@ use serde::Serialize;
 use std::path::Path;
 
 pub const CSV: &str = "platoon_study.csv";
+/// The same rows as Parquet ([`super::columnar`]).
+pub const PARQUET: &str = "platoon_study.parquet";
 pub const JSON: &str = "platoon_study.json";
 pub const PLOT: &str = "platoon_study.png";
 
@@ -357,7 +359,9 @@ impl<'a> From<&'a Row> for CsvRow<'a> {
 pub fn write(dir: &Path, s: &PlatoonStudy) -> Result<(), SweepError> {
     std::fs::create_dir_all(dir).map_err(|e| output_error(dir, e))?;
     let csv = dir.join(CSV);
-    formation_sim::csvio::write_file(&csv, &s.rows.iter().map(CsvRow::from).collect::<Vec<_>>())?;
+    let rows = s.rows.iter().map(CsvRow::from).collect::<Vec<_>>();
+    formation_sim::csvio::write_file(&csv, &rows)?;
+    super::columnar::write_parquet(&dir.join(PARQUET), &rows)?;
     let json = dir.join(JSON);
     let text = serde_json::to_string_pretty(s).map_err(|e| output_error(&json, e))?;
     std::fs::write(&json, text + "\n").map_err(|e| output_error(&json, e))?;

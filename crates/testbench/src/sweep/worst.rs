@@ -31,6 +31,8 @@ use std::path::{Path, PathBuf};
 
 /// The file name of the worst-case noise in a study's directory.
 pub const NOISE_FILE: &str = "worst_noise.csv";
+/// `worst.json`'s followers as a table ([`WorstRow`], [`super::columnar`]).
+pub const PARQUET: &str = "worst.parquet";
 
 /// The box a robot's noise models produce (kept for callers; [`ChannelNoise::noise_box`]).
 pub fn noise_box(n: &ChannelNoise) -> NoiseBox {
@@ -143,6 +145,62 @@ pub struct FollowerWorst {
     pub saturated_fraction: Option<f64>,
 }
 
+/// One row of `worst.parquet`: a [`FollowerWorst`] flat, its noise box per channel
+/// (`noise_lo_px` .. `noise_hi_vy`: e_px, e_py, e_vx, e_vy).
+#[derive(Debug, Clone, Serialize)]
+pub struct WorstRow<'a> {
+    pub name: &'a str,
+    pub noise_lo_px: f64,
+    pub noise_lo_py: f64,
+    pub noise_lo_vx: f64,
+    pub noise_lo_vy: f64,
+    pub noise_hi_px: f64,
+    pub noise_hi_py: f64,
+    pub noise_hi_vx: f64,
+    pub noise_hi_vy: f64,
+    pub noise_only: f64,
+    pub leader_only: f64,
+    pub total: f64,
+    pub certificate_noise_only: Option<f64>,
+    pub box_certified: Option<bool>,
+    pub bound: Option<f64>,
+    pub simulated: Option<f64>,
+    pub ratio_simulated: Option<f64>,
+    pub ratio_total: Option<f64>,
+    pub ratio_certificate_total: Option<f64>,
+    pub counterexample: bool,
+    pub saturated_fraction: Option<f64>,
+}
+
+impl<'a> From<&'a FollowerWorst> for WorstRow<'a> {
+    fn from(f: &'a FollowerWorst) -> Self {
+        let ([lo_px, lo_py, lo_vx, lo_vy], [hi_px, hi_py, hi_vx, hi_vy]) = (f.noise_lo, f.noise_hi);
+        WorstRow {
+            name: &f.name,
+            noise_lo_px: lo_px,
+            noise_lo_py: lo_py,
+            noise_lo_vx: lo_vx,
+            noise_lo_vy: lo_vy,
+            noise_hi_px: hi_px,
+            noise_hi_py: hi_py,
+            noise_hi_vx: hi_vx,
+            noise_hi_vy: hi_vy,
+            noise_only: f.noise_only,
+            leader_only: f.leader_only,
+            total: f.total,
+            certificate_noise_only: f.certificate_noise_only,
+            box_certified: f.box_certified,
+            bound: f.bound,
+            simulated: f.simulated,
+            ratio_simulated: f.ratio_simulated,
+            ratio_total: f.ratio_total,
+            ratio_certificate_total: f.ratio_certificate_total,
+            counterexample: f.counterexample,
+            saturated_fraction: f.saturated_fraction,
+        }
+    }
+}
+
 /// `worst.json`.
 #[derive(Debug, Clone, Serialize)]
 pub struct WorstStudy {
@@ -243,6 +301,8 @@ pub fn study_in(
     let path = dir.join("worst.json");
     let text = serde_json::to_string_pretty(&s).map_err(|e| output_error(&path, e))?;
     std::fs::write(&path, text + "\n").map_err(|e| output_error(&path, e))?;
+    let rows: Vec<WorstRow> = s.followers.iter().map(WorstRow::from).collect();
+    super::columnar::write_parquet(&dir.join(PARQUET), &rows)?;
     Ok(s)
 }
 
