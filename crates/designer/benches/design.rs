@@ -34,7 +34,7 @@ fn benches(c: &mut Criterion) {
     });
     // The certify call of a scenario's pre-flight check: Theorem 2 at one b with its sampled
     // figure, plain and with the actuator check of a [body] (issue 10: <= 2 ms).
-    let k = designer::linalg::from_rows(&design(&example2).unwrap().k);
+    let k = design(&example2).unwrap().k.to_dmatrix();
     let with_body = {
         let path = models().join("example2.design.toml");
         let text = std::fs::read_to_string(&path).expect("bundled spec");

@@ -9,11 +9,20 @@ use crate::result::{Bounds, DesignResult, ResultMethod, SolverInfo};
 use crate::symmetry::{self, Reduction};
 use crate::theorem2::{BoundData, Budget, Dynamics, InputLevel, PointBounds};
 use crate::{theorem1, theorem2};
+use formation_spec::Gain;
 use formation_spec::spec::{
     BChoice, Convention, MethodSpec, MinBoundOptions, Spec, Target, Theorem1Options,
     Theorem2Options,
 };
 use nalgebra::DMatrix;
+
+/// K = S R^-1 of a solved program as the result's [`Gain`]: finite by the certificate's checks,
+/// an error naming `K` otherwise (never a result with a NaN gain).
+fn gain_of(k: &DMatrix<f64>) -> Result<Gain, DesignError> {
+    Gain::from_matrix(k.clone()).map_err(|e| DesignError::CertificateFailed {
+        reason: format!("K: {e}"),
+    })
+}
 
 /// The Theorem 2 family of a spec: Theorem 2 or the minimum-bound design, with its options.
 #[derive(Debug, Clone, Copy)]
@@ -327,7 +336,7 @@ fn theorem1_result(
     assumptions.extend(inexact_note(solved));
     Ok(DesignResult {
         method,
-        k: rows(k),
+        k: gain_of(k)?,
         r: rows(&r),
         s: rows(&s),
         delta,
@@ -672,7 +681,7 @@ pub(crate) fn theorem2_result(
     assumptions.extend(inexact_note(solved));
     Ok(DesignResult {
         method,
-        k: rows(&k),
+        k: gain_of(&k)?,
         r: rows(&pt.r),
         s: rows(&pt.s),
         delta: pt.delta,

@@ -14,7 +14,6 @@
 
 use crate::actuators::{self, ActuatorCheck};
 use crate::error::DesignError;
-use crate::linalg::from_rows;
 use crate::result::DesignResult;
 use formation_spec::body::Body;
 use formation_spec::spec::Spec;
@@ -75,7 +74,7 @@ fn refusal(spec: &Spec, robot: usize, rho: f64, why: String) -> DesignError {
 /// ||u|| bound (its follower's rho) is smallest, so that the bound grows least along the chain.
 fn link_design(spec: &Spec, body: &Body) -> Result<(DesignResult, ActuatorCheck), DesignError> {
     let at = |res: DesignResult| -> Result<(DesignResult, ActuatorCheck), DesignError> {
-        let c = actuators::check(spec, &from_rows(&res.k), body, None)?;
+        let c = actuators::check(spec, &res.k, body, None)?;
         Ok((res, c))
     };
     match spec.design.b() {
@@ -88,8 +87,7 @@ fn link_design(spec: &Spec, body: &Body) -> Result<(DesignResult, ActuatorCheck)
                     .noise
                     .map_or([0.0; 2], |n| [n.delta_ep.sqrt(), n.delta_ev.sqrt()]);
                 let h = spec.control_period.unwrap_or(f64::NAN);
-                let Ok(peaks) =
-                    actuators::input_peaks(&spec.a, &spec.b, &from_rows(k), h, radius, spec.rho)
+                let Ok(peaks) = actuators::input_peaks(&spec.a, &spec.b, k, h, radius, spec.rho)
                 else {
                     continue;
                 };
@@ -199,7 +197,7 @@ fn design_link(
 ) -> Result<ChainLink, DesignError> {
     let link_spec = link_spec(spec, rho);
     let (mut res, need) = design_free(spec, &link_spec, body, robot, rho)?;
-    let k = from_rows(&res.k);
+    let k = res.k.to_dmatrix();
     let torque = need
         .verdicts
         .iter()

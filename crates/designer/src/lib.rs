@@ -99,7 +99,7 @@ fn with_sampled(spec: &Spec, mut res: DesignResult) -> Result<DesignResult, Desi
     let Some(h) = spec.control_period else {
         return Ok(res);
     };
-    let k = res.gain()?;
+    let k = res.k.clone();
     if worst_case::per_axis(&spec.a, &spec.b, &k).is_err() {
         res.assumptions.push(
             "no sampled-loop figure: it is computed for two identical decoupled axes only"
@@ -138,7 +138,7 @@ pub(crate) fn with_actuators(
     if res.actuators.is_some() {
         return Ok(res); // checked already (a point of a b sweep)
     }
-    let k = res.gain()?;
+    let k = res.k.clone();
     let check = actuators::check(spec, &k, body, spec.u_limit)?;
     if let Some(message) = check.refusal() {
         return Err(DesignError::ActuatorLimit {

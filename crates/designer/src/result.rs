@@ -1,6 +1,5 @@
 //! The result JSON: gains, the certified bounds and the certificate that backs them.
 
-use crate::error::DesignError;
 use crate::lmi::Status;
 use formation_spec::Gain;
 use formation_spec::spec::Method;
@@ -127,9 +126,9 @@ pub struct SolverInfo {
 pub struct DesignResult {
     /// `theorem1`, `theorem2`, `min-bound`, or `certify-theorem1` / `certify-theorem2`.
     pub method: ResultMethod,
-    /// The gain matrix K (m x n) of u = K e (9), as rows.
+    /// The gain matrix K (m x n) of u = K e (9) (serialised as rows).
     #[serde(rename = "K")]
-    pub k: Vec<Vec<f64>>,
+    pub k: Gain,
     #[serde(rename = "R")]
     pub r: Vec<Vec<f64>>,
     #[serde(rename = "S")]
@@ -163,18 +162,6 @@ pub struct DesignResult {
     pub actuators: Option<crate::actuators::ActuatorCheck>,
 }
 
-impl DesignResult {
-    /// The result's K as a [`Gain`] (its rows are the JSON's `K`).
-    pub fn gain(&self) -> Result<Gain, DesignError> {
-        Gain::from_rows(&self.k).map_err(|e| DesignError::InvalidValue {
-            origin: self.method.to_string(),
-            key: "K".to_string(),
-            value: format!("{:?}", self.k),
-            reason: e.to_string(),
-        })
-    }
-}
-
 /// One point of a b sweep.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SweepPoint {
@@ -183,7 +170,7 @@ pub struct SweepPoint {
     pub e_p_bar: Option<f64>,
     pub e_v_bar: Option<f64>,
     #[serde(rename = "K")]
-    pub k: Option<Vec<Vec<f64>>>,
+    pub k: Option<Gain>,
     /// Why this b has no result (degenerate, infeasible, ...); null where it has one.
     pub note: Option<String>,
 }

@@ -3,7 +3,7 @@
 //! sampled loop with adversarial noise reaches.
 
 use designer::actuators::check;
-use designer::linalg::{from_rows, zoh};
+use designer::linalg::zoh;
 use designer::{DesignError, design};
 use formation_spec::Spec;
 use formation_spec::body::{Body, RawBody};
@@ -116,7 +116,7 @@ fn a_binding_u_max_is_named_and_its_remedies_are_computed() {
     // The gains are designed again at the smaller noise, so only the certify of the same K is
     // the exact counterpart; with the design, the figure at s still holds for these gains.
     let spec = Spec::from_toml_str(&scaled(s), "t.toml").unwrap();
-    let k = from_rows(&chk_gains(&text));
+    let k = chk_gains(&text);
     let body = spec.body.unwrap();
     assert!(check(&spec, &k, &body, spec.u_limit).unwrap().holds);
     let spec_up = Spec::from_toml_str(&scaled(s + 0.01), "t.toml").unwrap();
@@ -124,7 +124,7 @@ fn a_binding_u_max_is_named_and_its_remedies_are_computed() {
 }
 
 /// The gains the design of `text` returns without the body (the ones the refusal was about).
-fn chk_gains(text: &str) -> Vec<Vec<f64>> {
+fn chk_gains(text: &str) -> formation_spec::Gain {
     let cut = text.find("\n[body]").unwrap();
     let no_body = text[..cut].replace("u_max = 0.1", "");
     design(&Spec::from_toml_str(&no_body, "t.toml").unwrap())
@@ -233,7 +233,7 @@ fn a_simulation_with_adversarial_noise_stays_below_every_actuator_bound() {
     let text = example2_with_body("", "tau_max = 10.0\nspeed_min = 0.3\nspeed_max = 0.4");
     let spec = Spec::from_toml_str(&text.replace("speed_max = 0.1\n", ""), "t.toml").unwrap();
     let res = design(&spec).unwrap();
-    let k = from_rows(&res.k);
+    let k = res.k.to_dmatrix();
     let body = spec.body.unwrap();
     let chk = check(&spec, &k, &body, None).unwrap();
     let bound = |name: &str| {
@@ -324,8 +324,8 @@ fn a_b_range_design_returns_the_best_b_whose_actuators_hold() {
     .unwrap();
     let body = plain.body.unwrap();
     let sweep = designer::sweep_b(&plain, 2.0, 40.0, 20).unwrap();
-    let torque = |k: &Vec<Vec<f64>>| {
-        let c = check(&plain, &from_rows(k), &body, None).unwrap();
+    let torque = |k: &formation_spec::Gain| {
+        let c = check(&plain, k, &body, None).unwrap();
         c.verdicts
             .iter()
             .find(|v| v.limit_name == "tau_max")

@@ -27,7 +27,7 @@ fn example2_at(b: f64) -> Spec {
 /// Example 1's designed gains (the README's gains.json).
 fn k1() -> DMatrix<f64> {
     let res = design(&spec(&model("example1.design.toml"))).unwrap();
-    designer::linalg::from_rows(&res.k)
+    res.k.to_dmatrix()
 }
 
 /// The adjoint operator X -> F^T X + X F + (1/b) G^T X G of (29)'s Schur form on symmetric

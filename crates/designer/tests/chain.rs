@@ -3,7 +3,7 @@
 
 use designer::actuators::input_peaks;
 use designer::design_chain;
-use designer::linalg::{from_rows, zoh};
+use designer::linalg::zoh;
 use formation_spec::Spec;
 use formation_spec::spec::double_integrator;
 use nalgebra::DMatrix;
@@ -104,7 +104,7 @@ fn the_u_bound_of_a_link_agrees_with_an_independent_computation() {
     let spec = Spec::from_toml_str(SPEC, "chain.toml").unwrap();
     let chain = design_chain(&spec, 3).unwrap();
     let l = &chain.links[1];
-    let k = from_rows(&l.result.k);
+    let k = l.result.k.to_dmatrix();
     let n = spec.noise.unwrap();
     let (sp, sv) = (n.delta_ep.sqrt(), n.delta_ev.sqrt());
     let peaks = input_peaks(&spec.a, &spec.b, &k, 0.01, [sp, sv], l.rho).unwrap();

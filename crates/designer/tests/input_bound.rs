@@ -21,7 +21,7 @@ fn example2(extra_theorem2: &str, method: &str) -> Spec {
 /// max ||K e|| over the certified ellipsoid {e^T P e <= 1}, P = R^-1 / c (c = bounds.level):
 /// sqrt(lambda_max(K P^-1 K^T)), from the result's K, R and c alone.
 fn max_command_on_ellipsoid(res: &DesignResult) -> f64 {
-    let (k, r) = (from_rows(&res.k), from_rows(&res.r));
+    let (k, r) = (res.k.to_dmatrix(), from_rows(&res.r));
     let c = res
         .bounds
         .level
@@ -76,7 +76,10 @@ fn the_designed_commands_stay_within_u_max_on_the_certified_set() {
 #[test]
 fn certify_imposes_the_bound_on_a_given_k() {
     // The gains designed at u_max = 0.08 certify with the bound at u_max = 0.1.
-    let k = from_rows(&design(&example2("u_max = 0.08", "theorem2")).unwrap().k);
+    let k = design(&example2("u_max = 0.08", "theorem2"))
+        .unwrap()
+        .k
+        .to_dmatrix();
     let res = certify(&example2("u_max = 0.1", "theorem2"), &k).unwrap();
     assert!(max_command_on_ellipsoid(&res) <= 0.1 * (1.0 + 1e-12));
 }
@@ -113,6 +116,6 @@ fn without_the_key_or_when_it_does_not_bind_the_design_is_unchanged() {
     let loose = design(&example2("u_max = 10.0", "theorem2")).unwrap();
     assert_eq!(loose.k, free.k);
     assert_eq!(loose.bounds.e_p_bar, free.bounds.e_p_bar);
-    let k: DMatrix<f64> = from_rows(&loose.k);
+    let k: DMatrix<f64> = loose.k.to_dmatrix();
     assert_eq!(k.nrows(), 2);
 }

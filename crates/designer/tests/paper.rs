@@ -45,7 +45,7 @@ fn theorem2_example2_gain_is_independent_of_eps0() {
         })
         .collect();
     for (eps0, r) in &res {
-        let (kp, kv) = (r.k[0][0], r.k[0][2]);
+        let (kp, kv) = (r.k[(0, 0)], r.k[(0, 2)]);
         // kv = -b exactly (docs/paper.md, "Why kv is minus b"): the objective sees kv only
         // through 2 kv + alpha + kv^2 / b, stationary at kv = -b, so a solve stopped at relative
         // gap 1e-8 (Clarabel's tol_gap_rel) leaves kv off by up to sqrt(1e-8) b = 1e-4 b.
@@ -57,7 +57,7 @@ fn theorem2_example2_gain_is_independent_of_eps0() {
         // relative (the optimum fixes K to about that, docs/paper.md).
         assert!(rel(kp, -19.7207) < 1e-4, "eps0 {eps0}: kp = {kp}");
         assert_eq!(
-            (r.k[0][1], r.k[0][3], r.k[1][0], r.k[1][2]),
+            (r.k[(0, 1)], r.k[(0, 3)], r.k[(1, 0)], r.k[(1, 2)]),
             (0.0, 0.0, 0.0, 0.0)
         );
         assert!(r.certified);
@@ -65,8 +65,8 @@ fn theorem2_example2_gain_is_independent_of_eps0() {
     }
     let ((e1, a), (e2, b)) = (&res[0], &res[1]);
     for (name, x, y) in [
-        ("kp", a.k[0][0], b.k[0][0]),
-        ("kv", a.k[0][2], b.k[0][2]),
+        ("kp", a.k[(0, 0)], b.k[(0, 0)]),
+        ("kv", a.k[(0, 2)], b.k[(0, 2)]),
         ("delta eps0", a.delta * e1, b.delta * e2),
         (
             "gamma1 eps0",
@@ -117,7 +117,7 @@ fn theorem2_bound_38_matches_notes() {
     // of its impulse responses, sampled finely at h = 1e-3 s so it approximates the continuous
     // loop the bound is for) over the box the Deltas enclose and ||s^l|| <= rho stays below it.
     let s = spec(&text);
-    let k = designer::linalg::from_rows(&res.k);
+    let k = res.k.to_dmatrix();
     let bx = s.noise.unwrap().enclosed_box();
     let wc = designer::worst_case::worst_case(&s.a, &s.b, &k, 1e-3, &bx, s.rho).unwrap();
     assert!(
@@ -214,7 +214,7 @@ fn certify_k2_with_norm2_noise() {
     let e_p_bar = res.bounds.e_p_bar.unwrap();
     assert!(rel(e_p_bar, 9.11e-3) < 1e-3, "e_p_bar = {e_p_bar}");
     assert_eq!(res.method, designer::ResultMethod::CertifyTheorem2);
-    assert_eq!(res.k[0][0], -8.6539);
+    assert_eq!(res.k[(0, 0)], -8.6539);
 }
 
 #[test]
@@ -241,7 +241,7 @@ fn theorem1_with_budget_63() {
         res.bounds.r.unwrap()
     );
     assert!(
-        rel(res.k[0][0], -19.78) < 1e-2 && rel(res.k[0][2], -48.25) < 1e-2,
+        rel(res.k[(0, 0)], -19.78) < 1e-2 && rel(res.k[(0, 2)], -48.25) < 1e-2,
         "K = {:?}",
         res.k[0]
     );
@@ -261,7 +261,7 @@ fn theorem1_with_budget_63() {
     // Independently: for the returned K no (R, delta) gives a radius below the Gramian infimum
     // r*(K) = sqrt(rho^2 lambda_max(W) / xi) (docs/paper.md, "The best radius for a fixed K"),
     // and the design's own R, delta do not fall below it.
-    let k = designer::linalg::from_rows(&res.k);
+    let k = res.k.to_dmatrix();
     let f = &s.a + &s.b * &k + DMatrix::identity(4, 4) * (s.alpha / 2.0);
     let w = gramian(&f, &s.b);
     let r_star = (0.04f64.powi(2) * w.symmetric_eigenvalues().max() / s.xi()).sqrt();
@@ -320,7 +320,7 @@ fn per_axis_reduction_gives_the_full_problem_solution() {
             key(&full)
         );
         if text.contains("theorem2\"") {
-            for (a, b) in reduced.k.iter().flatten().zip(full.k.iter().flatten()) {
+            for (a, b) in reduced.k.iter().zip(full.k.iter()) {
                 assert!(
                     (a - b).abs() <= 1e-4 * (1.0 + b.abs()),
                     "K {:?} vs {:?}",
@@ -330,7 +330,7 @@ fn per_axis_reduction_gives_the_full_problem_solution() {
             }
         } else {
             // The max-delta optimum is flat in K (docs/paper.md): compare loosely.
-            for (a, b) in reduced.k.iter().flatten().zip(full.k.iter().flatten()) {
+            for (a, b) in reduced.k.iter().zip(full.k.iter()) {
                 assert!(
                     (a - b).abs() <= 1e-2 * (1.0 + b.abs()),
                     "K {:?} vs {:?}",
@@ -361,11 +361,7 @@ fn min_bound_design_beats_theorem2_and_keeps_its_budget() {
     let mb = design(&spec(&text)).unwrap();
     assert!(mb.bounds.e_p_bar.unwrap() < t2.bounds.e_p_bar.unwrap());
     // Its bound must be what certifying its own K can prove (or better: certify re-optimises R).
-    let cert = certify(
-        &spec(&theorem2_spec(1e-2, "b = 20.0")),
-        &designer::linalg::from_rows(&mb.k),
-    )
-    .unwrap();
+    let cert = certify(&spec(&theorem2_spec(1e-2, "b = 20.0")), &mb.k.to_dmatrix()).unwrap();
     assert!(cert.bounds.e_p_bar.unwrap() <= mb.bounds.e_p_bar.unwrap() * (1.0 + 1e-4));
 }
 
@@ -387,5 +383,8 @@ fn remark5_velocity_design_is_a_separate_solve() {
     assert!(r_vv.symmetric_eigenvalues().max() <= vel.gamma1.unwrap());
     assert!(vel.bounds.e_v_bar_a_posteriori.unwrap() <= e_v_bar * (1.0 + 1e-9));
     // A different R_r gives a different design.
-    assert!((vel.k[0][0] - pos.k[0][0]).abs() > 1e-3 || (vel.k[0][2] - pos.k[0][2]).abs() > 1e-3);
+    assert!(
+        (vel.k[(0, 0)] - pos.k[(0, 0)]).abs() > 1e-3
+            || (vel.k[(0, 2)] - pos.k[(0, 2)]).abs() > 1e-3
+    );
 }

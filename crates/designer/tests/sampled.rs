@@ -4,7 +4,7 @@
 //! `cargo test --release -p designer --test sampled -- --nocapture` prints the ratios.
 
 use designer::design;
-use designer::linalg::{from_rows, zoh};
+use designer::linalg::zoh;
 use designer::sampled::{SampledBound, sampled_bound};
 use designer::worst_case::worst_case;
 use formation_spec::Spec;
@@ -45,8 +45,8 @@ const NO_NOISE: NoiseBox = NoiseBox {
 fn examples() -> Vec<(&'static str, Spec, DMatrix<f64>, NoiseBox)> {
     let ex1 = model("example1.design.toml");
     let ex2 = model("example2.design.toml");
-    let k1 = from_rows(&design(&ex1).unwrap().k);
-    let kt2 = from_rows(&design(&ex2).unwrap().k);
+    let k1 = design(&ex1).unwrap().k.to_dmatrix();
+    let kt2 = design(&ex2).unwrap().k.to_dmatrix();
     vec![
         ("K1 on Example 1", ex1, k1, NO_NOISE),
         (

@@ -152,7 +152,7 @@ fn the_designed_platoon_is_certified_and_holds_its_sampled_bounds_on_rapier() {
     for link in &chain.links {
         let r = &sc.robots[link.robot];
         // The file carries the chain's gains to the printed digits (repr of f64: exact).
-        let k: Vec<Vec<f64>> = r.params.k.iter().map(|row| row.to_vec()).collect();
+        let k = formation_spec::Gain::from_follower(r.params.k).unwrap();
         assert_eq!(k, link.result.k, "{}: K is design-chain's", r.name);
     }
     let v = verdicts(&sc);

@@ -274,7 +274,7 @@ pub fn grid_points(
             let spec = design.at(Some(grid.key), value, control_period)?;
             let (k, bound) = match designer::design(&spec) {
                 Ok(r) => (
-                    gain_of(&r.k, &spec.origin, "K (designed)").map_err(|e| e.to_string()),
+                    gain_of(&r.k.rows(), &spec.origin, "K (designed)").map_err(|e| e.to_string()),
                     design_bound(&spec, &r),
                 ),
                 Err(e) => (Err(e.to_string()), None),
