@@ -9,7 +9,7 @@
 //! [`observers`] (the outputs of a step), [`metrics`] (acceleration tolerance, steady window),
 //! [`bound`] (the designer's certificates of a follower), [`envelope`] (the certificate's
 //! conditions watched at every step), [`verdict`] (the pre-flight line), [`trajectory`],
-//! [`summary`](mod@summary), [`plots`], [`report`] (a run's outputs), [`staging`] (output
+//! [`summary`](mod@summary), [`plots`], [`report`], [`mcap_log`] (`run.mcap`) (a run's outputs), [`staging`] (output
 //! folders written all or nothing), [`world_fmu`] (the world FMU's export and SSP),
 //! [`master`] (world FMU + controller FMUs through FMI), [`fmu_log`] (the FMUs' own log
 //! lines), [`bench`](mod@bench) (platoon timing), [`sweep`] (the studies).
@@ -20,6 +20,7 @@ pub mod controller;
 pub mod envelope;
 pub mod fmu_log;
 pub mod master;
+pub mod mcap_log;
 pub mod metrics;
 pub mod observers;
 pub mod plots;

@@ -121,6 +121,10 @@ struct RunArgs {
     /// Write trajectory.csv and summary.json only (no PNGs, no report.html)
     #[arg(long)]
     no_plots: bool,
+    /// Also write run.mcap: poses, transforms, the scene (footprints, error tubes), states,
+    /// commands, errors and contacts for Foxglove and Rerun
+    #[arg(long)]
+    mcap: bool,
     #[command(flatten)]
     sim: SimFlags,
 }
@@ -142,7 +146,13 @@ struct BenchArgs {
 
 /// What `testbench run` writes into its folder (a re-run replaces these, and removes those it
 /// no longer writes, e.g. the PNGs and the report after `--no-plots`).
-const RUN_FILES: &[&str] = &["trajectory.csv", "summary.json", "report.html", "*.png"];
+const RUN_FILES: &[&str] = &[
+    "trajectory.csv",
+    "summary.json",
+    "report.html",
+    "*.png",
+    "run.mcap",
+];
 
 fn cmd_run(a: RunArgs) -> Result<(), String> {
     let sc = Scenario::from_file(&a.scenario).map_err(|e| e.to_string())?;
@@ -186,6 +196,7 @@ fn cmd_run(a: RunArgs) -> Result<(), String> {
         },
     };
     opt.trajectory = Some(dir.join("trajectory.csv"));
+    opt.mcap = a.mcap.then(|| dir.join("run.mcap"));
     // Certify and check the actuators once, before the run, and say what to expect.
     let certs = testbench::bound::Certificates::of(&sc);
     for (i, r) in sc.robots.iter().enumerate() {

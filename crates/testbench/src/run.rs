@@ -9,6 +9,7 @@
 
 use crate::bound;
 use crate::controller::{Controller, ControllerKind, FmiController, FmuLibrary, LawController};
+use crate::mcap_log::McapLog;
 use crate::observers::{
     Metrics, NoiseLog, Progress, RobotStats, Series, SeriesPoint, Step, StepObserver, Trajectory,
 };
@@ -16,7 +17,7 @@ use crate::summary::*;
 use formation_sim::error::SimError;
 use formation_sim::noise::{NoiseSource, NoiseWriter};
 use formation_sim::plant::PlantKind;
-use formation_sim::plant::{Command, Plant, RobotState};
+use formation_sim::plant::{Collision, Command, Plant, RobotState};
 use formation_sim::scenario::Scenario;
 use formation_sim::world::World;
 use std::path::PathBuf;
@@ -29,6 +30,8 @@ pub struct RunOptions {
     pub plant: Option<PlantKind>,
     /// Where `trajectory.csv` goes; None: no CSV.
     pub trajectory: Option<PathBuf>,
+    /// Where `run.mcap` goes (`testbench run --mcap`, [`crate::mcap_log`]); None: no MCAP.
+    pub mcap: Option<PathBuf>,
     /// Write the noise samples used to this file.
     pub noise_out: Option<PathBuf>,
     /// Replay the noise from this file instead of the seeded generators.
@@ -51,6 +54,7 @@ impl RunOptions {
             controller,
             plant: None,
             trajectory: None,
+            mcap: None,
             noise_out: None,
             noise_in: None,
             progress: false,
@@ -113,10 +117,15 @@ fn controllers(
 struct Files {
     noise: Option<NoiseLog>,
     csv: Option<Trajectory>,
+    mcap: Option<McapLog>,
 }
 
 impl Files {
-    fn open(sc: &Scenario, opt: &RunOptions) -> Result<Files, SimError> {
+    fn open(
+        sc: &Scenario,
+        opt: &RunOptions,
+        certs: &bound::Certificates,
+    ) -> Result<Files, SimError> {
         Ok(Files {
             noise: opt
                 .noise_out
@@ -129,10 +138,19 @@ impl Files {
                 .as_deref()
                 .map(|p| Trajectory::create(p, sc))
                 .transpose()?,
+            mcap: opt
+                .mcap
+                .as_deref()
+                .map(|p| McapLog::create(p, sc, certs))
+                .transpose()?,
         })
     }
 
-    fn finish(self) -> Result<(), SimError> {
+    /// Closes the files; the MCAP gets the run's `collisions` first.
+    fn finish(self, collisions: &[Collision]) -> Result<(), SimError> {
+        if let Some(m) = self.mcap {
+            m.finish(collisions)?;
+        }
         if let Some(t) = self.csv {
             t.writer.finish()?;
         }
@@ -155,7 +173,6 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunOutput, SimError> {
         None => NoiseSource::seeded(sc.seed, sc.robots.iter().map(|r| r.noise).collect()),
     };
     let mut world = World::new(sc, plant_kind, noise);
-    let mut files = Files::open(sc, opt)?;
     let mut metrics = Metrics::new(sc, plant_kind);
     let mut series = Series::new(n, steps, opt.series_points);
     let mut progress = Progress::new(steps, opt.progress, &sc.name);
@@ -165,6 +182,7 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunOutput, SimError> {
         Some(c) => c.clone(),
         None => std::sync::Arc::new(bound::Certificates::of(sc)),
     };
+    let mut files = Files::open(sc, opt, &certs)?;
     let mut envelopes = crate::envelope::Watcher::new(sc, &certs);
     let (mut controllers, fmu_path) = controllers(sc, opt, &envelopes)?;
 
@@ -208,6 +226,9 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunOutput, SimError> {
         if let Some(o) = files.csv.as_mut() {
             o.observe(&step)?;
         }
+        if let Some(o) = files.mcap.as_mut() {
+            o.observe(&step)?;
+        }
         series.observe(&step)?;
         envelopes.observe(&step)?;
         for (i, c) in controllers.iter_mut().enumerate() {
@@ -222,7 +243,7 @@ pub fn run(sc: &Scenario, opt: &RunOptions) -> Result<RunOutput, SimError> {
         progress.observe(&step)?;
     }
     let wall = progress.finish();
-    files.finish()?;
+    files.finish(world.plant().collisions())?;
     Ok(RunOutput {
         summary: summarize(
             sc,
