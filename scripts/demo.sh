@@ -17,7 +17,10 @@ done
 echo "Pre-flight verdict: \"certified\" = the gains' guarantee holds for this robot at its stated speeds, else it names the limit that breaks it; after each run a line per follower says if it stayed inside."
 for name in $SCENARIOS; do
     echo "== $name"
-    "$TESTBENCH" run "models/$name.toml" --fmu "$FMU" --out "$RUN/$name"
+    # Example 2 also as run.mcap, for Foxglove and Rerun (docs/testbench.md).
+    extra=()
+    [[ $name == example2 ]] && extra=(--mcap)
+    "$TESTBENCH" run "models/$name.toml" --fmu "$FMU" --out "$RUN/$name" "${extra[@]}"
 done
 
 # The same closed loop as a standard co-simulation: Example 2's world FMU plus one controller FMU
@@ -57,5 +60,8 @@ print()
 print(f"Example 2 as an SSP package: {run / 'example2.ssp'}; run it in fmpy (or --importer libcosim,")
 print("--importer master-loop for the testbench's exchange, bit for bit):")
 print(f"  .venv/bin/python scripts/run_ssp.py {run / 'example2.ssp'} --importer fmpy")
+if (run / "example2" / "run.mcap").is_file():
+    print()
+    print(f"Example 2 for Foxglove or Rerun: {run / 'example2' / 'run.mcap'} (docs/testbench.md#mcap-for-foxglove-and-rerun)")
 sys.exit(1 if bad else 0)
 PYEOF
