@@ -23,7 +23,7 @@ import platforms  # noqa: E402  scripts/platforms.py: the one table of the platf
 
 HOST_FMU = ROOT / "target" / "fmu" / "FormationFollower.fmu"
 ALL_DIR = pathlib.Path(os.environ.get("ALL_DIR", ROOT / "target" / "fmu" / "all-platforms"))
-IMPORTER_C = ROOT / "fmu" / "tests" / "c" / "importer.c"
+IMPORTER_C = ROOT / "crates" / "follower-model" / "tests" / "c" / "importer.c"
 
 
 # The C importer for each platform it runs on: compiler, libraries, and how to run the program.
