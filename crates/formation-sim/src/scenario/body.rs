@@ -5,7 +5,6 @@
 //! ([`TorqueLimit`]).
 
 use super::Checker;
-use super::ranges::PhysicalRange;
 use super::raw::RawScenario;
 use crate::error::SimError;
 use formation_spec::body::{Body, RawBody, TorqueLimit};
@@ -77,8 +76,9 @@ pub(super) fn servo_check(
 }
 
 /// The wheel torque limit and the longitudinal acceleration it allows, 2 wheels:
-/// a_long,max = 2 tau_max / (m r_w). One of `tau_max` / `accel_limit` is given, or, for a robot
-/// that leads others, the accel limit is its u_max (the rho its followers assume).
+/// a_long,max = 2 tau_max / (m r_w). One of `tau_max` / `accel_limit` is given (checked by
+/// [`Body::from_raw`] before), or, for a robot that leads others, the accel limit is its u_max
+/// (the rho its followers assume).
 pub(super) fn torque_limit(
     c: &Checker,
     i: usize,
@@ -88,16 +88,11 @@ pub(super) fn torque_limit(
     leads_followers: bool,
 ) -> Result<TorqueLimit, SimError> {
     let bkey = |k: &str| format!("robots[{i}].body.{k}");
+    // `body` passed Body::from_raw, which refuses both given and checks each against the body
+    // ranges: what is left is which one was given.
     Ok(match (b.tau_max, b.accel_limit) {
-        (Some(_), Some(_)) => {
-            return Err(c.err(
-                &bkey("tau_max"),
-                "(given with accel_limit)",
-                "give either tau_max or accel_limit (the other follows)",
-            ));
-        }
-        (Some(t), None) => TorqueLimit::from_tau_max(c.positive(&bkey("tau_max"), t)?, body),
-        (None, Some(a)) => TorqueLimit::from_accel(c.accel(&bkey("accel_limit"), a)?, body),
+        (Some(t), _) => TorqueLimit::from_tau_max(t, body),
+        (None, Some(a)) => TorqueLimit::from_accel(a, body),
         (None, None) if leads_followers => TorqueLimit::from_accel(u_max, body),
         (None, None) => {
             return Err(c.err(
