@@ -452,7 +452,7 @@ fn a_closed_stderr_does_not_turn_a_refusal_into_a_panic() {
 fn inputs_that_are_not_regular_files_are_refused_without_hanging() {
     // A FIFO with no writer would block `open`, /dev/zero would fill the memory: both are
     // refused before they are opened, naming the file and what it is.
-    let dir = std::env::temp_dir().join(format!("designer-inputs-{}", std::process::id()));
+    let dir = cli_support::scratch("inputs");
     std::fs::create_dir_all(&dir).unwrap();
     let fifo = dir.join("spec.fifo");
     let _ = std::fs::remove_file(&fifo);

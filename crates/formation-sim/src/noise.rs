@@ -352,8 +352,8 @@ mod tests {
 
     #[test]
     fn file_round_trip_is_exact() {
-        let dir = std::env::temp_dir().join(format!("noise-rt-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path();
         let path = dir.join("noise.csv");
         let m = ChannelNoise {
             pos: NoiseModel::Symmetric { bound: 1e-3 },

@@ -7,7 +7,7 @@
 //! target builds it (the `try_` forms return that message instead, for benches).
 
 use std::path::{Path, PathBuf};
-use std::sync::OnceLock;
+use std::sync::{Mutex, OnceLock};
 
 /// The environment variable naming the follower FMU the tests drive instead of `make fmu`'s (the
 /// Python tests read the same variable).
@@ -79,11 +79,30 @@ pub fn world_library() -> PathBuf {
     try_world_library().unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// A fresh scratch folder `<tmp>/<prefix>-<pid>-<name>` for one test binary (created; not
-/// removed: the tests that need cleanup use tempfile).
-pub fn scratch(prefix: &str, name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("{prefix}-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&d).expect("scratch dir");
+/// A scratch folder `<base>/<name>` for one test (created, and kept after the run so a failure
+/// can be inspected).
+///
+/// `base` is the test binary's own folder, normally
+/// `Path::new(env!("CARGO_TARGET_TMPDIR")).join(env!("CARGO_CRATE_NAME"))`: inside `target/`, so
+/// `cargo clean` removes it, and one per test binary. The first call for a `base` in a process
+/// empties it, so what a run leaves behind is bounded by one run's worth (the folders used to be
+/// keyed by process id under the system temp folder, and repeated runs filled the disk).
+pub fn scratch(base: &Path, name: &str) -> PathBuf {
+    static EMPTIED: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+    {
+        let mut emptied = EMPTIED.lock().unwrap_or_else(|p| p.into_inner());
+        if !emptied.iter().any(|b| b == base) {
+            match std::fs::remove_dir_all(base) {
+                Ok(()) => {}
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+                Err(e) => panic!("cannot empty the scratch folder {}: {e}", base.display()),
+            }
+            emptied.push(base.to_path_buf());
+        }
+    }
+    let d = base.join(name);
+    std::fs::create_dir_all(&d)
+        .unwrap_or_else(|e| panic!("cannot create the scratch folder {}: {e}", d.display()));
     d
 }
 

@@ -34,7 +34,7 @@ fn listing(dir: &Path) -> Vec<String> {
 }
 
 fn interrupt(sig: i32, name: &str, code: i32) {
-    let d = std::env::temp_dir().join(format!("og-sig{sig}-{}", std::process::id()));
+    let d = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("og-sig{sig}"));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     std::fs::write(d.join("keep.txt"), "mine").unwrap();

@@ -26,8 +26,8 @@ fn scenario(n: usize) -> Scenario {
 
 fn loop_cost(c: &mut Criterion) {
     let fmu = fmu();
-    let dir = std::env::temp_dir().join(format!("testbench-bench-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("scratch dir");
+    let base = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(env!("CARGO_CRATE_NAME"));
+    let dir = formation_testkit::scratch(&base, "loop-cost");
     let mut g = c.benchmark_group("testbench_1s");
     g.sample_size(10).measurement_time(Duration::from_secs(10));
     for n in [3usize, 10, 100, 1000] {

@@ -189,8 +189,8 @@ mod tests {
     #[test]
     fn resources_embed_the_files_the_scenario_names() {
         let models = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models");
-        let dir = std::env::temp_dir().join(format!("world-resources-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path().to_path_buf();
         let spec = std::fs::read(models.join("example2.design.toml")).unwrap();
         std::fs::write(dir.join("example2.design.toml"), &spec).unwrap();
         let text = std::fs::read_to_string(models.join("example2.toml")).unwrap();

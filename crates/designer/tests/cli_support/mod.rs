@@ -20,10 +20,11 @@ pub fn model(name: &str) -> String {
         .to_string()
 }
 
+/// A path `NAME` in this test binary's scratch folder, `target/tmp/<test binary>/cli`
+/// (formation-testkit's).
 pub fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("designer-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
+    let base = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(env!("CARGO_CRATE_NAME"));
+    formation_testkit::scratch(&base, "cli").join(name)
 }
 
 pub fn json(out: &Output) -> Value {

@@ -195,8 +195,8 @@ fn unknown_keys_and_uncertified_noise_are_refused() {
 
 #[test]
 fn gains_come_from_a_designer_result_relative_to_the_scenario() {
-    let dir = std::env::temp_dir().join(format!("scenario-gains-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().to_path_buf();
     std::fs::write(
         dir.join("g.json"),
         r#"{"method": "theorem1", "K": [[-3.0, 0.0, -4.0, 0.0], [0.0, -3.0, 0.0, -4.0]]}"#,
@@ -239,8 +239,8 @@ fn gains_come_from_a_designer_result_relative_to_the_scenario() {
 
 #[test]
 fn certify_may_name_a_design_spec_relative_to_the_scenario() {
-    let dir = std::env::temp_dir().join(format!("scenario-certify-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().to_path_buf();
     let keys = "method = \"theorem1\"\nalpha = 0.8\nrho = 0.04\nlambda = 1.0\neps0 = 1e-3\n";
     let spec = |period: &str| format!("description = \"f\"\n{keys}control_period = {period}\n");
     std::fs::write(dir.join("f.design.toml"), spec("0.01")).unwrap();

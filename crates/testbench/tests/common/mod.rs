@@ -13,9 +13,10 @@ pub fn root() -> PathBuf {
     formation_testkit::root()
 }
 
-/// A scratch directory for this test binary.
+/// A scratch folder for one test: `target/tmp/<test binary>/<name>` (formation-testkit's).
 pub fn scratch(name: &str) -> PathBuf {
-    formation_testkit::scratch("testbench", name)
+    let base = Path::new(env!("CARGO_TARGET_TMPDIR")).join(env!("CARGO_CRATE_NAME"));
+    formation_testkit::scratch(&base, name)
 }
 
 /// Environment variable naming the FMU the tests drive (formation-testkit's).
