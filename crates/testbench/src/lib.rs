@@ -23,6 +23,7 @@ pub mod master;
 pub mod mcap_log;
 pub mod metrics;
 pub mod observers;
+pub mod offload;
 pub mod plots;
 pub mod report;
 pub mod run;

@@ -14,17 +14,14 @@
 //! summary.json's `collisions` (time, pair, summed impulse), at its time.
 
 use crate::bound::Certificates;
-use crate::controller::Limits;
 use crate::observers::{Step, StepObserver};
-use formation_sim::error::{SimError, output_error};
+use crate::offload::Offload;
+use formation_sim::error::SimError;
 use formation_sim::plant::Collision;
 use formation_sim::scenario::Scenario;
 use serde::Serialize;
 use serde_json::Value;
-use std::collections::BTreeMap;
-use std::fs::File;
-use std::io::BufWriter;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// The fixed frame every pose, transform and scene entity is given in.
 pub const WORLD: &str = "world";
@@ -282,265 +279,49 @@ struct Contact<'a> {
     impulse: f64,
 }
 
+mod encoder;
 pub mod schema;
 
-/// One robot's channels and what its scene entities need.
-struct RobotTopics {
-    name: String,
-    pose: u16,
-    state: u16,
-    command: u16,
-    error: u16,
-    /// The footprint, length x width (m).
-    size: [f64; 2],
-    follows: bool,
-    /// The error tube's radius: the certified bound (sampled, else continuous), as the replay
-    /// draws it and summary.json's envelope states it.
-    bound: Option<f64>,
-}
+use encoder::{Encoder, Frame};
 
-/// The MCAP writer of a run, an observer of its steps.
-pub struct McapLog {
-    path: PathBuf,
-    writer: ::mcap::Writer<BufWriter<File>>,
-    robots: Vec<RobotTopics>,
-    tf: u16,
-    scene: u16,
-    contacts: u16,
-    sequence: u32,
-    buf: Vec<u8>,
-}
+/// The MCAP writer of a run, an observer of its steps: copies each robot's [`Frame`] and hands
+/// them to the writer thread ([`crate::offload`]), where [`Encoder`] encodes and writes them in
+/// order (the bytes are those of encoding in the loop).
+pub struct McapLog(Offload<Frame, Encoder>);
+
+/// Frames handed to the writer thread at once (about 1 MB).
+const BATCH: usize = 4096;
+
+/// Batches in flight between the run and the writer thread.
+const IN_FLIGHT: usize = 4;
 
 impl McapLog {
-    /// Creates `path` with every schema and channel of `sc`'s run (the bounds from `certs`).
+    /// Creates `path` with every schema and channel of `sc`'s run (the bounds from `certs`) and
+    /// starts its writer thread.
     pub fn create(path: &Path, sc: &Scenario, certs: &Certificates) -> Result<McapLog, SimError> {
-        let fail = |e: ::mcap::McapError| output_error(path, e);
-        let file = File::create(path).map_err(|e| output_error(path, e))?;
-        let options = ::mcap::WriteOptions::new()
-            .compression(Some(::mcap::Compression::Zstd))
-            // No compression threads of its own: the run's machine may be busy.
-            .compression_threads(0)
-            .profile("");
-        let mut writer = options.create(BufWriter::new(file)).map_err(fail)?;
-        let mut ids = BTreeMap::new();
-        for (name, s) in schema::all() {
-            let data = serde_json::to_vec(&s).map_err(|e| output_error(path, e))?;
-            let id = writer.add_schema(name, "jsonschema", &data).map_err(fail)?;
-            ids.insert(name, id);
-        }
-        let none = BTreeMap::new();
-        let mut channel = |topic: &str, schema: &str| {
-            writer
-                .add_channel(ids[schema], topic, "json", &none)
-                .map_err(fail)
-        };
-        let mut robots = Vec::with_capacity(sc.robots.len());
-        for (i, r) in sc.robots.iter().enumerate() {
-            let n = &r.name;
-            robots.push(RobotTopics {
-                name: n.clone(),
-                pose: channel(&format!("/{n}/pose"), "foxglove.PoseInFrame")?,
-                state: channel(&format!("/{n}/state"), "testbench.State")?,
-                command: channel(&format!("/{n}/command"), "testbench.Command")?,
-                error: channel(&format!("/{n}/error"), "testbench.Error")?,
-                size: [r.body.length, r.body.width],
-                follows: r.leader.is_some(),
-                bound: crate::envelope::of(sc, certs, i).and_then(|c| c.e_p_bound),
-            });
-        }
-        let tf = channel("/tf", "foxglove.FrameTransform")?;
-        let scene = channel("/scene", "foxglove.SceneUpdate")?;
-        let contacts = channel("/contacts", "testbench.Contact")?;
-        let mut meta = BTreeMap::new();
-        meta.insert("scenario".to_string(), sc.name.clone());
-        meta.insert("file".to_string(), sc.file.clone());
-        meta.insert("seed".to_string(), sc.seed.to_string());
-        meta.insert("control_period".to_string(), sc.control_period.to_string());
-        meta.insert("steps".to_string(), sc.steps().to_string());
-        writer
-            .write_metadata(&::mcap::records::Metadata {
-                name: "testbench".to_string(),
-                metadata: meta,
-            })
-            .map_err(fail)?;
-        Ok(McapLog {
-            path: path.to_path_buf(),
-            writer,
-            robots,
-            tf,
-            scene,
-            contacts,
-            sequence: 0,
-            buf: Vec::with_capacity(4096),
-        })
+        let encoder = Encoder::create(path, sc, certs)?;
+        Offload::start("run.mcap", path, BATCH, IN_FLIGHT, encoder).map(McapLog)
     }
 
-    /// One message on `channel` at `ns`.
-    fn put<T: Serialize>(&mut self, channel: u16, ns: u64, msg: &T) -> Result<(), SimError> {
-        encode(&mut self.buf, &self.path, msg)?;
-        self.write_buffered(channel, ns)
+    /// Waits for the steps' messages, then writes the contacts (summary.json's `collisions`,
+    /// robot indices into the scenario's robots) and the summary section, and closes the file.
+    pub fn finish(self, collisions: &[Collision]) -> Result<(), SimError> {
+        self.0.finish()?.finish(collisions)
     }
-
-    /// Writes the message [`encode`]d into the buffer on `channel` at `ns`.
-    fn write_buffered(&mut self, channel: u16, ns: u64) -> Result<(), SimError> {
-        let header = ::mcap::records::MessageHeader {
-            channel_id: channel,
-            sequence: self.sequence,
-            log_time: ns,
-            publish_time: ns,
-        };
-        self.sequence = self.sequence.wrapping_add(1);
-        self.writer
-            .write_to_known_channel(&header, &self.buf)
-            .map_err(|e| output_error(&self.path, e))
-    }
-
-    /// Writes the contacts (summary.json's `collisions`, robot indices into the scenario's
-    /// robots) and the summary section, and closes the file.
-    pub fn finish(mut self, collisions: &[Collision]) -> Result<(), SimError> {
-        let names: Vec<String> = self.robots.iter().map(|r| r.name.clone()).collect();
-        for c in collisions {
-            let msg = Contact {
-                time: c.time,
-                pair: [&names[c.pair.0], &names[c.pair.1]],
-                impulse: c.impulse,
-            };
-            self.put(self.contacts, nanos(c.time), &msg)?;
-        }
-        self.writer
-            .finish()
-            .map_err(|e| output_error(&self.path, e))?;
-        let path = self.path.clone();
-        self.writer
-            .into_inner()
-            .into_inner()
-            .map_err(|e| output_error(&path, e.into_error()))?;
-        Ok(())
-    }
-}
-
-/// Robot i's scene entities at this step: its footprint, and its tube when it has a bound.
-fn robot_entities<'a>(
-    robots: &'a [RobotTopics],
-    st: &Step,
-    i: usize,
-    stamp: Time,
-    out: &mut Vec<Entity<'a>>,
-) {
-    let (r, s) = (&robots[i], &st.before[i]);
-    let mut footprint = Entity::new(stamp, &r.name, "footprint");
-    footprint.cubes.push(Cube {
-        pose: Pose::planar(s.x, s.y, s.theta),
-        size: Vector3 {
-            x: r.size[0],
-            y: r.size[1],
-            z: 0.1 * r.size[0].min(r.size[1]),
-        },
-        color: if r.follows { FOLLOWER } else { LEADER },
-    });
-    out.push(footprint);
-    if let Some(bound) = r.bound {
-        let e = st.measurement[i].e;
-        let mut tube = Entity::new(stamp, &r.name, "tube");
-        tube.cylinders.push(Cylinder {
-            pose: Pose::planar(s.x - e[0], s.y - e[1], 0.0),
-            size: Vector3 {
-                x: 2.0 * bound,
-                y: 2.0 * bound,
-                z: TUBE_HEIGHT,
-            },
-            bottom_scale: 1.0,
-            top_scale: 1.0,
-            color: TUBE,
-        });
-        out.push(tube);
-    }
-}
-
-/// Serializes `msg` into `buf` (its old contents dropped).
-fn encode<T: Serialize>(buf: &mut Vec<u8>, path: &Path, msg: &T) -> Result<(), SimError> {
-    buf.clear();
-    serde_json::to_writer(buf, msg).map_err(|e| output_error(path, e))
 }
 
 impl StepObserver for McapLog {
     fn observe(&mut self, st: &Step) -> Result<(), SimError> {
-        let ns = nanos(st.t);
-        let stamp = Time::of_nanos(ns);
-        for i in 0..self.robots.len() {
-            let (s, m, y) = (&st.before[i], &st.measurement[i], &st.outputs[i]);
-            let r = &self.robots[i];
-            let (pose_ch, state_ch, command_ch, error_ch, bound) =
-                (r.pose, r.state, r.command, r.error, r.bound);
-            let pose = Pose::planar(s.x, s.y, s.theta);
-            self.put(
-                pose_ch,
-                ns,
-                &PoseInFrame {
-                    timestamp: stamp,
-                    frame_id: WORLD,
-                    pose,
-                },
-            )?;
-            let tf = FrameTransform {
-                timestamp: stamp,
-                parent_frame_id: WORLD,
-                child_frame_id: &self.robots[i].name,
-                translation: pose.position,
-                rotation: pose.orientation,
-            };
-            encode(&mut self.buf, &self.path, &tf)?;
-            self.write_buffered(self.tf, ns)?;
-            let state = State {
+        for i in 0..st.before.len() {
+            self.0.push(Frame {
                 t: st.t,
-                x: s.x,
-                y: s.y,
-                theta: s.theta,
-                v: s.v,
-                vx: s.vx,
-                vy: s.vy,
-                omega: s.omega,
-            };
-            self.put(state_ch, ns, &state)?;
-            let command = Command {
-                t: st.t,
-                a: y.a,
-                omega_cmd: y.omega,
-                u1: y.u[0],
-                u2: y.u[1],
-                limited: y.active.any_limit() as u8,
-                v_guard: y.active.v_guard as u8,
+                s: st.before[i],
+                e: st.measurement[i].e,
+                y: st.outputs[i],
                 wheel_sat: st.actuation[i].saturated_steps,
-            };
-            self.put(command_ch, ns, &command)?;
-            let e = m.e;
-            let error = Error {
-                t: st.t,
-                e_px: e[0],
-                e_py: e[1],
-                e_vx: e[2],
-                e_vy: e[3],
-                m_e_px: y.e[0],
-                m_e_py: y.e[1],
-                m_e_vx: y.e[2],
-                m_e_vy: y.e[3],
-                norm_e_p: e[0].hypot(e[1]),
-                desired_x: s.x - e[0],
-                desired_y: s.y - e[1],
-                bound,
-            };
-            self.put(error_ch, ns, &error)?;
+            })?;
         }
-        let mut entities = Vec::with_capacity(2 * self.robots.len());
-        for i in 0..self.robots.len() {
-            robot_entities(&self.robots, st, i, stamp, &mut entities);
-        }
-        let update = SceneUpdate {
-            deletions: [],
-            entities,
-        };
-        encode(&mut self.buf, &self.path, &update)?;
-        self.write_buffered(self.scene, ns)
+        Ok(())
     }
 }
 

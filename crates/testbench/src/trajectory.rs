@@ -1,14 +1,13 @@
 //! `trajectory.csv`: one row per control step and robot, full precision (shortest round-trip
 //! decimal), so that two runs can be compared byte for byte and two importers to 1e-9.
 
+use crate::offload::{Offload, Sink};
 use formation_sim::csvio;
 use formation_sim::error::{SimError, output_error};
 use serde::Serialize;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use std::sync::mpsc::{SyncSender, sync_channel};
-use std::thread::JoinHandle;
 
 /// One step of one robot (the robot's name is given beside it to [`TrajectoryWriter::write`]).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -174,14 +173,28 @@ const IN_FLIGHT: usize = 4;
 /// write a `Line` (the numbers with [`csvio::push_short`]; tested byte for byte against
 /// `Line`'s serialization), since a row per robot and control step through serde and `fmt`
 /// was the testbench's largest cost after rapier itself. The layout and the writes happen on a
-/// writer thread that receives the rows in batches, in order, so the run's loop only copies
-/// them; the bytes are those of writing them in the loop. A write error ends the thread and is
-/// reported by the next [`TrajectoryWriter::write_field`] or by [`TrajectoryWriter::finish`].
-pub struct TrajectoryWriter {
-    batch: Vec<(RobotField, Row)>,
-    to_writer: Option<SyncSender<Vec<(RobotField, Row)>>>,
-    writer: Option<JoinHandle<std::io::Result<()>>>,
+/// writer thread ([`crate::offload`]), so the run's loop only copies the rows; the bytes are
+/// those of writing them in the loop. A write error ends the thread and is reported by the next
+/// [`TrajectoryWriter::write_field`] or by [`TrajectoryWriter::finish`].
+pub struct TrajectoryWriter(Offload<(RobotField, Row), Rows>);
+
+/// The writer thread's end: lays each batch out into one buffer and writes it.
+struct Rows {
+    out: Box<dyn Write + Send>,
+    line: Vec<u8>,
     path: PathBuf,
+}
+
+impl Sink<(RobotField, Row)> for Rows {
+    fn take(&mut self, batch: &[(RobotField, Row)]) -> Result<(), SimError> {
+        self.line.clear();
+        for (field, r) in batch {
+            push_row(&mut self.line, field, r);
+        }
+        self.out
+            .write_all(&self.line)
+            .map_err(|e| output_error(&self.path, e))
+    }
 }
 
 impl TrajectoryWriter {
@@ -194,28 +207,13 @@ impl TrajectoryWriter {
 
     /// The writer of the rows that follow the header already in `out`, `path` naming it in
     /// errors: starts the writer thread.
-    fn over(mut out: impl Write + Send + 'static, path: &Path) -> Result<Self, SimError> {
-        let (to_writer, rows) = sync_channel::<Vec<(RobotField, Row)>>(IN_FLIGHT);
-        let writer = std::thread::Builder::new()
-            .name("trajectory.csv".into())
-            .spawn(move || -> std::io::Result<()> {
-                let mut line = Vec::with_capacity(1 << 20);
-                for batch in rows {
-                    line.clear();
-                    for (field, r) in &batch {
-                        push_row(&mut line, field, r);
-                    }
-                    out.write_all(&line)?;
-                }
-                out.flush()
-            })
-            .map_err(|e| output_error(path, format!("cannot start its writer thread: {e}")))?;
-        Ok(TrajectoryWriter {
-            batch: Vec::with_capacity(BATCH),
-            to_writer: Some(to_writer),
-            writer: Some(writer),
+    fn over(out: impl Write + Send + 'static, path: &Path) -> Result<Self, SimError> {
+        let rows = Rows {
+            out: Box::new(out),
+            line: Vec::with_capacity(1 << 20),
             path: path.to_path_buf(),
-        })
+        };
+        Offload::start("trajectory.csv", path, BATCH, IN_FLIGHT, rows).map(TrajectoryWriter)
     }
 
     /// Writes robot `robot`'s row (see [`TrajectoryWriter::write_field`] to escape the name once).
@@ -225,46 +223,13 @@ impl TrajectoryWriter {
 
     /// Writes one row for the robot whose name field is `robot`.
     pub fn write_field(&mut self, robot: &RobotField, r: &Row) -> Result<(), SimError> {
-        self.batch.push((robot.clone(), *r));
-        if self.batch.len() >= BATCH {
-            self.send()?;
-        }
-        Ok(())
-    }
-
-    /// Hands the batch to the writer thread; if the thread has stopped, its error.
-    fn send(&mut self) -> Result<(), SimError> {
-        let batch = std::mem::replace(&mut self.batch, Vec::with_capacity(BATCH));
-        match &self.to_writer {
-            Some(tx) if tx.send(batch).is_ok() => Ok(()),
-            // The thread ended early, which only a write error makes it do.
-            _ => Err(self
-                .join()
-                .err()
-                .unwrap_or_else(|| output_error(&self.path, "its writer thread stopped early"))),
-        }
-    }
-
-    /// Closes the channel and waits for the writer thread: Ok once every row is on disk.
-    fn join(&mut self) -> Result<(), SimError> {
-        self.to_writer = None;
-        match self.writer.take().map(JoinHandle::join) {
-            Some(Ok(Ok(()))) => Ok(()),
-            Some(Ok(Err(e))) => Err(output_error(&self.path, e)),
-            Some(Err(_)) => Err(output_error(&self.path, "its writer thread panicked")),
-            None => Err(output_error(
-                &self.path,
-                "its writer thread had already stopped",
-            )),
-        }
+        self.0.push((robot.clone(), *r))
     }
 
     /// Writes the rows still held and waits until every row is on disk.
-    pub fn finish(mut self) -> Result<(), SimError> {
-        if !self.batch.is_empty() {
-            self.send()?;
-        }
-        self.join()
+    pub fn finish(self) -> Result<(), SimError> {
+        let mut rows = self.0.finish()?;
+        rows.out.flush().map_err(|e| output_error(&rows.path, e))
     }
 }
 
