@@ -25,12 +25,13 @@ pub enum ControllerKind {
 }
 
 impl ControllerKind {
-    /// `fmi` (the FMU at `fmu`, else [`default_fmu`]) or `law` (option
+    /// `fmi` (the FMU at `fmu`, else [`follower_model::locate::default_fmu`]) or `law` (option
     /// `--controller`).
     pub fn from_name(name: &str, fmu: Option<&str>) -> Option<ControllerKind> {
         match name {
             "fmi" => Some(ControllerKind::Fmi(
-                fmu.map(PathBuf::from).unwrap_or_else(default_fmu),
+                fmu.map(PathBuf::from)
+                    .unwrap_or_else(follower_model::locate::default_fmu),
             )),
             "law" => Some(ControllerKind::Law),
             _ => None,
@@ -61,12 +62,6 @@ pub fn missing_fmu(fmu: &std::path::Path) -> SimError {
         fmu.display().to_string(),
         "no such file (build it with `make fmu`, or give --fmu PATH)",
     )
-}
-
-/// The packed FMU when no `--fmu` is given: follower-model's one lookup
-/// ([`follower_model::locate::default_fmu`]).
-pub fn default_fmu() -> PathBuf {
-    follower_model::locate::default_fmu()
 }
 
 /// One controller instance.

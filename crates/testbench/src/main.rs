@@ -90,7 +90,7 @@ struct ExportSspArgs {
 
 fn cmd_export_ssp(a: ExportSspArgs) -> Result<(), String> {
     let lib = a.lib.unwrap_or_else(testbench::world_fmu::default_library);
-    let fmu = a.fmu.unwrap_or_else(testbench::controller::default_fmu);
+    let fmu = a.fmu.unwrap_or_else(follower_model::locate::default_fmu);
     let extras = testbench::world_fmu::ssp::Extras {
         folder: a.folder.clone(),
         container: a.container_json.clone(),
@@ -231,7 +231,7 @@ fn cmd_run(a: RunArgs) -> Result<(), String> {
 }
 
 fn cmd_bench(a: BenchArgs) -> Result<(), String> {
-    let fmu = a.fmu.unwrap_or_else(testbench::controller::default_fmu);
+    let fmu = a.fmu.unwrap_or_else(follower_model::locate::default_fmu);
     let rows = bench::table(&fmu, &a.sizes, a.duration).map_err(|e| e.to_string())?;
     print!("{}", bench::markdown(&rows));
     Ok(())

@@ -62,12 +62,12 @@ impl SimFlags {
     }
 }
 
-/// `fmi` (the FMU at `fmu`, else [`crate::controller::default_fmu`]) or `law`.
+/// `fmi` (the FMU at `fmu`, else [`follower_model::locate::default_fmu`]) or `law`.
 fn controller_of(c: ControllerArg, fmu: Option<&Path>) -> ControllerKind {
     match c {
         ControllerArg::Fmi => ControllerKind::Fmi(
             fmu.map(Path::to_path_buf)
-                .unwrap_or_else(crate::controller::default_fmu),
+                .unwrap_or_else(follower_model::locate::default_fmu),
         ),
         ControllerArg::Law => ControllerKind::Law,
     }
