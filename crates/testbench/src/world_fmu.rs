@@ -9,31 +9,12 @@ use formation_sim::scenario::Scenario;
 use std::path::{Path, PathBuf};
 use world_model::contract::{MODEL_IDENTIFIER, SCENARIO_FILE, guid, start_value, variables};
 
-/// The files `text` (a scenario's TOML) names beside it, as written, with the key that names
-/// each: every robot's `gains`, and a `certify` (the scenario's or a robot's) that is the path of
-/// a design spec.
-fn named_files(text: &str, file: &str) -> Result<Vec<(String, String)>, SimError> {
-    let raw: toml::Value = toml::from_str(text).map_err(|e| SimError::parse(file, "", e))?;
-    let mut out = Vec::new();
-    if let Some(spec) = raw.get("certify").and_then(|c| c.as_str()) {
-        out.push(("certify".to_string(), spec.to_string()));
-    }
-    let robots = raw.get("robots").and_then(|r| r.as_array());
-    for (i, r) in robots.into_iter().flatten().enumerate() {
-        for key in ["gains", "certify"] {
-            if let Some(p) = r.get(key).and_then(|g| g.as_str()) {
-                out.push((format!("robots[{i}].{key}"), p.to_string()));
-            }
-        }
-    }
-    Ok(out)
-}
-
-/// The `resources/` entries of a world FMU for the scenario file `path`: the TOML as
-/// [`SCENARIO_FILE`] and each file it names (gains files, design specs a `certify` names) at the
-/// path it names (which must stay inside the scenario's folder: no absolute path, no `..`), once
-/// per distinct file: robots that share a gains file (`f.json`, `./f.json`) share one entry.
-pub fn resources(path: &Path) -> Result<Vec<(String, Vec<u8>)>, SimError> {
+/// The `resources/` entries of a world FMU for `sc`, read from the scenario file `path`: the TOML
+/// as [`SCENARIO_FILE`] and each file it names ([`Scenario::named_files`]: gains files, design
+/// specs a `certify` names) at the path it names (which must stay inside the scenario's folder:
+/// no absolute path, no `..`), once per distinct file: robots that share a gains file (`f.json`,
+/// `./f.json`) share one entry.
+pub fn resources(sc: &Scenario, path: &Path) -> Result<Vec<(String, Vec<u8>)>, SimError> {
     let file = path.display().to_string();
     let read = |p: &Path| {
         std::fs::read(p).map_err(|e| SimError::parse(p.display().to_string(), "cannot read: ", e))
@@ -42,10 +23,11 @@ pub fn resources(path: &Path) -> Result<Vec<(String, Vec<u8>)>, SimError> {
     let mut out = vec![(format!("resources/{SCENARIO_FILE}"), text.clone())];
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let mut seen = std::collections::BTreeSet::new();
-    for (key, g) in named_files(&String::from_utf8_lossy(&text), &file)? {
-        let rel = output_guard::relative_inside(Path::new(&g)).map_err(|_| SimError::Invalid {
+    for named in &sc.named_files {
+        let g = &named.given;
+        let rel = output_guard::relative_inside(Path::new(g)).map_err(|_| SimError::Invalid {
             file: file.clone(),
-            key,
+            key: named.key.clone(),
             value: format!("\"{g}\""),
             reason: "a world FMU embeds the files a scenario names under resources/: give a \
                      path inside the scenario's folder (no absolute path, no ..)"
@@ -72,9 +54,7 @@ pub fn model_description(sc: &Scenario) -> String {
         guid: guid(sc),
         description: "The world of a formation scenario: rapier2d (or exact unicycle) plant, \
                       reference and seeded measurement noise of the testbench",
-        // The tool's name before the crate was renamed testbench: kept, so that the world FMU's
-        // modelDescription.xml stays byte-identical across the layout change (issue 19).
-        generation_tool: concat!("physics-sim ", env!("CARGO_PKG_VERSION")),
+        generation_tool: concat!("testbench ", env!("CARGO_PKG_VERSION")),
         co_simulation: fmi_pack::CoSimulation {
             can_handle_variable_communication_step_size: true,
             can_get_and_set_fmu_state: true,
@@ -172,7 +152,7 @@ fn entries(scenario: &Path, lib: &Path) -> Result<Vec<(String, Vec<u8>)>, SimErr
         ),
         (format!("binaries/linux64/{MODEL_IDENTIFIER}.so"), binary),
     ];
-    entries.extend(resources(scenario)?);
+    entries.extend(resources(&sc, scenario)?);
     Ok(entries)
 }
 
@@ -190,7 +170,8 @@ mod tests {
     fn resources_embed_the_files_the_scenario_names() {
         let models = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models");
         let tmp = tempfile::tempdir().unwrap();
-        let dir = tmp.path().to_path_buf();
+        let dir = tmp.path().join("scenario");
+        std::fs::create_dir(&dir).unwrap();
         let spec = std::fs::read(models.join("example2.design.toml")).unwrap();
         std::fs::write(dir.join("example2.design.toml"), &spec).unwrap();
         let text = std::fs::read_to_string(models.join("example2.toml")).unwrap();
@@ -204,25 +185,28 @@ mod tests {
             1,
         );
         std::fs::write(dir.join("s.toml"), &text).unwrap();
-        let entries = resources(&dir.join("s.toml")).unwrap();
+        let load = || Scenario::from_file(&dir.join("s.toml")).unwrap();
+        let entries = resources(&load(), &dir.join("s.toml")).unwrap();
         let names: Vec<&str> = entries.iter().map(|(n, _)| n.as_str()).collect();
         assert_eq!(
             names,
             ["resources/scenario.toml", "resources/example2.design.toml"]
         );
         assert_eq!(entries[1].1, spec);
-        // The scenario loads from its folder as the world FMU's loader reads it.
-        Scenario::from_file(&dir.join("s.toml")).unwrap();
         let bad = text.replacen(
             "name = \"follower2\"",
             "name = \"follower2\"\ncertify = \"../elsewhere.design.toml\"",
             1,
         );
         std::fs::write(dir.join("s.toml"), bad).unwrap();
-        let e = resources(&dir.join("s.toml")).unwrap_err().to_string();
-        std::fs::remove_dir_all(&dir).ok();
+        // The file is there, so the scenario loads; the world FMU cannot embed it.
+        std::fs::write(tmp.path().join("elsewhere.design.toml"), &spec).unwrap();
+        let e = resources(&load(), &dir.join("s.toml"))
+            .unwrap_err()
+            .to_string();
         assert!(
-            e.contains("`robots[2].certify` = \"../elsewhere.design.toml\""),
+            e.contains("`robots[2].certify` = \"../elsewhere.design.toml\"")
+                && e.contains("inside the scenario's folder"),
             "{e}"
         );
     }

@@ -3,7 +3,7 @@
 
 use super::Checker;
 use super::certify::SpecFile;
-use super::raw::RawScenario;
+use super::named::{FileKind, NamedFile};
 use crate::error::SimError;
 use std::path::Path;
 
@@ -22,8 +22,8 @@ pub fn sha256_hex(bytes: &[u8]) -> String {
 pub(super) fn content_hash(
     c: &Checker,
     text: &str,
-    raw: &RawScenario,
     spec_files: &[SpecFile],
+    named: &[NamedFile],
     dir: &Path,
 ) -> Result<String, SimError> {
     let mut all = Vec::new();
@@ -36,18 +36,12 @@ pub(super) fn content_hash(
         part(f.given.as_bytes());
         part(f.text.as_bytes());
     }
-    for (i, r) in raw.robots.iter().enumerate() {
-        if let Some(g) = &r.gains {
-            let bytes = std::fs::read(dir.join(g)).map_err(|e| {
-                c.err(
-                    &format!("robots[{i}].gains"),
-                    format!("\"{g}\""),
-                    &format!("cannot read: {e}"),
-                )
-            })?;
-            part(g.as_bytes());
-            part(&bytes);
-        }
+    for f in named.iter().filter(|f| f.kind == FileKind::Gains) {
+        let g = &f.given;
+        let bytes = std::fs::read(dir.join(g))
+            .map_err(|e| c.err(&f.key, format!("\"{g}\""), &format!("cannot read: {e}")))?;
+        part(g.as_bytes());
+        part(&bytes);
     }
     Ok(sha256_hex(&all))
 }

@@ -14,6 +14,7 @@ mod body;
 mod certify;
 mod graph;
 mod hash;
+mod named;
 mod ranges;
 mod raw;
 mod robots;
@@ -21,6 +22,7 @@ mod tagged;
 
 use formation_spec::body::{Body, TorqueLimit};
 pub use hash::sha256_hex;
+pub use named::{FileKind, NamedFile};
 pub use ranges::{
     MAX_ACCEL, MAX_ANGLE, MAX_CONTROL_PERIOD, MAX_NOISE, MAX_POSITION, MAX_RATE, MAX_SPEED,
     MAX_STEPS, PHYSICS_STEP,
@@ -111,9 +113,11 @@ pub struct Scenario {
     pub reference: Reference,
     pub robots: Vec<Robot>,
     pub paper: Option<PaperFigures>,
-    /// SHA-256 (hex) of what the scenario was read from: its TOML text and every gains file it
+    /// SHA-256 (hex) of what the scenario was read from: its TOML text and every file it
     /// names (path as written, then bytes), so a sweep's shards can prove they ran one input.
     pub content_sha256: String,
+    /// The files the scenario names beside it (design specs, gains files), with their keys.
+    pub named_files: Vec<NamedFile>,
 }
 
 impl Scenario {
@@ -225,9 +229,10 @@ impl Scenario {
             c.positive("proximity", raw.proximity.unwrap_or(1.0))?,
         )?;
         let reference = reference(&c, &raw_reference(&c, &raw.reference)?)?;
+        let named_files = named::named_files(&raw);
         let spec_files = resolve_certify(&c, &mut raw, control_period, dir)?;
         let robots = robots::robots(&c, &raw, control_period, dir)?;
-        let content_sha256 = content_hash(&c, text, &raw, &spec_files, dir)?;
+        let content_sha256 = content_hash(&c, text, &spec_files, &named_files, dir)?;
         let name = raw.name.clone().unwrap_or_else(|| {
             Path::new(file)
                 .file_stem()
@@ -258,6 +263,7 @@ impl Scenario {
             robots,
             paper: raw.paper,
             content_sha256,
+            named_files,
         })
     }
 }

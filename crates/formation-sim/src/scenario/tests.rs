@@ -209,6 +209,14 @@ fn gains_come_from_a_designer_result_relative_to_the_scenario() {
     );
     let s = Scenario::from_toml_str(&text, "test.toml", &dir).unwrap();
     assert_eq!(s.robots[1].params.k[1][3], -4.0);
+    assert_eq!(
+        s.named_files,
+        [NamedFile {
+            key: "robots[1].gains".into(),
+            given: "g.json".into(),
+            kind: FileKind::Gains
+        }]
+    );
     // The content hash covers the gains file: the same gains written with one more space
     // is another input (a sweep's shards must have read the same bytes), the same bytes
     // read again the same one.
@@ -276,6 +284,15 @@ fn certify_may_name_a_design_spec_relative_to_the_scenario() {
     );
     let s = load_in(&own).unwrap();
     assert_eq!(s.robots[1].certify.as_ref().unwrap().rho, 0.04);
+    // Both are named files (as written, with their keys); inline keys are none.
+    let spec_named = |key: &str| NamedFile {
+        key: key.into(),
+        given: "f.design.toml".into(),
+        kind: FileKind::DesignSpec,
+    };
+    assert_eq!(by_path.named_files, [spec_named("certify")]);
+    assert_eq!(s.named_files, [spec_named("robots[1].certify")]);
+    assert!(inline.named_files.is_empty());
     // The content hash covers the spec file.
     std::fs::write(dir.join("f.design.toml"), spec("0.01") + "# edited\n").unwrap();
     assert_ne!(
