@@ -13,8 +13,8 @@
 
 use formation_sim::error::{SimError, output_error};
 use parquet::basic::{Compression, LogicalType, Repetition, Type as Physical};
-use parquet::column::writer::ColumnWriter;
-use parquet::data_type::ByteArray;
+use parquet::column::writer::{ColumnWriter, ColumnWriterImpl};
+use parquet::data_type::{ByteArray, DataType};
 use parquet::file::properties::WriterProperties;
 use parquet::file::writer::SerializedFileWriter;
 use parquet::schema::types::Type;
@@ -133,57 +133,24 @@ fn write_columns(file: std::fs::File, cols: &Columns) -> Result<(), ColumnarErro
         let (name, cells) = (&cols.names[c], &cols.cells[c]);
         let def: Vec<i16> = cells.iter().map(|x| i16::from(*x != Cell::Null)).collect();
         let def = cols.optional[c].then_some(&def[..]);
-        let mismatch = |cell: &Cell| {
-            ColumnarError::Row(format!(
-                "column `{name}`: {cell:?} among values of another type"
-            ))
-        };
         match col.untyped() {
-            ColumnWriter::DoubleColumnWriter(w) => {
-                let mut v = Vec::with_capacity(cells.len());
-                for cell in cells {
-                    match cell {
-                        Cell::F64(x) => v.push(*x),
-                        Cell::I64(x) => v.push(*x as f64),
-                        Cell::Null => {}
-                        other => return Err(mismatch(other)),
-                    }
-                }
-                w.write_batch(&v, def, None)?;
-            }
-            ColumnWriter::Int64ColumnWriter(w) => {
-                let mut v = Vec::with_capacity(cells.len());
-                for cell in cells {
-                    match cell {
-                        Cell::I64(x) => v.push(*x),
-                        Cell::Null => {}
-                        other => return Err(mismatch(other)),
-                    }
-                }
-                w.write_batch(&v, def, None)?;
-            }
-            ColumnWriter::BoolColumnWriter(w) => {
-                let mut v = Vec::with_capacity(cells.len());
-                for cell in cells {
-                    match cell {
-                        Cell::Bool(x) => v.push(*x),
-                        Cell::Null => {}
-                        other => return Err(mismatch(other)),
-                    }
-                }
-                w.write_batch(&v, def, None)?;
-            }
-            ColumnWriter::ByteArrayColumnWriter(w) => {
-                let mut v = Vec::with_capacity(cells.len());
-                for cell in cells {
-                    match cell {
-                        Cell::Text(x) => v.push(ByteArray::from(x.as_str())),
-                        Cell::Null => {}
-                        other => return Err(mismatch(other)),
-                    }
-                }
-                w.write_batch(&v, def, None)?;
-            }
+            ColumnWriter::DoubleColumnWriter(w) => put(w, name, cells, def, |c| match c {
+                Cell::F64(x) => Some(*x),
+                Cell::I64(x) => Some(*x as f64),
+                _ => None,
+            })?,
+            ColumnWriter::Int64ColumnWriter(w) => put(w, name, cells, def, |c| match c {
+                Cell::I64(x) => Some(*x),
+                _ => None,
+            })?,
+            ColumnWriter::BoolColumnWriter(w) => put(w, name, cells, def, |c| match c {
+                Cell::Bool(x) => Some(*x),
+                _ => None,
+            })?,
+            ColumnWriter::ByteArrayColumnWriter(w) => put(w, name, cells, def, |c| match c {
+                Cell::Text(x) => Some(ByteArray::from(x.as_str())),
+                _ => None,
+            })?,
             _ => return Err(ColumnarError::Row(format!("column `{name}`: no writer"))),
         }
         col.close()?;
@@ -191,6 +158,28 @@ fn write_columns(file: std::fs::File, cols: &Columns) -> Result<(), ColumnarErro
     }
     group.close()?;
     writer.close()?;
+    Ok(())
+}
+
+/// Writes column `name`'s `cells` through its typed writer: each non-null cell as `value` makes
+/// it (None: a cell of another type than the column's), `def` its definition levels (optional
+/// columns: 0 where null).
+fn put<T: DataType>(
+    w: &mut ColumnWriterImpl<'_, T>,
+    name: &str,
+    cells: &[Cell],
+    def: Option<&[i16]>,
+    value: impl Fn(&Cell) -> Option<T::T>,
+) -> Result<(), ColumnarError> {
+    let mut v = Vec::with_capacity(cells.len());
+    for cell in cells.iter().filter(|c| **c != Cell::Null) {
+        v.push(value(cell).ok_or_else(|| {
+            ColumnarError::Row(format!(
+                "column `{name}`: {cell:?} among values of another type"
+            ))
+        })?);
+    }
+    w.write_batch(&v, def, None)?;
     Ok(())
 }
 
@@ -548,5 +537,31 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("a sequence field"), "{e}");
+        // A column whose cells are of two types is refused, naming the column and the cell.
+        #[derive(Serialize)]
+        #[serde(untagged)]
+        enum Either {
+            Number(f64),
+            Text(&'static str),
+        }
+        #[derive(Serialize)]
+        struct Mixed {
+            v: Either,
+        }
+        let mixed = [
+            Mixed {
+                v: Either::Number(1.0),
+            },
+            Mixed {
+                v: Either::Text("two"),
+            },
+        ];
+        let e = write_parquet(&dir.path().join("m.parquet"), &mixed)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("column `v`: Text(\"two\") among values of another type"),
+            "{e}"
+        );
     }
 }
