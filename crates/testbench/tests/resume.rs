@@ -16,7 +16,10 @@ const SEEDS: &str = "40";
 
 fn testbench(extra: &[&str], out: &Path) -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_testbench"));
-    c.arg("sweep")
+    // A killed sweep cannot remove the FMU copies the `fmi` crate unpacked into the temp folder:
+    // they go into this binary's scratch folder, not the system's.
+    c.env("TMPDIR", common::scratch("child-tmp"))
+        .arg("sweep")
         .arg(common::root().join("models/example2.toml"))
         .args(["--seeds", SEEDS, "--plant", "unicycle", "--jobs", "2"])
         .arg("--fmu")

@@ -40,20 +40,22 @@ pub fn cdylib() -> PathBuf {
     path
 }
 
-/// The FMU packed once per test binary into a temporary directory (the `fmi` crate unzips it
-/// again into a directory of its own; tests/fmu/test_misuse.py covers resource paths with spaces).
+/// The FMU packed once per test binary into a folder of its own whose name has a space (the
+/// `fmi` crate unzips it again into a directory of its own; tests/fmu/test_misuse.py covers
+/// resource paths with spaces): `target/tmp/<test binary>/fmu test/`, emptied first, so runs do
+/// not pile up copies (a static's temporary folder is never dropped, so never removed).
 pub fn packed_fmu() -> &'static Path {
-    static FMU: OnceLock<(tempfile::TempDir, PathBuf)> = OnceLock::new();
-    let (_, path) = FMU.get_or_init(|| {
-        let dir = tempfile::Builder::new()
-            .prefix("fmu test ")
-            .tempdir()
-            .expect("temp dir");
-        let path = dir.path().join("FormationFollower.fmu");
+    static FMU: OnceLock<PathBuf> = OnceLock::new();
+    FMU.get_or_init(|| {
+        let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
+            .join(env!("CARGO_CRATE_NAME"))
+            .join("fmu test");
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).expect("the packed FMU's folder");
+        let path = dir.join("FormationFollower.fmu");
         follower_model::pack::pack(&cdylib(), &path).expect("pack");
-        (dir, path)
-    });
-    path
+        path
+    })
 }
 
 pub fn import(path: &Path) -> Fmi2Import {

@@ -25,6 +25,8 @@ fn sigint_and_sigterm_at_a_random_moment_leave_no_partial_output_and_exit_130_or
     println!("signal moments from seed {seed} (HOSTILE_SEED)");
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let base = fresh("hostile-signals");
+    let child_tmp = base.join("tmp");
+    std::fs::create_dir(&child_tmp).unwrap();
     let long = base.join("long.toml");
     std::fs::write(&long, short("example2.toml", 3000.0)).unwrap();
     let mid = base.join("mid.toml");
@@ -97,7 +99,10 @@ fn sigint_and_sigterm_at_a_random_moment_leave_no_partial_output_and_exit_130_or
         for (sig, signal, code) in [("INT", libc::SIGINT, 130), ("TERM", libc::SIGTERM, 143)] {
             // After the binary's start-up (its handler is installed first thing in main).
             let ms = rng.random_range(30..t.within.as_millis() as u64);
+            // A killed run cannot remove the FMU copy the `fmi` crate unpacked into the temp
+            // folder: it goes into this test's scratch folder, not the system's.
             let child = testbench()
+                .env("TMPDIR", &child_tmp)
                 .args(&t.args)
                 .arg(&t.out)
                 .stdout(Stdio::null())
