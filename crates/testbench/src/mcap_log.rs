@@ -289,11 +289,12 @@ use encoder::{Encoder, Frame};
 /// order (the bytes are those of encoding in the loop).
 pub struct McapLog(Offload<Frame, Encoder>);
 
-/// Frames handed to the writer thread at once (about 1 MB).
-const BATCH: usize = 4096;
+/// Frames handed to the writer thread at once (about 100 kB): small, so that the writer starts
+/// early in the run (its work per frame is about the run's own).
+const BATCH: usize = 256;
 
-/// Batches in flight between the run and the writer thread.
-const IN_FLIGHT: usize = 4;
+/// Batches in flight between the run and the writer thread (a few MB).
+const IN_FLIGHT: usize = 32;
 
 impl McapLog {
     /// Creates `path` with every schema and channel of `sc`'s run (the bounds from `certs`) and
