@@ -7,7 +7,7 @@
 use crate::log::Log;
 use crate::model::Model;
 use crate::states::States;
-use crate::types::{FmuState, Status};
+use crate::types::Status;
 
 /// The states of the FMI 2.0 co-simulation state machine, as bits for the masks.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -107,6 +107,13 @@ impl<M: Model> crate::hosted::Hosted for Instance<M> {
     }
 }
 
+impl<M: Model> crate::hosted::StateHost for Instance<M> {
+    type Model = M;
+    fn parts(&mut self) -> (&mut M, &mut States<M::State>) {
+        (&mut self.model, &mut self.states)
+    }
+}
+
 impl<M: Model> Instance<M> {
     /// A new instance in mode Instantiated.
     pub fn new(log: Log, start: M) -> Instance<M> {
@@ -118,22 +125,6 @@ impl<M: Model> Instance<M> {
             stop_time: None,
             states: States::default(),
         }
-    }
-
-    /// Stores `state` as an FMU state of this instance: into `reuse` if that is one of this
-    /// instance's live states (FMI 2.0's "*FMUstate is not NULL"), else into a new one.
-    pub fn put_state(&mut self, reuse: FmuState, state: M::State) -> FmuState {
-        self.states.put(reuse, state)
-    }
-
-    /// The live state `s` of this instance; `None` for null, freed, foreign or random handles.
-    pub fn state(&self, s: FmuState) -> Option<&M::State> {
-        self.states.get(s)
-    }
-
-    /// Frees the live state `s` of this instance; `false` if `s` is not one.
-    pub fn free_state(&mut self, s: FmuState) -> bool {
-        self.states.free(s)
     }
 
     /// The number of live FMU states of this instance.

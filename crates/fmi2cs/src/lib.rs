@@ -2,8 +2,9 @@
 //! (the Reference FMUs' `fmi2Functions.c`), hosting a model through the [`Model`] trait (their
 //! `model.c`). It is also the home of what the FMI 3.0 layer `fmi3cs` shares with it: the
 //! [`Model`] trait itself (one model, both layers), the [`registry`] of live instances, logging
-//! ([`log`]), the FMU-state store ([`states`]), the C boundary ([`boundary`]: lookup, masks,
-//! `catch_unwind`, pointer arguments) and the checks of a communication step ([`step`]).
+//! ([`log`]), the FMU-state store ([`states`]) and the FMU-state functions on it
+//! ([`state_calls`]), the C boundary ([`boundary`]: lookup, masks, `catch_unwind`, pointer
+//! arguments) and the checks of a communication step ([`step`]).
 //!
 //! - [`Model`]: what a model has: its variable table ([`Variable`]; static, or built from the
 //!   resources at instantiate, with the GUID, for a model such as a scenario's world), get/set by
@@ -27,6 +28,7 @@ pub mod instance;
 pub mod log;
 pub mod model;
 pub mod registry;
+pub mod state_calls;
 pub mod states;
 pub mod step;
 pub mod types;

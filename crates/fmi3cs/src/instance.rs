@@ -113,6 +113,13 @@ impl<M: Model> fmi2cs::boundary::Hosted for Instance3<M> {
     }
 }
 
+impl<M: Model> fmi2cs::state_calls::StateHost for Instance3<M> {
+    type Model = M;
+    fn parts(&mut self) -> (&mut M, &mut States<M::State>) {
+        (&mut self.model, &mut self.states)
+    }
+}
+
 impl<M: Model> Instance3<M> {
     /// A new instance in state Instantiated; an `Err` if the model's arrays cannot be declared.
     pub fn new(log: Log, start: M) -> Result<Instance3<M>, String> {
@@ -135,16 +142,6 @@ impl<M: Model> Instance3<M> {
     /// The FMI 3.0 variable with value reference `vr`.
     pub fn variable(&self, vr: u32) -> Option<&Variable3> {
         self.index.get(&vr).map(|&i| &self.table[i])
-    }
-
-    /// The instance's FMU states.
-    pub fn states(&mut self) -> &mut States<M::State> {
-        &mut self.states
-    }
-
-    /// The live state `s`, if it is one of this instance's.
-    pub fn state(&self, s: fmi2cs::types::FmuState) -> Option<&M::State> {
-        self.states.get(s)
     }
 
     /// The number of live FMU states of this instance.

@@ -1,13 +1,17 @@
 //! The FMU state (FMI 2.0, section 2.1.8): `fmi2Get/Set/FreeFMUstate`,
 //! `fmi2SerializedFMUstateSize`, `fmi2SerializeFMUstate` and `fmi2DeSerializeFMUstate`, on the
-//! instance's own store of states ([`crate::states`]).
+//! instance's own store of states ([`crate::states`]): each is the function of
+//! [`crate::state_calls`] (shared with FMI 3.0) on the instance, with FMI 2.0's name and word for
+//! a state in its messages.
 
-use super::guard::{null, with_instance};
-use crate::boundary::{slice, slice_mut};
+use super::guard::with_instance;
 use crate::instance::mask;
 use crate::model::Model;
-use crate::states::foreign_state;
+use crate::state_calls::StateCall;
 use crate::types::*;
+
+/// FMI 2.0's word for an FMU state, in the messages.
+const WORD: &str = "FMUstate";
 
 /// # Safety
 /// See the module's safety contract: `state` points to a readable and writable `fmi2FMUstate`
@@ -15,14 +19,8 @@ use crate::types::*;
 pub unsafe fn get_fmu_state<M: Model>(c: Component, state: *mut FmuState) -> Status {
     const F: &str = "fmi2GetFMUstate";
     with_instance::<M>(c, F, mask::FMU_STATE, |inst| {
-        if state.is_null() {
-            return null(inst, F, "FMUstate");
-        }
-        let snap = inst.model.state();
-        // SAFETY: state is non-null and points to the importer's fmi2FMUstate variable (this
-        // function's contract); its value is only compared with this instance's handles.
-        unsafe { *state = inst.put_state(*state, snap) };
-        OK
+        // SAFETY: forwarded with this function's contract.
+        unsafe { StateCall::new(inst, F, WORD).get(state) }
     })
 }
 
@@ -30,16 +28,7 @@ pub unsafe fn get_fmu_state<M: Model>(c: Component, state: *mut FmuState) -> Sta
 pub fn set_fmu_state<M: Model>(c: Component, state: FmuState) -> Status {
     const F: &str = "fmi2SetFMUstate";
     with_instance::<M>(c, F, mask::FMU_STATE, |inst| {
-        if state.is_null() {
-            return null(inst, F, "FMUstate");
-        }
-        match inst.state(state).cloned() {
-            Some(snap) => {
-                inst.model.restore(&snap);
-                OK
-            }
-            None => inst.error(&foreign_state(F, "FMUstate")),
-        }
+        StateCall::new(inst, F, WORD).set(state)
     })
 }
 
@@ -49,21 +38,8 @@ pub fn set_fmu_state<M: Model>(c: Component, state: FmuState) -> Status {
 pub unsafe fn free_fmu_state<M: Model>(c: Component, state: *mut FmuState) -> Status {
     const F: &str = "fmi2FreeFMUstate";
     with_instance::<M>(c, F, mask::FMU_STATE, |inst| {
-        if state.is_null() {
-            return null(inst, F, "FMUstate");
-        }
-        // SAFETY: non-null, points to the importer's fmi2FMUstate variable (this function's
-        // contract).
-        let handle = unsafe { *state };
-        if handle.is_null() {
-            return OK;
-        }
-        if !inst.free_state(handle) {
-            return inst.error(&foreign_state(F, "*FMUstate"));
-        }
-        // SAFETY: as above.
-        unsafe { *state = std::ptr::null_mut() };
-        OK
+        // SAFETY: forwarded with this function's contract.
+        unsafe { StateCall::new(inst, F, WORD).free(state) }
     })
 }
 
@@ -76,16 +52,8 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
 ) -> Status {
     const F: &str = "fmi2SerializedFMUstateSize";
     with_instance::<M>(c, F, mask::FMU_STATE, |inst| {
-        if size.is_null() {
-            return null(inst, F, "size");
-        }
-        let Some(snap) = inst.state(state) else {
-            return inst.error(&foreign_state(F, "FMUstate"));
-        };
-        let n = M::encode(snap).len();
-        // SAFETY: non-null and writable (this function's contract).
-        unsafe { *size = n };
-        OK
+        // SAFETY: forwarded with this function's contract.
+        unsafe { StateCall::new(inst, F, WORD).serialized_size(state, size) }
     })
 }
 
@@ -99,22 +67,8 @@ pub unsafe fn serialize_fmu_state<M: Model>(
 ) -> Status {
     const F: &str = "fmi2SerializeFMUstate";
     with_instance::<M>(c, F, mask::FMU_STATE, |inst| {
-        let Some(snap) = inst.state(state) else {
-            return inst.error(&foreign_state(F, "FMUstate"));
-        };
-        let bytes = M::encode(snap);
-        let need = bytes.len();
-        if size < need {
-            return inst.error(&format!(
-                "{F}: size = {size} is smaller than the {need} bytes of a state"
-            ));
-        }
-        // SAFETY: serialized points to size >= need writable bytes (this function's contract).
-        let Some(out) = (unsafe { slice_mut(serialized, need) }) else {
-            return null(inst, F, "serializedState[]");
-        };
-        out.copy_from_slice(&bytes);
-        OK
+        // SAFETY: forwarded with this function's contract.
+        unsafe { StateCall::new(inst, F, WORD).serialize(state, serialized, size) }
     })
 }
 
@@ -129,21 +83,7 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
 ) -> Status {
     const F: &str = "fmi2DeSerializeFMUstate";
     with_instance::<M>(c, F, mask::FMU_STATE, |inst| {
-        if state.is_null() {
-            return null(inst, F, "FMUstate");
-        }
-        // SAFETY: serialized points to size bytes (this function's contract).
-        let Some(bytes) = (unsafe { slice(serialized, size) }) else {
-            return null(inst, F, "serializedState[]");
-        };
-        match inst.model.decode(bytes) {
-            Ok(snap) => {
-                // SAFETY: state is non-null and points to the importer's fmi2FMUstate variable
-                // (this function's contract); its value is only compared with our handles.
-                unsafe { *state = inst.put_state(*state, snap) };
-                OK
-            }
-            Err(e) => inst.error(&format!("{F}: {e}")),
-        }
+        // SAFETY: forwarded with this function's contract.
+        unsafe { StateCall::new(inst, F, WORD).deserialize(serialized, size, state) }
     })
 }

@@ -1,13 +1,17 @@
 //! The FMU state (FMI 3.0, section 2.3.6): `fmi3Get/Set/FreeFMUState`,
 //! `fmi3SerializedFMUStateSize`, `fmi3SerializeFMUState` and `fmi3DeserializeFMUState`, on
-//! `fmi2cs`'s store of states ([`fmi2cs::states`]).
+//! `fmi2cs`'s store of states ([`fmi2cs::states`]): each is the function of
+//! [`fmi2cs::state_calls`] (shared with FMI 2.0) on the instance, with FMI 3.0's name and word
+//! for a state in its messages.
 
-use super::guard::{null, with_instance};
+use super::guard::with_instance;
 use crate::instance::mask;
 use crate::types::*;
 use fmi2cs::Model;
-use fmi2cs::boundary::{slice, slice_mut};
-use fmi2cs::states::foreign_state;
+use fmi2cs::state_calls::StateCall;
+
+/// FMI 3.0's word for an FMU state, in the messages.
+const WORD: &str = "FMUState";
 
 /// # Safety
 /// See the module's safety contract: `state` points to a readable and writable `fmi3FMUState`
@@ -15,14 +19,8 @@ use fmi2cs::states::foreign_state;
 pub unsafe fn get_fmu_state<M: Model>(c: Instance, state: *mut FmuState) -> Status {
     const F: &str = "fmi3GetFMUState";
     with_instance::<M>(c, F, mask::FMU_STATE, |inst| {
-        if state.is_null() {
-            return null(inst, F, "FMUState");
-        }
-        let snap = inst.model.state();
-        // SAFETY: state is non-null and points to the importer's fmi3FMUState variable (this
-        // function's contract); its value is only compared with this instance's handles.
-        unsafe { *state = inst.states().put(*state, snap) };
-        OK
+        // SAFETY: forwarded with this function's contract.
+        unsafe { StateCall::new(inst, F, WORD).get(state) }
     })
 }
 
@@ -30,16 +28,7 @@ pub unsafe fn get_fmu_state<M: Model>(c: Instance, state: *mut FmuState) -> Stat
 pub fn set_fmu_state<M: Model>(c: Instance, state: FmuState) -> Status {
     const F: &str = "fmi3SetFMUState";
     with_instance::<M>(c, F, mask::FMU_STATE, |inst| {
-        if state.is_null() {
-            return null(inst, F, "FMUState");
-        }
-        match inst.state(state).cloned() {
-            Some(snap) => {
-                inst.model.restore(&snap);
-                OK
-            }
-            None => inst.error(&foreign_state(F, "FMUState")),
-        }
+        StateCall::new(inst, F, WORD).set(state)
     })
 }
 
@@ -49,21 +38,8 @@ pub fn set_fmu_state<M: Model>(c: Instance, state: FmuState) -> Status {
 pub unsafe fn free_fmu_state<M: Model>(c: Instance, state: *mut FmuState) -> Status {
     const F: &str = "fmi3FreeFMUState";
     with_instance::<M>(c, F, mask::FMU_STATE, |inst| {
-        if state.is_null() {
-            return null(inst, F, "FMUState");
-        }
-        // SAFETY: non-null, points to the importer's fmi3FMUState variable (this function's
-        // contract).
-        let handle = unsafe { *state };
-        if handle.is_null() {
-            return OK;
-        }
-        if !inst.states().free(handle) {
-            return inst.error(&foreign_state(F, "*FMUState"));
-        }
-        // SAFETY: as above.
-        unsafe { *state = std::ptr::null_mut() };
-        OK
+        // SAFETY: forwarded with this function's contract.
+        unsafe { StateCall::new(inst, F, WORD).free(state) }
     })
 }
 
@@ -76,16 +52,8 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
 ) -> Status {
     const F: &str = "fmi3SerializedFMUStateSize";
     with_instance::<M>(c, F, mask::FMU_STATE, |inst| {
-        if size.is_null() {
-            return null(inst, F, "size");
-        }
-        let Some(snap) = inst.state(state) else {
-            return inst.error(&foreign_state(F, "FMUState"));
-        };
-        let n = M::encode(snap).len();
-        // SAFETY: non-null and writable (this function's contract).
-        unsafe { *size = n };
-        OK
+        // SAFETY: forwarded with this function's contract.
+        unsafe { StateCall::new(inst, F, WORD).serialized_size(state, size) }
     })
 }
 
@@ -99,22 +67,8 @@ pub unsafe fn serialize_fmu_state<M: Model>(
 ) -> Status {
     const F: &str = "fmi3SerializeFMUState";
     with_instance::<M>(c, F, mask::FMU_STATE, |inst| {
-        let Some(snap) = inst.state(state) else {
-            return inst.error(&foreign_state(F, "FMUState"));
-        };
-        let bytes = M::encode(snap);
-        let need = bytes.len();
-        if size < need {
-            return inst.error(&format!(
-                "{F}: size = {size} is smaller than the {need} bytes of a state"
-            ));
-        }
-        // SAFETY: serialized points to size >= need writable bytes (this function's contract).
-        let Some(out) = (unsafe { slice_mut(serialized, need) }) else {
-            return null(inst, F, "serializedState[]");
-        };
-        out.copy_from_slice(&bytes);
-        OK
+        // SAFETY: forwarded with this function's contract.
+        unsafe { StateCall::new(inst, F, WORD).serialize(state, serialized, size) }
     })
 }
 
@@ -129,21 +83,7 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
 ) -> Status {
     const F: &str = "fmi3DeserializeFMUState";
     with_instance::<M>(c, F, mask::FMU_STATE, |inst| {
-        if state.is_null() {
-            return null(inst, F, "FMUState");
-        }
-        // SAFETY: serialized points to size bytes (this function's contract).
-        let Some(bytes) = (unsafe { slice(serialized, size) }) else {
-            return null(inst, F, "serializedState[]");
-        };
-        match inst.model.decode(bytes) {
-            Ok(snap) => {
-                // SAFETY: state is non-null and points to the importer's fmi3FMUState variable
-                // (this function's contract); its value is only compared with our handles.
-                unsafe { *state = inst.states().put(*state, snap) };
-                OK
-            }
-            Err(e) => inst.error(&format!("{F}: {e}")),
-        }
+        // SAFETY: forwarded with this function's contract.
+        unsafe { StateCall::new(inst, F, WORD).deserialize(serialized, size, state) }
     })
 }
