@@ -284,9 +284,9 @@ pub mod schema;
 
 use encoder::{Encoder, Frame};
 
-/// The MCAP writer of a run, an observer of its steps: copies each robot's [`Frame`] and hands
-/// them to the writer thread ([`crate::offload`]), where [`Encoder`] encodes and writes them in
-/// order (the bytes are those of encoding in the loop).
+/// The MCAP writer of a run, an observer of its steps: copies each robot's values at the step (a
+/// `Frame`) and hands them to the writer thread ([`crate::offload`]), where the module `encoder`
+/// encodes and writes them in order (the bytes are those of encoding in the loop).
 pub struct McapLog(Offload<Frame, Encoder>);
 
 /// Frames handed to the writer thread at once (about 100 kB): small, so that the writer starts
