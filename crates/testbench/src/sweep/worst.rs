@@ -21,7 +21,7 @@ use crate::controller::ControllerKind;
 use crate::run::{RunOptions, RunOutput, run};
 use designer::worst_case::{WorstCase, worst_case};
 use formation_sim::error::output_error;
-use formation_sim::noise::{ChannelNoise, NoiseWriter};
+use formation_sim::noise::NoiseWriter;
 use formation_sim::plant::PlantKind;
 use formation_sim::scenario::Scenario;
 use formation_spec::noise::NoiseBox;
@@ -33,11 +33,6 @@ use std::path::{Path, PathBuf};
 pub const NOISE_FILE: &str = "worst_noise.csv";
 /// `worst.json`'s followers as a table ([`WorstRow`], [`super::columnar`]).
 pub const PARQUET: &str = "worst.parquet";
-
-/// The box a robot's noise models produce (kept for callers; [`ChannelNoise::noise_box`]).
-pub fn noise_box(n: &ChannelNoise) -> NoiseBox {
-    n.noise_box()
-}
 
 /// One follower's worst case.
 #[derive(Debug, Clone)]
@@ -68,7 +63,7 @@ pub fn cases(sc: &Scenario) -> Result<Vec<Case>, SweepError> {
             source: Box::new(e),
         };
         let h = sc.control_period;
-        let bx = noise_box(&r.noise);
+        let bx = r.noise.noise_box();
         let worst = worst_case(&spec.a, &spec.b, &k, h, &bx, spec.rho).map_err(fail)?;
         let certificate_noise_only = match &spec.noise {
             Some(n) => Some(
